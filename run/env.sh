@@ -1,0 +1,12 @@
+# Environment for cipedem on Debian 12 (source this file; DESIGN.md §7).
+_cipedem_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+export PETSC_DIR=/usr/lib/petscdir/petsc3.18/x86_64-linux-gnu-real
+# Debian's h5py picks its MPI build only under mpiexec unless told so.
+export H5PY_ALWAYS_USE_MPI=1
+# Open MPI refuses root without these; CI and these machines run as root.
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# Two cores: let a 3-rank test oversubscribe instead of failing, and keep BLAS single-threaded.
+export OMPI_MCA_rmaps_base_oversubscribe=1 PRTE_MCA_rmaps_default_mapping_policy=:oversubscribe
+export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 NUMBA_NUM_THREADS=1
+export NUMBA_CACHE_DIR="$_cipedem_root/.numba_cache"
+export PATH="$_cipedem_root/.venv/bin:$PATH"

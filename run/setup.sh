@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Idempotent set-up of cipedem on Debian 12 (DESIGN.md §7).
+#
+# Installs Debian's PETSc/petsc4py (with hypre), mpi4py, parallel HDF5 + h5py, Open MPI and
+# matplotlib, then makes a venv (.venv, from Debian's /usr/bin/python3 with the system site
+# packages, so it sees those builds) with numba and pytest from PyPI, and installs cipedem in
+# editable form.  When everything is already there it only checks and returns in seconds.
+#
+# Usage: source run/env.sh after this (run/main.sh and run/test.sh do both).
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+venv="$here/.venv"
+stamp="$venv/.cipedem-setup"
+want="$(cat "$here/run/setup.sh" "$here/pyproject.toml" | sha1sum | cut -d' ' -f1)"
+
+debs=(python3-petsc4py python3-mpi4py python3-h5py-mpi openmpi-bin libopenmpi-dev
+      python3-venv python3-numpy python3-matplotlib)
+
+missing=()
+for p in "${debs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "[setup] installing Debian packages: ${missing[*]}"
+  sudo_=""; [ "$(id -u)" -ne 0 ] && sudo_="sudo"
+  $sudo_ apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo_ apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ] && [ -x "$venv/bin/python" ]; then
+  exit 0
+fi
+
+echo "[setup] building the Python environment in $venv"
+[ -x "$venv/bin/python" ] || /usr/bin/python3 -m venv --system-site-packages "$venv"
+npver="$(/usr/bin/python3 -c 'import numpy; print(numpy.__version__)')"
+# Keep NumPy at Debian's version: petsc4py, mpi4py and h5py are built against it.
+echo "numpy==$npver" > "$venv/constraints.txt"
+"$venv/bin/python" -m pip install -q --disable-pip-version-check -c "$venv/constraints.txt" \
+    "numba==0.60.0" "pytest>=7"
+"$venv/bin/python" -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps -e "$here"
+PETSC_DIR=/usr/lib/petscdir/petsc3.18/x86_64-linux-gnu-real H5PY_ALWAYS_USE_MPI=1 \
+  "$venv/bin/python" -c "import petsc4py, mpi4py, h5py, numba, cipedem; from petsc4py import PETSc; assert h5py.get_config().mpi, 'h5py without MPI'"
+echo "$want" > "$stamp"
+echo "[setup] done"

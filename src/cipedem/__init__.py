@@ -1,0 +1,1 @@
+"""cipedem: CIP-EDEM fluid-structure interaction on PETSc."""
