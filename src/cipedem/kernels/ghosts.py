@@ -1,0 +1,66 @@
+"""Ghost-cell fill at a physical boundary, one side at a time.
+
+The kernels act along the last array axis (``a[row, i]``); the grid passes ``a`` for the
+left/right sides and ``a.T`` for the bottom/top ones.  ``G`` is the ghost width and ``n`` the
+number of owned cells along the axis.  ``face`` is true when the field's nodes lie on faces
+normal to the axis (u along x, v along y): then the boundary node itself is a face node
+(index ``G`` on the low side, ``G + n`` on the high side).  Rule codes: 0 even (mirror),
+1 odd (value on the boundary: g = 2 value - mirror), 2 copy (constant extrapolation).
+See :mod:`cipedem.parallel.boundary` for what each physical condition maps to.
+"""
+import numba as nb
+
+EVEN, ODD, COPY = 0, 1, 2
+
+
+@nb.njit(cache=True)
+def fill_low(a, G, n, face, rule, value):
+    """Fill the ghosts before index ``G`` (left or bottom side); ``value`` has one entry per row."""
+    for r in range(a.shape[0]):
+        if face:
+            b = G  # the boundary node
+            if rule == ODD:
+                a[r, b] = value[r]
+            for k in range(1, G + 1):
+                if rule == EVEN:
+                    a[r, b - k] = a[r, b + k]
+                elif rule == ODD:
+                    a[r, b - k] = 2.0 * value[r] - a[r, b + k]
+                else:
+                    a[r, b - k] = a[r, b]
+        else:
+            for k in range(G):
+                if rule == EVEN:
+                    a[r, G - 1 - k] = a[r, G + k]
+                elif rule == ODD:
+                    a[r, G - 1 - k] = 2.0 * value[r] - a[r, G + k]
+                else:
+                    a[r, G - 1 - k] = a[r, G]
+
+
+@nb.njit(cache=True)
+def fill_high(a, G, n, face, rule, value):
+    """Fill the ghosts from index ``G + n`` on (right or top side)."""
+    last = G + n - 1  # last owned cell
+    for r in range(a.shape[0]):
+        if face:
+            b = G + n  # the boundary node, first ghost of the array
+            if rule == ODD:
+                a[r, b] = value[r]
+            else:
+                a[r, b] = a[r, b - 1]
+            for k in range(1, G):
+                if rule == EVEN:
+                    a[r, b + k] = a[r, b - k]
+                elif rule == ODD:
+                    a[r, b + k] = 2.0 * value[r] - a[r, b - k]
+                else:
+                    a[r, b + k] = a[r, b - 1]
+        else:
+            for k in range(G):
+                if rule == EVEN:
+                    a[r, last + 1 + k] = a[r, last - k]
+                elif rule == ODD:
+                    a[r, last + 1 + k] = 2.0 * value[r] - a[r, last - k]
+                else:
+                    a[r, last + 1 + k] = a[r, last]

@@ -1,0 +1,1 @@
+"""The parallel layer: the only modules that communicate (DMDA halos, particle migration, reductions)."""

@@ -1,0 +1,277 @@
+"""The Eulerian grid: a uniform 2D Cartesian grid on a PETSc DMDA, with ghost cells.
+
+Every field is a local NumPy array ``a[j, i]`` (j along y, i along x), C-contiguous, with
+``G`` ghost layers on all four sides; the owned cells are ``a[G:G+nyl, G:G+nxl]``.  The MAC
+staggering puts u on the left face of each cell (location ``'x'``), v on the bottom face
+(``'y'``) and scalars at the centre (``'c'``).
+
+:meth:`Grid.halo` is the single, idempotent ghost fill: neighbour ranks through the DMDA's
+global-to-local scatter (box stencil, so corners too), then each physical side through the
+rule the field's kind implies there (:mod:`cipedem.parallel.boundary`).  The x sides are
+filled over all rows first and the y sides over all columns afterwards, so a corner ghost is
+the y-rule applied to x-ghosts and comes out the same whatever the decomposition.
+
+This module and :mod:`cipedem.parallel.particles` are the only places that communicate.
+"""
+from __future__ import annotations
+
+from typing import Dict, Iterable, Optional, Sequence, Tuple
+
+import numpy as np
+from petsc4py import PETSc
+
+from ..kernels import ghosts
+from . import boundary as bc
+
+_RULE_CODE = {"even": ghosts.EVEN, "odd": ghosts.ODD, "copy": ghosts.COPY}
+
+
+class Field:
+    """A grid field: local array with ghosts plus its location, kind and boundary rules."""
+
+    def __init__(self, grid: "Grid", name: str, loc: str, kind: str, rules: Dict[str, bc.Rule]):
+        self.grid, self.name, self.loc, self.kind = grid, name, loc, kind
+        self.a = np.zeros(grid.shape_local)
+        self.rules = rules
+        # Rule values sampled once at the field's own positions along each side.
+        self._side_values = {}
+        for side, rule in rules.items():
+            if rule.kind == "periodic":
+                continue
+            along = grid.side_coordinates(side, loc)
+            v = rule.value(along) if callable(rule.value) else np.full(along.shape, float(rule.value))
+            self._side_values[side] = np.ascontiguousarray(np.broadcast_to(v, along.shape), dtype=float)
+
+    @property
+    def interior(self) -> np.ndarray:
+        return self.a[self.grid.interior]
+
+    def __repr__(self):
+        return f"Field({self.name!r}, loc={self.loc!r}, kind={self.kind!r})"
+
+
+class Grid:
+    """Uniform 2D grid of ``n = (nx, ny)`` cells over ``extent = ((x0, x1), (y0, y1))`` metres.
+
+    Parameters
+    ----------
+    comm : mpi4py or petsc4py communicator (default COMM_WORLD)
+    n : cell counts (nx, ny)
+    extent : physical extent ((x0, x1), (y0, y1)) in m
+    ghost : ghost width G (3 covers CIP's upwind cell, its gradients and the staggering)
+    sides : physical condition per side, ``{'left': bc.NoSlip(), ...}``; missing sides are no-slip
+    proc_sizes : optional rank layout (px, py); PETSc chooses by default
+    """
+
+    def __init__(self, comm=None, n: Tuple[int, int] = (8, 8),
+                 extent=((0.0, 1.0), (0.0, 1.0)), ghost: int = 3,
+                 sides: Optional[Dict[str, bc.Side]] = None,
+                 proc_sizes: Optional[Tuple[int, int]] = None):
+        nx, ny = (int(v) for v in n)
+        (x0, x1), (y0, y1) = extent
+        if nx < 1 or ny < 1:
+            raise ValueError(f"n must be positive cell counts, got {n}")
+        if not (x1 > x0 and y1 > y0):
+            raise ValueError(f"extent must have x1 > x0 and y1 > y0, got {extent}")
+        if ghost < 1:
+            raise ValueError(f"ghost must be >= 1, got {ghost}")
+        sides = dict(sides or {})
+        for s in sides:
+            if s not in bc.SIDES:
+                raise ValueError(f"sides: unknown side {s!r}, expected one of {bc.SIDES}")
+        self.sides = {s: sides.get(s, bc.NoSlip()) for s in bc.SIDES}
+        periodic = []
+        for lo, hi in (("left", "right"), ("bottom", "top")):
+            pl, ph = self.sides[lo].periodic, self.sides[hi].periodic
+            if pl != ph:
+                raise ValueError(f"sides: Periodic must be declared on both {lo} and {hi}")
+            periodic.append(pl)
+        for s in ("bottom", "top"):
+            if isinstance(self.sides[s], bc.Inflow):
+                raise ValueError(f"sides: Inflow is supported on the left or right side, not {s!r}")
+        for s, side in self.sides.items():
+            if isinstance(side, bc.Inflow):
+                side.origin = y0
+                side.sign = 1.0 if s == "left" else -1.0
+                if side.depth > y1 - y0:
+                    raise ValueError(f"Inflow depth {side.depth} m exceeds the domain height {y1 - y0} m")
+
+        self.nx, self.ny, self.G = nx, ny, int(ghost)
+        self.x0, self.x1, self.y0, self.y1 = float(x0), float(x1), float(y0), float(y1)
+        self.dx, self.dy = (self.x1 - self.x0) / nx, (self.y1 - self.y0) / ny
+        self.periodic = tuple(periodic)
+
+        comm = comm if comm is not None else PETSc.COMM_WORLD
+        if not isinstance(comm, PETSc.Comm):
+            comm = PETSc.Comm(comm)
+        self.petsc_comm = comm
+        self.comm = comm.tompi4py()
+        BT = PETSc.DM.BoundaryType
+        btype = tuple(BT.PERIODIC if p else BT.GHOSTED for p in periodic)
+        for nax, p in ((nx, periodic[0]), (ny, periodic[1])):
+            if p and nax < self.G:
+                raise ValueError(f"n: a periodic axis needs at least ghost={self.G} cells, got {nax}")
+        self.da = PETSc.DMDA().create(dim=2, sizes=(nx, ny), dof=1, stencil_width=self.G,
+                                      stencil_type=PETSc.DMDA.StencilType.BOX,
+                                      boundary_type=btype, proc_sizes=proc_sizes, comm=comm)
+        (xs, ys), (xm, ym) = self.da.getCorners()
+        self.own = ((xs, xs + xm), (ys, ys + ym))
+        self.nxl, self.nyl = xm, ym
+        self.shape_local = (ym + 2 * self.G, xm + 2 * self.G)
+        G = self.G
+        self.interior = (slice(G, G + ym), slice(G, G + xm))
+        ii = np.arange(xs - G, xs + xm + G)
+        jj = np.arange(ys - G, ys + ym + G)
+        self.xf = self.x0 + ii * self.dx
+        self.yf = self.y0 + jj * self.dy
+        self.xc = self.xf + 0.5 * self.dx
+        self.yc = self.yf + 0.5 * self.dy
+        # Rank subdomain edges (physical), used for particle ownership.
+        lx, ly = self.da.getOwnershipRanges()
+        self.edges_x = self.x0 + self.dx * np.concatenate(([0], np.cumsum(lx)))
+        self.edges_y = self.y0 + self.dy * np.concatenate(([0], np.cumsum(ly)))
+        self.proc_sizes = (len(lx), len(ly))
+        self.subdomain = ((self.x0 + xs * self.dx, self.x0 + (xs + xm) * self.dx),
+                          (self.y0 + ys * self.dy, self.y0 + (ys + ym) * self.dy))
+        # Which sides of this rank's block are physical boundaries (not periodic).
+        self._touches = {
+            "left": xs == 0 and not periodic[0], "right": xs + xm == nx and not periodic[0],
+            "bottom": ys == 0 and not periodic[1], "top": ys + ym == ny and not periodic[1],
+        }
+        self._da_dof = {1: self.da}
+        self._vecs = {}
+        self._global_index = None
+
+    # ------------------------------------------------------------------ fields
+    def field(self, name: str, loc: str = "c", kind: str = "scalar",
+              rules: Optional[Dict[str, bc.Rule]] = None) -> Field:
+        """A new zero field; boundary rules derive from the sides and ``kind`` unless overridden."""
+        if loc not in bc.LOCATIONS:
+            raise ValueError(f"loc must be one of {bc.LOCATIONS}, got {loc!r}")
+        if kind not in bc.KINDS:
+            raise ValueError(f"kind must be one of {bc.KINDS}, got {kind!r}")
+        rules = dict(rules or {})
+        for s in rules:
+            if s not in bc.SIDES:
+                raise ValueError(f"rules: unknown side {s!r}")
+        full = {}
+        for s, side in self.sides.items():
+            r = rules.get(s) or bc.rule_for(s, side, kind, loc)
+            if side.periodic and r.kind != "periodic":
+                raise ValueError(f"rules: side {s!r} is periodic; a field cannot override it")
+            full[s] = r
+        return Field(self, name, loc, kind, full)
+
+    def side_coordinates(self, side: str, loc: str) -> np.ndarray:
+        """Coordinates along ``side`` of the local array's rows/columns for a field at ``loc``."""
+        if side in ("left", "right"):
+            return self.yf if loc == "y" else self.yc
+        return self.xf if loc == "x" else self.xc
+
+    def halo(self, *fields: Field) -> None:
+        """Fill the ghost cells of ``fields``: neighbour ranks, then physical boundaries.
+
+        Idempotent: applying it twice gives the same arrays.  Fields are exchanged in one
+        scatter of a DMDA with one degree of freedom per field.
+        """
+        if not fields:
+            return
+        k = len(fields)
+        da = self._dof(k)
+        gv, lv = self._vec_pair(k)
+        G, (ym, xm) = self.G, (self.nyl, self.nxl)
+        ga = gv.getArray().reshape(ym, xm, k)
+        for m, f in enumerate(fields):
+            ga[:, :, m] = f.a[G:G + ym, G:G + xm]
+        da.globalToLocal(gv, lv)
+        la = lv.getArray(readonly=True).reshape(ym + 2 * G, xm + 2 * G, k)
+        for m, f in enumerate(fields):
+            f.a[...] = la[:, :, m]
+            self._physical(f)
+
+    def _physical(self, f: Field) -> None:
+        G = self.G
+        a = f.a
+        for s, lo, axis_n in (("left", True, self.nxl), ("right", False, self.nxl)):
+            if self._touches[s]:
+                rule = f.rules[s]
+                fn = ghosts.fill_low if lo else ghosts.fill_high
+                fn(a, G, axis_n, f.loc == "x", _RULE_CODE[rule.kind], f._side_values[s])
+        for s, lo, axis_n in (("bottom", True, self.nyl), ("top", False, self.nyl)):
+            if self._touches[s]:
+                rule = f.rules[s]
+                fn = ghosts.fill_low if lo else ghosts.fill_high
+                fn(a.T, G, axis_n, f.loc == "y", _RULE_CODE[rule.kind], f._side_values[s])
+
+    def _dof(self, k: int):
+        if k not in self._da_dof:
+            self._da_dof[k] = self.da.duplicate(dof=k)
+        return self._da_dof[k]
+
+    def _vec_pair(self, k: int):
+        if k not in self._vecs:
+            da = self._dof(k)
+            self._vecs[k] = (da.createGlobalVec(), da.createLocalVec())
+        return self._vecs[k]
+
+    # ------------------------------------------------------------ reductions
+    def sum(self, x):
+        """Global sum over ranks of a number or array (element-wise)."""
+        return _allreduce(self.comm, x, "sum")
+
+    def max(self, x):
+        """Global maximum over ranks."""
+        return _allreduce(self.comm, x, "max")
+
+    def min(self, x):
+        """Global minimum over ranks."""
+        return _allreduce(self.comm, x, "min")
+
+    # ----------------------------------------------------- PETSc and testing
+    @property
+    def global_index(self) -> np.ndarray:
+        """PETSc global index of each local cell (ghosts included), -1 outside the domain."""
+        if self._global_index is None:
+            idx = self.da.getLGMap().getIndices().astype(np.int64)
+            self._global_index = idx.reshape(self.shape_local)
+        return self._global_index
+
+    def create_global_vec(self):
+        """A PETSc global vector with this grid's ownership (one value per owned cell)."""
+        return self.da.createGlobalVec()
+
+    def gather(self, f) -> np.ndarray:
+        """The global (ny, nx) array of a field's owned values, on every rank (tests, output)."""
+        a = f.a if isinstance(f, Field) else f
+        (i0, i1), (j0, j1) = self.own
+        blocks = self.comm.allgather((i0, j0, np.ascontiguousarray(a[self.interior])))
+        out = np.empty((self.ny, self.nx), dtype=a.dtype)
+        for bi, bj, blk in blocks:
+            out[bj:bj + blk.shape[0], bi:bi + blk.shape[1]] = blk
+        return out
+
+    def scatter(self, f, global_array: np.ndarray) -> None:
+        """Set a field's owned values from a global (ny, nx) array (same on every rank)."""
+        a = f.a if isinstance(f, Field) else f
+        (i0, i1), (j0, j1) = self.own
+        a[self.interior] = global_array[j0:j1, i0:i1]
+
+    def cell_centres(self):
+        """Meshgrid (X, Y) of the local array's cell centres, ghosts included, shape_local."""
+        return np.meshgrid(self.xc, self.yc)
+
+    def describe(self) -> str:
+        return (f"grid {self.nx}x{self.ny} cells over [{self.x0}, {self.x1}] x [{self.y0}, {self.y1}] m, "
+                f"dx = {self.dx:.4g} m, {self.comm.size} rank(s) as {self.proc_sizes[0]}x{self.proc_sizes[1]}, "
+                f"ghost width {self.G}; sides: " + ", ".join(f"{s}={v!r}" for s, v in self.sides.items()))
+
+
+def _allreduce(comm, x, op):
+    from mpi4py import MPI
+    mop = {"sum": MPI.SUM, "max": MPI.MAX, "min": MPI.MIN}[op]
+    if np.isscalar(x) or np.ndim(x) == 0:
+        return comm.allreduce(x.item() if hasattr(x, "item") else x, op=mop)
+    x = np.ascontiguousarray(x)
+    out = np.empty_like(x)
+    comm.Allreduce(x, out, op=mop)
+    return out
