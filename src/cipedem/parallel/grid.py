@@ -111,9 +111,13 @@ class Grid:
         for nax, p in ((nx, periodic[0]), (ny, periodic[1])):
             if p and nax < self.G:
                 raise ValueError(f"n: a periodic axis needs at least ghost={self.G} cells, got {nax}")
-        self.da = PETSc.DMDA().create(dim=2, sizes=(nx, ny), dof=1, stencil_width=self.G,
-                                      stencil_type=PETSc.DMDA.StencilType.BOX,
-                                      boundary_type=btype, proc_sizes=proc_sizes, comm=comm)
+        try:
+            self.da = PETSc.DMDA().create(dim=2, sizes=(nx, ny), dof=1, stencil_width=self.G,
+                                          stencil_type=PETSc.DMDA.StencilType.BOX,
+                                          boundary_type=btype, proc_sizes=proc_sizes, comm=comm)
+        except PETSc.Error as err:
+            raise ValueError(f"n = {n} cannot be split over {comm.size} rank(s) (proc_sizes={proc_sizes}) "
+                             f"with blocks at least ghost = {self.G} cells wide: use more cells or fewer ranks") from err
         (xs, ys), (xm, ym) = self.da.getCorners()
         self.own = ((xs, xs + xm), (ys, ys + ym))
         self.nxl, self.nyl = xm, ym
@@ -182,12 +186,22 @@ class Grid:
         G, (ym, xm) = self.G, (self.nyl, self.nxl)
         ga = gv.getArray().reshape(ym, xm, k)
         for m, f in enumerate(fields):
+            self._boundary_nodes(f)
             ga[:, :, m] = f.a[G:G + ym, G:G + xm]
         da.globalToLocal(gv, lv)
         la = lv.getArray(readonly=True).reshape(ym + 2 * G, xm + 2 * G, k)
         for m, f in enumerate(fields):
             f.a[...] = la[:, :, m]
             self._physical(f)
+
+    def _boundary_nodes(self, f: Field) -> None:
+        # A face field's node on the low side (u at x0, v at y0) is owned; a Dirichlet rule
+        # sets it before the exchange, so neighbours see the boundary value in their ghosts.
+        G = self.G
+        if f.loc == "x" and self._touches["left"] and f.rules["left"].kind == "odd":
+            f.a[:, G] = f._side_values["left"]
+        if f.loc == "y" and self._touches["bottom"] and f.rules["bottom"].kind == "odd":
+            f.a[G, :] = f._side_values["bottom"]
 
     def _physical(self, f: Field) -> None:
         G = self.G

@@ -1,0 +1,164 @@
+"""Halo fill: neighbour values and boundary ghosts against hand-computed values, on 1-3 ranks.
+
+Each field holds a distinct value per global index, F(i, j) = 1000 i + j + 0.25.  The expected
+local array (ghosts included) is built here independently of the kernels: indices inside the
+domain (or wrapped, on a periodic axis) take F; indices outside a physical side take the rule
+of that side, x first and then y (DESIGN: corners are the y-rule applied to x-ghosts).
+"""
+import numpy as np
+import pytest
+
+from cipedem.testing import run_mpi
+
+F = lambda i, j: 1000.0 * i + j + 0.25  # noqa: E731
+
+
+def _rule_value(gi, n, face, lo, hi, at):
+    """Spec value at global index ``gi`` of one axis; ``at(m)`` gives the in-range value at m."""
+    if face:
+        if gi == 0 and lo[0] == "odd":
+            return lo[1] + 0 * at(0)
+        if 0 <= gi < n:
+            return at(gi)
+        if gi < 0:
+            kind, v = lo
+            m = -gi
+            return {"even": lambda: at(m), "odd": lambda: 2 * v - at(m), "copy": lambda: at(0)}[kind]()
+        kind, v = hi
+        if gi == n:
+            return v + 0 * at(0) if kind == "odd" else at(n - 1)
+        m = 2 * n - gi
+        return {"even": lambda: at(m), "odd": lambda: 2 * v - at(m), "copy": lambda: at(n - 1)}[kind]()
+    if 0 <= gi < n:
+        return at(gi)
+    kind, v = lo if gi < 0 else hi
+    m = -1 - gi if gi < 0 else 2 * n - 1 - gi
+    edge = 0 if gi < 0 else n - 1
+    return {"even": lambda: at(m), "odd": lambda: 2 * v - at(m), "copy": lambda: at(edge)}[kind]()
+
+
+def expected_local(grid, f):
+    """The whole local array of ``f`` (ghosts included) as the spec says it must be after halo."""
+    G, nx, ny = grid.G, grid.nx, grid.ny
+    (xs, _), (ys, _) = grid.own
+    i = np.arange(xs - G, xs + grid.nxl + G)
+    j = np.arange(ys - G, ys + grid.nyl + G)
+    r = {s: (rl.kind, rl.value) for s, rl in f.rules.items()}
+    jw = j % ny if grid.periodic[1] else np.clip(j, 0, ny - 1)
+    # x first, on every row (rows outside a physical y side are overwritten by the y pass)
+    a = np.empty((len(j), len(i)))
+    for p, gi in enumerate(i):
+        if grid.periodic[0]:
+            a[:, p] = F(gi % nx, jw)
+        else:
+            a[:, p] = _rule_value(gi, nx, f.loc == "x", r["left"], r["right"], lambda m: F(m, jw))
+    if not grid.periodic[1]:
+        b = a.copy()
+        for q, gj in enumerate(j):
+            b[q, :] = _rule_value(gj, ny, f.loc == "y", r["bottom"], r["top"],
+                                  lambda m: a[np.searchsorted(j, m), :])
+        a = b
+    return a
+
+
+def halo_scene(nx=9, ny=7, periodic_x=False, proc_sizes=None):
+    """Fill every kind of field and rule; return the worst deviation from the spec per field."""
+    from cipedem.parallel import boundary as bc
+    from cipedem.parallel.grid import Grid
+    if periodic_x:
+        sides = {"left": bc.Periodic(), "right": bc.Periodic(), "bottom": bc.FreeSlip(), "top": bc.Open(pressure=3.0)}
+    else:
+        sides = {"left": bc.NoSlip(), "right": bc.Outflow(), "bottom": bc.FreeSlip(), "top": bc.Open(pressure=3.0)}
+    grid = Grid(n=(nx, ny), extent=((0.0, 1.0), (0.0, 2.0)), ghost=3, sides=sides,
+                proc_sizes=tuple(proc_sizes) if proc_sizes else None)
+    fields = [grid.field("u", "x", "u"), grid.field("v", "y", "v"), grid.field("p", "c", "p"),
+              grid.field("s", "c", "scalar"),
+              grid.field("w", "c", "scalar", rules={"bottom": bc.Rule("dirichlet", -2.0)})]
+    (xs, _), (ys, _) = grid.own
+    out = {}
+    for f in fields:
+        ii = np.arange(xs - grid.G, xs + grid.nxl + grid.G)
+        jj = np.arange(ys - grid.G, ys + grid.nyl + grid.G)
+        f.a[...] = np.nan  # ghosts must all be written
+        f.a[grid.interior] = F(ii[None, :], jj[:, None])[grid.interior]
+    grid.halo(*fields)
+    once = [f.a.copy() for f in fields]
+    grid.halo(*fields)
+    for f, a1 in zip(fields, once):
+        exp = expected_local(grid, f)
+        err = np.nanmax(np.abs(f.a - exp)) if np.isfinite(f.a).all() else np.inf
+        out[f.name] = grid.max(float(err))
+        out[f.name + "_idempotent"] = grid.max(float(np.max(np.abs(f.a - a1))))
+    out["nprocs"] = grid.comm.size
+    return out
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("nprocs,proc_sizes", [(1, None), (2, (2, 1)), (2, (1, 2)), (3, None)])
+@pytest.mark.parametrize("periodic_x", [False, True])
+def test_halo_matches_hand_values(nprocs, proc_sizes, periodic_x):
+    r = run_mpi(nprocs, "tests.parallel.test_halo:halo_scene", periodic_x=periodic_x, proc_sizes=proc_sizes)
+    assert int(r["nprocs"]) == nprocs
+    for name in ("u", "v", "p", "s", "w"):
+        assert float(r[name]) == 0.0, f"{name}: ghost values differ from the spec by {float(r[name])}"
+        assert float(r[name + "_idempotent"]) == 0.0, f"{name}: halo is not idempotent"
+
+
+def test_boundary_rules_per_kind():
+    """The physical conditions map to the textbook ghost rules for each field kind."""
+    from cipedem.parallel import boundary as bc
+    assert bc.rule_for("left", bc.NoSlip(), "v", "y") == bc.Rule("odd", 0.0)
+    assert bc.rule_for("left", bc.FreeSlip(), "v", "y") == bc.Rule("even")
+    assert bc.rule_for("bottom", bc.FreeSlip(), "v", "y") == bc.Rule("odd", 0.0)
+    assert bc.rule_for("top", bc.Open(pressure=5.0), "p", "c") == bc.Rule("odd", 5.0)
+    assert bc.rule_for("right", bc.Outflow(), "u", "x") == bc.Rule("copy")
+    inflow = bc.Inflow(velocity=0.4, depth=0.3)
+    r = bc.rule_for("left", inflow, "u", "x")
+    assert r.kind == "odd" and np.allclose(r.value(np.array([0.1, 0.5])), [0.4, 0.4])
+    r = bc.rule_for("left", inflow, "levelset", "c")
+    assert np.allclose(r.value(np.array([0.1, 0.5])), [0.2, -0.2])
+
+
+def test_inflow_profile_on_the_grid():
+    """An inflow side sets u = U on the inflow face and the level set to h - y in its ghosts."""
+    from cipedem.parallel import boundary as bc
+    from cipedem.parallel.grid import Grid
+    grid = Grid(n=(6, 10), extent=((0.0, 0.6), (0.0, 1.0)),
+                sides={"left": bc.Inflow(velocity=0.5, depth=0.35), "right": bc.Outflow(), "top": bc.Open()})
+    u, ls = grid.field("u", "x", "u"), grid.field("phi", "c", "levelset")
+    grid.halo(u, ls)
+    G = grid.G
+    np.testing.assert_allclose(u.a[G:-G, G], 0.5)
+    # ghost at distance k below the face: 2 (h - y) - interior mirror, interior is 0
+    np.testing.assert_allclose(ls.a[G:-G, G - 1], 2 * (0.35 - grid.yc[G:-G]))
+
+
+def test_bad_grid_input_names_the_parameter():
+    from cipedem.parallel import boundary as bc
+    from cipedem.parallel.grid import Grid
+    with pytest.raises(ValueError, match="extent"):
+        Grid(n=(4, 4), extent=((1.0, 0.0), (0.0, 1.0)))
+    with pytest.raises(ValueError, match="Periodic"):
+        Grid(n=(4, 4), sides={"left": bc.Periodic()})
+    with pytest.raises(ValueError, match="depth"):
+        Grid(n=(4, 4), extent=((0, 1), (0, 1)), sides={"left": bc.Inflow(velocity=1.0, depth=2.0)})
+    with pytest.raises(ValueError, match="ghost"):
+        Grid(n=(2, 2), ghost=3, proc_sizes=(1, 1), sides={"left": bc.Periodic(), "right": bc.Periodic()})
+    with pytest.raises(ValueError, match="kind"):
+        Grid(n=(4, 4)).field("q", "c", "temperature")
+
+
+def reductions(values=(1.0, 2.0, 3.0)):
+    from cipedem.parallel.grid import Grid
+    grid = Grid(n=(12, 12))
+    r = grid.comm.rank
+    x = values[r % len(values)]
+    return {"sum": grid.sum(x), "max": grid.max(x), "min": grid.min(x),
+            "vec": grid.sum(np.array([x, 2 * x]))}
+
+
+@pytest.mark.mpi
+def test_reductions_three_ranks():
+    r = run_mpi(3, "tests.parallel.test_halo:reductions")
+    assert float(r["sum"]) == 6.0 and float(r["max"]) == 3.0 and float(r["min"]) == 1.0
+    np.testing.assert_array_equal(r["vec"], [6.0, 12.0])
