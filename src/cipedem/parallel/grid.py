@@ -257,9 +257,13 @@ class Grid:
     def gather(self, f) -> np.ndarray:
         """The global (ny, nx) array of a field's owned values, on every rank (tests, output)."""
         a = f.a if isinstance(f, Field) else f
+        return self.gather_owned(np.ascontiguousarray(a[self.interior]))
+
+    def gather_owned(self, block: np.ndarray) -> np.ndarray:
+        """The global (ny, nx, ...) array from each rank's owned block (nyl, nxl, ...)."""
         (i0, i1), (j0, j1) = self.own
-        blocks = self.comm.allgather((i0, j0, np.ascontiguousarray(a[self.interior])))
-        out = np.empty((self.ny, self.nx), dtype=a.dtype)
+        blocks = self.comm.allgather((i0, j0, block))
+        out = np.empty((self.ny, self.nx) + block.shape[2:], dtype=block.dtype)
         for bi, bj, blk in blocks:
             out[bj:bj + blk.shape[0], bi:bi + blk.shape[1]] = blk
         return out
