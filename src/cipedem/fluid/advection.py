@@ -1,0 +1,89 @@
+"""Advection phase of CIP-CUP (DESIGN.md §2.1 step 1): every advected quantity with its gradient.
+
+A :class:`CIPField` bundles a grid field f with its gradient fields (fx, fy), whose ghost
+rules follow from f's: the derivative normal to a side flips parity (even <-> odd about the
+boundary), the tangential one keeps it.  :func:`advect` runs the unsplit CIP kernel
+(:func:`cipedem.kernels.cip.advect_cip`) on the owned nodes; :func:`correct_gradients`
+applies ∇f += ∇(f^{n+1} - f*) after the non-advection phase.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..kernels import cip
+from ..parallel import boundary as bc
+
+
+def _derivative_rule(rule: bc.Rule, normal: bool) -> bc.Rule:
+    if rule.kind == "periodic":
+        return rule
+    if rule.kind == "copy":
+        return bc.Rule("copy")
+    if normal:
+        return bc.Rule("odd", 0.0) if rule.kind == "even" else bc.Rule("even")
+    return bc.Rule("even") if rule.kind == "even" else bc.Rule("odd", 0.0)
+
+
+class CIPField:
+    """A field f with its CIP gradients fx = ∂f/∂x, fy = ∂f/∂y, all on f's nodes."""
+
+    def __init__(self, grid, name, loc="c", kind="scalar", rules=None):
+        self.grid = grid
+        self.f = grid.field(name, loc=loc, kind=kind, rules=rules)
+        rx, ry = {}, {}
+        for s, r in self.f.rules.items():
+            along_x = s in ("left", "right")
+            rx[s] = _derivative_rule(r, normal=along_x)
+            ry[s] = _derivative_rule(r, normal=not along_x)
+        self.fx = grid.field(name + "_x", loc=loc, kind="scalar", rules=rx)
+        self.fy = grid.field(name + "_y", loc=loc, kind="scalar", rules=ry)
+        self.star = np.zeros_like(self.f.a)     # f* after advection (for the gradient correction)
+        self._tmp = [np.zeros_like(self.f.a) for _ in range(3)]
+        self.box = owned_box(grid, self.f)
+
+    def fields(self):
+        return (self.f, self.fx, self.fy)
+
+    def init_gradients(self):
+        """Gradients from central differences of f (start-up); f's ghosts must be filled."""
+        cip.central_gradient(self.f.a, self.grid.dx, self.grid.dy, self.fx.a, self.fy.a)
+
+
+def owned_box(grid, f):
+    """Index box [j0, j1) x [i0, i1) of the nodes this rank advances for field ``f``.
+
+    The owned nodes, plus the boundary face of an open top for v: its normal velocity is an
+    unknown of the flow there (it is set by the pressure, not by a ghost rule).
+    """
+    G = grid.G
+    j0, j1, i0, i1 = G, G + grid.nyl, G, G + grid.nxl
+    if f.loc == "y" and isinstance(grid.sides["top"], bc.Open) and grid.own[1][1] == grid.ny:
+        j1 += 1
+    return j0, j1, i0, i1
+
+
+def advect(cf: CIPField, u_at, v_at, dt):
+    """CIP advection of (f, fx, fy) by the velocity sampled at f's nodes; stores f* in cf.star.
+
+    Ghosts of f, fx, fy and of the velocities must be filled.  Leaves the ghosts stale.
+    """
+    g = cf.grid
+    j0, j1, i0, i1 = cf.box
+    fo, fxo, fyo = cf._tmp
+    cip.advect_cip(cf.f.a, cf.fx.a, cf.fy.a, u_at, v_at, dt, g.dx, g.dy, j0, j1, i0, i1, fo, fxo, fyo)
+    sl = (slice(j0, j1), slice(i0, i1))
+    cf.f.a[sl] = fo[sl]
+    cf.fx.a[sl] = fxo[sl]
+    cf.fy.a[sl] = fyo[sl]
+
+
+def remember(cf: CIPField):
+    """Keep f* (ghosts filled) for the gradient correction after the non-advection phase."""
+    cf.star[...] = cf.f.a
+
+
+def correct_gradients(cf: CIPField):
+    """∇f += ∇(f^{n+1} - f*) on the owned nodes (f^{n+1} and f* with filled ghosts)."""
+    g = cf.grid
+    j0, j1, i0, i1 = cf.box
+    cip.gradient_correction(cf.fx.a, cf.fy.a, cf.f.a, cf.star, g.dx, g.dy, j0, j1, i0, i1)

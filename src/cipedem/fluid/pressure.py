@@ -1,0 +1,85 @@
+"""Pressure stage of C-CUP: equation (6) assembled every step on the DMDA and solved by KSP.
+
+The matrix values come from :mod:`cipedem.kernels.pressure` (numba) and reach PETSc in one
+``setValuesCSR`` call per step; the sparsity pattern is fixed at start-up.  The Krylov
+solver has the options prefix ``pressure_``: CG preconditioned by hypre BoomerAMG unless the
+options database says otherwise (``-pressure_ksp_type gmres -pressure_pc_type gamg`` ...).
+"""
+from __future__ import annotations
+
+import numpy as np
+from petsc4py import PETSc
+
+from ..kernels import pressure as pk
+from ..parallel import boundary as bc
+
+SIDE_ORDER = ("left", "right", "bottom", "top")
+
+
+class PressureSolver:
+    """Assembles and solves (6) for the cell-centred pressure of ``grid``."""
+
+    def __init__(self, grid, prefix="pressure_", rtol=1e-8, atol=1e-10, max_it=500):
+        if rtol <= 0 or atol < 0:
+            raise ValueError("rtol must be > 0 and atol >= 0")
+        self.grid = grid
+        G = grid.G
+        self.dirichlet = np.array([isinstance(grid.sides[s], bc.Open) for s in SIDE_ORDER], dtype=np.bool_)
+        self.p_bound = np.array([getattr(grid.sides[s], "pressure", 0.0) for s in SIDE_ORDER])
+        self.indptr, self.cols = pk.csr_pattern(grid.global_index, G, grid.nyl, grid.nxl)
+        self.vals = np.zeros(self.cols.shape[0])
+        n = grid.nxl * grid.nyl
+        N = grid.nx * grid.ny
+        self.A = PETSc.Mat().createAIJ(size=((n, N), (n, N)), comm=grid.petsc_comm)
+        self.A.setPreallocationCSR((self.indptr, self.cols))
+        self.A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, True)
+        self.b = grid.create_global_vec()
+        self.x = grid.create_global_vec()
+        self.ksp = PETSc.KSP().create(comm=grid.petsc_comm)
+        self.ksp.setOptionsPrefix(prefix)
+        self.ksp.setType("cg")
+        self.ksp.getPC().setType("hypre")
+        opts = PETSc.Options()
+        if not opts.hasName(prefix + "pc_hypre_type"):
+            opts.setValue(prefix + "pc_hypre_type", "boomeramg")
+        self.ksp.setTolerances(rtol=rtol, atol=atol, max_it=max_it)
+        self.ksp.setInitialGuessNonzero(True)
+        self.ksp.setOperators(self.A)
+        self.ksp.setFromOptions()
+        self.iterations = 0
+        self.residual = 0.0
+        self.nsolves = 0
+
+    def assemble(self, rho, kinv, dt):
+        """Matrix of (6) for density ρ* and compressibility 1/K (local arrays with ghosts)."""
+        g = self.grid
+        pk.assemble_values(rho, kinv, g.global_index, g.G, g.nyl, g.nxl, g.dx, g.dy, dt,
+                           self.dirichlet, self.vals)
+        self.A.setValuesCSR(self.indptr, self.cols, self.vals)
+        self.A.assemble()
+        self.ksp.setOperators(self.A)
+
+    def set_rhs(self, p_old, kinv, rho, u, v, dt):
+        g = self.grid
+        b = self.b.getArray()
+        pk.rhs_values(p_old, kinv, rho, u, v, g.global_index, g.G, g.nyl, g.nxl, g.dx, g.dy, dt,
+                      self.dirichlet, self.p_bound, b)
+
+    def set_rhs_array(self, values):
+        """Right-hand side given directly on the owned cells (tests: manufactured solutions)."""
+        self.b.getArray()[:] = np.asarray(values).ravel()
+
+    def solve(self, p):
+        """Solve with p's owned values as the initial guess; writes the solution into p."""
+        g = self.grid
+        self.x.getArray()[:] = p.a[g.interior].ravel()
+        self.ksp.solve(self.b, self.x)
+        reason = self.ksp.getConvergedReason()
+        self.iterations = self.ksp.getIterationNumber()
+        self.residual = self.ksp.getResidualNorm()
+        self.nsolves += 1
+        if reason < 0:
+            raise RuntimeError(f"pressure KSP diverged (reason {reason}) after {self.iterations} iterations, "
+                               f"residual {self.residual:.3e}")
+        p.a[g.interior] = self.x.getArray(readonly=True).reshape(g.nyl, g.nxl)
+        return self.iterations, self.residual

@@ -1,0 +1,245 @@
+"""The CIP-CUP fluid stage: solid, liquid and gas on one MAC grid (DESIGN.md §2.1, eqs. 1–7).
+
+One step of :meth:`FluidSolver.step` (the fluid part of Fig. 3):
+
+1. Δt from the CFL, viscous and gravity limits (§2.4);
+2. advection phase: CIP of u, v (with gradients) and of the level set ψ (eqs. 1, 3);
+   ψ is reinitialised and shifted to conserve the liquid volume (:mod:`.levelset`);
+3. phase functions φ_l = (1 - φ_s) H_ε(ψ), φ_g = 1 - φ_s - φ_l and mixture ρ*, μ, 1/K;
+   φ_s is a given field (fixed obstacle) that the coupling stage will overwrite (eq. 33);
+4. explicit forces: viscous stress (7), gravity and the external force field ``f_ext``
+   (N/m³ at cell centres; the coupling's eq. 35 goes there) give u**;
+5. C-CUP pressure equation (6) on ρ*, solved by KSP (prefix ``pressure_``);
+6. projection u^{n+1} = u** - Δt ∇p^{n+1}/ρ_f; a fixed solid holds its faces still;
+7. gradient correction of u, v by the non-advection change (Yabe et al. 2001).
+
+Note on ordering: the paper solves (6) before the viscous stage (7).  We put gravity, the
+viscous and the external forces in u** *before* the pressure solve so the pressure
+balances them within the step (exact discrete hydrostatics: a still tank stays still); the
+viscous and coupling terms are the paper's, only their place in the split moves.
+
+Boundaries come from the grid's sides (no-slip, free-slip, open, inflow, outflow) through
+ghost cells.  On an open top the normal velocity on the boundary face is an unknown (set
+by the atmospheric pressure through (6)), so the solver keeps that face row through halos.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..kernels import cip as cipk
+from ..kernels import levelset as lsk
+from ..kernels import pressure as pk
+from ..kernels import viscosity as vk
+from ..parallel import boundary as bc
+from . import diagnostics
+from .advection import CIPField, advect, correct_gradients, owned_box, remember
+from .levelset import LevelSet
+from .pressure import PressureSolver
+from .timestep import fluid_dt
+
+WATER = dict(rho=1000.0, mu=1.0e-3, c=1500.0)
+AIR = dict(rho=1.2, mu=1.8e-5, c=340.0)
+
+
+class FluidSolver:
+    """CIP-CUP solver for liquid (level set), gas and a given solid phase on ``grid``.
+
+    Parameters (SI): liquid/gas/solid density, viscosity and sound speed; ``gravity``;
+    ``cfl``; ``dt_max``; level-set options (``eps_cells``, ``reinit_iters``,
+    ``reinit_every``, ``mass_correction``); pressure tolerances (``ksp_rtol``,
+    ``ksp_atol``; any ``-pressure_*`` PETSc option overrides); stop limits ``u_limit``
+    (m/s) and ``drift_limit`` (relative liquid-volume change); ``log_every`` steps (0: quiet).
+    """
+
+    def __init__(self, grid, liquid=WATER, gas=AIR, solid=dict(rho=1000.0, mu=1.0, c=1500.0),
+                 gravity=(0.0, -9.81), cfl=0.25, dt_max=1e-2, eps_cells=1.5, reinit_iters=0,
+                 reinit_every=1, mass_correction=True, ksp_rtol=1e-8, ksp_atol=1e-12,
+                 u_limit=100.0, drift_limit=0.05, log_every=0, fixed_solid=True, viscous=True,
+                 log=print):
+        for name, ph in (("liquid", liquid), ("gas", gas), ("solid", solid)):
+            for key in ("rho", "mu", "c"):
+                if key not in ph or not ph[key] >= 0:
+                    raise ValueError(f"{name}: need rho, mu, c >= 0, got {ph}")
+            if ph["rho"] <= 0 or ph["c"] <= 0:
+                raise ValueError(f"{name}: rho and c must be > 0, got {ph}")
+        if not 0 < cfl <= 1:
+            raise ValueError(f"cfl must be in (0, 1], got {cfl}")
+        self.grid = g = grid
+        self.liquid, self.gas, self.solid = dict(liquid), dict(gas), dict(solid)
+        self.gravity = tuple(float(x) for x in gravity)
+        self.cfl, self.dt_max = float(cfl), float(dt_max)
+        self.u_limit, self.drift_limit = float(u_limit), float(drift_limit)
+        self.log_every, self.log = int(log_every), log
+        self.fixed_solid, self.viscous = bool(fixed_solid), bool(viscous)
+
+        self.u = CIPField(g, "u", loc="x", kind="u")
+        self.v = CIPField(g, "v", loc="y", kind="v")
+        self.ls = LevelSet(g, eps_cells=eps_cells, reinit_iters=reinit_iters,
+                           reinit_every=reinit_every, mass_correction=mass_correction)
+        self.p = g.field("p", loc="c", kind="p")
+        self.phi_s = g.field("phi_s", loc="c", kind="scalar")
+        self.f_ext_x = np.zeros(g.shape_local)   # coupling force density (N/m³), cell centres
+        self.f_ext_y = np.zeros(g.shape_local)
+        shp = g.shape_local
+        self.phi_l, self.rho, self.mu, self.kinv = (np.zeros(shp) for _ in range(4))
+        self.uc, self.vc, self.v_at_u, self.u_at_v = (np.zeros(shp) for _ in range(4))
+        self._uo, self._vo = np.zeros(shp), np.zeros(shp)
+        self.weight = np.zeros(shp)
+        self.pressure = PressureSolver(g, rtol=ksp_rtol, atol=ksp_atol)
+        self.ub, self.vb = np.array(self.u.box), np.array(self.v.box)
+        self._keep_top = self.v.box[1] > g.G + g.nyl   # open top: keep the boundary-face row
+        self.t, self.nstep, self.dt = 0.0, 0, None
+        self.V0 = None
+        self.timers = dict(advection=0.0, assembly=0.0, solve=0.0, rest=0.0)
+        self.history = []
+        self.last = {}
+
+    # ------------------------------------------------------------------ set-up
+    def set_state(self, psi, u=None, v=None, phi_s=None):
+        """Initial level set ψ (local array with ghosts, > 0 in liquid), velocities, solid field."""
+        g = self.grid
+        if phi_s is not None:
+            self.phi_s.a[...] = phi_s
+        g.halo(self.phi_s)
+        if u is not None:
+            self.u.f.a[...] = u
+        if v is not None:
+            self.v.f.a[...] = v
+        self._halo(self.u.f, self.v.f)
+        for cf in (self.u, self.v):
+            cf.init_gradients()
+        self._halo(self.u.fx, self.u.fy, self.v.fx, self.v.fy)
+        self.weight[...] = (1.0 - self.phi_s.a) * g.dx * g.dy
+        self.ls.set(psi, self.weight)
+        self._properties()
+        self.V0 = self.ls.target_volume
+
+    # ----------------------------------------------------------------- helpers
+    def _halo(self, *fields):
+        """grid.halo, keeping the open-top boundary face of v-located fields (an unknown there)."""
+        g, k = self.grid, self.grid.G + self.grid.nyl
+        keep = [(f, f.a[k].copy()) for f in fields if self._keep_top and f.loc == "y"]
+        g.halo(*fields)
+        for f, row in keep:
+            f.a[k] = row
+
+    def _properties(self):
+        L, Gs, S = self.liquid, self.gas, self.solid
+        lsk.phase_properties(self.ls.a, self.phi_s.a, self.ls.eps, L["rho"], Gs["rho"], S["rho"],
+                             L["mu"], Gs["mu"], S["mu"], L["rho"] * L["c"] ** 2, Gs["rho"] * Gs["c"] ** 2,
+                             S["rho"] * S["c"] ** 2, self.phi_l, self.rho, self.mu, self.kinv)
+
+    def _nu_max(self):
+        return max(ph["mu"] / ph["rho"] for ph in (self.liquid, self.gas)) if self.viscous else 0.0
+
+    # -------------------------------------------------------------------- step
+    def step(self, dt=None):
+        """Advance one fluid step; returns the diagnostics dict (and raises FluidStop)."""
+        g, G = self.grid, self.grid.G
+        t0 = time.perf_counter()
+        if dt is None:
+            um = g.max(float(np.abs(self.u.f.a[g.interior]).max()))
+            vm = g.max(float(np.abs(self.v.f.a[g.interior]).max()))
+            dt = fluid_dt(um, vm, self._nu_max(), g.dx, g.dy, self.gravity, cfl=self.cfl,
+                          dt_max=self.dt_max, dt_prev=self.dt)
+        self.dt = dt
+        # 1. advection phase (eqs. 1, 3): CIP of u, v, ψ with gradients
+        self._halo(*self.u.fields(), *self.v.fields(), *self.ls.psi.fields())
+        cipk.staggered_velocities(self.u.f.a, self.v.f.a, self.uc, self.vc, self.v_at_u, self.u_at_v)
+        advect(self.u, self.u.f.a, self.v_at_u, dt)
+        advect(self.v, self.u_at_v, self.v.f.a, dt)
+        # ψ: advection, reinitialisation, volume-conserving shift (halo'd on return)
+        self.ls.step(self.uc, self.vc, dt, self.weight)
+        self._halo(self.u.f, self.v.f)
+        remember(self.u)
+        remember(self.v)
+        t1 = time.perf_counter()
+        # 2. phase functions and ρ*, μ, 1/K from the advected interface and φ_s
+        self._properties()
+        # 3. explicit forces: viscous stress (7), gravity, external force field -> u**
+        gx, gy = self.gravity
+        vk.explicit_forces(self.u.f.a, self.v.f.a, self.mu, self.rho, self.f_ext_x, self.f_ext_y, dt,
+                           g.dx, g.dy, gx, gy, self.viscous, self.ub, self.vb, self._uo, self._vo)
+        for cf, o in ((self.u, self._uo), (self.v, self._vo)):
+            j0, j1, i0, i1 = cf.box
+            cf.f.a[j0:j1, i0:i1] = o[j0:j1, i0:i1]
+        self._halo(self.u.f, self.v.f)
+        t2 = time.perf_counter()
+        # 4. C-CUP pressure equation (6) on ρ*
+        self.pressure.assemble(self.rho, self.kinv, dt)
+        self.pressure.set_rhs(self.p.a, self.kinv, self.rho, self.u.f.a, self.v.f.a, dt)
+        t3 = time.perf_counter()
+        its, res = self.pressure.solve(self.p)
+        t4 = time.perf_counter()
+        g.halo(self.p)
+        # 5. projection and the fixed solid
+        pk.project(self.u.f.a, self.v.f.a, self.p.a, self.rho, dt, g.dx, g.dy, self.ub, self.vb)
+        if self.fixed_solid:
+            vk.hold_solid(self.u.f.a, self.v.f.a, self.phi_s.a, self.ub, self.vb)
+        self._halo(self.u.f, self.v.f)
+        # 6. gradient correction from the non-advection change
+        correct_gradients(self.u)
+        correct_gradients(self.v)
+        self.t += dt
+        self.nstep += 1
+        d = self.diagnose(its, res)
+        t5 = time.perf_counter()
+        tm = self.timers
+        tm["advection"] += t1 - t0
+        tm["assembly"] += t3 - t2
+        tm["solve"] += t4 - t3
+        tm["rest"] += (t2 - t1) + (t5 - t4)
+        if self.log_every and (self.nstep % self.log_every == 0 or self.nstep == 1):
+            if g.comm.rank == 0:
+                if self.nstep == 1:
+                    self.log(diagnostics.HEADER)
+                self.log(diagnostics.format_line(d))
+        diagnostics.check(d, self.u_limit, self.drift_limit)
+        return d
+
+    def diagnose(self, its=0, res=0.0):
+        """t, Δt, CFL, phase volumes and drift, max|∇·u|, KSP figures, kinetic energy."""
+        g, G = self.grid, self.grid.G
+        j0, j1, i0, i1 = G, G + g.nyl, G, G + g.nxl
+        cipk.staggered_velocities(self.u.f.a, self.v.f.a, self.uc, self.vc, self.v_at_u, self.u_at_v)
+        um, vm, ke, vl, vs = vk.flow_stats(self.u.f.a, self.v.f.a, self.uc, self.vc, self.rho, self.phi_l,
+                                           self.phi_s.a, g.dx, g.dy, j0, j1, i0, i1)
+        dmax = pk.divergence_max(self.u.f.a, self.v.f.a, g.dx, g.dy, j0, j1, i0, i1)
+        um, vm, dmax = g.max(np.array([um, vm, dmax]))
+        ke, vl, vs = g.sum(np.array([ke, vl, vs]))
+        area = (g.x1 - g.x0) * (g.y1 - g.y0)
+        dt = self.dt or 0.0
+        d = dict(step=self.nstep, t=self.t, dt=dt, cfl=dt * max(um / g.dx, vm / g.dy),
+                 V_liquid=vl, V_gas=area - vl - vs, V_solid=vs,
+                 drift=(vl - self.V0) / self.V0 if self.V0 else 0.0, max_div=dmax,
+                 ksp_its=int(its), ksp_res=float(res), KE=ke, umax=max(um, vm),
+                 ls_shift=self.ls.last_shift)
+        self.last = d
+        return d
+
+    def run(self, t_end, callback=None, max_steps=10 ** 9):
+        """Step to ``t_end`` (the last step is shortened to land on it); ``callback(solver, d)``."""
+        while self.t < t_end - 1e-12 and self.nstep < max_steps:
+            dt = None
+            if self.dt is not None:
+                g = self.grid
+                um = g.max(float(np.abs(self.u.f.a[g.interior]).max()))
+                vm = g.max(float(np.abs(self.v.f.a[g.interior]).max()))
+                dt = fluid_dt(um, vm, self._nu_max(), g.dx, g.dy, self.gravity, cfl=self.cfl,
+                              dt_max=self.dt_max, dt_prev=self.dt)
+                dt = min(dt, t_end - self.t)
+            d = self.step(dt)
+            if callback is not None:
+                callback(self, d)
+        return self.last
+
+    def describe(self):
+        L, Gs, S = self.liquid, self.gas, self.solid
+        return (f"FluidSolver (CIP-CUP): liquid rho={L['rho']} mu={L['mu']} C={L['c']}; gas rho={Gs['rho']} "
+                f"mu={Gs['mu']} C={Gs['c']}; solid rho={S['rho']} C={S['c']}; g={self.gravity}; cfl={self.cfl}; "
+                f"level set eps={self.ls.eps:.3g} m, reinit {self.ls.reinit_iters} sweeps/"
+                f"{self.ls.reinit_every} steps, mass correction {'on' if self.ls.mass_correction else 'off'}; "
+                f"viscous {'on' if self.viscous else 'off'}; pressure KSP {self.pressure.ksp.getType()}"
+                f"+{self.pressure.ksp.getPC().getType()}")

@@ -1,0 +1,25 @@
+"""Adaptive fluid time step Δt_c (DESIGN.md §2.4): CFL, viscous and gravity-wave limits."""
+import math
+
+
+def fluid_dt(umax, vmax, nu_max, dx, dy, gravity, cfl=0.25, visc=0.2, dt_max=1e-2, dt_prev=None,
+             growth=1.2):
+    """Δt = min(cfl·min(Δx/|u|, Δy/|v|), visc·min(Δx,Δy)²/ν, cfl·√(h/|g|), dt_max, growth·Δt_prev).
+
+    The √(h/|g|) limit keeps a fluid starting from rest (dam break) from jumping a cell in
+    its first steps, before |u| says so; the growth cap keeps Δt from oscillating.
+    """
+    h = min(dx, dy)
+    dt = dt_max
+    if umax > 0:
+        dt = min(dt, cfl * dx / umax)
+    if vmax > 0:
+        dt = min(dt, cfl * dy / vmax)
+    if nu_max > 0:
+        dt = min(dt, visc * h * h / nu_max)
+    gmag = math.hypot(*gravity)
+    if gmag > 0:
+        dt = min(dt, cfl * math.sqrt(h / gmag))
+    if dt_prev is not None:
+        dt = min(dt, growth * dt_prev)
+    return dt

@@ -1,0 +1,110 @@
+"""Level-set kernels: smoothed Heaviside, reinitialisation, volume for the mass correction.
+
+The liquid–gas interface is the zero level of ψ (ψ > 0 in the liquid), a signed distance.
+The liquid phase function is the smoothed Heaviside of the paper's level-set treatment
+(Sussman, Smereka & Osher 1994, J. Comput. Phys. 114:146):
+
+    H_ε(ψ) = 0                                     ψ < -ε
+           = ½ [1 + ψ/ε + sin(π ψ/ε)/π]            |ψ| ≤ ε
+           = 1                                     ψ > ε
+
+Reinitialisation solves ∂ψ/∂τ + S(ψ0)(|∇ψ| - 1) = 0 with Godunov's upwind gradient and the
+Russo & Smereka (2000, J. Comput. Phys. 163:51) sub-cell fix next to the interface, which
+keeps the zero level where it is.
+"""
+import math
+
+import numba as nb
+import numpy as np
+
+
+@nb.njit(cache=True, fastmath=True)
+def heaviside(psi, eps):
+    """Smoothed Heaviside H_ε(ψ) (scalar)."""
+    if psi < -eps:
+        return 0.0
+    if psi > eps:
+        return 1.0
+    return 0.5 * (1.0 + psi / eps + math.sin(math.pi * psi / eps) / math.pi)
+
+
+@nb.njit(cache=True, fastmath=True)
+def heaviside_prime(psi, eps):
+    """dH_ε/dψ (scalar)."""
+    if psi < -eps or psi > eps:
+        return 0.0
+    return 0.5 / eps * (1.0 + math.cos(math.pi * psi / eps))
+
+
+@nb.njit(cache=True, fastmath=True)
+def shifted_volume(psi, weight, shift, eps, j0, j1, i0, i1):
+    """(Σ w H_ε(ψ+δ), Σ w H_ε'(ψ+δ)) over the box: value and derivative for Newton on δ."""
+    vol = 0.0
+    dvol = 0.0
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            s = psi[j, i] + shift
+            vol += weight[j, i] * heaviside(s, eps)
+            dvol += weight[j, i] * heaviside_prime(s, eps)
+    return vol, dvol
+
+
+@nb.njit(cache=True, fastmath=True)
+def add_constant(a, c, j0, j1, i0, i1):
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            a[j, i] += c
+
+
+@nb.njit(cache=True, fastmath=True)
+def reinit_step(psi, psi0, dx, dy, dtau, j0, j1, i0, i1, out):
+    """One explicit reinitialisation sweep (first-order Godunov + Russo–Smereka sub-cell fix)."""
+    h = min(dx, dy)
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            p0 = psi0[j, i]
+            p = psi[j, i]
+            # interface cell if ψ0 changes sign with a neighbour
+            near = (p0 * psi0[j, i - 1] <= 0.0 or p0 * psi0[j, i + 1] <= 0.0
+                    or p0 * psi0[j - 1, i] <= 0.0 or p0 * psi0[j + 1, i] <= 0.0)
+            if near:
+                gx = max(abs(psi0[j, i + 1] - psi0[j, i - 1]) * 0.5,
+                         abs(psi0[j, i + 1] - p0), abs(p0 - psi0[j, i - 1]), 1e-12 * h) / dx
+                gy = max(abs(psi0[j + 1, i] - psi0[j - 1, i]) * 0.5,
+                         abs(psi0[j + 1, i] - p0), abs(p0 - psi0[j - 1, i]), 1e-12 * h) / dy
+                dist = p0 / math.sqrt(gx * gx + gy * gy)
+                sgn = 1.0 if p0 > 0.0 else (-1.0 if p0 < 0.0 else 0.0)
+                out[j, i] = p - dtau / h * (sgn * abs(p) - dist)
+            else:
+                a = (p - psi[j, i - 1]) / dx
+                b = (psi[j, i + 1] - p) / dx
+                c = (p - psi[j - 1, i]) / dy
+                d = (psi[j + 1, i] - p) / dy
+                if p0 > 0.0:
+                    g2 = (max(max(a, 0.0) ** 2, min(b, 0.0) ** 2)
+                          + max(max(c, 0.0) ** 2, min(d, 0.0) ** 2))
+                    out[j, i] = p - dtau * (math.sqrt(g2) - 1.0)
+                else:
+                    g2 = (max(min(a, 0.0) ** 2, max(b, 0.0) ** 2)
+                          + max(min(c, 0.0) ** 2, max(d, 0.0) ** 2))
+                    out[j, i] = p + dtau * (math.sqrt(g2) - 1.0)
+
+
+@nb.njit(cache=True, fastmath=True)
+def phase_properties(psi, phi_s, eps, rho_l, rho_g, rho_s, mu_l, mu_g, mu_s, K_l, K_g, K_s,
+                     phi_l, rho, mu, kinv):
+    """Phase functions and mixture properties on every node (ghosts included).
+
+    φ_l = (1 - φ_s) H_ε(ψ), φ_g = 1 - φ_s - φ_l;  ρ = Σ φ_I ρ_I,  μ = Σ φ_I μ_I,
+    1/K = Σ φ_I / (ρ_I C_I²)  (Wood's mixture compressibility; K = ρ C² enters eq. 6).
+    """
+    ny, nx = psi.shape
+    for j in range(ny):
+        for i in range(nx):
+            s = phi_s[j, i]
+            l = (1.0 - s) * heaviside(psi[j, i], eps)
+            g = 1.0 - s - l
+            phi_l[j, i] = l
+            rho[j, i] = l * rho_l + g * rho_g + s * rho_s
+            mu[j, i] = l * mu_l + g * mu_g + s * mu_s
+            kinv[j, i] = l / K_l + g / K_g + s / K_s

@@ -1,0 +1,118 @@
+"""C-CUP pressure equation (6) on the MAC grid: CSR assembly, right-hand side, projection.
+
+Equation (6), multiplied by -ΔV (ΔV = Δx Δy) so that the matrix is symmetric positive definite:
+
+    Σ_faces (A_f / h_f) (p_P - p_N) / ρ_f  +  ΔV p_P / (K Δt²)  =  ΔV [p^n / (K Δt²) - ∇·u** / Δt],
+
+with ρ_f = ½ (ρ_P + ρ_N) on each face, K = ρ C_s² the mixture bulk modulus (1/K = Σ φ_I / K_I)
+and u** the velocity after advection and the explicit forces.  A neighbour outside the
+domain (global index -1) is a wall/inflow/outflow face (∂p/∂n = 0: no term) unless the side
+is Dirichlet (open to the atmosphere): then the ghost is 2 p_b - p_P, which adds
+2 (A_f/h_f)/ρ_P to the diagonal and 2 (A_f/h_f) p_b / ρ_P to the right-hand side.
+Periodic neighbours carry their wrapped global index and need nothing special.
+Side order everywhere: 0 left (west), 1 right (east), 2 bottom (south), 3 top (north).
+"""
+import numba as nb
+import numpy as np
+
+
+@nb.njit(cache=True)
+def csr_pattern(gidx, G, nyl, nxl):
+    """Row pointer and global column indices of the 5-point stencil for the owned rows."""
+    n = nyl * nxl
+    indptr = np.zeros(n + 1, dtype=np.int32)
+    cols = np.empty(5 * n, dtype=np.int32)
+    k = 0
+    r = 0
+    for j in range(G, G + nyl):
+        for i in range(G, G + nxl):
+            for (jj, ii) in ((j - 1, i), (j, i - 1), (j, i), (j, i + 1), (j + 1, i)):
+                c = gidx[jj, ii]
+                if c >= 0:
+                    cols[k] = c
+                    k += 1
+            r += 1
+            indptr[r] = k
+    return indptr, cols[:k].copy()
+
+
+@nb.njit(cache=True, fastmath=True)
+def assemble_values(rho, kinv, gidx, G, nyl, nxl, dx, dy, dt, dirichlet, vals):
+    """Matrix values in the order of :func:`csr_pattern` (S, W, P, E, N where present)."""
+    ax = dy / dx
+    ay = dx / dy
+    cdt = dx * dy / (dt * dt)
+    k = 0
+    for j in range(G, G + nyl):
+        for i in range(G, G + nxl):
+            rp = rho[j, i]
+            diag = cdt * kinv[j, i]
+            kdiag = -1
+            for q in range(5):
+                if q == 0:
+                    jj, ii, a, side = j - 1, i, ay, 2
+                elif q == 1:
+                    jj, ii, a, side = j, i - 1, ax, 0
+                elif q == 2:
+                    kdiag = k
+                    k += 1
+                    continue
+                elif q == 3:
+                    jj, ii, a, side = j, i + 1, ax, 1
+                else:
+                    jj, ii, a, side = j + 1, i, ay, 3
+                if gidx[jj, ii] >= 0:
+                    c = a * 2.0 / (rp + rho[jj, ii])
+                    vals[k] = -c
+                    diag += c
+                    k += 1
+                elif dirichlet[side]:
+                    diag += 2.0 * a / rp
+            vals[kdiag] = diag
+
+
+@nb.njit(cache=True, fastmath=True)
+def rhs_values(p_old, kinv, rho, u, v, gidx, G, nyl, nxl, dx, dy, dt, dirichlet, p_bound, b):
+    """Right-hand side of (6) for the owned rows (same order as the matrix rows)."""
+    ax = dy / dx
+    ay = dx / dy
+    dv = dx * dy
+    r = 0
+    for j in range(G, G + nyl):
+        for i in range(G, G + nxl):
+            div = (u[j, i + 1] - u[j, i]) / dx + (v[j + 1, i] - v[j, i]) / dy
+            val = dv * (p_old[j, i] * kinv[j, i] / (dt * dt) - div / dt)
+            rp = rho[j, i]
+            if gidx[j, i - 1] < 0 and dirichlet[0]:
+                val += 2.0 * ax * p_bound[0] / rp
+            if gidx[j, i + 1] < 0 and dirichlet[1]:
+                val += 2.0 * ax * p_bound[1] / rp
+            if gidx[j - 1, i] < 0 and dirichlet[2]:
+                val += 2.0 * ay * p_bound[2] / rp
+            if gidx[j + 1, i] < 0 and dirichlet[3]:
+                val += 2.0 * ay * p_bound[3] / rp
+            b[r] = val
+            r += 1
+
+
+@nb.njit(cache=True, fastmath=True)
+def project(u, v, p, rho, dt, dx, dy, ub, vb):
+    """u -= Δt ∂p/∂x / ρ_f on the u box, v likewise on the v box (boxes = (j0, j1, i0, i1))."""
+    for j in range(ub[0], ub[1]):
+        for i in range(ub[2], ub[3]):
+            u[j, i] -= dt * 2.0 / (rho[j, i] + rho[j, i - 1]) * (p[j, i] - p[j, i - 1]) / dx
+    for j in range(vb[0], vb[1]):
+        for i in range(vb[2], vb[3]):
+            v[j, i] -= dt * 2.0 / (rho[j, i] + rho[j - 1, i]) * (p[j, i] - p[j - 1, i]) / dy
+
+
+@nb.njit(cache=True, fastmath=True)
+def divergence_max(u, v, dx, dy, j0, j1, i0, i1):
+    """max |∇·u| over the box of cells."""
+    m = 0.0
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            d = abs((u[j, i + 1] - u[j, i]) / dx + (v[j + 1, i] - v[j, i]) / dy)
+            if d > m:
+                m = d
+    return m

@@ -1,0 +1,84 @@
+"""Explicit forces of the non-advection phase: viscous stress (7), gravity, external force.
+
+The paper's (1)/(7) write the viscous term for constant μ, μ∇²u + (μ/3)∇(∇·u).  With the
+phase-dependent viscosity μ = Σ φ_I μ_I we use the stress-divergence form it comes from,
+
+    ∇·τ,   τ = μ (∇u + ∇uᵀ) - (2/3) μ (∇·u) I,
+
+which reduces to (1) for uniform μ and keeps the shear stress continuous across the
+interface.  Normal stresses live at cell centres, shear stress at cell corners (μ there is
+the mean of the four cells); gravity and the external force field (N/m³, cell centres,
+filled by the fluid–solid coupling, eq. 35) are added on the faces.
+"""
+import numba as nb
+
+
+@nb.njit(cache=True, fastmath=True)
+def explicit_forces(u, v, mu, rho, fcx, fcy, dt, dx, dy, gx, gy, viscous, ub, vb, uo, vo):
+    """u** = u* + Δt (∇·τ / ρ_f + g + f/ρ_f) on the u box (ub) and v box (vb)."""
+    for j in range(ub[0], ub[1]):
+        for i in range(ub[2], ub[3]):
+            rf = 0.5 * (rho[j, i] + rho[j, i - 1])
+            acc = gx + 0.5 * (fcx[j, i] + fcx[j, i - 1]) / rf
+            if viscous:
+                # normal stress at the centres either side of the face
+                dE = (u[j, i + 1] - u[j, i]) / dx + (v[j + 1, i] - v[j, i]) / dy
+                dW = (u[j, i] - u[j, i - 1]) / dx + (v[j + 1, i - 1] - v[j, i - 1]) / dy
+                tE = 2.0 * mu[j, i] * (u[j, i + 1] - u[j, i]) / dx - 2.0 / 3.0 * mu[j, i] * dE
+                tW = 2.0 * mu[j, i - 1] * (u[j, i] - u[j, i - 1]) / dx - 2.0 / 3.0 * mu[j, i - 1] * dW
+                # shear stress at the corners above and below the face
+                mN = 0.25 * (mu[j, i] + mu[j, i - 1] + mu[j + 1, i] + mu[j + 1, i - 1])
+                mS = 0.25 * (mu[j, i] + mu[j, i - 1] + mu[j - 1, i] + mu[j - 1, i - 1])
+                sN = mN * ((u[j + 1, i] - u[j, i]) / dy + (v[j + 1, i] - v[j + 1, i - 1]) / dx)
+                sS = mS * ((u[j, i] - u[j - 1, i]) / dy + (v[j, i] - v[j, i - 1]) / dx)
+                acc += ((tE - tW) / dx + (sN - sS) / dy) / rf
+            uo[j, i] = u[j, i] + dt * acc
+    for j in range(vb[0], vb[1]):
+        for i in range(vb[2], vb[3]):
+            rf = 0.5 * (rho[j, i] + rho[j - 1, i])
+            acc = gy + 0.5 * (fcy[j, i] + fcy[j - 1, i]) / rf
+            if viscous:
+                dN = (u[j, i + 1] - u[j, i]) / dx + (v[j + 1, i] - v[j, i]) / dy
+                dS = (u[j - 1, i + 1] - u[j - 1, i]) / dx + (v[j, i] - v[j - 1, i]) / dy
+                tN = 2.0 * mu[j, i] * (v[j + 1, i] - v[j, i]) / dy - 2.0 / 3.0 * mu[j, i] * dN
+                tS = 2.0 * mu[j - 1, i] * (v[j, i] - v[j - 1, i]) / dy - 2.0 / 3.0 * mu[j - 1, i] * dS
+                mE = 0.25 * (mu[j, i] + mu[j - 1, i] + mu[j, i + 1] + mu[j - 1, i + 1])
+                mW = 0.25 * (mu[j, i] + mu[j - 1, i] + mu[j, i - 1] + mu[j - 1, i - 1])
+                sE = mE * ((u[j, i + 1] - u[j - 1, i + 1]) / dy + (v[j, i + 1] - v[j, i]) / dx)
+                sW = mW * ((u[j, i] - u[j - 1, i]) / dy + (v[j, i] - v[j, i - 1]) / dx)
+                acc += ((tN - tS) / dy + (sE - sW) / dx) / rf
+            vo[j, i] = v[j, i] + dt * acc
+
+
+@nb.njit(cache=True, fastmath=True)
+def hold_solid(u, v, phi_s, ub, vb):
+    """Fixed obstacle: the solid fraction on each face moves with the (still) solid, u_f *= 1 - φ_s,f."""
+    for j in range(ub[0], ub[1]):
+        for i in range(ub[2], ub[3]):
+            u[j, i] *= 1.0 - 0.5 * (phi_s[j, i] + phi_s[j, i - 1])
+    for j in range(vb[0], vb[1]):
+        for i in range(vb[2], vb[3]):
+            v[j, i] *= 1.0 - 0.5 * (phi_s[j, i] + phi_s[j - 1, i])
+
+
+@nb.njit(cache=True, fastmath=True)
+def flow_stats(u, v, uc, vc, rho, phi_l, phi_s, dx, dy, j0, j1, i0, i1):
+    """(max|u|, max|v|, kinetic energy, liquid volume, solid volume) over the owned cells."""
+    um = 0.0
+    vm = 0.0
+    ke = 0.0
+    vl = 0.0
+    vs = 0.0
+    dv = dx * dy
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            a = abs(u[j, i])
+            if a > um:
+                um = a
+            b = abs(v[j, i])
+            if b > vm:
+                vm = b
+            ke += 0.5 * rho[j, i] * (uc[j, i] ** 2 + vc[j, i] ** 2) * dv
+            vl += phi_l[j, i] * dv
+            vs += phi_s[j, i] * dv
+    return um, vm, ke, vl, vs
