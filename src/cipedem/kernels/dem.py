@@ -1,0 +1,493 @@
+"""EDEM kernels: cell list, pair lists, element/pore spring forces, explicit integration.
+
+Pure numba functions on local arrays (owned particles ``0:n`` first, ghosts ``n:n_total``
+after) and scalars; no MPI, no objects (DESIGN.md §4.1).  Equation numbers are the seed
+paper's (DESIGN.md §2.2).
+
+Pair convention (paper eq. 12), seen from particle i towards partner j:
+    n = (x_j - x_i)/L = (cos a_ij, sin a_ij),   s = (-sin a_ij, cos a_ij),
+    dun = (dx_i - dx_j) . n                          (approach > 0)
+    dus = (dx_i - dx_j) . s + (r_i dth_i + r_j dth_j)
+Seen from j both increments are bitwise the same numbers (n and the displacement
+difference change sign exactly, a + b == b + a), so each side keeps its own copy of the
+accumulated elastic forces e_n, e_s (eqs. 13, 16) and the copies never diverge.  The force
+on i is  -(f_n n + f_s s)  and its moment  -r_i f_s  (eqs. 19-21); on j it is the exact
+negation.  Every owned particle sums its own pairs in the order of its CSR row (bonds by
+partner gid, then contacts by partner gid, then walls), so the sums do not depend on how
+particles are numbered locally or distributed over ranks.
+
+Pair row layout (CSR over owned particles): ``kind`` 1 = pore spring (bond), 0 = element
+spring (contact); ``state`` 1 = bond intact / contact touching; ``e_n``, ``e_s`` elastic
+parts; ``L0`` natural length of a bond (0 for contacts); ``pgid`` partner global id;
+``pj`` partner local index (valid only until the next migration).
+"""
+import math
+
+import numpy as np
+from numba import njit
+
+# fixed flags
+FREE = 0
+CLAMPED = 1   # no translation, no rotation
+PINNED = 2    # no translation, free rotation
+
+# wall order in the wall arrays
+WALL_LEFT, WALL_RIGHT, WALL_BOTTOM, WALL_TOP = 0, 1, 2, 3
+
+
+@njit(cache=True)
+def cell_list(x, n_total, h):
+    """Counting sort of particles ``0:n_total`` into square cells of side ``h``.
+
+    Returns (x_lo, y_lo, ncx, ncy, start, order): the particles of cell c are
+    ``order[start[c]:start[c+1]]`` in increasing local index.
+    """
+    x_lo = x[0, 0]
+    x_hi = x[0, 0]
+    y_lo = x[0, 1]
+    y_hi = x[0, 1]
+    for p in range(1, n_total):
+        x_lo = min(x_lo, x[p, 0])
+        x_hi = max(x_hi, x[p, 0])
+        y_lo = min(y_lo, x[p, 1])
+        y_hi = max(y_hi, x[p, 1])
+    ncx = int((x_hi - x_lo) / h) + 1
+    ncy = int((y_hi - y_lo) / h) + 1
+    cell = np.empty(n_total, np.int64)
+    start = np.zeros(ncx * ncy + 1, np.int64)
+    for p in range(n_total):
+        cx = min(int((x[p, 0] - x_lo) / h), ncx - 1)
+        cy = min(int((x[p, 1] - y_lo) / h), ncy - 1)
+        c = cy * ncx + cx
+        cell[p] = c
+        start[c + 1] += 1
+    for c in range(ncx * ncy):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    order = np.empty(n_total, np.int64)
+    for p in range(n_total):
+        c = cell[p]
+        order[fill[c]] = p
+        fill[c] += 1
+    return x_lo, y_lo, ncx, ncy, start, order
+
+
+@njit(cache=True)
+def _sort_by_key(keys, vals, m):
+    """Insertion sort of the first m entries of keys (with vals) - rows are short."""
+    for a in range(1, m):
+        k = keys[a]
+        v = vals[a]
+        b = a - 1
+        while b >= 0 and keys[b] > k:
+            keys[b + 1] = keys[b]
+            vals[b + 1] = vals[b]
+            b -= 1
+        keys[b + 1] = k
+        vals[b + 1] = v
+
+
+@njit(cache=True)
+def _lookup(sorted_gid, order, g):
+    """Local index of global id g, or -1."""
+    k = np.searchsorted(sorted_gid, g)
+    if k < sorted_gid.shape[0] and sorted_gid[k] == g:
+        return order[k]
+    return -1
+
+
+@njit(cache=True)
+def _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, keys, vals):
+    """Partners j != i with |x_j - x_i| < r_i + r_j + skin; returns their count."""
+    cx = min(int((x[i, 0] - x_lo) / h), ncx - 1)
+    cy = min(int((x[i, 1] - y_lo) / h), ncy - 1)
+    m = 0
+    for jy in range(max(cy - 1, 0), min(cy + 2, ncy)):
+        for jx in range(max(cx - 1, 0), min(cx + 2, ncx)):
+            c = jy * ncx + jx
+            for q in range(start[c], start[c + 1]):
+                j = order[q]
+                if gid[j] == gid[i]:
+                    continue
+                ddx = x[j, 0] - x[i, 0]
+                ddy = x[j, 1] - x[i, 1]
+                cut = r[i] + r[j] + skin
+                if ddx * ddx + ddy * ddy < cut * cut:
+                    if m < keys.shape[0]:
+                        keys[m] = gid[j]
+                        vals[m] = j
+                    m += 1
+    return m
+
+
+@njit(cache=True)
+def build_pairs(n, n_total, x, r, gid, skin,
+                ptr, pgid, kind, state, e_n, e_s, L0):
+    """Rebuild the pair rows of the owned particles from a cell list.
+
+    Bonds (kind 1) of the old rows are kept while intact and their partner is present
+    locally (a partner beyond the ghost layer is farther than any unbroken bond, checked at
+    start-up, so its bond is broken: it is dropped and never revived).  Contacts (kind 0)
+    are all partners within r_i + r_j + skin that have no intact bond with i; their history
+    (e_n, e_s, state) is carried over from the old row by partner gid (sorted merge).
+
+    Returns (ptr, pgid, pj, kind, state, e_n, e_s, L0, n_dropped_bonds).
+    """
+    if n_total == 0:
+        return (np.zeros(n + 1, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64),
+                np.zeros(0, np.int8), np.zeros(0, np.int8), np.zeros(0),
+                np.zeros(0), np.zeros(0), 0)
+    rmax = 0.0
+    for p in range(n_total):
+        rmax = max(rmax, r[p])
+    h = 2.0 * rmax + skin
+    x_lo, y_lo, ncx, ncy, start, order = cell_list(x, n_total, h)
+    lorder = np.argsort(gid[:n_total])
+    sorted_gid = gid[:n_total][lorder]
+
+    cap = 64
+    keys = np.empty(cap, np.int64)
+    vals = np.empty(cap, np.int64)
+    total = 0
+    for i in range(n):
+        m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order,
+                        keys, vals)
+        total += m
+        if m > cap:
+            cap = 2 * m
+            keys = np.empty(cap, np.int64)
+            vals = np.empty(cap, np.int64)
+    nb_old = 0
+    for q in range(ptr[n]):
+        if kind[q] == 1:
+            nb_old += 1
+    size = total + nb_old
+    n_ptr = np.zeros(n + 1, np.int64)
+    n_pgid = np.empty(size, np.int64)
+    n_pj = np.empty(size, np.int64)
+    n_kind = np.empty(size, np.int8)
+    n_state = np.empty(size, np.int8)
+    n_en = np.empty(size)
+    n_es = np.empty(size)
+    n_L0 = np.empty(size)
+    dropped = 0
+    w = 0
+    for i in range(n):
+        # bonds: old rows hold them first, sorted by gid
+        b0 = w
+        q = ptr[i]
+        while q < ptr[i + 1] and kind[q] == 1:
+            if state[q] == 1:
+                j = _lookup(sorted_gid, lorder, pgid[q])
+                if j >= 0:
+                    n_pgid[w] = pgid[q]
+                    n_pj[w] = j
+                    n_kind[w] = 1
+                    n_state[w] = 1
+                    n_en[w] = e_n[q]
+                    n_es[w] = e_s[q]
+                    n_L0[w] = L0[q]
+                    w += 1
+                else:
+                    dropped += 1
+            q += 1
+        b1 = w
+        # old contacts of this row: q .. ptr[i+1], sorted by gid
+        m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order,
+                        keys, vals)
+        _sort_by_key(keys, vals, m)
+        bq = b0
+        for a in range(m):
+            g = keys[a]
+            while bq < b1 and n_pgid[bq] < g:
+                bq += 1
+            if bq < b1 and n_pgid[bq] == g:
+                continue  # intact bond: no element spring while the pore spring holds
+            while q < ptr[i + 1] and pgid[q] < g:
+                q += 1
+            n_pgid[w] = g
+            n_pj[w] = vals[a]
+            n_kind[w] = 0
+            n_L0[w] = 0.0
+            if q < ptr[i + 1] and pgid[q] == g:
+                n_state[w] = state[q]
+                n_en[w] = e_n[q]
+                n_es[w] = e_s[q]
+            else:
+                n_state[w] = 0
+                n_en[w] = 0.0
+                n_es[w] = 0.0
+            w += 1
+        n_ptr[i + 1] = w
+    return (n_ptr, n_pgid[:w].copy(), n_pj[:w].copy(), n_kind[:w].copy(),
+            n_state[:w].copy(), n_en[:w].copy(), n_es[:w].copy(), n_L0[:w].copy(),
+            dropped)
+
+
+@njit(cache=True)
+def create_bonds(n, n_total, x, r, gid, body, bonded, tol):
+    """Pore springs at start: partners of the same bonded body with L <= (r_i+r_j)(1+tol).
+
+    Returns (ptr, pgid, L0) with rows sorted by partner gid; L0 = initial distance (the
+    natural length, DESIGN.md §2.2).  The distance test is symmetric, so both ends of a
+    pair create the bond.
+    """
+    if n_total == 0:
+        return np.zeros(n + 1, np.int64), np.zeros(0, np.int64), np.zeros(0)
+    rmax = 0.0
+    for p in range(n_total):
+        rmax = max(rmax, r[p])
+    skin = 2.0 * rmax * tol
+    h = 2.0 * rmax + skin
+    x_lo, y_lo, ncx, ncy, start, order = cell_list(x, n_total, h)
+    keys = np.empty(64, np.int64)
+    vals = np.empty(64, np.int64)
+    ptr = np.zeros(n + 1, np.int64)
+    out_g = np.empty(16 * n + 16, np.int64)
+    out_L = np.empty(16 * n + 16)
+    w = 0
+    for i in range(n):
+        if bonded[i]:
+            m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order,
+                            keys, vals)
+            m = min(m, keys.shape[0])
+            _sort_by_key(keys, vals, m)
+            for a in range(m):
+                j = vals[a]
+                if body[j] != body[i] or not bonded[j]:
+                    continue
+                ddx = x[j, 0] - x[i, 0]
+                ddy = x[j, 1] - x[i, 1]
+                L = math.sqrt(ddx * ddx + ddy * ddy)
+                if L <= (r[i] + r[j]) * (1.0 + tol):
+                    if w >= out_g.shape[0]:
+                        out_g = np.concatenate((out_g, np.empty(out_g.shape[0], np.int64)))
+                        out_L = np.concatenate((out_L, np.empty(out_L.shape[0])))
+                    out_g[w] = keys[a]
+                    out_L[w] = L
+                    w += 1
+        ptr[i + 1] = w
+    return ptr, out_g[:w].copy(), out_L[:w].copy()
+
+
+@njit(cache=True, inline='always')
+def _contact_law(first, overlap, en_old, es_old, dun, dus, kn, ks, eta_n, eta_s, mu, dt):
+    """Element spring (eqs. 13-18) with no tension and Coulomb friction.
+
+    On the first touching step the normal elastic part starts at k_n * overlap (the part
+    of the step's approach that happened before touching carries no force); afterwards it
+    accumulates k_n * dun (13).  f_n = e_n + d_n is clipped at 0 (no tension).  If
+    |e_s + d_s| > mu f_n the contact slides: the elastic part is set to the Coulomb bound
+    and the dashpot is off.
+    """
+    if first:
+        en = kn * overlap
+        es = 0.0
+    else:
+        en = en_old + kn * dun
+        es = es_old + ks * dus
+    if en < 0.0:
+        en = 0.0
+    fn = en + eta_n * dun / dt
+    if fn < 0.0:
+        fn = 0.0
+    fs = es + eta_s * dus / dt
+    fmax = mu * fn
+    if abs(fs) > fmax:
+        fs = math.copysign(fmax, fs)
+        es = fs
+    return en, es, fn, fs
+
+
+@njit(cache=True)
+def pair_forces(n, x, dxp, dth, r, m, mat, ptr, pj, kind, state, e_n, e_s, L0,
+                kn_c, ks_c, cn_c, cs_c, mu_c, kn_b, ks_b, cn_b, cs_b, beta_b,
+                walls, box, w_state, w_en, w_es, dt, F, M):
+    """Resultant force and moment on each owned particle (eqs. 12-21).
+
+    Pore springs (bonds): e_n += k_n dun, e_s += k_s dus about the natural length, in
+    tension and compression; a bond whose length exceeds beta * L0 (eq. 31) breaks
+    irreversibly (state -> 0, never acts again; eq. 32 holds only while intact).
+    Element springs (contacts): ``_contact_law``.  Dashpots d = eta du/dt (14, 17) with
+    eta = c sqrt(m_eff), c = 2 zeta sqrt(k) from the tables, m_eff = m_i m_j/(m_i+m_j).
+    Walls (box = x_lo, x_hi, y_lo, y_hi; walls[w] != 0 when active) use the element spring
+    with m_eff = m_i and the particle's own material.
+
+    Returns the number of bonds that broke in this call (counted on each side).
+    """
+    broken = 0
+    for i in range(n):
+        fx = 0.0
+        fy = 0.0
+        mz = 0.0
+        xi = x[i, 0]
+        yi = x[i, 1]
+        ri = r[i]
+        mi = m[i]
+        a = mat[i]
+        for q in range(ptr[i], ptr[i + 1]):
+            if state[q] == 0 and kind[q] == 1:
+                continue
+            j = pj[q]
+            ddx = x[j, 0] - xi
+            ddy = x[j, 1] - yi
+            L2 = ddx * ddx + ddy * ddy
+            b = mat[j]
+            if kind[q] == 1:
+                L = math.sqrt(L2)
+                if L > beta_b[a, b] * L0[q]:
+                    state[q] = 0
+                    broken += 1
+                    continue
+            else:
+                rs = ri + r[j]
+                if L2 >= rs * rs:
+                    state[q] = 0
+                    e_n[q] = 0.0
+                    e_s[q] = 0.0
+                    continue
+                L = math.sqrt(L2)
+            nx = ddx / L
+            ny = ddy / L
+            ux = dxp[i, 0] - dxp[j, 0]
+            uy = dxp[i, 1] - dxp[j, 1]
+            dun = ux * nx + uy * ny
+            dus = (ux * -ny + uy * nx) + (ri * dth[i] + r[j] * dth[j])
+            mj = m[j]
+            sq = math.sqrt(mi * mj / (mi + mj))
+            if kind[q] == 1:
+                en = e_n[q] + kn_b[a, b] * dun
+                es = e_s[q] + ks_b[a, b] * dus
+                e_n[q] = en
+                e_s[q] = es
+                fn = en + cn_b[a, b] * sq * dun / dt
+                fs = es + cs_b[a, b] * sq * dus / dt
+            else:
+                en, es, fn, fs = _contact_law(state[q] == 0, ri + r[j] - L, e_n[q], e_s[q],
+                                              dun, dus, kn_c[a, b], ks_c[a, b],
+                                              cn_c[a, b] * sq, cs_c[a, b] * sq,
+                                              mu_c[a, b], dt)
+                state[q] = 1
+                e_n[q] = en
+                e_s[q] = es
+            fx += -fn * nx + fs * ny
+            fy += -fn * ny - fs * nx
+            mz += -ri * fs
+        # domain walls: normal n points from the particle to the wall
+        for wl in range(4):
+            if walls[wl] == 0:
+                continue
+            if wl == 0:
+                gap = xi - box[0]
+                nx = -1.0
+                ny = 0.0
+            elif wl == 1:
+                gap = box[1] - xi
+                nx = 1.0
+                ny = 0.0
+            elif wl == 2:
+                gap = yi - box[2]
+                nx = 0.0
+                ny = -1.0
+            else:
+                gap = box[3] - yi
+                nx = 0.0
+                ny = 1.0
+            overlap = ri - gap
+            if overlap <= 0.0:
+                w_state[i, wl] = 0
+                w_en[i, wl] = 0.0
+                w_es[i, wl] = 0.0
+                continue
+            ux = dxp[i, 0]
+            uy = dxp[i, 1]
+            dun = ux * nx + uy * ny
+            dus = (ux * -ny + uy * nx) + ri * dth[i]
+            sq = math.sqrt(mi)
+            en, es, fn, fs = _contact_law(w_state[i, wl] == 0, overlap, w_en[i, wl],
+                                          w_es[i, wl], dun, dus, kn_c[a, a], ks_c[a, a],
+                                          cn_c[a, a] * sq, cs_c[a, a] * sq, mu_c[a, a], dt)
+            w_state[i, wl] = 1
+            w_en[i, wl] = en
+            w_es[i, wl] = es
+            fx += -fn * nx + fs * ny
+            fy += -fn * ny - fs * nx
+            mz += -ri * fs
+        F[i, 0] = fx
+        F[i, 1] = fy
+        M[i] = mz
+    return broken
+
+
+@njit(cache=True)
+def integrate(n, x, v, theta, omega, dxp, dth, F, M, f_ext, m, inertia, fixed,
+              gx, gy, gamma, dt, x_build):
+    """Explicit update (eqs. 22-30): velocity first, then the displacement increment.
+
+    a = (F + f_ext)/m + g (22-23), alpha = M/I (24); v += a dt (25-27) with an optional
+    mass-proportional background damping gamma [1/s] applied implicitly,
+    v <- (v + a dt)/(1 + gamma dt) (stable for any gamma, zero at rest, so it does not
+    change a static solution); dx = v dt, dth = omega dt (28-30).
+    Clamped particles do not move; pinned ones only rotate.
+    Returns the largest squared displacement since the last neighbour build.
+    """
+    damp = 1.0 / (1.0 + gamma * dt)
+    d2max = 0.0
+    for i in range(n):
+        f = fixed[i]
+        if f == 1:
+            v[i, 0] = 0.0
+            v[i, 1] = 0.0
+            omega[i] = 0.0
+            dxp[i, 0] = 0.0
+            dxp[i, 1] = 0.0
+            dth[i] = 0.0
+            continue
+        if f == 2:
+            v[i, 0] = 0.0
+            v[i, 1] = 0.0
+            dxp[i, 0] = 0.0
+            dxp[i, 1] = 0.0
+        else:
+            ax = (F[i, 0] + f_ext[i, 0]) / m[i] + gx
+            ay = (F[i, 1] + f_ext[i, 1]) / m[i] + gy
+            vx = (v[i, 0] + ax * dt) * damp
+            vy = (v[i, 1] + ay * dt) * damp
+            v[i, 0] = vx
+            v[i, 1] = vy
+            dxp[i, 0] = vx * dt
+            dxp[i, 1] = vy * dt
+            x[i, 0] += dxp[i, 0]
+            x[i, 1] += dxp[i, 1]
+            ex = x[i, 0] - x_build[i, 0]
+            ey = x[i, 1] - x_build[i, 1]
+            d2max = max(d2max, ex * ex + ey * ey)
+        w = (omega[i] + M[i] / inertia[i] * dt) * damp
+        omega[i] = w
+        dth[i] = w * dt
+        theta[i] += dth[i]
+    return d2max
+
+
+@njit(cache=True)
+def kinetic_energy(n, v, omega, m, inertia):
+    """Translational plus rotational kinetic energy of the owned particles (per unit depth)."""
+    e = 0.0
+    for i in range(n):
+        e += 0.5 * m[i] * (v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1]) \
+            + 0.5 * inertia[i] * omega[i] * omega[i]
+    return e
+
+
+@njit(cache=True)
+def count_pairs(n, ptr, kind, state):
+    """(intact bonds, touching contacts) over the owned rows (each pair counted per side)."""
+    nb = 0
+    nc = 0
+    for q in range(ptr[n]):
+        if state[q] == 1:
+            if kind[q] == 1:
+                nb += 1
+            else:
+                nc += 1
+    return nb, nc

@@ -1,0 +1,163 @@
+"""Bodies of EDEM particles: packings that fill a region, supports, initial motion.
+
+A :class:`Body` is a group of equal disks of one material: a bonded solid (pore springs are
+created at start between touching neighbours, hexagonal packing only) or a loose granular
+group (no pore springs; hexagonal, square or random packing).  Regions are polygons; the
+helpers build the paper's shapes (rectangle, U-shaped concave body, inclined plate).
+
+Hexagonal packing of diameter d: rows along the body's axis (``angle``) with spacing d,
+alternate rows shifted by d/2, row spacing d sqrt(3)/2; each disk occupies sqrt(3)/2 d^2.
+A disk belongs to the body when its centre lies inside the polygon.
+"""
+from __future__ import annotations
+
+import math
+from typing import Optional, Sequence
+
+import numpy as np
+
+from ..kernels.dem import CLAMPED, FREE, PINNED
+from .materials import Material
+
+
+def _inside(poly: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Even-odd point-in-polygon test, vectorised over points p (k, 2)."""
+    inside = np.zeros(len(p), dtype=bool)
+    x, y = p[:, 0], p[:, 1]
+    m = len(poly)
+    for a in range(m):  # loop over polygon edges (set-up only)
+        x1, y1 = poly[a]
+        x2, y2 = poly[(a + 1) % m]
+        cross = (y1 > y) != (y2 > y)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xc = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
+        inside ^= cross & (x < xc)
+    return inside
+
+
+def lattice(polygon, d: float, packing: str = "hexagonal", angle: float = 0.0,
+            origin=None, seed: int = 0) -> np.ndarray:
+    """Centres of a packing of diameter ``d`` inside ``polygon`` ((k, 2) vertices, m).
+
+    ``angle`` [rad] turns the lattice rows (the plate axis of an inclined plate); ``origin``
+    is a lattice point (default: the first vertex, shifted by d/2 inwards along both axes).
+    ``random``: a square lattice of spacing 1.1 d with each centre moved at random by up to
+    0.05 d per axis (never overlapping; deterministic for a given ``seed``).
+    """
+    poly = np.asarray(polygon, dtype=float)
+    if not (d > 0):
+        raise ValueError(f"d must be > 0, got {d}")
+    c, s = math.cos(angle), math.sin(angle)
+    o = poly[0] if origin is None else np.asarray(origin, dtype=float)
+    # polygon in lattice coordinates
+    rel = poly - o
+    loc = np.column_stack((c * rel[:, 0] + s * rel[:, 1], -s * rel[:, 0] + c * rel[:, 1]))
+    lo, hi = loc.min(axis=0), loc.max(axis=0)
+    if packing == "hexagonal":
+        h = d * math.sqrt(3.0) / 2.0
+        j = np.arange(math.floor(lo[1] / h) - 1, math.ceil(hi[1] / h) + 2)
+        i = np.arange(math.floor(lo[0] / d) - 2, math.ceil(hi[0] / d) + 2)
+        I, J = np.meshgrid(i, j)
+        px = (I + 0.5 * (J % 2)) * d + 0.5 * d
+        py = J * h + 0.5 * d
+    elif packing in ("square", "random"):
+        a = d if packing == "square" else 1.1 * d
+        j = np.arange(math.floor(lo[1] / a) - 1, math.ceil(hi[1] / a) + 2)
+        i = np.arange(math.floor(lo[0] / a) - 1, math.ceil(hi[0] / a) + 2)
+        I, J = np.meshgrid(i, j)
+        px = I * a + 0.5 * a
+        py = J * a + 0.5 * a
+        if packing == "random":
+            rng = np.random.default_rng(seed)
+            px = px + rng.uniform(-0.05 * d, 0.05 * d, px.shape)
+            py = py + rng.uniform(-0.05 * d, 0.05 * d, py.shape)
+    else:
+        raise ValueError(f"packing must be hexagonal, square or random, got {packing!r}")
+    pl = np.column_stack((px.ravel(), py.ravel()))
+    # keep centres inside; a centre exactly on a left or bottom edge is out, on a right or top edge in
+    eps = 1e-9 * d
+    pl = pl[_inside(loc, pl - eps * np.array([1.0, 0.7]))]
+    out = np.column_stack((o[0] + c * pl[:, 0] - s * pl[:, 1], o[1] + s * pl[:, 0] + c * pl[:, 1]))
+    return out
+
+
+def rectangle(x0, y0, x1, y1):
+    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=float)
+
+
+def u_shape(x0, y0, width, height, wall, base):
+    """Concave U: outer width x height, side walls ``wall`` thick, base ``base`` thick."""
+    return np.array([[x0, y0], [x0 + width, y0], [x0 + width, y0 + height],
+                     [x0 + width - wall, y0 + height], [x0 + width - wall, y0 + base],
+                     [x0 + wall, y0 + base], [x0 + wall, y0 + height], [x0, y0 + height]],
+                    dtype=float)
+
+
+def plate(centre, length, thickness, angle):
+    """Rectangle of ``length`` x ``thickness`` centred at ``centre``, axis at ``angle`` [rad]."""
+    c, s = math.cos(angle), math.sin(angle)
+    ax = np.array([c, s]) * 0.5 * length
+    nx = np.array([-s, c]) * 0.5 * thickness
+    ctr = np.asarray(centre, dtype=float)
+    return np.array([ctr - ax - nx, ctr + ax - nx, ctr + ax + nx, ctr - ax + nx])
+
+
+class Body:
+    """Equal disks of diameter ``d`` of one ``material`` filling ``polygon``.
+
+    ``bonded``: pore springs between touching neighbours at start (hexagonal only).
+    ``velocity``: initial (vx, vy) of every particle.  Supports: :meth:`clamp` (no
+    translation nor rotation, e.g. a supported base) and :meth:`pin` (the particle nearest
+    a point keeps its place but rotates).
+    """
+
+    def __init__(self, polygon, d: float, material: Material, bonded: bool = True,
+                 packing: str = "hexagonal", angle: float = 0.0, origin=None,
+                 velocity=(0.0, 0.0), seed: int = 0, name: str = "body"):
+        material.check_packing(packing, bonded)
+        self.polygon = np.asarray(polygon, dtype=float)
+        self.d, self.material, self.bonded, self.packing = float(d), material, bool(bonded), packing
+        self.name = name
+        self.x = lattice(self.polygon, d, packing, angle, origin, seed)
+        if len(self.x) == 0:
+            raise ValueError(f"polygon of body {name!r} holds no particle of diameter d = {d}")
+        self.r = np.full(len(self.x), 0.5 * d)
+        self.v = np.tile(np.asarray(velocity, dtype=float), (len(self.x), 1))
+        self.fixed = np.full(len(self.x), FREE, dtype=np.int8)
+        self.f_ext = np.zeros((len(self.x), 2))
+
+    @property
+    def n(self) -> int:
+        return len(self.x)
+
+    def clamp(self, mask) -> "Body":
+        """Clamp the particles where ``mask`` (bool array, or callable of x (n, 2)) holds."""
+        m = mask(self.x) if callable(mask) else np.asarray(mask, dtype=bool)
+        self.fixed[m] = CLAMPED
+        self.v[m] = 0.0
+        return self
+
+    def pin(self, point) -> "Body":
+        """Pin the particle nearest ``point``: fixed position, free rotation."""
+        k = int(np.argmin(np.sum((self.x - np.asarray(point, dtype=float)) ** 2, axis=1)))
+        self.fixed[k] = PINNED
+        self.v[k] = 0.0
+        return self
+
+    @classmethod
+    def rectangle(cls, x0, y0, x1, y1, d, material, **kw):
+        return cls(rectangle(x0, y0, x1, y1), d, material, origin=(x0, y0), **kw)
+
+    @classmethod
+    def u_shape(cls, x0, y0, width, height, wall, base, d, material, **kw):
+        return cls(u_shape(x0, y0, width, height, wall, base), d, material, origin=(x0, y0), **kw)
+
+    @classmethod
+    def inclined_plate(cls, centre, length, thickness, angle, d, material, **kw):
+        poly = plate(centre, length, thickness, angle)
+        return cls(poly, d, material, angle=angle, origin=poly[0], **kw)
+
+    @classmethod
+    def granular(cls, x0, y0, x1, y1, d, material, packing="square", **kw):
+        return cls(rectangle(x0, y0, x1, y1), d, material, bonded=False, packing=packing,
+                   origin=(x0, y0), **kw)

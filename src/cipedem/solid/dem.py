@@ -1,0 +1,247 @@
+"""The EDEM stage: bonded and loose disks, parallel through the particle layer.
+
+One sub-step of length dt_d (DESIGN.md §2.2, §2.4; paper eqs. 12-30):
+
+1. forces: pore springs (bonds) and element springs (contacts) of every owned particle
+   against owned and ghost partners, and the domain walls (``kernels.dem.pair_forces``);
+2. explicit update: velocity, then displacement and rotation (``kernels.dem.integrate``);
+3. ghosts: either refresh the positions and increments of the existing ghosts (LAMMPS
+   "forward"), or - when some particle has moved more than half the skin since the last
+   build, or a bond broke - migrate the leavers with their pair rows, rebuild the ghost
+   layer and the pair lists (``kernels.dem.build_pairs``: cell lists, history carried over
+   by partner gid).
+
+Rank independence: every pair is evaluated on both sides, each side keeping its own copy
+of the pair history, and each owned particle sums over a row sorted by partner gid, so
+a DEM-only run gives bitwise the same positions and velocities on any number of ranks
+(see ``kernels.dem``).  The rebuild decision is a global reduction, so all ranks migrate
+together.
+
+Time step: the limit is dt_crit = 2/omega_max with the Gershgorin bound
+omega_max^2 <= 2 z (k_n + 2 k_s)_max / m_min (z = 6 partners in a dense 2D packing; the
+factor 2 on k_s covers the rotational degree of freedom, I = m r^2/2).  dt above dt_crit is
+refused; by default dt = ``safety`` * dt_crit.
+
+Ghost width: the longest interaction is an intact pore spring at its breaking length,
+beta (r_i + r_j)(1 + bond_tolerance), or a contact candidate at r_i + r_j + skin; the
+ghost layer must be at least max(beta (1 + tol) 2 r_max, 2 r_max) + skin.
+"""
+from __future__ import annotations
+
+import math
+from typing import Iterable, Optional, Sequence
+
+import numpy as np
+
+from ..kernels import dem as K
+from ..parallel.particles import ParticleLayer, ParticleSet
+from .bodies import Body
+from .materials import MaterialTable
+
+F8, I8, I32 = np.float64, np.int8, np.int32
+
+FIELDS = {
+    "v": (F8, (2,)), "dx": (F8, (2,)), "theta": F8, "omega": F8, "dth": F8,
+    "r": F8, "rho": F8, "m": F8, "inertia": F8, "mat": I32, "body": I32,
+    "bonded": I8, "fixed": I8, "f_ext": (F8, (2,)), "F": (F8, (2,)), "M": F8,
+    "x_build": (F8, (2,)), "w_state": (I8, (4,)), "w_en": (F8, (4,)), "w_es": (F8, (4,)),
+    "n_bonds": F8,
+}
+PAIR_FIELDS = {"kind": I8, "state": I8, "e_n": F8, "e_s": F8, "L0": F8}
+#: fields a ghost needs (static ones at the build, the dynamic ones also at every refresh)
+GHOST_FIELDS = ("r", "m", "mat", "body", "bonded", "dx", "dth")
+REFRESH_FIELDS = ("x", "dx", "dth")
+WALLS = ("left", "right", "bottom", "top")
+#: partners of a particle in a dense 2D packing (hexagonal)
+Z_MAX = 6
+
+
+class DEMSolver:
+    """Explicit EDEM of the particles of ``bodies`` in the box ``box`` = ((x0, x1), (y0, y1)).
+
+    Parameters
+    ----------
+    layer : ParticleLayer (migration, ghosts, reductions); its blocks cover ``box``
+    box : domain extent (m); the sides named in ``walls`` are contact walls
+    bodies : list of :class:`~cipedem.solid.bodies.Body` (global ids in this order)
+    gravity : (gx, gy) m/s^2, or None for no gravity
+    dt : sub-step dt_d (s); default ``safety`` * dt_crit; above dt_crit is an error
+    skin : neighbour-list skin (m); default half the smallest diameter
+    ghost_width : ghost-layer width (m); default the smallest that is safe
+    damping : background (mass-proportional) damping rate gamma (1/s), 0 by default
+    bond_tolerance : pore springs join neighbours with L <= (r_i + r_j)(1 + tol) at start
+    """
+
+    def __init__(self, layer: ParticleLayer, box, bodies: Sequence[Body],
+                 walls: Iterable[str] = ("left", "right", "bottom"),
+                 gravity=(0.0, -9.81), dt: Optional[float] = None, skin: Optional[float] = None,
+                 ghost_width: Optional[float] = None, damping: float = 0.0,
+                 bond_tolerance: float = 0.01, safety: float = 0.5):
+        self.layer = layer
+        (x0, x1), (y0, y1) = box
+        self.box = np.array([x0, x1, y0, y1], dtype=float)
+        walls = tuple(walls)
+        for w in walls:
+            if w not in WALLS:
+                raise ValueError(f"walls: unknown side {w!r}, expected some of {WALLS}")
+        self.walls = np.array([w in walls for w in WALLS], dtype=np.int8)
+        if not bodies:
+            raise ValueError("bodies: at least one body is needed")
+        for b in bodies:
+            lo = (b.x - b.r[:, None]).min(axis=0)
+            hi = (b.x + b.r[:, None]).max(axis=0)
+            if lo[0] < x0 or hi[0] > x1 or lo[1] < y0 or hi[1] > y1:
+                raise ValueError(f"bodies: body {b.name!r} spans x [{lo[0]:.6g}, {hi[0]:.6g}], "
+                                 f"y [{lo[1]:.6g}, {hi[1]:.6g}], outside the domain {box}")
+        if not (bond_tolerance >= 0):
+            raise ValueError(f"bond_tolerance must be >= 0, got {bond_tolerance}")
+        mats = []
+        for b in bodies:
+            if all(b.material is not m for m in mats):
+                mats.append(b.material)
+        self.table = MaterialTable(mats)
+        self.gravity = np.zeros(2) if gravity is None else np.asarray(gravity, dtype=float)
+        self.gamma = float(damping)
+        if self.gamma < 0:
+            raise ValueError(f"damping must be >= 0, got {damping}")
+
+        r_all = np.concatenate([b.r for b in bodies])
+        rho_all = np.concatenate([np.full(b.n, b.material.density) for b in bodies])
+        m_all = rho_all * math.pi * r_all ** 2            # disk per unit depth
+        r_max, r_min = float(r_all.max()), float(r_all.min())
+        # --- stability limit (module docstring)
+        k_eff = max(mt.k_n + 2.0 * mt.k_s for mt in mats)
+        self.dt_crit = 2.0 / math.sqrt(2.0 * Z_MAX * k_eff / float(m_all.min()))
+        if dt is None:
+            dt = safety * self.dt_crit
+        if not (0 < dt <= self.dt_crit):
+            raise ValueError(f"dt = {dt:.6g} s is above the stability limit dt_crit = "
+                             f"{self.dt_crit:.6g} s (stiffest spring, smallest mass)")
+        self.dt = float(dt)
+        # --- neighbour skin and ghost width
+        self.skin = float(skin) if skin is not None else r_min
+        if not (self.skin > 0):
+            raise ValueError(f"skin must be > 0, got {skin}")
+        beta_max = max((b.material.beta for b in bodies if b.bonded), default=1.0)
+        self.bond_tolerance = float(bond_tolerance)
+        reach = max(2.0 * r_max, beta_max * (1.0 + bond_tolerance) * 2.0 * r_max)
+        self.ghost_needed = reach + self.skin
+        if ghost_width is None:
+            ghost_width = self.ghost_needed
+        if ghost_width < self.ghost_needed:
+            raise ValueError(f"ghost_width = {ghost_width:.6g} m is thinner than the longest "
+                             f"interaction plus skin, {self.ghost_needed:.6g} m")
+        if layer.comm.size > 1 and ghost_width > layer.min_block:
+            raise ValueError(f"ghost_width = {ghost_width:.6g} m exceeds the narrowest rank block "
+                             f"{layer.min_block:.6g} m: use fewer ranks or smaller particles")
+        self.ghost_width = float(ghost_width)
+
+        # --- particles: rank 0 creates them, migration distributes them
+        ps = ParticleSet.empty(layer.comm, fields=FIELDS, pair_fields=PAIR_FIELDS)
+        if layer.comm.rank == 0:
+            x = np.concatenate([b.x for b in bodies])
+            mat = np.concatenate([np.full(b.n, mats.index(b.material)) for b in bodies])
+            ps.append(gid=np.arange(len(x), dtype=np.int64), x=x,
+                      v=np.concatenate([b.v for b in bodies]), r=r_all, rho=rho_all, m=m_all,
+                      inertia=0.5 * m_all * r_all ** 2, mat=mat,
+                      body=np.concatenate([np.full(b.n, k) for k, b in enumerate(bodies)]),
+                      bonded=np.concatenate([np.full(b.n, b.bonded) for b in bodies]),
+                      fixed=np.concatenate([b.fixed for b in bodies]),
+                      f_ext=np.concatenate([b.f_ext for b in bodies]))
+        self.ps = ps
+        self.n_global = int(layer.sum(ps.n))
+        layer.migrate(ps)
+        self.plan = layer.build_ghosts(ps, self.ghost_width, fields=GHOST_FIELDS)
+        # pore springs at start (eqs. 31-32: natural length = initial distance)
+        ptr, pgid, L0 = K.create_bonds(ps.n, ps.n_total, ps["x"], ps["r"], ps["gid"],
+                                       ps["body"], ps["bonded"], self.bond_tolerance)
+        ps.set_pairs(ptr, gid=pgid, kind=np.ones(len(pgid), I8), state=np.ones(len(pgid), I8),
+                     L0=L0)
+        self._build_pairs()
+        self.n_bonds0 = self.count()[0]
+        self.step_count = 0
+        self.time = 0.0
+        self.n_rebuilds = 0
+
+    # ------------------------------------------------------------------ state
+    def _build_pairs(self) -> int:
+        ps, P = self.ps, self.ps.pairs
+        (ptr, pgid, self.pj, kind, state, e_n, e_s, L0, dropped) = K.build_pairs(
+            ps.n, ps.n_total, ps["x"], ps["r"], ps["gid"], self.skin, P.ptr, P["gid"],
+            P["kind"], P["state"], P["e_n"], P["e_s"], P["L0"])
+        ps.set_pairs(ptr, gid=pgid, kind=kind, state=state, e_n=e_n, e_s=e_s, L0=L0)
+        ps["x_build"][: ps.n] = ps["x"][: ps.n]
+        return dropped
+
+    def rebuild(self) -> None:
+        """Migrate, rebuild the ghost layer and the pair lists (LAMMPS exchange + borders)."""
+        self.layer.migrate(self.ps)
+        self.plan = self.layer.build_ghosts(self.ps, self.ghost_width, fields=GHOST_FIELDS)
+        self._build_pairs()
+        self.n_rebuilds += 1
+
+    # ------------------------------------------------------------------ step
+    def step(self) -> None:
+        """One EDEM sub-step dt_d (module docstring)."""
+        ps, P, t = self.ps, self.ps.pairs, self.table
+        n = ps.n
+        broken = K.pair_forces(n, ps["x"], ps["dx"], ps["dth"], ps["r"], ps["m"], ps["mat"],
+                               P.ptr, self.pj, P["kind"], P["state"], P["e_n"], P["e_s"],
+                               P["L0"], t.kn, t.ks, t.cn, t.cs, t.mu, t.kn_b, t.ks_b, t.cn_b,
+                               t.cs_b, t.beta, self.walls, self.box, ps["w_state"],
+                               ps["w_en"], ps["w_es"], self.dt, ps["F"], ps["M"])
+        d2 = K.integrate(n, ps["x"], ps["v"], ps["theta"], ps["omega"], ps["dx"], ps["dth"],
+                         ps["F"], ps["M"], ps["f_ext"], ps["m"], ps["inertia"], ps["fixed"],
+                         self.gravity[0], self.gravity[1], self.gamma, self.dt, ps["x_build"])
+        # one reduction decides for every rank: moved beyond half the skin, or a bond broke
+        flag = d2 / (0.5 * self.skin) ** 2 + (2.0 if broken else 0.0)
+        if self.layer.max(flag) >= 1.0:
+            self.rebuild()
+        else:
+            self.layer.refresh_ghosts(ps, self.plan, REFRESH_FIELDS)
+        self.step_count += 1
+        self.time += self.dt
+
+    def run(self, n_steps: int) -> None:
+        for _ in range(int(n_steps)):
+            self.step()
+
+    def advance(self, dt_c: float) -> int:
+        """Advance by a fluid step dt_c in N_d = ceil(dt_c/dt_d) equal sub-steps (eq. 40)."""
+        n_d = max(1, math.ceil(dt_c / self.dt * (1.0 - 1e-12)))
+        dt_keep = self.dt
+        self.dt = dt_c / n_d
+        try:
+            self.run(n_d)
+        finally:
+            self.dt = dt_keep
+        return n_d
+
+    # ------------------------------------------------------------ diagnostics
+    def kinetic_energy(self) -> float:
+        ps = self.ps
+        return float(self.layer.sum(K.kinetic_energy(ps.n, ps["v"], ps["omega"], ps["m"],
+                                                     ps["inertia"])))
+
+    def count(self):
+        """Global (intact bonds, touching contacts), each pair counted once."""
+        P = self.ps.pairs
+        nb, nc = K.count_pairs(self.ps.n, P.ptr, P["kind"], P["state"])
+        return int(self.layer.sum(nb)) // 2, int(self.layer.sum(nc)) // 2
+
+    def update_bond_counts(self) -> None:
+        """Per-particle count of intact bonds into the float field ``n_bonds`` (output)."""
+        ps, P = self.ps, self.ps.pairs
+        live = ((P["kind"] == 1) & (P["state"] == 1)).astype(float)
+        row = np.repeat(np.arange(ps.n), np.diff(P.ptr))
+        ps["n_bonds"][: ps.n] = np.bincount(row, weights=live, minlength=ps.n)
+
+    def gather(self, names=("x", "v")):
+        """All particles sorted by gid (every rank gets the same arrays)."""
+        return self.layer.gather(self.ps, names)
+
+    def log(self) -> str:
+        nb, nc = self.count()
+        return (f"step {self.step_count:7d}  t = {self.time:.6e} s  dt_d = {self.dt:.3e} s  "
+                f"KE = {self.kinetic_energy():.6e} J/m  bonds = {nb} / {self.n_bonds0}  "
+                f"contacts = {nc}  rebuilds = {self.n_rebuilds}")
