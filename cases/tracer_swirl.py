@@ -1,0 +1,60 @@
+"""Tracers in a reversing swirl: particles migrate across ranks and come back home.
+
+Physics: LeVeque's single-vortex deformation flow in the unit square,
+    u =  sin²(πx) sin(2πy) cos(πt/T),   v = −sin²(πy) sin(2πx) cos(πt/T),
+stretches a disk of tracers into a thin spiral and, because the flow reverses in time,
+brings every tracer back to its start at t = T (exactly for the continuous flow and for the
+bilinearly interpolated one, so the error at T is the time integration's, O(Δt²) for the
+midpoint rule).  The tracers cross rank boundaries many times; the run checks that none
+is lost.  Reference: R. J. LeVeque, SIAM J. Numer. Anal. 33 (1996) 627.
+
+Run:   mpiexec -n 2 python cases/tracer_swirl.py            (about 10 s on 2 cores)
+Output: out/tracer_swirl/tracer_swirl.h5 + .xmf (velocity field and tracers; open the .xmf in ParaView)
+"""
+import numpy as np
+
+import cipedem  # noqa: F401  (initialises PETSc with the command line)
+from cipedem.case import options
+from cipedem.parallel import boundary as bc
+from cipedem.parallel.grid import Grid
+from cipedem.parallel.particles import ParticleSet
+from cipedem.simulation import Simulation
+from cipedem.tracers import Tracers
+
+# --- parameters -------------------------------------------------------------------------
+args = options(__doc__, name="tracer_swirl", cells=64, end_time=2.0, output_interval=0.1)
+T = args.end_time            # period of the reversal (s)
+centre, radius = (0.5, 0.75), 0.15
+spacing = 0.01               # tracer spacing in the disk (m)
+
+# --- grid -------------------------------------------------------------------------------
+grid = Grid(n=(args.cells, args.cells), extent=((0.0, 1.0), (0.0, 1.0)),
+            sides={s: bc.FreeSlip() for s in bc.SIDES})
+u, v = grid.field("u", "x", "u"), grid.field("v", "y", "v")
+Xu, Yu = np.meshgrid(grid.xf, grid.yc)
+Xv, Yv = np.meshgrid(grid.xc, grid.yf)
+
+
+def velocity(t):
+    c = np.cos(np.pi * t / T)
+    u.a[...] = np.sin(np.pi * Xu) ** 2 * np.sin(2 * np.pi * Yu) * c
+    v.a[...] = -np.sin(np.pi * Yv) ** 2 * np.sin(2 * np.pi * Xv) * c
+
+
+# --- tracers (built on rank 0, migrated to their owners) ---------------------------------
+ps = ParticleSet(grid.comm, fields={"x0": (np.float64, (2,))})
+if grid.comm.rank == 0:
+    g = np.arange(-radius, radius + 1e-12, spacing)
+    P = np.array([(centre[0] + a, centre[1] + b) for a in g for b in g if a * a + b * b <= radius ** 2])
+    ps.append(gid=np.arange(len(P)), x=P, x0=P)
+tracers = Tracers(grid, u, v, ps, velocity, cfl=0.5)
+
+# --- run --------------------------------------------------------------------------------
+sim = Simulation(grid, [tracers], end_time=T, output=f"{args.output}/tracer_swirl.h5",
+                 output_interval=args.output_interval, dt=args.dt, log_every=args.log_every,
+                 progress=not args.quiet, vectors={"velocity": ("u", "v")})
+sim.run()
+err = np.linalg.norm(ps.owned("x") - ps.owned("x0"), axis=1)
+worst = grid.max(float(err.max()) if ps.n else 0.0)
+sim.say(f"{tracers.ps.global_count()} tracers after {sim.step_count} steps; "
+        f"largest distance from the start at t = T: {worst:.3e} m")

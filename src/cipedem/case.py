@@ -1,0 +1,38 @@
+"""Command-line options every case script shares.
+
+A case script is a short file with fixed sections (parameters, grid, materials and bodies,
+solver, output, run; STYLE.md §7).  :func:`options` parses the common run controls; every
+argument it does not know (``-pressure_ksp_type gmres``, ``-log_view``...) is left for PETSc,
+which read the whole command line when :mod:`cipedem` was imported.
+
+    mpiexec -n 2 python cases/NAME.py --cells 80 --end-time 0.4 -pressure_ksp_rtol 1e-10
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+
+def options(doc: str, argv=None, **defaults) -> argparse.Namespace:
+    """Parse the shared options; ``defaults`` give the scene's own values (cells, end_time, ...)."""
+    p = argparse.ArgumentParser(description=(doc or "").strip().splitlines()[0] if doc else None,
+                                epilog="Unknown options starting with a single '-' go to PETSc.")
+    p.add_argument("--cells", type=int, default=defaults.get("cells", 64),
+                   help="cells along the reference direction (the scene sets the aspect)")
+    p.add_argument("--end-time", type=float, default=defaults.get("end_time", 1.0), help="end time (s)")
+    p.add_argument("--output-interval", type=float, default=defaults.get("output_interval", 0.1),
+                   help="time between output records (s)")
+    p.add_argument("--output", default=defaults.get("output", os.path.join("out", defaults.get("name", "case"))),
+                   help="output directory (HDF5 + XDMF, frames)")
+    p.add_argument("--dt", type=float, default=defaults.get("dt"), help="fixed time step (s); default adaptive")
+    p.add_argument("--checkpoint", action="store_true", help="write a checkpoint at the end")
+    p.add_argument("--restart", default=None, help="restart from this checkpoint file")
+    p.add_argument("--log-every", type=int, default=defaults.get("log_every", 0),
+                   help="print a diagnostics line every N steps (0: progress line only)")
+    p.add_argument("--quiet", action="store_true", help="no progress line")
+    args, rest = p.parse_known_args(sys.argv[1:] if argv is None else argv)
+    bad = [a for a in rest if a.startswith("--")]
+    if bad:
+        p.error(f"unknown option(s) {bad}; PETSc options take a single dash")
+    return args

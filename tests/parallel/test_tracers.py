@@ -1,0 +1,61 @@
+"""Tracers in LeVeque's reversing swirl: second-order return error, and the same answer,
+bit for bit, on 1, 2 and 3 ranks while the tracers migrate across rank boundaries."""
+import numpy as np
+import pytest
+
+from cipedem.testing import run_mpi
+
+
+def swirl(cells=32, dt=0.02, T=1.0, end=None):
+    from cipedem.parallel import boundary as bc
+    from cipedem.parallel.grid import Grid
+    from cipedem.parallel.particles import ParticleSet
+    from cipedem.simulation import Simulation
+    from cipedem.tracers import Tracers
+    grid = Grid(n=(cells, cells), extent=((0.0, 1.0), (0.0, 1.0)), sides={s: bc.FreeSlip() for s in bc.SIDES})
+    u, v = grid.field("u", "x", "u"), grid.field("v", "y", "v")
+    Xu, Yu = np.meshgrid(grid.xf, grid.yc)
+    Xv, Yv = np.meshgrid(grid.xc, grid.yf)
+
+    def velocity(t):
+        c = np.cos(np.pi * t / T)
+        u.a[...] = np.sin(np.pi * Xu) ** 2 * np.sin(2 * np.pi * Yu) * c
+        v.a[...] = -np.sin(np.pi * Yv) ** 2 * np.sin(2 * np.pi * Xv) * c
+
+    ps = ParticleSet(grid.comm, fields={"x0": (np.float64, (2,))})
+    if grid.comm.rank == 0:
+        th = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+        P = np.column_stack((0.5 + 0.15 * np.cos(th), 0.75 + 0.15 * np.sin(th)))
+        ps.append(gid=np.arange(len(P))[::-1], x=P, x0=P)
+    tr = Tracers(grid, u, v, ps, velocity, cfl=1.0)
+    crossings = []
+    owner0 = tr.layer.gather(ps, [])["gid"]
+    sim = Simulation(grid, [tr], end_time=end or T, dt=dt, progress=False)
+    sim.run()
+    g = tr.layer.gather(ps, ["x", "x0"])
+    return {"x": g["x"], "x0": g["x0"], "gid": g["gid"], "steps": sim.step_count, "n0": len(owner0)}
+
+
+def test_midpoint_rule_is_second_order_in_dt():
+    """At the time of largest stretching (t = T/2) against a run with a 16 times smaller step."""
+    ref = swirl(dt=0.02 / 16, end=0.5)["x"]
+    dts = (0.02, 0.01, 0.005)
+    errs = [np.max(np.linalg.norm(swirl(dt=dt, end=0.5)["x"] - ref, axis=1)) for dt in dts]
+    order = np.polyfit(np.log(dts), np.log(errs), 1)[0]
+    assert 1.8 < order < 2.3, f"fitted order {order:.2f} (errors {errs})"
+
+
+def test_tracers_come_home_at_the_reversal_time():
+    """The flow reverses, so every tracer returns; the midpoint rule's error is then tiny."""
+    r = swirl(dt=0.005)
+    assert np.max(np.linalg.norm(r["x"] - r["x0"], axis=1)) < 2e-6
+
+
+@pytest.mark.mpi
+def test_tracers_identical_on_1_2_3_ranks():
+    r1 = run_mpi(1, "tests.parallel.test_tracers:swirl")
+    for n in (2, 3):
+        rn = run_mpi(n, "tests.parallel.test_tracers:swirl")
+        assert len(rn["gid"]) == len(r1["gid"]) == 200
+        np.testing.assert_array_equal(rn["gid"], r1["gid"])
+        assert np.array_equal(rn["x"].view(np.uint8), r1["x"].view(np.uint8)), f"{n} ranks differ from 1"
