@@ -52,7 +52,10 @@ tracers = Tracers(grid, u, v, ps, velocity, cfl=0.5)
 # --- run --------------------------------------------------------------------------------
 sim = Simulation(grid, [tracers], end_time=T, output=f"{args.output}/tracer_swirl.h5",
                  output_interval=args.output_interval, dt=args.dt, log_every=args.log_every,
-                 progress=not args.quiet, vectors={"velocity": ("u", "v")})
+                 progress=not args.quiet, vectors={"velocity": ("u", "v")},
+                 checkpoint=f"{args.output}/checkpoint.h5" if args.checkpoint else None)
+if args.restart:
+    sim.restart(args.restart)
 sim.run()
 err = np.linalg.norm(ps.owned("x") - ps.owned("x0"), axis=1)
 worst = grid.max(float(err.max()) if ps.n else 0.0)

@@ -184,6 +184,22 @@ class Simulation:
         write_checkpoint(path, self.grid, fields, particles, self.t, self.step_count)
         return path
 
+    def restart(self, path: str) -> "Simulation":
+        """Restore the stages' state, the time and the step counter from a checkpoint."""
+        from .io import read_checkpoint
+        fields, particles, _ = self._collect("state" if any(hasattr(s, "state") for s in self.stages) else "output")
+        self.t, self.step_count = read_checkpoint(path, self.grid, fields, particles)
+        self._next_out = self.t
+        if self.output_interval:
+            # the record at the restart time was written by the first run
+            self._next_out = self.t + self.output_interval
+        if self.checkpoint_interval:
+            self._next_ck = self.t + self.checkpoint_interval
+        for s in self.stages:
+            if hasattr(s, "restarted"):
+                s.restarted()
+        return self
+
     def close(self):
         if self.writer is not None:
             self.writer.close()

@@ -59,8 +59,10 @@ def _collective_write(ds, start, arr: np.ndarray) -> None:
 
 
 def _collective_read(ds, start, shape) -> np.ndarray:
-    fs = ds.id.get_space()
     out = np.empty(shape, dtype=ds.dtype)
+    if ds.size == 0:  # known to every rank: nobody reads
+        return out
+    fs = ds.id.get_space()
     if out.size:
         fs.select_hyperslab(tuple(int(s) for s in start), tuple(shape))
         ms = h5py.h5s.create_simple(tuple(shape))
@@ -93,7 +95,8 @@ def _write_block(group, name, grid: Grid, block: np.ndarray):
 
 def _write_rows(group, name, comm, rows: np.ndarray, offset: int, total: int):
     ds = group.create_dataset(name, (total,) + rows.shape[1:], dtype=rows.dtype)
-    _collective_write(ds, (offset,) + (0,) * (rows.ndim - 1), rows)
+    if total:  # every rank knows total, so all skip an empty dataset together
+        _collective_write(ds, (offset,) + (0,) * (rows.ndim - 1), rows)
     return ds
 
 

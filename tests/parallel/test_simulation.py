@@ -1,0 +1,115 @@
+"""The driver: a run restarted from a checkpoint continues bit for bit (also on another rank
+count), a run that goes wrong stops with a clear message and keeps its output readable, and
+bad run parameters are refused before any work."""
+import h5py
+import numpy as np
+import pytest
+
+from cipedem.testing import run_mpi
+
+
+def swirl_restart(path, stage, T=1.0, dt=2.0 ** -6):
+    """stage "first": run to T/2 and checkpoint; "second": restart from it and run to T.
+
+    dt is a power of two, so t lands on T/2 exactly and the uninterrupted run takes the same steps.
+    """
+    from cipedem.parallel import boundary as bc
+    from cipedem.parallel.grid import Grid
+    from cipedem.parallel.particles import ParticleSet
+    from cipedem.simulation import Simulation
+    from cipedem.tracers import Tracers
+    grid = Grid(n=(32, 32), extent=((0.0, 1.0), (0.0, 1.0)), sides={s: bc.FreeSlip() for s in bc.SIDES})
+    u, v = grid.field("u", "x", "u"), grid.field("v", "y", "v")
+    Xu, Yu = np.meshgrid(grid.xf, grid.yc)
+    Xv, Yv = np.meshgrid(grid.xc, grid.yf)
+
+    def velocity(t):
+        c = np.cos(np.pi * t / T)
+        u.a[...] = np.sin(np.pi * Xu) ** 2 * np.sin(2 * np.pi * Yu) * c
+        v.a[...] = -np.sin(np.pi * Yv) ** 2 * np.sin(2 * np.pi * Xv) * c
+
+    ps = ParticleSet(grid.comm, fields={"x0": (np.float64, (2,))})
+    if grid.comm.rank == 0 and stage != "second":
+        th = np.linspace(0, 2 * np.pi, 120, endpoint=False)
+        P = np.column_stack((0.5 + 0.15 * np.cos(th), 0.75 + 0.15 * np.sin(th)))
+        ps.append(gid=np.arange(len(P)), x=P, x0=P)
+    tr = Tracers(grid, u, v, ps, velocity, cfl=1.0)
+    if stage == "first":
+        sim = Simulation(grid, [tr], end_time=0.5 * T, dt=dt, progress=False, checkpoint=path)
+    else:
+        sim = Simulation(grid, [tr], end_time=T, dt=dt, progress=False)
+        if stage == "second":
+            sim.restart(path)
+    sim.run()
+    g = tr.layer.gather(ps, ["x"])
+    return {"x": g["x"], "gid": g["gid"], "t": sim.t, "steps": sim.step_count}
+
+
+@pytest.mark.mpi
+def test_restart_continues_bit_for_bit(tmp_path):
+    path = str(tmp_path / "ck.h5")
+    whole = run_mpi(1, "tests.parallel.test_simulation:swirl_restart", path=path, stage="whole")
+    run_mpi(2, "tests.parallel.test_simulation:swirl_restart", path=path, stage="first")
+    for n in (2, 1):
+        r = run_mpi(n, "tests.parallel.test_simulation:swirl_restart", path=path, stage="second")
+        assert int(r["steps"]) == int(whole["steps"]) == 64
+        np.testing.assert_array_equal(r["gid"], whole["gid"])
+        assert np.array_equal(r["x"].view(np.uint8), whole["x"].view(np.uint8)), f"restart on {n} rank(s) differs"
+
+
+class _Blowup:
+    """A stage whose value doubles each step and turns NaN at step 6."""
+
+    def __init__(self, grid):
+        self.grid, self.f, self.k = grid, grid.field("q"), 0
+        self.f.a[...] = 1.0
+
+    def advance(self, t, dt):
+        self.k += 1
+        self.f.a *= 2.0
+        if self.k == 6:
+            self.f.a[...] = np.nan
+
+    def check(self):
+        from cipedem.errors import SimulationStopped
+        if not np.isfinite(self.grid.max(float(np.max(self.f.interior)))):
+            raise SimulationStopped("q is not finite")
+
+    def output(self):
+        return {"q": self.f}, None
+
+
+def test_a_run_that_goes_wrong_stops_and_keeps_its_output(tmp_path):
+    from cipedem.errors import SimulationStopped
+    from cipedem.parallel.grid import Grid
+    from cipedem.simulation import Simulation
+    grid = Grid(n=(8, 8))
+    path = str(tmp_path / "run.h5")
+    sim = Simulation(grid, [_Blowup(grid)], end_time=1.0, dt=0.1, output=path, output_interval=0.2, progress=False)
+    with pytest.raises(SimulationStopped, match="q is not finite"):
+        sim.run()
+    with h5py.File(path, "r") as f:  # closed cleanly and readable
+        steps = sorted(f["steps"])
+        qs = [f["steps"][s]["fields/q"][0, 0] for s in steps]
+    assert [int(s) for s in steps] == [0, 2, 4, 6]
+    assert qs[:3] == [1.0, 4.0, 16.0] and np.isnan(qs[3])
+
+
+def test_bad_run_parameters_are_refused():
+    from cipedem.parallel.grid import Grid
+    from cipedem.simulation import Simulation
+    grid = Grid(n=(8, 8))
+
+    class Stiff:
+        def dt_limit(self, t):
+            return 1e-3
+
+        def advance(self, t, dt):
+            pass
+
+    with pytest.raises(ValueError, match="end_time"):
+        Simulation(grid, [Stiff()], end_time=-1.0)
+    with pytest.raises(ValueError, match="dt = 0.01 s is above the stability limit"):
+        Simulation(grid, [Stiff()], end_time=1.0, dt=0.01)
+    with pytest.raises(ValueError, match="output_interval"):
+        Simulation(grid, [Stiff()], end_time=1.0, output_interval=0.0)
