@@ -428,40 +428,36 @@ def integrate(n, x, v, theta, omega, dxp, dth, F, M, f_ext, m, inertia, fixed,
     mass-proportional background damping gamma [1/s] applied implicitly,
     v <- (v + a dt)/(1 + gamma dt) (stable for any gamma, zero at rest, so it does not
     change a static solution); dx = v dt, dth = omega dt (28-30).
-    Clamped particles do not move; pinned ones only rotate.
+    Supports (fixed != 0) translate with their prescribed velocity v (zero unless set);
+    clamped ones do not rotate, pinned ones rotate freely.
     Returns the largest squared displacement since the last neighbour build.
     """
     damp = 1.0 / (1.0 + gamma * dt)
     d2max = 0.0
     for i in range(n):
         f = fixed[i]
-        if f == 1:
-            v[i, 0] = 0.0
-            v[i, 1] = 0.0
-            omega[i] = 0.0
-            dxp[i, 0] = 0.0
-            dxp[i, 1] = 0.0
-            dth[i] = 0.0
-            continue
-        if f == 2:
-            v[i, 0] = 0.0
-            v[i, 1] = 0.0
-            dxp[i, 0] = 0.0
-            dxp[i, 1] = 0.0
-        else:
+        if f == 0:
             ax = (F[i, 0] + f_ext[i, 0]) / m[i] + gx
             ay = (F[i, 1] + f_ext[i, 1]) / m[i] + gy
             vx = (v[i, 0] + ax * dt) * damp
             vy = (v[i, 1] + ay * dt) * damp
             v[i, 0] = vx
             v[i, 1] = vy
-            dxp[i, 0] = vx * dt
-            dxp[i, 1] = vy * dt
-            x[i, 0] += dxp[i, 0]
-            x[i, 1] += dxp[i, 1]
-            ex = x[i, 0] - x_build[i, 0]
-            ey = x[i, 1] - x_build[i, 1]
-            d2max = max(d2max, ex * ex + ey * ey)
+        else:
+            # supports move with their prescribed velocity (zero unless set)
+            vx = v[i, 0]
+            vy = v[i, 1]
+        dxp[i, 0] = vx * dt
+        dxp[i, 1] = vy * dt
+        x[i, 0] += dxp[i, 0]
+        x[i, 1] += dxp[i, 1]
+        ex = x[i, 0] - x_build[i, 0]
+        ey = x[i, 1] - x_build[i, 1]
+        d2max = max(d2max, ex * ex + ey * ey)
+        if f == 1:
+            omega[i] = 0.0
+            dth[i] = 0.0
+            continue
         w = (omega[i] + M[i] / inertia[i] * dt) * damp
         omega[i] = w
         dth[i] = w * dt
