@@ -145,6 +145,21 @@ class Body:
         return self
 
     @classmethod
+    def from_points(cls, x, d, material, bonded=False, packing="random", **kw):
+        """A body of given centres ``x`` (n, 2), e.g. a settled packing from an earlier run."""
+        x = np.asarray(x, dtype=float)
+        lo, hi = x.min(axis=0) - d, x.max(axis=0) + d
+        b = cls(rectangle(lo[0], lo[1], hi[0], hi[1]), d, material, bonded=bonded,
+                packing=packing, **kw)
+        v0 = b.v[0].copy()
+        b.x = x.copy()
+        b.r = np.full(len(x), 0.5 * d)
+        b.v = np.tile(v0, (len(x), 1))
+        b.fixed = np.full(len(x), FREE, dtype=np.int8)
+        b.f_ext = np.zeros((len(x), 2))
+        return b
+
+    @classmethod
     def rectangle(cls, x0, y0, x1, y1, d, material, **kw):
         return cls(rectangle(x0, y0, x1, y1), d, material, origin=(x0, y0), **kw)
 
