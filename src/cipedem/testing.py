@@ -32,14 +32,24 @@ def mpiexec_command(nprocs: int):
     return ["mpiexec", "--oversubscribe", "-n", str(nprocs)]
 
 
+def _child_env():
+    """Python's copy of the environment as it was at start-up.
+
+    Once this process has initialised MPI (any test that built a Grid), Open MPI has added
+    its singleton's variables to the C environment; a child ``mpiexec`` that inherits them
+    fails silently.  ``os.environ`` does not see those additions, so pass it explicitly.
+    """
+    env = dict(os.environ)
+    env["PYTHONPATH"] = ROOT + os.pathsep + env.get("PYTHONPATH", "")
+    return env
+
+
 def run_mpi(nprocs: int, target: str, timeout: float = 900, **kwargs) -> Dict[str, np.ndarray]:
     """Run ``target`` ("module:function") on ``nprocs`` ranks; return its result dictionary."""
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "result.npz")
         cmd = mpiexec_command(nprocs) + [sys.executable, "-m", "cipedem.testing", target, out, json.dumps(kwargs)]
-        env = dict(os.environ)
-        env["PYTHONPATH"] = ROOT + os.pathsep + env.get("PYTHONPATH", "")
-        proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout)
+        proc = subprocess.run(cmd, cwd=ROOT, env=_child_env(), capture_output=True, text=True, timeout=timeout)
         if proc.returncode != 0:
             raise RuntimeError(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stdout[-4000:]}\n{proc.stderr[-4000:]}")
         with np.load(out, allow_pickle=False) as z:
@@ -49,7 +59,7 @@ def run_mpi(nprocs: int, target: str, timeout: float = 900, **kwargs) -> Dict[st
 def run_script(nprocs: int, script: str, *args: str, timeout: float = 900) -> subprocess.CompletedProcess:
     """Run a case script (path relative to the repository) on ``nprocs`` ranks."""
     cmd = mpiexec_command(nprocs) + [sys.executable, os.path.join(ROOT, script), *args]
-    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+    proc = subprocess.run(cmd, cwd=ROOT, env=_child_env(), capture_output=True, text=True, timeout=timeout)
     if proc.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stdout[-4000:]}\n{proc.stderr[-4000:]}")
     return proc

@@ -113,3 +113,18 @@ def test_bad_run_parameters_are_refused():
         Simulation(grid, [Stiff()], end_time=1.0, dt=0.01)
     with pytest.raises(ValueError, match="output_interval"):
         Simulation(grid, [Stiff()], end_time=1.0, output_interval=0.0)
+
+
+@pytest.mark.mpi
+def test_case_script_passes_petsc_options_and_writes_its_output(tmp_path):
+    """A case under mpiexec -n 2: PETSc sees single-dash options; the tracers all come home."""
+    from cipedem.testing import run_script
+    out = str(tmp_path / "swirl")
+    proc = run_script(2, "cases/tracer_swirl.py", "--end-time", "0.5", "--cells", "32", "--output", out,
+                      "--quiet", "-cipedem_probe", "7", "-options_view")
+    assert "-cipedem_probe 7" in proc.stdout + proc.stderr
+    last = [ln for ln in proc.stderr.splitlines() if "tracers after" in ln][0]
+    assert last.startswith("701 tracers")
+    assert float(last.rsplit(":", 1)[1].split()[0]) < 1e-3  # distance from start at t = T (m)
+    with h5py.File(out + "/tracer_swirl.h5", "r") as f:
+        assert len(f["steps"]) == 6 and f["steps"][sorted(f["steps"])[-1]]["particles/x"].shape == (701, 2)
