@@ -21,7 +21,7 @@ from .advection import CIPField, advect, correct_gradients, remember
 class LevelSet:
     """Level set ψ with gradients; ``reinit_iters`` sweeps per step; volume correction on/off."""
 
-    def __init__(self, grid, eps_cells=1.5, reinit_iters=2, reinit_every=1, mass_correction=True,
+    def __init__(self, grid, eps_cells=1.5, reinit_iters=0, reinit_every=1, mass_correction=True,
                  rules=None):
         if eps_cells <= 0:
             raise ValueError(f"eps_cells must be > 0, got {eps_cells}")

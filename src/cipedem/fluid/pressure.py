@@ -17,9 +17,13 @@ SIDE_ORDER = ("left", "right", "bottom", "top")
 
 
 class PressureSolver:
-    """Assembles and solves (6) for the cell-centred pressure of ``grid``."""
+    """Assembles and solves (6) for the cell-centred pressure of ``grid``.
 
-    def __init__(self, grid, prefix="pressure_", rtol=1e-8, atol=1e-10, max_it=500):
+    ``pc_lag`` (or the option ``-pressure_pc_lag``): rebuild the preconditioner every that
+    many steps.
+    """
+
+    def __init__(self, grid, prefix="pressure_", rtol=1e-8, atol=1e-10, max_it=500, pc_lag=1):
         if rtol <= 0 or atol < 0:
             raise ValueError("rtol must be > 0 and atol >= 0")
         self.grid = grid
@@ -46,6 +50,10 @@ class PressureSolver:
         self.ksp.setInitialGuessNonzero(True)
         self.ksp.setOperators(self.A)
         self.ksp.setFromOptions()
+        # Rebuild the AMG hierarchy every ``pc_lag`` assemblies only: ρ* changes little per step
+        # and the stale hierarchy stays an SPD preconditioner for CG (a few more iterations).
+        self.pc_lag = max(1, int(opts.getInt(prefix + "pc_lag", pc_lag)))
+        self.nassembly = 0
         self.iterations = 0
         self.residual = 0.0
         self.nsolves = 0
@@ -57,7 +65,8 @@ class PressureSolver:
                            self.dirichlet, self.vals)
         self.A.setValuesCSR(self.indptr, self.cols, self.vals)
         self.A.assemble()
-        self.ksp.setOperators(self.A)
+        self.ksp.getPC().setReusePreconditioner(self.nassembly % self.pc_lag != 0)
+        self.nassembly += 1
 
     def set_rhs(self, p_old, kinv, rho, u, v, dt):
         g = self.grid

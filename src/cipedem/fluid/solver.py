@@ -49,7 +49,7 @@ class FluidSolver:
     Parameters (SI): liquid/gas/solid density, viscosity and sound speed; ``gravity``;
     ``cfl``; ``dt_max``; level-set options (``eps_cells``, ``reinit_iters``,
     ``reinit_every``, ``mass_correction``); pressure tolerances (``ksp_rtol``,
-    ``ksp_atol``; any ``-pressure_*`` PETSc option overrides); stop limits ``u_limit``
+    ``ksp_atol``, ``pc_lag``; any ``-pressure_*`` PETSc option overrides); stop limits ``u_limit``
     (m/s) and ``drift_limit`` (relative liquid-volume change); ``log_every`` steps (0: quiet).
     """
 
@@ -57,7 +57,7 @@ class FluidSolver:
                  gravity=(0.0, -9.81), cfl=0.25, dt_max=1e-2, eps_cells=1.5, reinit_iters=0,
                  reinit_every=1, mass_correction=True, ksp_rtol=1e-8, ksp_atol=1e-12,
                  u_limit=100.0, drift_limit=0.05, log_every=0, fixed_solid=True, viscous=True,
-                 log=print):
+                 pc_lag=1, log=print):
         for name, ph in (("liquid", liquid), ("gas", gas), ("solid", solid)):
             for key in ("rho", "mu", "c"):
                 if key not in ph or not ph[key] >= 0:
@@ -87,7 +87,7 @@ class FluidSolver:
         self.uc, self.vc, self.v_at_u, self.u_at_v = (np.zeros(shp) for _ in range(4))
         self._uo, self._vo = np.zeros(shp), np.zeros(shp)
         self.weight = np.zeros(shp)
-        self.pressure = PressureSolver(g, rtol=ksp_rtol, atol=ksp_atol)
+        self.pressure = PressureSolver(g, rtol=ksp_rtol, atol=ksp_atol, pc_lag=pc_lag)
         self.ub, self.vb = np.array(self.u.box), np.array(self.v.box)
         self._keep_top = self.v.box[1] > g.G + g.nyl   # open top: keep the boundary-face row
         self.t, self.nstep, self.dt = 0.0, 0, None
@@ -115,6 +115,31 @@ class FluidSolver:
         self.ls.set(psi, self.weight)
         self._properties()
         self.V0 = self.ls.target_volume
+        self._initial_pressure()
+
+    def _initial_pressure(self):
+        """p^0 in balance with gravity and the external force: (6) in its incompressible limit.
+
+        Without it the first step starts from p = 0 and the compressible gas answers the
+        sudden hydrostatic load with an acoustic transient (~1e-3 m/s in a still tank).
+        The compressibility is scaled down by 1e-8 (it only pins the pressure level of a
+        closed box); the velocities are left untouched.
+        """
+        g = self.grid
+        dt = fluid_dt(0.0, 0.0, 0.0, g.dx, g.dy, self.gravity, cfl=self.cfl, dt_max=self.dt_max)
+        gx, gy = self.gravity
+        uo, vo = self.u.f.a.copy(), self.v.f.a.copy()
+        vk.explicit_forces(self.u.f.a, self.v.f.a, self.mu, self.rho, self.f_ext_x, self.f_ext_y, dt,
+                           g.dx, g.dy, gx, gy, False, self.ub, self.vb, uo, vo)
+        tmp_u, tmp_v = self.u.f.a.copy(), self.v.f.a.copy()
+        self.u.f.a[...], self.v.f.a[...] = uo, vo
+        self._halo(self.u.f, self.v.f)
+        kinv = self.kinv * 1e-8
+        self.pressure.assemble(self.rho, kinv, dt)
+        self.pressure.set_rhs(np.zeros_like(self.p.a), kinv, self.rho, self.u.f.a, self.v.f.a, dt)
+        self.pressure.solve(self.p)
+        g.halo(self.p)
+        self.u.f.a[...], self.v.f.a[...] = tmp_u, tmp_v
 
     # ----------------------------------------------------------------- helpers
     def _halo(self, *fields):
