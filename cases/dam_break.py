@@ -1,7 +1,7 @@
 """Dam break (Martin & Moyce 1952, n² = 2): a water column a wide and 2a high collapses in air.
 
 Physics: a column of water (a = 0.146 m, height 2a) stands at the left wall of a 4a × 4a
-tank filled with air (open to the atmosphere at the top, no-slip walls elsewhere) and
+tank filled with air (open to the atmosphere at the top, free-slip walls elsewhere) and
 collapses under gravity at t = 0.  The surge front Z = x/a against T = t √(2g/a) and the
 residual column height H = η/(2a) against τ = t √(g/a) are compared with Martin & Moyce's
 Tables 2 and 6 (validation/mm1952_*).  The experiment's gate takes a moment to lift, so the
@@ -36,12 +36,19 @@ if not os.path.isdir(VALIDATION):
     VALIDATION = "/work/shared/validation"
 
 
-def build(n=80, ksp_rtol=1e-8, walls="noslip", **solver_kw):
-    """Grid, solver and initial state of the dam break on n x n cells."""
+def build(n=80, ksp_rtol=1e-8, walls="freeslip", cfl=0.5, **solver_kw):
+    """Grid, solver and initial state of the dam break on n x n cells.
+
+    Walls are free-slip by default: the wall boundary layer (√(ν t) < 1 mm at t = 0.4 s) is
+    far below Δx, and a no-slip ghost (u_ghost = -u) enters the CIP upwind interpolation as
+    an O(Δx) numerical friction that slows the front (measured at 80²: front RMS 5.7 % with
+    the shift for no-slip against 3.6 % free-slip).  ``walls='noslip'`` gives the other.
+    """
     wall = bc.NoSlip() if walls == "noslip" else bc.FreeSlip()
     grid = Grid(None, n=(n, n), extent=((0.0, TANK[0]), (0.0, TANK[1])),
                 sides={"left": wall, "right": wall, "bottom": wall, "top": bc.Open()})
-    fs = FluidSolver(grid, liquid=WATER, gas=AIR, gravity=(0.0, -G_ACC), ksp_rtol=ksp_rtol, **solver_kw)
+    fs = FluidSolver(grid, liquid=WATER, gas=AIR, gravity=(0.0, -G_ACC), ksp_rtol=ksp_rtol, cfl=cfl,
+                     **solver_kw)
     X, Y = grid.cell_centres()
     # signed distance to the column's boundary (> 0 inside the water)
     dxo, dyo = X - A, Y - 2 * A
@@ -206,9 +213,10 @@ def main(argv=None):
     ap.add_argument("--out", default="out/dam_break", help="output directory ('' for none)")
     ap.add_argument("--log-every", type=int, default=20)
     ap.add_argument("--no-mass-correction", action="store_true")
+    ap.add_argument("--walls", choices=("freeslip", "noslip"), default="freeslip")
     args, _ = ap.parse_known_args(argv)   # the rest goes to PETSc (-pressure_ksp_type ...)
     res = simulate(n=args.n, t_end=args.t_end, out=args.out or None, log_every=args.log_every,
-                   mass_correction=not args.no_mass_correction)
+                   mass_correction=not args.no_mass_correction, walls=args.walls)
     g = res["grid"]
     if g.comm.rank == 0:
         print(res["solver"].describe())
