@@ -59,9 +59,10 @@ def build(n=80, ksp_rtol=1e-8, walls="freeslip", cfl=0.5, **solver_kw):
 
 
 def front_and_height(fs):
-    """Surge front x (m) on the bottom row and column height η (m) at the left wall (ψ = 0)."""
+    """Surge front x (m) on the bottom row and column height η (m) at the left wall (φ_l = ½)."""
     g, G = fs.grid, fs.grid.G
-    psi = fs.ls.a
+    # liquid fraction of the fluid minus ½: its zero is the surface (ψ = 0 for the level set)
+    psi = fs.phi_l / np.maximum(1.0 - fs.phi_s.a, 1e-12) - 0.5
     # bottom row: last liquid cell followed by gas, zero crossing by linear interpolation
     x_front = -np.inf
     if g.own[1][0] == 0:

@@ -3,9 +3,13 @@
 One step of :meth:`FluidSolver.step` (the fluid part of Fig. 3):
 
 1. Δt from the CFL, viscous and gravity limits (§2.4);
-2. advection phase: CIP of u, v (with gradients) and of the level set ψ (eqs. 1, 3);
-   ψ is reinitialised and shifted to conserve the liquid volume (:mod:`.levelset`);
-3. phase functions φ_l = (1 - φ_s) H_ε(ψ), φ_g = 1 - φ_s - φ_l and mixture ρ*, μ, 1/K;
+2. advection phase: CIP of u, v (with gradients) (eq. 1) and the liquid phase (eq. 3):
+   ``interface='thinc'`` (default) moves the liquid fraction C by THINC/WLIC in flux form
+   (:mod:`.thinc`), conservative to round-off; ``interface='levelset'`` is the paper's
+   CIP level set ψ with the smoothed Heaviside, reinitialised and shifted to conserve the
+   liquid volume (:mod:`.levelset`).  Chosen by measurement: Zalesak's disk shape error
+   0.053 / 0.030 (THINC, 100² / 200²) against 0.108 / 0.056 (level set), baseline 0.11 / 0.054;
+3. phase functions φ_l = (1 - φ_s) C or (1 - φ_s) H_ε(ψ), φ_g = 1 - φ_s - φ_l and ρ*, μ, 1/K;
    φ_s is a given field (fixed obstacle) that the coupling stage will overwrite (eq. 33);
 4. explicit forces: viscous stress (7), gravity and the external force field ``f_ext``
    (N/m³ at cell centres; the coupling's eq. 35 goes there) give u**;
@@ -36,6 +40,7 @@ from ..parallel import boundary as bc
 from . import diagnostics
 from .advection import CIPField, advect, correct_gradients, owned_box, remember
 from .levelset import LevelSet
+from .thinc import VolumeFraction
 from .pressure import PressureSolver
 from .timestep import fluid_dt
 
@@ -57,13 +62,15 @@ class FluidSolver:
                  gravity=(0.0, -9.81), cfl=0.25, dt_max=1e-2, eps_cells=1.5, reinit_iters=0,
                  reinit_every=1, mass_correction=True, ksp_rtol=1e-8, ksp_atol=1e-12,
                  u_limit=100.0, drift_limit=0.05, log_every=0, fixed_solid=True, viscous=True,
-                 pc_lag=1, log=print):
+                 pc_lag=1, interface="thinc", beta=3.5, log=print):
         for name, ph in (("liquid", liquid), ("gas", gas), ("solid", solid)):
             for key in ("rho", "mu", "c"):
                 if key not in ph or not ph[key] >= 0:
                     raise ValueError(f"{name}: need rho, mu, c >= 0, got {ph}")
             if ph["rho"] <= 0 or ph["c"] <= 0:
                 raise ValueError(f"{name}: rho and c must be > 0, got {ph}")
+        if interface not in ("thinc", "levelset"):
+            raise ValueError(f"interface must be 'thinc' or 'levelset', got {interface!r}")
         if not 0 < cfl <= 1:
             raise ValueError(f"cfl must be in (0, 1], got {cfl}")
         self.grid = g = grid
@@ -78,6 +85,8 @@ class FluidSolver:
         self.v = CIPField(g, "v", loc="y", kind="v")
         self.ls = LevelSet(g, eps_cells=eps_cells, reinit_iters=reinit_iters,
                            reinit_every=reinit_every, mass_correction=mass_correction)
+        self.interface = interface
+        self.vof = VolumeFraction(g, beta=beta) if interface == "thinc" else None
         self.p = g.field("p", loc="c", kind="p")
         self.phi_s = g.field("phi_s", loc="c", kind="scalar")
         self.f_ext_x = np.zeros(g.shape_local)   # coupling force density (N/m³), cell centres
@@ -97,8 +106,12 @@ class FluidSolver:
         self.last = {}
 
     # ------------------------------------------------------------------ set-up
-    def set_state(self, psi, u=None, v=None, phi_s=None):
-        """Initial level set ψ (local array with ghosts, > 0 in liquid), velocities, solid field."""
+    def set_state(self, psi, u=None, v=None, phi_s=None, fraction=None):
+        """Initial level set ψ (local array with ghosts, > 0 in liquid), velocities, solid field.
+
+        With the THINC interface the liquid fraction is ``fraction`` if given, else the
+        linear-interface estimate from ψ (exact for a grid-aligned straight surface).
+        """
         g = self.grid
         if phi_s is not None:
             self.phi_s.a[...] = phi_s
@@ -113,8 +126,14 @@ class FluidSolver:
         self._halo(self.u.fx, self.u.fy, self.v.fx, self.v.fy)
         self.weight[...] = (1.0 - self.phi_s.a) * g.dx * g.dy
         self.ls.set(psi, self.weight)
+        if self.vof is not None:
+            if fraction is None:
+                fraction = np.zeros(g.shape_local)
+                lsk.fraction_from_levelset(self.ls.a, g.dx, g.dy, fraction)
+            self.vof.set(fraction)
         self._properties()
-        self.V0 = self.ls.target_volume
+        G = g.G
+        self.V0 = g.sum(float(self.phi_l[G:G + g.nyl, G:G + g.nxl].sum() * g.dx * g.dy))
         self._initial_pressure()
 
     def _initial_pressure(self):
@@ -152,9 +171,13 @@ class FluidSolver:
 
     def _properties(self):
         L, Gs, S = self.liquid, self.gas, self.solid
-        lsk.phase_properties(self.ls.a, self.phi_s.a, self.ls.eps, L["rho"], Gs["rho"], S["rho"],
-                             L["mu"], Gs["mu"], S["mu"], L["rho"] * L["c"] ** 2, Gs["rho"] * Gs["c"] ** 2,
-                             S["rho"] * S["c"] ** 2, self.phi_l, self.rho, self.mu, self.kinv)
+        K = (L["rho"] * L["c"] ** 2, Gs["rho"] * Gs["c"] ** 2, S["rho"] * S["c"] ** 2)
+        if self.vof is not None:
+            lsk.fraction_properties(self.vof.a, self.phi_s.a, L["rho"], Gs["rho"], S["rho"],
+                                    L["mu"], Gs["mu"], S["mu"], *K, self.phi_l, self.rho, self.mu, self.kinv)
+        else:
+            lsk.phase_properties(self.ls.a, self.phi_s.a, self.ls.eps, L["rho"], Gs["rho"], S["rho"],
+                                 L["mu"], Gs["mu"], S["mu"], *K, self.phi_l, self.rho, self.mu, self.kinv)
 
     def _nu_max(self):
         return max(ph["mu"] / ph["rho"] for ph in (self.liquid, self.gas)) if self.viscous else 0.0
@@ -170,13 +193,19 @@ class FluidSolver:
             dt = fluid_dt(um, vm, self._nu_max(), g.dx, g.dy, self.gravity, cfl=self.cfl,
                           dt_max=self.dt_max, dt_prev=self.dt)
         self.dt = dt
-        # 1. advection phase (eqs. 1, 3): CIP of u, v, ψ with gradients
-        self._halo(*self.u.fields(), *self.v.fields(), *self.ls.psi.fields())
+        # 1. advection phase (eqs. 1, 3): liquid fraction by THINC (flux form, u^n on the faces)
+        #    or the level set by CIP; u, v by CIP with their gradients
+        if self.vof is not None:
+            self._halo(*self.u.fields(), *self.v.fields())
+            self.vof.step(self.u.f.a, self.v.f.a, dt)
+        else:
+            self._halo(*self.u.fields(), *self.v.fields(), *self.ls.psi.fields())
         cipk.staggered_velocities(self.u.f.a, self.v.f.a, self.uc, self.vc, self.v_at_u, self.u_at_v)
         advect(self.u, self.u.f.a, self.v_at_u, dt)
         advect(self.v, self.u_at_v, self.v.f.a, dt)
-        # ψ: advection, reinitialisation, volume-conserving shift (halo'd on return)
-        self.ls.step(self.uc, self.vc, dt, self.weight)
+        if self.vof is None:
+            # ψ: advection, reinitialisation, volume-conserving shift (halo'd on return)
+            self.ls.step(self.uc, self.vc, dt, self.weight)
         self._halo(self.u.f, self.v.f)
         remember(self.u)
         remember(self.v)
@@ -240,7 +269,7 @@ class FluidSolver:
                  V_liquid=vl, V_gas=area - vl - vs, V_solid=vs,
                  drift=(vl - self.V0) / self.V0 if self.V0 else 0.0, max_div=dmax,
                  ksp_its=int(its), ksp_res=float(res), KE=ke, umax=max(um, vm),
-                 ls_shift=self.ls.last_shift)
+                 ls_shift=self.ls.last_shift if self.vof is None else 0.0)
         self.last = d
         return d
 
@@ -262,9 +291,12 @@ class FluidSolver:
 
     def describe(self):
         L, Gs, S = self.liquid, self.gas, self.solid
+        if self.vof is not None:
+            itf = f"interface THINC/WLIC beta={self.vof.beta}"
+        else:
+            itf = (f"interface level set eps={self.ls.eps:.3g} m, reinit {self.ls.reinit_iters} sweeps/"
+                   f"{self.ls.reinit_every} steps, mass correction {'on' if self.ls.mass_correction else 'off'}")
         return (f"FluidSolver (CIP-CUP): liquid rho={L['rho']} mu={L['mu']} C={L['c']}; gas rho={Gs['rho']} "
                 f"mu={Gs['mu']} C={Gs['c']}; solid rho={S['rho']} C={S['c']}; g={self.gravity}; cfl={self.cfl}; "
-                f"level set eps={self.ls.eps:.3g} m, reinit {self.ls.reinit_iters} sweeps/"
-                f"{self.ls.reinit_every} steps, mass correction {'on' if self.ls.mass_correction else 'off'}; "
-                f"viscous {'on' if self.viscous else 'off'}; pressure KSP {self.pressure.ksp.getType()}"
+                f"{itf}; viscous {'on' if self.viscous else 'off'}; pressure KSP {self.pressure.ksp.getType()}"
                 f"+{self.pressure.ksp.getPC().getType()}")

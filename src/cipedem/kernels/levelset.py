@@ -108,3 +108,41 @@ def phase_properties(psi, phi_s, eps, rho_l, rho_g, rho_s, mu_l, mu_g, mu_s, K_l
             rho[j, i] = l * rho_l + g * rho_g + s * rho_s
             mu[j, i] = l * mu_l + g * mu_g + s * mu_s
             kinv[j, i] = l / K_l + g / K_g + s / K_s
+
+
+@nb.njit(cache=True, fastmath=True)
+def fraction_properties(C, phi_s, rho_l, rho_g, rho_s, mu_l, mu_g, mu_s, K_l, K_g, K_s,
+                        phi_l, rho, mu, kinv):
+    """As :func:`phase_properties`, with the liquid given by a volume fraction C of the fluid part."""
+    ny, nx = C.shape
+    for j in range(ny):
+        for i in range(nx):
+            s = phi_s[j, i]
+            l = (1.0 - s) * C[j, i]
+            g = 1.0 - s - l
+            phi_l[j, i] = l
+            rho[j, i] = l * rho_l + g * rho_g + s * rho_s
+            mu[j, i] = l * mu_l + g * mu_g + s * mu_s
+            kinv[j, i] = l / K_l + g / K_g + s / K_s
+
+
+@nb.njit(cache=True, fastmath=True)
+def fraction_from_levelset(psi, dx, dy, C):
+    """Cell liquid fraction from a signed distance: the linear-interface estimate
+    C = clip(½ + ψ / (|n_x| Δx + |n_y| Δy), 0, 1) with n the central-difference normal."""
+    ny, nx = psi.shape
+    for j in range(ny):
+        for i in range(nx):
+            gx = 0.0
+            gy = 0.0
+            if 0 < i < nx - 1:
+                gx = (psi[j, i + 1] - psi[j, i - 1]) / (2.0 * dx)
+            if 0 < j < ny - 1:
+                gy = (psi[j + 1, i] - psi[j - 1, i]) / (2.0 * dy)
+            gn = math.sqrt(gx * gx + gy * gy)
+            if gn == 0.0:
+                C[j, i] = 1.0 if psi[j, i] > 0.0 else 0.0
+                continue
+            h = (abs(gx) * dx + abs(gy) * dy) / gn
+            c = 0.5 + (psi[j, i] / gn) / h
+            C[j, i] = min(1.0, max(0.0, c))

@@ -1,0 +1,143 @@
+"""THINC: conservative, sharp transport of the liquid volume fraction (DESIGN.md §2.1, eq. 3).
+
+Xiao, Honma & Kono (2005, Int. J. Numer. Meth. Fluids 48:1023): inside the upwind cell the
+volume fraction is the hyperbolic-tangent profile
+
+    C(ξ) = ½ [1 + γ tanh(β (ξ - ξ_c))],   ξ ∈ [0, 1] the local coordinate,
+
+with γ = ±1 the orientation of the interface along the sweep, β the sharpness and ξ_c fixed
+by the cell mean.  The flux through a face over Δt is the exact integral of that profile
+over the part of the upwind cell that crosses the face, so C stays sharp (about three
+cells) and the update is in flux form: liquid is conserved to round-off.
+
+The flux of each sweep is weighted by the interface orientation (WLIC, Yokoi 2007, J.
+Comput. Phys. 226:1985): |n_x|/(|n_x|+|n_y|) of the THINC flux plus the rest as the flux of
+an interface lying along the sweep (upwind), with the Youngs normal of the upwind cell.
+
+Directional splitting (x then y, order alternating every step) with the Weymouth & Yue
+(2010, J. Comput. Phys. 229:2853) divergence term C_c Δt ∂u_k/∂x_k, C_c = 1 where C > ½ at
+the start of the step, keeps it exactly conservative for a discretely divergence-free
+velocity and bounded in [0, 1] for Courant numbers ≤ ½.
+"""
+import math
+
+import numba as nb
+
+TINY = 1e-8
+
+
+@nb.njit(cache=True, fastmath=True)
+def _logcosh(x):
+    a = abs(x)
+    return a + math.log1p(math.exp(-2.0 * a)) - math.log(2.0)
+
+
+@nb.njit(cache=True, fastmath=True)
+def _flux_fraction(cm, cl, cr, c, beta):
+    """Volume (per cell volume) leaving the upwind cell of mean ``cm`` through a face over Δt.
+
+    ``c`` = |u| Δt / Δx ≥ 0, in the frame where the flow goes to +ξ: ``cl`` is the upstream
+    neighbour, ``cr`` the downstream one (the caller mirrors the stencil for u < 0).
+    """
+    if cm < TINY or cm > 1.0 - TINY:
+        return cm * c
+    d = cr - cl
+    if d == 0.0:
+        return cm * c
+    gamma = 1.0 if d > 0.0 else -1.0
+    # ξ_c from the cell mean:  cosh(β - D)/cosh(D) = Q,  tanh D = (cosh β - Q)/sinh β
+    Q = math.exp(beta * (2.0 * cm - 1.0) / gamma)
+    t = (math.cosh(beta) - Q) / math.sinh(beta)
+    if t >= 1.0:
+        t = 1.0 - 1e-15
+    elif t <= -1.0:
+        t = -1.0 + 1e-15
+    D = math.atanh(t)
+    # integral over the last fraction c of the cell, ξ ∈ [1 - c, 1]
+    f = 0.5 * (c + gamma / beta * (_logcosh(beta - D) - _logcosh(beta * (1.0 - c) - D)))
+    if f < 0.0:
+        f = 0.0
+    if f > c:
+        f = c
+    return f
+
+
+@nb.njit(cache=True, fastmath=True)
+def _wx(C, j, i, dx, dy):
+    """WLIC weight of the x-sweep, |n_x| / (|n_x| + |n_y|), Youngs normal of cell (j, i)."""
+    nx = ((C[j + 1, i + 1] + 2.0 * C[j, i + 1] + C[j - 1, i + 1])
+          - (C[j + 1, i - 1] + 2.0 * C[j, i - 1] + C[j - 1, i - 1])) / dx
+    ny = ((C[j + 1, i + 1] + 2.0 * C[j + 1, i] + C[j + 1, i - 1])
+          - (C[j - 1, i + 1] + 2.0 * C[j - 1, i] + C[j - 1, i - 1])) / dy
+    s = abs(nx) + abs(ny)
+    if s == 0.0:
+        return 1.0
+    return abs(nx) / s
+
+
+@nb.njit(cache=True, fastmath=True)
+def _flux_wlic(C, j, i, jl, il, jr, ir, c, beta, w):
+    """WLIC flux (Yokoi 2007): w × THINC flux + (1 - w) × the flux of an interface parallel to the flow."""
+    cm = C[j, i]
+    return w * _flux_fraction(cm, C[jl, il], C[jr, ir], c, beta) + (1.0 - w) * cm * c
+
+
+@nb.njit(cache=True, fastmath=True)
+def sweep_x(C, u, cc, dt, dx, dy, beta, j0, j1, i0, i1, out):
+    """x-sweep on the box: C* = C - ΔF/Δx + C_c Δt ∂u/∂x (u on the left faces)."""
+    for j in range(j0, j1):
+        fl = 0.0
+        for i in range(i0, i1 + 1):
+            # flux through the left face of cell i (between i-1 and i), positive to +x
+            uf = u[j, i]
+            c = abs(uf) * dt / dx
+            if uf >= 0.0:
+                w = _wx(C, j, i - 1, dx, dy)
+                fr = _flux_wlic(C, j, i - 1, j, i - 2, j, i, c, beta, w)
+            else:
+                # upwind cell i seen in mirrored coordinates (leaving through its left face)
+                w = _wx(C, j, i, dx, dy)
+                fr = -_flux_wlic(C, j, i, j, i + 1, j, i - 1, c, beta, w)
+            if i > i0:
+                k = i - 1
+                out[j, k] = C[j, k] - (fr - fl) + cc[j, k] * dt * (u[j, i] - u[j, k]) / dx
+            fl = fr
+
+
+@nb.njit(cache=True, fastmath=True)
+def sweep_y(C, v, cc, dt, dx, dy, beta, j0, j1, i0, i1, out):
+    """y-sweep on the box: C* = C - ΔG/Δy + C_c Δt ∂v/∂y (v on the bottom faces)."""
+    for i in range(i0, i1):
+        fl = 0.0
+        for j in range(j0, j1 + 1):
+            vf = v[j, i]
+            c = abs(vf) * dt / dy
+            if vf >= 0.0:
+                w = 1.0 - _wx(C, j - 1, i, dx, dy)
+                fr = _flux_wlic(C, j - 1, i, j - 2, i, j, i, c, beta, w)
+            else:
+                w = 1.0 - _wx(C, j, i, dx, dy)
+                fr = -_flux_wlic(C, j, i, j + 1, i, j - 1, i, c, beta, w)
+            if j > j0:
+                k = j - 1
+                out[k, i] = C[k, i] - (fr - fl) + cc[k, i] * dt * (v[j, i] - v[k, i]) / dy
+            fl = fr
+
+
+@nb.njit(cache=True, fastmath=True)
+def indicator(C, cc):
+    """C_c = 1 where C > ½ (Weymouth & Yue's divergence weight, frozen over the step)."""
+    ny, nx = C.shape
+    for j in range(ny):
+        for i in range(nx):
+            cc[j, i] = 1.0 if C[j, i] > 0.5 else 0.0
+
+
+@nb.njit(cache=True, fastmath=True)
+def clip01(C, j0, j1, i0, i1):
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            if C[j, i] < 0.0:
+                C[j, i] = 0.0
+            elif C[j, i] > 1.0:
+                C[j, i] = 1.0
