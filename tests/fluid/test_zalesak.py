@@ -2,15 +2,18 @@
 
 Domain 100 x 100, disk radius 15 centred at (50, 75), slot 5 wide and 25 long, rotation
 about (50, 50) with period 628, Δt = Δx (Courant ≤ 0.4 on the disk).  The liquid phase
-function is the solver's H_ε(ψ) of the CIP-advected level set, with the volume-conserving
+function is either the solver's default THINC/WLIC volume fraction (initial cell fractions
+from 4 x 4 sub-samples) or H_ε(ψ) of the CIP-advected level set with the volume-conserving
 shift.  Shape error E = Σ|H_T - H_0| / Σ H_0 and area change must beat the plain unsplit CIP
 of the colour function: E = 0.11 and -6 % on 100², E = 0.054 and -3 % on 200².
+Measured: THINC 0.053 / 0.030, area change < 1e-9; level set 0.108 / 0.056, area 0.
 """
 import numpy as np
 import pytest
 from cipedem.parallel.grid import Grid
 from cipedem.parallel import boundary as bc
 from cipedem.fluid.levelset import LevelSet
+from cipedem.fluid.thinc import VolumeFraction
 from cipedem.kernels.levelset import heaviside
 
 BASELINE = {100: (0.11, -0.06), 200: (0.054, -0.03)}
@@ -44,7 +47,37 @@ def rotate_disk(n, **ls_kw):
     return shape, area
 
 
-def test_zalesak_100():
+def rotate_fraction(n, beta=3.5):
+    g = Grid(None, n=(n, n), extent=((0, 100), (0, 100)), sides={s: bc.Outflow() for s in bc.SIDES})
+    vf = VolumeFraction(g, beta=beta)
+    X, Y = g.cell_centres()
+    C0 = np.zeros(g.shape_local)
+    sub = (-0.375, -0.125, 0.125, 0.375)
+    for a in sub:
+        for b in sub:
+            C0 += (slotted_disk(X + a * g.dx, Y + b * g.dy) > 0) / 16.0
+    vf.set(C0)
+    h0 = vf.a[g.interior].copy()
+    om = 2 * np.pi / 628.0
+    u, v = -om * (Y - 50), om * (X - 50)   # face velocities: u(y) on x-faces, v(x) on y-faces
+    nsteps = int(round(628 / g.dx))
+    for _ in range(nsteps):
+        vf.step(u, v, 628.0 / nsteps)
+    h = vf.a[g.interior]
+    shape = g.sum(float(np.abs(h - h0).sum())) / g.sum(float(h0.sum()))
+    area = g.sum(float(h.sum())) / g.sum(float(h0.sum())) - 1.0
+    return shape, area
+
+
+@pytest.mark.parametrize("n", [100, pytest.param(200, marks=pytest.mark.slow)])
+def test_zalesak_thinc(n):
+    shape, area = rotate_fraction(n)
+    print(f"Zalesak THINC {n}^2: shape error {shape:.4f}, area change {100 * area:.2e} %")
+    assert shape < BASELINE[n][0]
+    assert abs(area) < 1e-6
+
+
+def test_zalesak_levelset_100():
     shape, area = rotate_disk(100)
     print(f"Zalesak 100^2: shape error {shape:.4f}, area change {100 * area:.3f} %")
     assert shape < BASELINE[100][0]
@@ -53,8 +86,8 @@ def test_zalesak_100():
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="measured shape error 0.056 on 200^2, above the 0.054 plain-CIP "
-                   "baseline; the area is conserved (0.00 %). A THINC/CSL phase function is the fix.")
-def test_zalesak_200():
+                   "baseline; the area is conserved (0.00 %). THINC (the default) passes.")
+def test_zalesak_levelset_200():
     shape, area = rotate_disk(200)
     print(f"Zalesak 200^2: shape error {shape:.4f}, area change {100 * area:.3f} %")
     assert abs(area) < abs(BASELINE[200][1])

@@ -81,8 +81,18 @@ class FluidSolver:
         self.log_every, self.log = int(log_every), log
         self.fixed_solid, self.viscous = bool(fixed_solid), bool(viscous)
 
-        self.u = CIPField(g, "u", loc="x", kind="u")
-        self.v = CIPField(g, "v", loc="y", kind="v")
+        # No-slip walls: the tangential velocity is mirrored (slip) for the CIP upwind
+        # interpolation and odd (u = 0 on the wall) only for the viscous stress.  Used in the
+        # advection, the odd ghost acts as an O(Δx) numerical friction far above the physical
+        # wall shear when the boundary layer is below Δx (dam break: the front 2-5 % slower,
+        # residual column 10 % off at 80²).
+        slip_u = {s: bc.Rule("even") for s in ("bottom", "top") if isinstance(g.sides[s], bc.NoSlip)}
+        slip_v = {s: bc.Rule("even") for s in ("left", "right") if isinstance(g.sides[s], bc.NoSlip)}
+        self.u = CIPField(g, "u", loc="x", kind="u", rules=slip_u)
+        self.v = CIPField(g, "v", loc="y", kind="v", rules=slip_v)
+        self.walls = None
+        if (slip_u or slip_v) and viscous:
+            self.walls = (g.field("u_wall", loc="x", kind="u"), g.field("v_wall", loc="y", kind="v"))
         self.ls = LevelSet(g, eps_cells=eps_cells, reinit_iters=reinit_iters,
                            reinit_every=reinit_every, mass_correction=mass_correction)
         self.interface = interface
@@ -214,7 +224,14 @@ class FluidSolver:
         self._properties()
         # 3. explicit forces: viscous stress (7), gravity, external force field -> u**
         gx, gy = self.gravity
-        vk.explicit_forces(self.u.f.a, self.v.f.a, self.mu, self.rho, self.f_ext_x, self.f_ext_y, dt,
+        ua, va = self.u.f.a, self.v.f.a
+        if self.walls is not None:   # the same velocities with the no-slip ghosts
+            uw, vw = self.walls
+            uw.a[...] = ua
+            vw.a[...] = va
+            self._halo(uw, vw)
+            ua, va = uw.a, vw.a
+        vk.explicit_forces(ua, va, self.mu, self.rho, self.f_ext_x, self.f_ext_y, dt,
                            g.dx, g.dy, gx, gy, self.viscous, self.ub, self.vb, self._uo, self._vo)
         for cf, o in ((self.u, self._uo), (self.v, self._vo)):
             j0, j1, i0, i1 = cf.box
