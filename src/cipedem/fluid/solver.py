@@ -110,6 +110,9 @@ class FluidSolver:
         self.ub, self.vb = np.array(self.u.box), np.array(self.v.box)
         self._keep_top = self.v.box[1] > g.G + g.nyl   # open top: keep the boundary-face row
         self.t, self.nstep, self.dt = 0.0, 0, None
+        # liquid may cross open/inflow/outflow sides: the drift is measured against V0 + inflow
+        self._open_boundary = any(isinstance(sd, (bc.Open, bc.Inflow, bc.Outflow)) for sd in g.sides.values())
+        self.V_in = 0.0
         self.V0 = None
         self.timers = dict(advection=0.0, assembly=0.0, solve=0.0, rest=0.0)
         self.history = []
@@ -207,6 +210,8 @@ class FluidSolver:
         #    or the level set by CIP; u, v by CIP with their gradients
         if self.vof is not None:
             self._halo(*self.u.fields(), *self.v.fields())
+            if self._open_boundary:
+                self.V_in += self.vof.boundary_inflow(self.u.f.a, self.v.f.a, dt)
             self.vof.step(self.u.f.a, self.v.f.a, dt)
         else:
             self._halo(*self.u.fields(), *self.v.fields(), *self.ls.psi.fields())
@@ -284,7 +289,8 @@ class FluidSolver:
         dt = self.dt or 0.0
         d = dict(step=self.nstep, t=self.t, dt=dt, cfl=dt * max(um / g.dx, vm / g.dy),
                  V_liquid=vl, V_gas=area - vl - vs, V_solid=vs,
-                 drift=(vl - self.V0) / self.V0 if self.V0 else 0.0, max_div=dmax,
+                 drift=(vl - self.V0 - self.V_in) / self.V0 if self.V0 else 0.0, max_div=dmax,
+                 V_inflow=self.V_in,
                  ksp_its=int(its), ksp_res=float(res), KE=ke, umax=max(um, vm),
                  ls_shift=self.ls.last_shift if self.vof is None else 0.0)
         self.last = d

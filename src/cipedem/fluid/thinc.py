@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..kernels import thinc as tk
+from ..parallel import boundary as bc
 
 
 class VolumeFraction:
@@ -24,6 +25,22 @@ class VolumeFraction:
         self._cc = np.zeros(grid.shape_local)
         self._tmp = np.zeros(grid.shape_local)
         self.nstep = 0
+        # Inflow sides: the ghost cells carry the inflow's own fraction (1 below the depth),
+        # not the odd reflection 2 C_b - C (which would reach 2 next to dry cells).
+        self._inflow = []
+        G = grid.G
+        for side, lo in (("left", True), ("right", False)):
+            sd = grid.sides[side]
+            touches = grid.own[0][0] == 0 if lo else grid.own[0][1] == grid.nx
+            if isinstance(sd, bc.Inflow) and touches:
+                prof = (grid.yc - grid.y0 < sd.depth).astype(float)
+                cols = slice(0, G) if lo else slice(G + grid.nxl, G + grid.nxl + G)
+                self._inflow.append((cols, prof))
+
+    def _halo(self):
+        self.grid.halo(self.C)
+        for cols, prof in self._inflow:
+            self.C.a[:, cols] = prof[:, None]
 
     @property
     def a(self):
@@ -31,7 +48,14 @@ class VolumeFraction:
 
     def set(self, values):
         self.C.a[...] = values
-        self.grid.halo(self.C)
+        self._halo()
+
+    def boundary_inflow(self, u, v, dt):
+        """Net liquid volume entering the domain through its boundary over Δt (global sum)."""
+        g = self.grid
+        sides = np.array([g.own[0][0] == 0 and not g.periodic[0], g.own[0][1] == g.nx and not g.periodic[0],
+                          g.own[1][0] == 0 and not g.periodic[1], g.own[1][1] == g.ny and not g.periodic[1]])
+        return g.sum(tk.boundary_inflow(self.C.a, u, v, dt, g.dx, g.dy, g.G, g.nyl, g.nxl, sides))
 
     def step(self, u, v, dt):
         """One split THINC step with face velocities u ('x') and v ('y'); C halo'd on return."""
@@ -45,7 +69,7 @@ class VolumeFraction:
             else:
                 tk.sweep_y(self.C.a, v, self._cc, dt, g.dx, g.dy, self.beta, *box, self._tmp)
             self.C.interior[...] = self._tmp[g.interior]
-            g.halo(self.C)
+            self._halo()
         tk.clip01(self.C.a, *box)
-        g.halo(self.C)
+        self._halo()
         self.nstep += 1

@@ -141,3 +141,32 @@ def clip01(C, j0, j1, i0, i1):
                 C[j, i] = 0.0
             elif C[j, i] > 1.0:
                 C[j, i] = 1.0
+
+
+@nb.njit(cache=True, fastmath=True)
+def boundary_inflow(C, u, v, dt, dx, dy, G, nyl, nxl, sides):
+    """Liquid volume (m² per unit depth) entering through this rank's physical boundary faces.
+
+    Upwind fraction on each boundary face (exact for the 0/1 fractions of an inflow);
+    ``sides`` flags (left, right, bottom, top) where this rank touches a physical boundary.
+    """
+    q = 0.0
+    if sides[0]:
+        for j in range(G, G + nyl):
+            uf = u[j, G]
+            q += uf * (C[j, G - 1] if uf > 0.0 else C[j, G]) * dt * dy
+    if sides[1]:
+        i = G + nxl
+        for j in range(G, G + nyl):
+            uf = u[j, i]
+            q -= uf * (C[j, i - 1] if uf > 0.0 else C[j, i]) * dt * dy
+    if sides[2]:
+        for i in range(G, G + nxl):
+            vf = v[G, i]
+            q += vf * (C[G - 1, i] if vf > 0.0 else C[G, i]) * dt * dx
+    if sides[3]:
+        j = G + nyl
+        for i in range(G, G + nxl):
+            vf = v[j, i]
+            q -= vf * (C[j - 1, i] if vf > 0.0 else C[j, i]) * dt * dx
+    return q
