@@ -128,15 +128,17 @@ def build_pairs(n, n_total, x, r, gid, skin,
     Bonds (kind 1) of the old rows are kept while intact and their partner is present
     locally (a partner beyond the ghost layer is farther than any unbroken bond, checked at
     start-up, so its bond is broken: it is dropped and never revived).  Contacts (kind 0)
-    are all partners within r_i + r_j + skin that have no intact bond with i; their history
-    (e_n, e_s, state) is carried over from the old row by partner gid (sorted merge).
+    are all partners within r_i + r_j + skin; their history (e_n, e_s, state) is carried
+    over from the old row by partner gid (sorted merge).  ``link`` gives, for a contact
+    entry, the entry of the same partner's bond in the row (-1 if none): the element spring
+    of a bonded pair is off while that bond is intact, so a breaking bond needs no rebuild.
 
-    Returns (ptr, pgid, pj, kind, state, e_n, e_s, L0, n_dropped_bonds).
+    Returns (ptr, pgid, pj, kind, state, e_n, e_s, L0, link, n_dropped_bonds).
     """
     if n_total == 0:
         return (np.zeros(n + 1, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64),
                 np.zeros(0, np.int8), np.zeros(0, np.int8), np.zeros(0),
-                np.zeros(0), np.zeros(0), 0)
+                np.zeros(0), np.zeros(0), np.zeros(0, np.int64), 0)
     rmax = 0.0
     for p in range(n_total):
         rmax = max(rmax, r[p])
@@ -170,6 +172,7 @@ def build_pairs(n, n_total, x, r, gid, skin,
     n_en = np.empty(size)
     n_es = np.empty(size)
     n_L0 = np.empty(size)
+    n_link = np.full(size, -1, np.int64)
     dropped = 0
     w = 0
     for i in range(n):
@@ -201,8 +204,9 @@ def build_pairs(n, n_total, x, r, gid, skin,
             g = keys[a]
             while bq < b1 and n_pgid[bq] < g:
                 bq += 1
-            if bq < b1 and n_pgid[bq] == g:
-                continue  # intact bond: no element spring while the pore spring holds
+            # a bonded partner gets a contact entry too, linked to its bond: the element
+            # spring is off while the pore spring holds and takes over once it breaks
+            n_link[w] = bq if (bq < b1 and n_pgid[bq] == g) else -1
             while q < ptr[i + 1] and pgid[q] < g:
                 q += 1
             n_pgid[w] = g
@@ -221,7 +225,7 @@ def build_pairs(n, n_total, x, r, gid, skin,
         n_ptr[i + 1] = w
     return (n_ptr, n_pgid[:w].copy(), n_pj[:w].copy(), n_kind[:w].copy(),
             n_state[:w].copy(), n_en[:w].copy(), n_es[:w].copy(), n_L0[:w].copy(),
-            dropped)
+            n_link[:w].copy(), dropped)
 
 
 @njit(cache=True)
@@ -300,7 +304,7 @@ def _contact_law(first, overlap, en_old, es_old, dun, dus, kn, ks, eta_n, eta_s,
 
 
 @njit(cache=True)
-def pair_forces(n, x, dxp, dth, r, m, mat, ptr, pj, kind, state, e_n, e_s, L0,
+def pair_forces(n, x, dxp, dth, r, m, mat, ptr, pj, kind, state, e_n, e_s, L0, link,
                 kn_c, ks_c, cn_c, cs_c, mu_c, kn_b, ks_b, cn_b, cs_b, beta_b,
                 walls, box, w_state, w_en, w_es, dt, F, M):
     """Resultant force and moment on each owned particle (eqs. 12-21).
@@ -308,7 +312,8 @@ def pair_forces(n, x, dxp, dth, r, m, mat, ptr, pj, kind, state, e_n, e_s, L0,
     Pore springs (bonds): e_n += k_n dun, e_s += k_s dus about the natural length, in
     tension and compression; a bond whose length exceeds beta * L0 (eq. 31) breaks
     irreversibly (state -> 0, never acts again; eq. 32 holds only while intact).
-    Element springs (contacts): ``_contact_law``.  Dashpots d = eta du/dt (14, 17) with
+    Element springs (contacts): ``_contact_law``, off while the pair's bond (``link``) holds.
+    Dashpots d = eta du/dt (14, 17) with
     eta = c sqrt(m_eff), c = 2 zeta sqrt(k) from the tables, m_eff = m_i m_j/(m_i+m_j).
     Walls (box = x_lo, x_hi, y_lo, y_hi; walls[w] != 0 when active) use the element spring
     with m_eff = m_i and the particle's own material.
@@ -326,8 +331,11 @@ def pair_forces(n, x, dxp, dth, r, m, mat, ptr, pj, kind, state, e_n, e_s, L0,
         mi = m[i]
         a = mat[i]
         for q in range(ptr[i], ptr[i + 1]):
-            if state[q] == 0 and kind[q] == 1:
-                continue
+            if kind[q] == 1:
+                if state[q] == 0:
+                    continue
+            elif link[q] >= 0 and state[link[q]] == 1:
+                continue  # element spring off while the pore spring holds
             j = pj[q]
             ddx = x[j, 0] - xi
             ddy = x[j, 1] - yi

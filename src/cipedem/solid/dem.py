@@ -7,7 +7,7 @@ One sub-step of length dt_d (DESIGN.md §2.2, §2.4; paper eqs. 12-30):
 2. explicit update: velocity, then displacement and rotation (``kernels.dem.integrate``);
 3. ghosts: either refresh the positions and increments of the existing ghosts (LAMMPS
    "forward"), or - when some particle has moved more than half the skin since the last
-   build, or a bond broke - migrate the leavers with their pair rows, rebuild the ghost
+   build - migrate the leavers with their pair rows, rebuild the ghost
    layer and the pair lists (``kernels.dem.build_pairs``: cell lists, history carried over
    by partner gid).
 
@@ -88,8 +88,9 @@ class DEMSolver:
         if not bodies:
             raise ValueError("bodies: at least one body is needed")
         for b in bodies:
-            lo = (b.x - b.r[:, None]).min(axis=0)
-            hi = (b.x + b.r[:, None]).max(axis=0)
+            # a disk may touch a wall with a small overlap (a settled packing); 10 % of r
+            lo = (b.x - 0.9 * b.r[:, None]).min(axis=0)
+            hi = (b.x + 0.9 * b.r[:, None]).max(axis=0)
             if lo[0] < x0 or hi[0] > x1 or lo[1] < y0 or hi[1] > y1:
                 raise ValueError(f"bodies: body {b.name!r} spans x [{lo[0]:.6g}, {hi[0]:.6g}], "
                                  f"y [{lo[1]:.6g}, {hi[1]:.6g}], outside the domain {box}")
@@ -162,11 +163,12 @@ class DEMSolver:
         self.step_count = 0
         self.time = 0.0
         self.n_rebuilds = 0
+        self.n_broken = 0
 
     # ------------------------------------------------------------------ state
     def _build_pairs(self) -> int:
         ps, P = self.ps, self.ps.pairs
-        (ptr, pgid, self.pj, kind, state, e_n, e_s, L0, dropped) = K.build_pairs(
+        (ptr, pgid, self.pj, kind, state, e_n, e_s, L0, self.link, dropped) = K.build_pairs(
             ps.n, ps.n_total, ps["x"], ps["r"], ps["gid"], self.skin, P.ptr, P["gid"],
             P["kind"], P["state"], P["e_n"], P["e_s"], P["L0"])
         ps.set_pairs(ptr, gid=pgid, kind=kind, state=state, e_n=e_n, e_s=e_s, L0=L0)
@@ -187,15 +189,15 @@ class DEMSolver:
         n = ps.n
         broken = K.pair_forces(n, ps["x"], ps["dx"], ps["dth"], ps["r"], ps["m"], ps["mat"],
                                P.ptr, self.pj, P["kind"], P["state"], P["e_n"], P["e_s"],
-                               P["L0"], t.kn, t.ks, t.cn, t.cs, t.mu, t.kn_b, t.ks_b, t.cn_b,
+                               P["L0"], self.link, t.kn, t.ks, t.cn, t.cs, t.mu, t.kn_b, t.ks_b, t.cn_b,
                                t.cs_b, t.beta, self.walls, self.box, ps["w_state"],
                                ps["w_en"], ps["w_es"], self.dt, ps["F"], ps["M"])
         d2 = K.integrate(n, ps["x"], ps["v"], ps["theta"], ps["omega"], ps["dx"], ps["dth"],
                          ps["F"], ps["M"], ps["f_ext"], ps["m"], ps["inertia"], ps["fixed"],
                          self.gravity[0], self.gravity[1], self.gamma, self.dt, ps["x_build"])
-        # one reduction decides for every rank: moved beyond half the skin, or a bond broke
-        flag = d2 / (0.5 * self.skin) ** 2 + (2.0 if broken else 0.0)
-        if self.layer.max(flag) >= 1.0:
+        # one reduction decides for every rank: somebody moved beyond half the skin
+        self.n_broken += broken
+        if self.layer.max(d2) > (0.5 * self.skin) ** 2:
             self.rebuild()
         else:
             self.layer.refresh_ghosts(ps, self.plan, REFRESH_FIELDS)
@@ -236,11 +238,21 @@ class DEMSolver:
         row = np.repeat(np.arange(ps.n), np.diff(P.ptr))
         ps["n_bonds"][: ps.n] = np.bincount(row, weights=live, minlength=ps.n)
 
+    #: particle fields written to the HDF5/XDMF output (float fields and the gid)
+    OUTPUT_FIELDS = ("x", "v", "omega", "theta", "r", "n_bonds")
+
+    def write(self, writer) -> None:
+        """Write the owned particles at the current step (``cipedem.io.Writer``, collective)."""
+        self.update_bond_counts()
+        writer.write(self.step_count, self.time, particles=self.ps,
+                     particle_fields=self.OUTPUT_FIELDS)
+
     def gather(self, names=("x", "v")):
         """All particles sorted by gid (every rank gets the same arrays)."""
         return self.layer.gather(self.ps, names)
 
     def log(self) -> str:
+        """One diagnostic line; collective (call it on every rank, print on one)."""
         nb, nc = self.count()
         return (f"step {self.step_count:7d}  t = {self.time:.6e} s  dt_d = {self.dt:.3e} s  "
                 f"KE = {self.kinetic_energy():.6e} J/m  bonds = {nb} / {self.n_bonds0}  "
