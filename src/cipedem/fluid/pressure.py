@@ -58,10 +58,17 @@ class PressureSolver:
         self.residual = 0.0
         self.nsolves = 0
 
-    def assemble(self, rho, kinv, dt):
-        """Matrix of (6) for density ρ* and compressibility 1/K (local arrays with ghosts)."""
+    def assemble(self, rho, kinv, dt, wx=None, wy=None):
+        """Matrix of (6) for density ρ* and compressibility 1/K (local arrays with ghosts).
+
+        ``wx``, ``wy``: optional face weights (0 = face closed by a fixed obstacle).
+        """
         g = self.grid
-        pk.assemble_values(rho, kinv, g.global_index, g.G, g.nyl, g.nxl, g.dx, g.dy, dt,
+        if wx is None:
+            if not hasattr(self, "_ones"):
+                self._ones = np.ones(g.shape_local)
+            wx = wy = self._ones
+        pk.assemble_values(rho, kinv, wx, wy, g.global_index, g.G, g.nyl, g.nxl, g.dx, g.dy, dt,
                            self.dirichlet, self.vals)
         self.A.setValuesCSR(self.indptr, self.cols, self.vals)
         self.A.assemble()

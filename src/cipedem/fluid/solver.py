@@ -14,7 +14,10 @@ One step of :meth:`FluidSolver.step` (the fluid part of Fig. 3):
 4. explicit forces: viscous stress (7), gravity and the external force field ``f_ext``
    (N/m³ at cell centres; the coupling's eq. 35 goes there) give u**;
 5. C-CUP pressure equation (6) on ρ*, solved by KSP (prefix ``pressure_``);
-6. projection u^{n+1} = u** - Δt ∇p^{n+1}/ρ_f; a fixed solid holds its faces still;
+6. projection u^{n+1} = u** - Δt ∇p^{n+1}/ρ_f.  A fixed obstacle (``fixed_solid``, the
+   default while φ_s is a given field) closes every face next to a cell with φ_s ≥ ½:
+   u** = 0 there and the face drops out of (6), so it is a wall inside the domain and the
+   velocity stays divergence-free; the coupling issue replaces this by the force (35);
 7. gradient correction of u, v by the non-advection change (Yabe et al. 2001).
 
 Note on ordering: the paper solves (6) before the viscous stage (7).  We put gravity, the
@@ -58,7 +61,7 @@ class FluidSolver:
     (m/s) and ``drift_limit`` (relative liquid-volume change); ``log_every`` steps (0: quiet).
     """
 
-    def __init__(self, grid, liquid=WATER, gas=AIR, solid=dict(rho=1000.0, mu=1.0, c=1500.0),
+    def __init__(self, grid, liquid=WATER, gas=AIR, solid=dict(rho=1000.0, mu=1.0e-3, c=1500.0),
                  gravity=(0.0, -9.81), cfl=0.25, dt_max=1e-2, eps_cells=1.5, reinit_iters=0,
                  reinit_every=1, mass_correction=True, ksp_rtol=1e-8, ksp_atol=1e-12,
                  u_limit=100.0, drift_limit=0.05, log_every=0, fixed_solid=True, viscous=True,
@@ -106,6 +109,7 @@ class FluidSolver:
         self.uc, self.vc, self.v_at_u, self.u_at_v = (np.zeros(shp) for _ in range(4))
         self._uo, self._vo = np.zeros(shp), np.zeros(shp)
         self.weight = np.zeros(shp)
+        self.wx, self.wy = np.ones(shp), np.ones(shp)   # face weights: 0 = closed by a fixed obstacle
         self.pressure = PressureSolver(g, rtol=ksp_rtol, atol=ksp_atol, pc_lag=pc_lag)
         self.ub, self.vb = np.array(self.u.box), np.array(self.v.box)
         self._keep_top = self.v.box[1] > g.G + g.nyl   # open top: keep the boundary-face row
@@ -138,6 +142,8 @@ class FluidSolver:
             cf.init_gradients()
         self._halo(self.u.fx, self.u.fy, self.v.fx, self.v.fy)
         self.weight[...] = (1.0 - self.phi_s.a) * g.dx * g.dy
+        if self.fixed_solid:
+            pk.closed_faces(self.phi_s.a, 0.5, self.wx, self.wy)
         self.ls.set(psi, self.weight)
         if self.vof is not None:
             if fraction is None:
@@ -166,8 +172,10 @@ class FluidSolver:
         tmp_u, tmp_v = self.u.f.a.copy(), self.v.f.a.copy()
         self.u.f.a[...], self.v.f.a[...] = uo, vo
         self._halo(self.u.f, self.v.f)
+        vk.hold_solid(self.u.f.a, self.v.f.a, self.wx, self.wy, self.ub, self.vb)
+        self._halo(self.u.f, self.v.f)
         kinv = self.kinv * 1e-8
-        self.pressure.assemble(self.rho, kinv, dt)
+        self.pressure.assemble(self.rho, kinv, dt, self.wx, self.wy)
         self.pressure.set_rhs(np.zeros_like(self.p.a), kinv, self.rho, self.u.f.a, self.v.f.a, dt)
         self.pressure.solve(self.p)
         g.halo(self.p)
@@ -193,7 +201,12 @@ class FluidSolver:
                                  L["mu"], Gs["mu"], S["mu"], *K, self.phi_l, self.rho, self.mu, self.kinv)
 
     def _nu_max(self):
-        return max(ph["mu"] / ph["rho"] for ph in (self.liquid, self.gas)) if self.viscous else 0.0
+        # μ and ρ are averaged separately onto faces and corners, so a face of light gas next
+        # to a viscous phase sees max μ / min ρ: the explicit viscous limit must use that.
+        if not self.viscous:
+            return 0.0
+        phases = (self.liquid, self.gas, self.solid)
+        return max(ph["mu"] for ph in phases) / min(ph["rho"] for ph in phases)
 
     # -------------------------------------------------------------------- step
     def step(self, dt=None):
@@ -241,19 +254,20 @@ class FluidSolver:
         for cf, o in ((self.u, self._uo), (self.v, self._vo)):
             j0, j1, i0, i1 = cf.box
             cf.f.a[j0:j1, i0:i1] = o[j0:j1, i0:i1]
+        if self.fixed_solid:   # faces of a fixed obstacle are walls for u** and for (6)
+            vk.hold_solid(self.u.f.a, self.v.f.a, self.wx, self.wy, self.ub, self.vb)
         self._halo(self.u.f, self.v.f)
         t2 = time.perf_counter()
         # 4. C-CUP pressure equation (6) on ρ*
-        self.pressure.assemble(self.rho, self.kinv, dt)
+        self.pressure.assemble(self.rho, self.kinv, dt, self.wx, self.wy)
         self.pressure.set_rhs(self.p.a, self.kinv, self.rho, self.u.f.a, self.v.f.a, dt)
         t3 = time.perf_counter()
         its, res = self.pressure.solve(self.p)
         t4 = time.perf_counter()
         g.halo(self.p)
         # 5. projection and the fixed solid
-        pk.project(self.u.f.a, self.v.f.a, self.p.a, self.rho, dt, g.dx, g.dy, self.ub, self.vb)
-        if self.fixed_solid:
-            vk.hold_solid(self.u.f.a, self.v.f.a, self.phi_s.a, self.ub, self.vb)
+        pk.project(self.u.f.a, self.v.f.a, self.p.a, self.rho, self.wx, self.wy, dt, g.dx, g.dy,
+                   self.ub, self.vb)
         self._halo(self.u.f, self.v.f)
         # 6. gradient correction from the non-advection change
         correct_gradients(self.u)

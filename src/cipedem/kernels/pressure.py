@@ -37,8 +37,12 @@ def csr_pattern(gidx, G, nyl, nxl):
 
 
 @nb.njit(cache=True, fastmath=True)
-def assemble_values(rho, kinv, gidx, G, nyl, nxl, dx, dy, dt, dirichlet, vals):
-    """Matrix values in the order of :func:`csr_pattern` (S, W, P, E, N where present)."""
+def assemble_values(rho, kinv, wx, wy, gidx, G, nyl, nxl, dx, dy, dt, dirichlet, vals):
+    """Matrix values in the order of :func:`csr_pattern` (S, W, P, E, N where present).
+
+    ``wx``/``wy`` are face weights on the x-/y-faces: 1 open, 0 closed by a fixed obstacle
+    (a closed face is a wall inside the domain: no flux, no pressure coupling).
+    """
     ax = dy / dx
     ay = dx / dy
     cdt = dx * dy / (dt * dt)
@@ -50,19 +54,19 @@ def assemble_values(rho, kinv, gidx, G, nyl, nxl, dx, dy, dt, dirichlet, vals):
             kdiag = -1
             for q in range(5):
                 if q == 0:
-                    jj, ii, a, side = j - 1, i, ay, 2
+                    jj, ii, a, side, w = j - 1, i, ay, 2, wy[j, i]
                 elif q == 1:
-                    jj, ii, a, side = j, i - 1, ax, 0
+                    jj, ii, a, side, w = j, i - 1, ax, 0, wx[j, i]
                 elif q == 2:
                     kdiag = k
                     k += 1
                     continue
                 elif q == 3:
-                    jj, ii, a, side = j, i + 1, ax, 1
+                    jj, ii, a, side, w = j, i + 1, ax, 1, wx[j, i + 1]
                 else:
-                    jj, ii, a, side = j + 1, i, ay, 3
+                    jj, ii, a, side, w = j + 1, i, ay, 3, wy[j + 1, i]
                 if gidx[jj, ii] >= 0:
-                    c = a * 2.0 / (rp + rho[jj, ii])
+                    c = a * 2.0 / (rp + rho[jj, ii]) * w
                     vals[k] = -c
                     diag += c
                     k += 1
@@ -96,14 +100,31 @@ def rhs_values(p_old, kinv, rho, u, v, gidx, G, nyl, nxl, dx, dy, dt, dirichlet,
 
 
 @nb.njit(cache=True, fastmath=True)
-def project(u, v, p, rho, dt, dx, dy, ub, vb):
-    """u -= Δt ∂p/∂x / ρ_f on the u box, v likewise on the v box (boxes = (j0, j1, i0, i1))."""
+def project(u, v, p, rho, wx, wy, dt, dx, dy, ub, vb):
+    """u -= Δt ∂p/∂x / ρ_f on the u box, v likewise on the v box (boxes = (j0, j1, i0, i1)).
+
+    Faces closed by a fixed obstacle (weight 0) keep u = 0.
+    """
     for j in range(ub[0], ub[1]):
         for i in range(ub[2], ub[3]):
-            u[j, i] -= dt * 2.0 / (rho[j, i] + rho[j, i - 1]) * (p[j, i] - p[j, i - 1]) / dx
+            u[j, i] = wx[j, i] * (u[j, i] - dt * 2.0 / (rho[j, i] + rho[j, i - 1]) * (p[j, i] - p[j, i - 1]) / dx)
     for j in range(vb[0], vb[1]):
         for i in range(vb[2], vb[3]):
-            v[j, i] -= dt * 2.0 / (rho[j, i] + rho[j - 1, i]) * (p[j, i] - p[j - 1, i]) / dy
+            v[j, i] = wy[j, i] * (v[j, i] - dt * 2.0 / (rho[j, i] + rho[j - 1, i]) * (p[j, i] - p[j - 1, i]) / dy)
+
+
+@nb.njit(cache=True)
+def closed_faces(phi_s, threshold, wx, wy):
+    """Face weights of a fixed obstacle: 0 on a face next to a cell with φ_s ≥ threshold, else 1."""
+    ny, nx = phi_s.shape
+    for j in range(ny):
+        for i in range(nx):
+            wx[j, i] = 1.0
+            wy[j, i] = 1.0
+            if phi_s[j, i] >= threshold or (i > 0 and phi_s[j, i - 1] >= threshold):
+                wx[j, i] = 0.0
+            if phi_s[j, i] >= threshold or (j > 0 and phi_s[j - 1, i] >= threshold):
+                wy[j, i] = 0.0
 
 
 @nb.njit(cache=True, fastmath=True)

@@ -51,14 +51,14 @@ def explicit_forces(u, v, mu, rho, fcx, fcy, dt, dx, dy, gx, gy, viscous, ub, vb
 
 
 @nb.njit(cache=True, fastmath=True)
-def hold_solid(u, v, phi_s, ub, vb):
-    """Fixed obstacle: the solid fraction on each face moves with the (still) solid, u_f *= 1 - φ_s,f."""
+def hold_solid(u, v, wx, wy, ub, vb):
+    """Fixed obstacle: velocities on closed faces (weight 0) are zero, u_f *= w_f."""
     for j in range(ub[0], ub[1]):
         for i in range(ub[2], ub[3]):
-            u[j, i] *= 1.0 - 0.5 * (phi_s[j, i] + phi_s[j, i - 1])
+            u[j, i] *= wx[j, i]
     for j in range(vb[0], vb[1]):
         for i in range(vb[2], vb[3]):
-            v[j, i] *= 1.0 - 0.5 * (phi_s[j, i] + phi_s[j - 1, i])
+            v[j, i] *= wy[j, i]
 
 
 @nb.njit(cache=True, fastmath=True)
