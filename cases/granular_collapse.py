@@ -5,9 +5,12 @@ end wall of a 0.5 m floor with an end wall on the right, released under gravity;
 spring-dashpot contacts with Coulomb friction (restitution 0.5, friction 0.5), dt = 1/10 of
 the contact duration.  The column spreads into a pile and comes to rest (kinetic energy
 down by many orders of magnitude); the log prints the front position (runout) and the
-final height.  For aspect ratio 2 experiments (Lajeunesse et al., J. Fluid Mech. 2004;
-Lube et al. 2005) give a runout (L_f - L_0)/L_0 of about 3 and a final height of about 0.8 of
-the initial one; plain disks without rolling resistance run somewhat further.
+final height.  For aspect ratio 2 experiments with sand (Lajeunesse et al., J. Fluid
+Mech. 2004; Lube et al. 2005) give a runout (L_f - L_0)/L_0 of about 3 and a final height of
+about 0.8 of the initial one.  Equal disks without rolling resistance, released from a
+loose random packing, run out much further (measured here: the 99th percentile of x gives
+(L_f - L_0)/L_0 = 5.5, the pile's top about 0.3 H_0, and single disks roll up to the
+far wall); a rolling-resistance model would be needed for a quantitative comparison.
 
 Run time: about a minute on one core (2,000 disks, 1 s of physical time).
 Run:  mpiexec -n 2 python cases/granular_collapse.py    (output in out/granular_collapse.h5/.xmf)
@@ -61,5 +64,7 @@ with Writer("out/granular_collapse.h5", grid) as out:
                   f"height {g['x'][:, 1].max() + 0.5 * d:.4f} m", flush=True)
     g = s.gather(("x",))
     if root:
-        Lf, Hf = g["x"][:, 0].max() + 0.5 * d, g["x"][:, 1].max() + 0.5 * d
-        print(f"runout (L_f - L_0)/L_0 = {(Lf - W0) / W0:.2f}, final height H_f/H_0 = {Hf / H0:.2f}")
+        Lf = np.percentile(g["x"][:, 0], 99.0) + 0.5 * d
+        Hf = g["x"][:, 1].max() + 0.5 * d
+        print(f"runout (99th percentile of x) (L_f - L_0)/L_0 = {(Lf - W0) / W0:.2f}, "
+              f"farthest disk at {g['x'][:, 0].max():.4f} m, final height H_f/H_0 = {Hf / H0:.2f}")

@@ -73,3 +73,17 @@ def test_wall_bounce_and_friction_roll():
     v = s.gather(("v",))["v"][0]
     assert abs(v[1] / restitution(zeta) - 1.0) < 0.02
     assert v[0] == 0.0
+
+
+def test_sliding_disk_rolls_at_two_thirds():
+    """A disk launched sliding (1 m/s, no spin) on a frictional floor: Coulomb friction
+    slows it and spins it up until it rolls without slipping at v0/(1 + I/(m r^2)) = 2/3 v0."""
+    mat = Material(k_n=1.0e5, k_s=5.0e4, density=1000.0, damping_ratio=0.3, friction=0.5)
+    box = ((0.0, 1.0), (0.0, 0.1))
+    b = disk(0.05, 0.5 * D - 1e-5, mat, (1.0, 0.0))
+    s = DEMSolver(layer_for(box), box, [b], walls=("bottom",))
+    s.run(int(3 * 1.0 / (3 * 0.5 * 9.81) / s.dt))          # three times the sliding time
+    g = s.gather(("v", "omega"))
+    v, w = g["v"][0, 0], g["omega"][0]
+    print(f"v = {v:.8f} m/s, -omega r = {-w * 0.5 * D:.8f} m/s")
+    assert abs(v - 2.0 / 3.0) < 1e-6 and abs(v + w * 0.5 * D) < 1e-9
