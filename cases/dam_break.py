@@ -36,12 +36,14 @@ if not os.path.isdir(VALIDATION):
     VALIDATION = "/work/shared/validation"
 
 
-def build(n=80, ksp_rtol=1e-8, walls="noslip", cfl=0.5, **solver_kw):
+def build(n=80, ksp_rtol=1e-6, walls="noslip", cfl=0.5, **solver_kw):
     """Grid, solver and initial state of the dam break on n x n cells.
 
     Walls are no-slip (``walls='freeslip'`` for the other); the wall boundary layer
     (√(ν t) < 1 mm at t = 0.4 s) is far below Δx, so the two give nearly the same front
-    (80²: 3.20 % and 3.24 % RMS with the shift).
+    (80²: 3.20 % and 3.24 % RMS with the shift).  The pressure tolerance 1e-6 (relative,
+    with p^n as the initial guess) gives the same front and drift to four digits as 1e-8 at
+    two-thirds of the solve time.
     """
     wall = bc.NoSlip() if walls == "noslip" else bc.FreeSlip()
     grid = Grid(None, n=(n, n), extent=((0.0, TANK[0]), (0.0, TANK[1])),
@@ -108,7 +110,7 @@ def height_errors(t, eta):
     return float(np.sqrt(np.mean(((Hs - d["H"][m]) / d["H"][m]) ** 2))), int(m.sum())
 
 
-def simulate(n=80, t_end=0.4, steps=None, out=None, frames=(0.1, 0.2, 0.3, 0.4), ksp_rtol=1e-8,
+def simulate(n=80, t_end=0.4, steps=None, out=None, frames=(0.1, 0.2, 0.3, 0.4), ksp_rtol=1e-6,
              log_every=0, output_every=0.05, **solver_kw):
     """Run the dam break; returns histories (t, front, eta, drift), errors, timers, fields."""
     grid, fs = build(n, ksp_rtol=ksp_rtol, log_every=log_every, **solver_kw)
