@@ -58,7 +58,12 @@ class FluidSolver:
     ``cfl``; ``dt_max``; level-set options (``eps_cells``, ``reinit_iters``,
     ``reinit_every``, ``mass_correction``); pressure tolerances (``ksp_rtol``,
     ``ksp_atol``, ``pc_lag``; any ``-pressure_*`` PETSc option overrides); stop limits ``u_limit``
-    (m/s) and ``drift_limit`` (relative liquid-volume change); ``log_every`` steps (0: quiet).
+    (m/s) and ``drift_limit`` (relative liquid-volume change); ``log_every`` steps (0: quiet);
+    ``interface`` ('thinc' default, or the paper's 'levelset') and THINC sharpness ``beta``;
+    ``fixed_solid`` (φ_s ≥ ½ cells are a fixed obstacle); ``viscous`` (False skips eq. 7).
+
+    For the coupling: ``phi_s`` (a field) and ``f_ext_x``, ``f_ext_y`` (arrays, N/m³ at the
+    cell centres, owned cells read) are the inputs it fills before :meth:`step`.
     """
 
     def __init__(self, grid, liquid=WATER, gas=AIR, solid=dict(rho=1000.0, mu=1.0e-3, c=1500.0),
@@ -119,7 +124,6 @@ class FluidSolver:
         self.V_in = 0.0
         self.V0 = None
         self.timers = dict(advection=0.0, assembly=0.0, solve=0.0, rest=0.0)
-        self.history = []
         self.last = {}
 
     # ------------------------------------------------------------------ set-up
