@@ -63,14 +63,15 @@ class FluidSolver:
     ``fixed_solid`` (φ_s ≥ ½ cells are a fixed obstacle); ``viscous`` (False skips eq. 7).
 
     For the coupling: ``phi_s`` (a field) and ``f_ext_x``, ``f_ext_y`` (arrays, N/m³ at the
-    cell centres, owned cells read) are the inputs it fills before :meth:`step`.
+    cell centres; only owned cells need filling) are the inputs it fills before
+    :meth:`step`; construct with ``external_force=True`` so they are exchanged each step.
     """
 
     def __init__(self, grid, liquid=WATER, gas=AIR, solid=dict(rho=1000.0, mu=1.0e-3, c=1500.0),
                  gravity=(0.0, -9.81), cfl=0.25, dt_max=1e-2, eps_cells=1.5, reinit_iters=0,
                  reinit_every=1, mass_correction=True, ksp_rtol=1e-8, ksp_atol=1e-12,
                  u_limit=100.0, drift_limit=0.05, log_every=0, fixed_solid=True, viscous=True,
-                 pc_lag=1, interface="thinc", beta=3.5, log=print):
+                 pc_lag=1, interface="thinc", beta=3.5, external_force=False, log=print):
         for name, ph in (("liquid", liquid), ("gas", gas), ("solid", solid)):
             for key in ("rho", "mu", "c"):
                 if key not in ph or not ph[key] >= 0:
@@ -107,8 +108,10 @@ class FluidSolver:
         self.vof = VolumeFraction(g, beta=beta) if interface == "thinc" else None
         self.p = g.field("p", loc="c", kind="p")
         self.phi_s = g.field("phi_s", loc="c", kind="scalar")
-        self.f_ext_x = np.zeros(g.shape_local)   # coupling force density (N/m³), cell centres
-        self.f_ext_y = np.zeros(g.shape_local)
+        # coupling force density (N/m³) at the cell centres; halo'd each step when switched on
+        self.external_force = bool(external_force)
+        self.f_ext = (g.field("f_ext_x", loc="c", kind="scalar"), g.field("f_ext_y", loc="c", kind="scalar"))
+        self.f_ext_x, self.f_ext_y = self.f_ext[0].a, self.f_ext[1].a
         shp = g.shape_local
         self.phi_l, self.rho, self.mu, self.kinv = (np.zeros(shp) for _ in range(4))
         self.uc, self.vc, self.v_at_u, self.u_at_v = (np.zeros(shp) for _ in range(4))
@@ -185,6 +188,15 @@ class FluidSolver:
         g.halo(self.p)
         self.u.f.a[...], self.v.f.a[...] = tmp_u, tmp_v
 
+    def update_solid(self):
+        """After the coupling has rewritten φ_s (owned cells, eq. 33): exchange it and refresh
+        the volume weights and, for a fixed obstacle, the closed faces."""
+        g = self.grid
+        g.halo(self.phi_s)
+        self.weight[...] = (1.0 - self.phi_s.a) * g.dx * g.dy
+        if self.fixed_solid:
+            pk.closed_faces(self.phi_s.a, 0.5, self.wx, self.wy)
+
     # ----------------------------------------------------------------- helpers
     def _halo(self, *fields):
         """grid.halo, keeping the open-top boundary face of v-located fields (an unknown there)."""
@@ -246,6 +258,8 @@ class FluidSolver:
         self._properties()
         # 3. explicit forces: viscous stress (7), gravity, external force field -> u**
         gx, gy = self.gravity
+        if self.external_force:   # owned values from the coupling; faces need the neighbours'
+            g.halo(*self.f_ext)
         ua, va = self.u.f.a, self.v.f.a
         if self.walls is not None:   # the same velocities with the no-slip ghosts
             uw, vw = self.walls
