@@ -56,7 +56,7 @@ def worker(n, t_end, extra):
     out = dict(n=n, ranks=grid.comm.size, steps=fs.nstep, startup=t_imp + t_build, jit=max(t_first - t_typ, 0.0),
                stepping=t_first + t_run, per_step=per, err_shift=e_s, err_noshift=e_n,
                drift=float(np.abs(hist["drift"]).max()), t=hist["t"], front=hist["front"],
-               its=fs.pressure.iterations)
+               its=fs.pressure.total_iterations / max(fs.pressure.nsolves, 1))
     if grid.comm.rank == 0:
         print("RESULT " + json.dumps(out), flush=True)
 
@@ -95,7 +95,7 @@ def main():
     scale = np.sqrt(2 * 9.81 / A)
     hdr = (f"{'grid':>5} {'rk':>2} {'steps':>5} {'wall':>7} {'start':>6} {'JIT':>5} {'step':>7} "
            f"{'ms/step':>7} {'adv':>5} {'asm':>5} {'solve':>6} {'rest':>5} {'front%':>6} {'noshf%':>6} "
-           f"{'dZfine':>6} {'drift%':>8} {'vs iF':>6}")
+           f"{'dZfine':>6} {'drift%':>8} {'its':>4} {'vs iF':>6}")
     print(hdr)
     for q in results:
         ps = q["per_step"]
@@ -111,11 +111,11 @@ def main():
               f"{q['jit']:>5.2f} {q['stepping']:>7.2f} {ms:>7.2f} {1e3 * ps['advection']:>5.2f} "
               f"{1e3 * ps['assembly']:>5.2f} {1e3 * ps['solve']:>6.2f} {1e3 * ps['rest']:>5.2f} "
               f"{100 * q['err_shift']:>6.2f} {100 * q['err_noshift']:>6.2f} {dz:>6.3f} "
-              f"{100 * q['drift']:>8.1e} {ratio}")
+              f"{100 * q['drift']:>8.1e} {q['its']:>4.1f} {ratio}")
     print("wall = whole mpiexec run; start = imports + numba cache load + grid/solver/initial pressure;\n"
           "front% = relative RMS vs Martin & Moyce Table 2 with dT = 0.175, noshf% without; dZfine = RMS of\n"
           f"Z(T) - Z_finest(T) over T <= 3.3 (finest: {fine['n']}² on {fine['ranks']} rank(s)); "
-          "vs iF = wall / interFoam wall (target <= 0.33).")
+          "its = mean CG iterations per step;\nvs iF = wall / interFoam wall (target <= 0.33).")
 
 
 if __name__ == "__main__":
