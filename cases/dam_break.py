@@ -96,6 +96,8 @@ def front_errors(t, x_front, shift=SHIFT_T):
     Z_sim = np.asarray(x_front) / A
     Te, Ze = d["T"] - shift, d["Z"]
     m = (Ze <= 4.0) & (Te >= 0) & (Te <= T_sim[-1]) & (d["T"] > 0)
+    if not m.any():
+        return float("nan"), 0
     Zs = np.interp(Te[m], T_sim, Z_sim)
     return float(np.sqrt(np.mean(((Zs - Ze[m]) / Ze[m]) ** 2))), int(m.sum())
 
@@ -106,6 +108,8 @@ def height_errors(t, eta):
     tau = np.asarray(t) * np.sqrt(G_ACC / A)
     H = np.asarray(eta) / (2 * A)
     m = (d["tau"] > 0) & (d["tau"] <= tau[-1])
+    if not m.any():
+        return float("nan"), 0
     Hs = np.interp(d["tau"][m], tau, H)
     return float(np.sqrt(np.mean(((Hs - d["H"][m]) / d["H"][m]) ** 2))), int(m.sum())
 

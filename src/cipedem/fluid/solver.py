@@ -216,6 +216,15 @@ class FluidSolver:
             lsk.phase_properties(self.ls.a, self.phi_s.a, self.ls.eps, L["rho"], Gs["rho"], S["rho"],
                                  L["mu"], Gs["mu"], S["mu"], *K, self.phi_l, self.rho, self.mu, self.kinv)
 
+    def _velocity_max(self):
+        """Global max |u|, |v| on the owned faces; a NaN there stops the run before it spreads."""
+        g = self.grid
+        um = g.max(float(np.abs(self.u.f.a[g.interior]).max()))
+        vm = g.max(float(np.abs(self.v.f.a[g.interior]).max()))
+        if not (np.isfinite(um) and np.isfinite(vm)):
+            raise diagnostics.FluidStop(f"NaN/Inf in the velocity at step {self.nstep}, t = {self.t:.6g} s")
+        return um, vm
+
     def _nu_max(self):
         # μ and ρ are averaged separately onto faces and corners, so a face of light gas next
         # to a viscous phase sees max μ / min ρ: the explicit viscous limit must use that.
@@ -230,8 +239,7 @@ class FluidSolver:
         g, G = self.grid, self.grid.G
         t0 = time.perf_counter()
         if dt is None:
-            um = g.max(float(np.abs(self.u.f.a[g.interior]).max()))
-            vm = g.max(float(np.abs(self.v.f.a[g.interior]).max()))
+            um, vm = self._velocity_max()
             dt = fluid_dt(um, vm, self._nu_max(), g.dx, g.dy, self.gravity, cfl=self.cfl,
                           dt_max=self.dt_max, dt_prev=self.dt)
         self.dt = dt
@@ -334,8 +342,7 @@ class FluidSolver:
             dt = None
             if self.dt is not None:
                 g = self.grid
-                um = g.max(float(np.abs(self.u.f.a[g.interior]).max()))
-                vm = g.max(float(np.abs(self.v.f.a[g.interior]).max()))
+                um, vm = self._velocity_max()
                 dt = fluid_dt(um, vm, self._nu_max(), g.dx, g.dy, self.gravity, cfl=self.cfl,
                               dt_max=self.dt_max, dt_prev=self.dt)
                 dt = min(dt, t_end - self.t)

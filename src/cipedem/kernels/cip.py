@@ -24,7 +24,7 @@ import numba as nb
 import numpy as np
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def advect_cip(f, fx, fy, u, v, dt, dx, dy, j0, j1, i0, i1, fo, fxo, fyo):
     """One CIP step of f (with gradient) by the velocity (u, v) sampled at f's own nodes.
 
@@ -71,7 +71,7 @@ def advect_cip(f, fx, fy, u, v, dt, dx, dy, j0, j1, i0, i1, fo, fxo, fyo):
             fyo[j, i] = ay - dt * (ax * dudy + ay * dvdy)
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def gradient_correction(fx, fy, f_new, f_star, dx, dy, j0, j1, i0, i1):
     """∇f += ∇(f^{n+1} - f*) by central differences: the gradient follows the non-advection change."""
     for j in range(j0, j1):
@@ -80,7 +80,7 @@ def gradient_correction(fx, fy, f_new, f_star, dx, dy, j0, j1, i0, i1):
             fy[j, i] += ((f_new[j + 1, i] - f_star[j + 1, i]) - (f_new[j - 1, i] - f_star[j - 1, i])) / (2.0 * dy)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def central_gradient(f, dx, dy, fx, fy):
     """Second-order central gradient of f on every node that has both neighbours (initial gradients)."""
     ny, nx = f.shape
@@ -90,7 +90,7 @@ def central_gradient(f, dx, dy, fx, fy):
             fy[j, i] = (f[j + 1, i] - f[j - 1, i]) / (2.0 * dy)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def staggered_velocities(u, v, uc, vc, vx, uy):
     """MAC velocities sampled at other nodes: (uc, vc) at centres, v at x-faces, u at y-faces.
 

@@ -18,7 +18,7 @@ import numba as nb
 import numpy as np
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def heaviside(psi, eps):
     """Smoothed Heaviside H_ε(ψ) (scalar)."""
     if psi < -eps:
@@ -28,7 +28,7 @@ def heaviside(psi, eps):
     return 0.5 * (1.0 + psi / eps + math.sin(math.pi * psi / eps) / math.pi)
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def heaviside_prime(psi, eps):
     """dH_ε/dψ (scalar)."""
     if psi < -eps or psi > eps:
@@ -36,7 +36,7 @@ def heaviside_prime(psi, eps):
     return 0.5 / eps * (1.0 + math.cos(math.pi * psi / eps))
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def shifted_volume(psi, weight, shift, eps, j0, j1, i0, i1):
     """(Σ w H_ε(ψ+δ), Σ w H_ε'(ψ+δ)) over the box: value and derivative for Newton on δ."""
     vol = 0.0
@@ -49,14 +49,14 @@ def shifted_volume(psi, weight, shift, eps, j0, j1, i0, i1):
     return vol, dvol
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def add_constant(a, c, j0, j1, i0, i1):
     for j in range(j0, j1):
         for i in range(i0, i1):
             a[j, i] += c
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def reinit_step(psi, psi0, dx, dy, dtau, j0, j1, i0, i1, out):
     """One explicit reinitialisation sweep (first-order Godunov + Russo–Smereka sub-cell fix)."""
     h = min(dx, dy)
@@ -90,7 +90,7 @@ def reinit_step(psi, psi0, dx, dy, dtau, j0, j1, i0, i1, out):
                     out[j, i] = p + dtau * (math.sqrt(g2) - 1.0)
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def phase_properties(psi, phi_s, eps, rho_l, rho_g, rho_s, mu_l, mu_g, mu_s, K_l, K_g, K_s,
                      phi_l, rho, mu, kinv):
     """Phase functions and mixture properties on every node (ghosts included).
@@ -110,7 +110,7 @@ def phase_properties(psi, phi_s, eps, rho_l, rho_g, rho_s, mu_l, mu_g, mu_s, K_l
             kinv[j, i] = l / K_l + g / K_g + s / K_s
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def fraction_properties(C, phi_s, rho_l, rho_g, rho_s, mu_l, mu_g, mu_s, K_l, K_g, K_s,
                         phi_l, rho, mu, kinv):
     """As :func:`phase_properties`, with the liquid given by a volume fraction C of the fluid part."""
@@ -126,7 +126,7 @@ def fraction_properties(C, phi_s, rho_l, rho_g, rho_s, mu_l, mu_g, mu_s, K_l, K_
             kinv[j, i] = l / K_l + g / K_g + s / K_s
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def fraction_from_levelset(psi, dx, dy, C):
     """Cell liquid fraction from a signed distance: the linear-interface estimate
     C = clip(½ + ψ / (|n_x| Δx + |n_y| Δy), 0, 1) with n the central-difference normal."""

@@ -16,7 +16,7 @@ import numba as nb
 import numpy as np
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def csr_pattern(gidx, G, nyl, nxl):
     """Row pointer and global column indices of the 5-point stencil for the owned rows."""
     n = nyl * nxl
@@ -36,7 +36,7 @@ def csr_pattern(gidx, G, nyl, nxl):
     return indptr, cols[:k].copy()
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def assemble_values(rho, kinv, wx, wy, gidx, G, nyl, nxl, dx, dy, dt, dirichlet, vals):
     """Matrix values in the order of :func:`csr_pattern` (S, W, P, E, N where present).
 
@@ -75,7 +75,7 @@ def assemble_values(rho, kinv, wx, wy, gidx, G, nyl, nxl, dx, dy, dt, dirichlet,
             vals[kdiag] = diag
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def rhs_values(p_old, kinv, rho, u, v, gidx, G, nyl, nxl, dx, dy, dt, dirichlet, p_bound, b):
     """Right-hand side of (6) for the owned rows (same order as the matrix rows)."""
     ax = dy / dx
@@ -99,7 +99,7 @@ def rhs_values(p_old, kinv, rho, u, v, gidx, G, nyl, nxl, dx, dy, dt, dirichlet,
             r += 1
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def project(u, v, p, rho, wx, wy, dt, dx, dy, ub, vb):
     """u -= Δt ∂p/∂x / ρ_f on the u box, v likewise on the v box (boxes = (j0, j1, i0, i1)).
 
@@ -113,7 +113,7 @@ def project(u, v, p, rho, wx, wy, dt, dx, dy, ub, vb):
             v[j, i] = wy[j, i] * (v[j, i] - dt * 2.0 / (rho[j, i] + rho[j - 1, i]) * (p[j, i] - p[j - 1, i]) / dy)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def closed_faces(phi_s, threshold, wx, wy):
     """Face weights of a fixed obstacle: 0 on a face next to a cell with φ_s ≥ threshold, else 1."""
     ny, nx = phi_s.shape
@@ -127,7 +127,7 @@ def closed_faces(phi_s, threshold, wx, wy):
                 wy[j, i] = 0.0
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def divergence_max(u, v, dx, dy, j0, j1, i0, i1):
     """max |∇·u| over the box of cells."""
     m = 0.0

@@ -26,13 +26,13 @@ import numba as nb
 TINY = 1e-8
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def _logcosh(x):
     a = abs(x)
     return a + math.log1p(math.exp(-2.0 * a)) - math.log(2.0)
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def _flux_fraction(cm, cl, cr, c, beta):
     """Volume (per cell volume) leaving the upwind cell of mean ``cm`` through a face over Δt.
 
@@ -62,7 +62,7 @@ def _flux_fraction(cm, cl, cr, c, beta):
     return f
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def _wx(C, j, i, dx, dy):
     """WLIC weight of the x-sweep, |n_x| / (|n_x| + |n_y|), Youngs normal of cell (j, i)."""
     nx = ((C[j + 1, i + 1] + 2.0 * C[j, i + 1] + C[j - 1, i + 1])
@@ -75,14 +75,14 @@ def _wx(C, j, i, dx, dy):
     return abs(nx) / s
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def _flux_wlic(C, j, i, jl, il, jr, ir, c, beta, w):
     """WLIC flux (Yokoi 2007): w × THINC flux + (1 - w) × the flux of an interface parallel to the flow."""
     cm = C[j, i]
     return w * _flux_fraction(cm, C[jl, il], C[jr, ir], c, beta) + (1.0 - w) * cm * c
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def sweep_x(C, u, cc, dt, dx, dy, beta, j0, j1, i0, i1, out):
     """x-sweep on the box: C* = C - ΔF/Δx + C_c Δt ∂u/∂x (u on the left faces)."""
     for j in range(j0, j1):
@@ -104,7 +104,7 @@ def sweep_x(C, u, cc, dt, dx, dy, beta, j0, j1, i0, i1, out):
             fl = fr
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def sweep_y(C, v, cc, dt, dx, dy, beta, j0, j1, i0, i1, out):
     """y-sweep on the box: C* = C - ΔG/Δy + C_c Δt ∂v/∂y (v on the bottom faces)."""
     for i in range(i0, i1):
@@ -124,7 +124,7 @@ def sweep_y(C, v, cc, dt, dx, dy, beta, j0, j1, i0, i1, out):
             fl = fr
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def indicator(C, cc):
     """C_c = 1 where C > ½ (Weymouth & Yue's divergence weight, frozen over the step)."""
     ny, nx = C.shape
@@ -133,7 +133,7 @@ def indicator(C, cc):
             cc[j, i] = 1.0 if C[j, i] > 0.5 else 0.0
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def clip01(C, j0, j1, i0, i1):
     for j in range(j0, j1):
         for i in range(i0, i1):
@@ -143,7 +143,7 @@ def clip01(C, j0, j1, i0, i1):
                 C[j, i] = 1.0
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def boundary_inflow(C, u, v, dt, dx, dy, G, nyl, nxl, sides):
     """Liquid volume (m² per unit depth) entering through this rank's physical boundary faces.
 

@@ -13,7 +13,7 @@ filled by the fluid–solid coupling, eq. 35) are added on the faces.
 import numba as nb
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def explicit_forces(u, v, mu, rho, fcx, fcy, dt, dx, dy, gx, gy, viscous, ub, vb, uo, vo):
     """u** = u* + Δt (∇·τ / ρ_f + g + f/ρ_f) on the u box (ub) and v box (vb)."""
     for j in range(ub[0], ub[1]):
@@ -50,7 +50,7 @@ def explicit_forces(u, v, mu, rho, fcx, fcy, dt, dx, dy, gx, gy, viscous, ub, vb
             vo[j, i] = v[j, i] + dt * acc
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def hold_solid(u, v, wx, wy, ub, vb):
     """Fixed obstacle: velocities on closed faces (weight 0) are zero, u_f *= w_f."""
     for j in range(ub[0], ub[1]):
@@ -61,7 +61,7 @@ def hold_solid(u, v, wx, wy, ub, vb):
             v[j, i] *= wy[j, i]
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def flow_stats(u, v, uc, vc, rho, phi_l, phi_s, dx, dy, j0, j1, i0, i1):
     """(max|u|, max|v|, kinetic energy, liquid volume, solid volume) over the owned cells."""
     um = 0.0
