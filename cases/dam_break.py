@@ -9,7 +9,8 @@ front is also compared after the usual shift ΔT = 0.175 (Z_exp(T) vs Z_sim(T - 
 
 Run:   mpiexec -n 2 python cases/dam_break.py --n 80 --t-end 0.4 --out out/dam_break
        (80² to t = 0.4 s: about half a minute on one core.)
-Output: out/dam_break/dam_break.h5 + .xmf (ParaView), free-surface PNG frames, front.csv.
+Output: out/dam_break/dam_break.h5 + .xmf (ParaView: u, v, velocity, p, liquid fraction every
+0.05 s), free-surface PNG frames surface_t*.png, front.csv (t, T, Z, H).
 """
 from __future__ import annotations
 
@@ -133,7 +134,12 @@ def simulate(n=80, t_end=0.4, steps=None, out=None, frames=(0.1, 0.2, 0.3, 0.4),
             return
         written.add(fs.nstep)
         grid.halo(fs.p, fs.phi_s)
-        writer.write(fs.nstep, fs.t, {"u": fs.u.f, "v": fs.v.f, "p": fs.p, "levelset": fs.ls.psi.f})
+        fields = {"u": fs.u.f, "v": fs.v.f, "p": fs.p}
+        if fs.vof is not None:
+            fields["liquid"] = fs.vof.C          # liquid fraction (THINC)
+        else:
+            fields["levelset"] = fs.ls.psi.f     # ψ (paper's level set)
+        writer.write(fs.nstep, fs.t, fields)
 
     def record(solver, d):
         xf, eta = front_and_height(solver)
