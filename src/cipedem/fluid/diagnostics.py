@@ -8,13 +8,14 @@ class FluidStop(RuntimeError):
     """A run stopped on purpose: NaN, runaway velocity or liquid-volume drift. Output is kept."""
 
 
-HEADER = ("{:>6} {:>10} {:>9} {:>6} {:>12} {:>10} {:>9} {:>4} {:>9} {:>10}".format(
-    "step", "t [s]", "dt [s]", "CFL", "V_liq [m2]", "drift", "max|div|", "its", "resid", "KE [J/m]"))
+HEADER = ("{:>6} {:>10} {:>9} {:>6} {:>12} {:>12} {:>10} {:>10} {:>9} {:>4} {:>9} {:>10}".format(
+    "step", "t [s]", "dt [s]", "CFL", "V_liq [m2]", "V_gas [m2]", "V_sol [m2]", "drift", "max|div|", "its",
+    "resid", "KE [J/m]"))
 
 
 def format_line(d):
-    return ("{step:6d} {t:10.5f} {dt:9.3e} {cfl:6.3f} {V_liquid:12.6e} {drift:10.2e} {max_div:9.2e} "
-            "{ksp_its:4d} {ksp_res:9.2e} {KE:10.4e}".format(**d))
+    return ("{step:6d} {t:10.5f} {dt:9.3e} {cfl:6.3f} {V_liquid:12.6e} {V_gas:12.6e} {V_solid:10.4e} "
+            "{drift:10.2e} {max_div:9.2e} {ksp_its:4d} {ksp_res:9.2e} {KE:10.4e}".format(**d))
 
 
 def check(d, u_limit, drift_limit):
