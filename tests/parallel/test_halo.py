@@ -14,27 +14,34 @@ F = lambda i, j: 1000.0 * i + j + 0.25  # noqa: E731
 
 
 def _rule_value(gi, n, face, lo, hi, at):
-    """Spec value at global index ``gi`` of one axis; ``at(m)`` gives the in-range value at m."""
+    """Spec value at global index ``gi`` of one axis; ``at(m)`` gives the value at index m
+    (in range, or the kept boundary node m = n of a face field with the 'keep' rule)."""
+    def beyond(kind, v, m, edge):
+        return {"even": lambda: at(m), "odd": lambda: 2 * v - at(m), "copy": lambda: at(edge),
+                "keep": lambda: at(edge), "value": lambda: v + 0 * at(edge)}[kind]()
     if face:
-        if gi == 0 and lo[0] == "odd":
+        if gi == 0 and lo[0] in ("odd", "value"):
             return lo[1] + 0 * at(0)
         if 0 <= gi < n:
             return at(gi)
         if gi < 0:
             kind, v = lo
-            m = -gi
-            return {"even": lambda: at(m), "odd": lambda: 2 * v - at(m), "copy": lambda: at(0)}[kind]()
+            return beyond(kind, v, -gi, 0)
         kind, v = hi
         if gi == n:
-            return v + 0 * at(0) if kind == "odd" else at(n - 1)
-        m = 2 * n - gi
-        return {"even": lambda: at(m), "odd": lambda: 2 * v - at(m), "copy": lambda: at(n - 1)}[kind]()
+            if kind in ("odd", "value"):
+                return v + 0 * at(0)
+            return at(n) if kind == "keep" else at(n - 1)
+        return beyond(kind, v, 2 * n - gi, n if kind == "keep" else n - 1)
     if 0 <= gi < n:
         return at(gi)
     kind, v = lo if gi < 0 else hi
     m = -1 - gi if gi < 0 else 2 * n - 1 - gi
-    edge = 0 if gi < 0 else n - 1
-    return {"even": lambda: at(m), "odd": lambda: 2 * v - at(m), "copy": lambda: at(edge)}[kind]()
+    return beyond(kind, v, m, 0 if gi < 0 else n - 1)
+
+
+def _keeps_top(f):
+    return f.loc == "y" and f.rules["top"].kind == "keep"
 
 
 def expected_local(grid, f):
@@ -45,6 +52,8 @@ def expected_local(grid, f):
     j = np.arange(ys - G, ys + grid.nyl + G)
     r = {s: (rl.kind, rl.value) for s, rl in f.rules.items()}
     jw = j % ny if grid.periodic[1] else np.clip(j, 0, ny - 1)
+    if _keeps_top(f):
+        jw = np.where(j == ny, ny, jw)  # the kept node row holds F(i, ny)
     # x first, on every row (rows outside a physical y side are overwritten by the y pass)
     a = np.empty((len(j), len(i)))
     for p, gi in enumerate(i):
@@ -73,7 +82,9 @@ def halo_scene(nx=9, ny=7, periodic_x=False, proc_sizes=None):
                 proc_sizes=tuple(proc_sizes) if proc_sizes else None)
     fields = [grid.field("u", "x", "u"), grid.field("v", "y", "v"), grid.field("p", "c", "p"),
               grid.field("s", "c", "scalar"),
-              grid.field("w", "c", "scalar", rules={"bottom": bc.Rule("dirichlet", -2.0)})]
+              grid.field("w", "c", "scalar", rules={"bottom": bc.Rule("dirichlet", -2.0)}),
+              grid.field("c", "c", "liquid", rules={"bottom": bc.Rule("value", 0.7)}),
+              grid.field("vv", "y", "v", rules={"bottom": bc.Rule("value", 0.3)})]
     (xs, _), (ys, _) = grid.own
     out = {}
     for f in fields:
@@ -81,6 +92,8 @@ def halo_scene(nx=9, ny=7, periodic_x=False, proc_sizes=None):
         jj = np.arange(ys - grid.G, ys + grid.nyl + grid.G)
         f.a[...] = np.nan  # ghosts must all be written
         f.a[grid.interior] = F(ii[None, :], jj[:, None])[grid.interior]
+        if _keeps_top(f) and grid.touches("top"):
+            f.a[grid.G + grid.nyl, :] = F(ii, grid.ny)  # the open top's own unknown
     grid.halo(*fields)
     once = [f.a.copy() for f in fields]
     grid.halo(*fields)
@@ -99,7 +112,7 @@ def halo_scene(nx=9, ny=7, periodic_x=False, proc_sizes=None):
 def test_halo_matches_hand_values(nprocs, proc_sizes, periodic_x):
     r = run_mpi(nprocs, "tests.parallel.test_halo:halo_scene", periodic_x=periodic_x, proc_sizes=proc_sizes)
     assert int(r["nprocs"]) == nprocs
-    for name in ("u", "v", "p", "s", "w"):
+    for name in ("u", "v", "p", "s", "w", "c", "vv"):
         assert float(r[name]) == 0.0, f"{name}: ghost values differ from the spec by {float(r[name])}"
         assert float(r[name + "_idempotent"]) == 0.0, f"{name}: halo is not idempotent"
 
@@ -112,6 +125,9 @@ def test_boundary_rules_per_kind():
     assert bc.rule_for("bottom", bc.FreeSlip(), "v", "y") == bc.Rule("odd", 0.0)
     assert bc.rule_for("top", bc.Open(pressure=5.0), "p", "c") == bc.Rule("odd", 5.0)
     assert bc.rule_for("right", bc.Outflow(), "u", "x") == bc.Rule("copy")
+    assert bc.rule_for("top", bc.Open(), "v", "y") == bc.Rule("keep")
+    assert bc.rule_for("top", bc.Open(), "u", "x") == bc.Rule("copy")
+    assert bc.rule_for("left", bc.Inflow(velocity=1.0, depth=0.5), "liquid", "c").kind == "value"
     inflow = bc.Inflow(velocity=0.4, depth=0.3)
     r = bc.rule_for("left", inflow, "u", "x")
     assert r.kind == "odd" and np.allclose(r.value(np.array([0.1, 0.5])), [0.4, 0.4])

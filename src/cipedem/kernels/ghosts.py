@@ -5,12 +5,15 @@ left/right sides and ``a.T`` for the bottom/top ones.  ``G`` is the ghost width 
 number of owned cells along the axis.  ``face`` is true when the field's nodes lie on faces
 normal to the axis (u along x, v along y): then the boundary node itself is a face node
 (index ``G`` on the low side, ``G + n`` on the high side).  Rule codes: 0 even (mirror),
-1 odd (value on the boundary: g = 2 value - mirror), 2 copy (constant extrapolation).
+1 odd (value on the boundary: g = 2 value - mirror), 2 copy (constant extrapolation),
+3 keep (a face node on the boundary is an unknown of its own: leave it, copy it outwards;
+centre fields: as copy), 4 value (every ghost, and a boundary face node, takes the value:
+volume fractions at an inflow, where a mirror would give 2 C_b - C).
 See :mod:`cipedem.parallel.boundary` for what each physical condition maps to.
 """
 import numba as nb
 
-EVEN, ODD, COPY = 0, 1, 2
+EVEN, ODD, COPY, KEEP, VALUE = 0, 1, 2, 3, 4
 
 
 @nb.njit(cache=True)
@@ -19,13 +22,15 @@ def fill_low(a, G, n, face, rule, value):
     for r in range(a.shape[0]):
         if face:
             b = G  # the boundary node
-            if rule == ODD:
+            if rule == ODD or rule == VALUE:
                 a[r, b] = value[r]
             for k in range(1, G + 1):
                 if rule == EVEN:
                     a[r, b - k] = a[r, b + k]
                 elif rule == ODD:
                     a[r, b - k] = 2.0 * value[r] - a[r, b + k]
+                elif rule == VALUE:
+                    a[r, b - k] = value[r]
                 else:
                     a[r, b - k] = a[r, b]
         else:
@@ -34,6 +39,8 @@ def fill_low(a, G, n, face, rule, value):
                     a[r, G - 1 - k] = a[r, G + k]
                 elif rule == ODD:
                     a[r, G - 1 - k] = 2.0 * value[r] - a[r, G + k]
+                elif rule == VALUE:
+                    a[r, G - 1 - k] = value[r]
                 else:
                     a[r, G - 1 - k] = a[r, G]
 
@@ -45,15 +52,19 @@ def fill_high(a, G, n, face, rule, value):
     for r in range(a.shape[0]):
         if face:
             b = G + n  # the boundary node, first ghost of the array
-            if rule == ODD:
+            if rule == ODD or rule == VALUE:
                 a[r, b] = value[r]
-            else:
+            elif rule != KEEP:
                 a[r, b] = a[r, b - 1]
             for k in range(1, G):
                 if rule == EVEN:
                     a[r, b + k] = a[r, b - k]
                 elif rule == ODD:
                     a[r, b + k] = 2.0 * value[r] - a[r, b - k]
+                elif rule == VALUE:
+                    a[r, b + k] = value[r]
+                elif rule == KEEP:
+                    a[r, b + k] = a[r, b]
                 else:
                     a[r, b + k] = a[r, b - 1]
         else:
@@ -62,5 +73,7 @@ def fill_high(a, G, n, face, rule, value):
                     a[r, last + 1 + k] = a[r, last - k]
                 elif rule == ODD:
                     a[r, last + 1 + k] = 2.0 * value[r] - a[r, last - k]
+                elif rule == VALUE:
+                    a[r, last + 1 + k] = value[r]
                 else:
                     a[r, last + 1 + k] = a[r, last]

@@ -15,6 +15,11 @@ Primitive rules, for a side with outward normal axis n:
                g = 2 value - a_mirror; for a face field whose node lies on the boundary the
                node itself is set to ``value``
 ``copy``       constant extrapolation of the last interior value (outflow, open boundaries)
+``keep``       a face node on the boundary is an unknown of its own (the normal velocity on
+               an open side, set by the pressure equation): the halo leaves it as it is and
+               copies it outwards; for other fields the same as ``copy``
+``value``      every ghost takes ``value`` (a volume fraction at an inflow: a mirror would
+               give 2 C_b - C, twice the inflow next to a dry cell)
 ``periodic``   filled by the DMDA from the other side of the domain
 
 Values may be a number or a callable of the along-side coordinate, evaluated once at set-up
@@ -44,8 +49,8 @@ class Rule:
     def __post_init__(self):
         if self.kind == "dirichlet":
             object.__setattr__(self, "kind", "odd")
-        if self.kind not in ("even", "odd", "copy", "periodic"):
-            raise ValueError(f"Rule kind must be even, odd, dirichlet, copy or periodic, got {self.kind!r}")
+        if self.kind not in ("even", "odd", "copy", "keep", "value", "periodic"):
+            raise ValueError(f"Rule kind must be even, odd, dirichlet, copy, keep, value or periodic, got {self.kind!r}")
 
 
 class Side:
@@ -81,7 +86,9 @@ class FreeSlip(Side):
 class Open(Side):
     """Open boundary to the atmosphere: pressure ``pressure`` (Pa, gauge), zero-gradient velocity.
 
-    Scalars are extrapolated, so gas (or whatever sits at the boundary) keeps flowing in or out.
+    The normal velocity on the boundary face is an unknown (the pressure equation sets it),
+    so its rule is ``keep``; the tangential velocity and scalars are extrapolated, so gas (or
+    whatever sits at the boundary) keeps flowing in or out.
     """
 
     def __init__(self, pressure: float = 0.0):
@@ -90,7 +97,7 @@ class Open(Side):
     def rule(self, kind, normal):
         if kind == "p":
             return Rule("odd", self.pressure)
-        return Rule("copy")
+        return Rule("keep") if normal else Rule("copy")
 
     def __repr__(self):
         return f"Open(pressure={self.pressure})"
@@ -124,7 +131,7 @@ class Inflow(Side):
         if kind == "levelset":
             return Rule("odd", lambda y: h - (y - y0))
         if kind == "liquid":
-            return Rule("odd", lambda y: (y - y0 < h).astype(float))
+            return Rule("value", lambda y: (y - y0 < h).astype(float))
         return Rule("even")
 
     def __repr__(self):

@@ -23,7 +23,8 @@ from petsc4py import PETSc
 from ..kernels import ghosts
 from . import boundary as bc
 
-_RULE_CODE = {"even": ghosts.EVEN, "odd": ghosts.ODD, "copy": ghosts.COPY}
+_RULE_CODE = {"even": ghosts.EVEN, "odd": ghosts.ODD, "copy": ghosts.COPY, "keep": ghosts.KEEP,
+              "value": ghosts.VALUE}
 
 
 class Field:
@@ -182,19 +183,68 @@ class Grid:
         gv, lv = self._gvec, self._lvec
         for f in fields:
             self._boundary_nodes(f)
+            kept = self._kept_nodes(f)
             gv.getArray().reshape(ym, xm)[...] = f.a[G:G + ym, G:G + xm]
             self.da.globalToLocal(gv, lv)
             f.a[...] = lv.getArray(readonly=True).reshape(ym + 2 * G, xm + 2 * G)
+            self._restore_kept(f, kept)
             self._physical(f)
 
     def _boundary_nodes(self, f: Field) -> None:
         # A face field's node on the low side (u at x0, v at y0) is owned; a Dirichlet rule
         # sets it before the exchange, so neighbours see the boundary value in their ghosts.
         G = self.G
-        if f.loc == "x" and self._touches["left"] and f.rules["left"].kind == "odd":
+        if f.loc == "x" and self._touches["left"] and f.rules["left"].kind in ("odd", "value"):
             f.a[:, G] = f._side_values["left"]
-        if f.loc == "y" and self._touches["bottom"] and f.rules["bottom"].kind == "odd":
+        if f.loc == "y" and self._touches["bottom"] and f.rules["bottom"].kind in ("odd", "value"):
             f.a[G, :] = f._side_values["bottom"]
+
+    def _kept_nodes(self, f: Field):
+        # The high-side boundary node of a face field (u at x1, v at y1) is a ghost of the
+        # local array; a 'keep' rule makes it an unknown of its own.  Save its owned part so
+        # it survives the scatter; _restore_kept then exchanges it along the boundary.
+        G, out = self.G, []
+        if f.loc == "x" and self._touches["right"] and f.rules["right"].kind == "keep":
+            out.append(("right", f.a[G:G + self.nyl, G + self.nxl].copy()))
+        if f.loc == "y" and self._touches["top"] and f.rules["top"].kind == "keep":
+            out.append(("top", f.a[G + self.nyl, G:G + self.nxl].copy()))
+        return out
+
+    def _restore_kept(self, f: Field, kept) -> None:
+        """Put kept boundary nodes back, with their along-boundary ghosts from the neighbours.
+
+        The node line is carried through one more scatter as if it were the last owned row
+        (column) of the block, so its ghost entries come from the neighbouring ranks (or the
+        periodic image) exactly like an interior row's.  Collective: every rank scatters if
+        any field has a kept line on any rank.
+        """
+        G, ym, xm = self.G, self.nyl, self.nxl
+        for side in ("right", "top"):
+            rule = f.rules[side].kind
+            if rule != "keep" or f.loc != ("x" if side == "right" else "y"):
+                continue
+            gv, lv = self._gvec, self._lvec
+            ga = gv.getArray().reshape(ym, xm)
+            ga[...] = 0.0
+            line = dict(kept).get(side)
+            if line is not None:
+                if side == "top":
+                    ga[ym - 1, :] = line
+                else:
+                    ga[:, xm - 1] = line
+            self.da.globalToLocal(gv, lv)
+            la = lv.getArray(readonly=True).reshape(ym + 2 * G, xm + 2 * G)
+            if line is not None:
+                if side == "top":
+                    f.a[G + ym, :] = la[G + ym - 1, :]
+                else:
+                    f.a[:, G + xm] = la[:, G + xm - 1]
+
+    def touches(self, side: str) -> bool:
+        """Whether this rank's block lies on the physical (non-periodic) ``side`` of the domain."""
+        if side not in bc.SIDES:
+            raise ValueError(f"side must be one of {bc.SIDES}, got {side!r}")
+        return self._touches[side]
 
     def _physical(self, f: Field) -> None:
         G = self.G
