@@ -209,12 +209,12 @@ def _frame(fs, out, t_label):
     plt.close(fig)
 
 
-def rank_fields(n=40, steps=50, ksp_rtol=1e-12):
+def rank_fields(n=40, steps=50, ksp_rtol=1e-12, interface="thinc"):
     """For the rank-agreement test: gathered fields after ``steps`` steps."""
-    res = simulate(n=n, steps=steps, ksp_rtol=ksp_rtol, frames=())
+    res = simulate(n=n, steps=steps, ksp_rtol=ksp_rtol, frames=(), interface=interface)
     fs, g = res["solver"], res["grid"]
     g.halo(fs.u.f, fs.v.f)
-    return {"u": g.gather(fs.u.f), "v": g.gather(fs.v.f), "p": g.gather(fs.p), "psi": g.gather(fs.ls.psi.f),
+    return {"u": g.gather(fs.u.f), "v": g.gather(fs.v.f), "p": g.gather(fs.p), "phi_l": g.gather(fs.phi_l),
             "t": np.array(fs.t)}
 
 

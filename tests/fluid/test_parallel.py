@@ -1,17 +1,21 @@
 """Rank agreement (DESIGN.md §5): the dam break after 50 steps on 1 and 2 ranks.
 
-With a tight Krylov tolerance (rtol 1e-12) the gathered u, v, p and ψ agree to 1e-8
-relative (max-norm difference over max-norm of the field).
+With a tight Krylov tolerance (rtol 1e-12) the gathered u, v, p and the liquid phase
+function agree to 1e-8 relative (max-norm difference over max-norm of the field), for the
+THINC interface and for the level set (whose volume correction uses global sums).
 """
 import numpy as np
+import pytest
 from cipedem.testing import run_mpi
 
 
-def test_dam_break_one_vs_two_ranks():
-    r1 = run_mpi(1, "cases.dam_break:rank_fields", n=40, steps=50, ksp_rtol=1e-12)
-    r2 = run_mpi(2, "cases.dam_break:rank_fields", n=40, steps=50, ksp_rtol=1e-12)
+@pytest.mark.parametrize("interface", ["thinc", "levelset"])
+def test_dam_break_one_vs_two_ranks(interface):
+    kw = dict(n=40, steps=50, ksp_rtol=1e-12, interface=interface)
+    r1 = run_mpi(1, "cases.dam_break:rank_fields", **kw)
+    r2 = run_mpi(2, "cases.dam_break:rank_fields", **kw)
     assert abs(float(r1["t"]) - float(r2["t"])) < 1e-12 * float(r1["t"])
-    for k in ("u", "v", "p", "psi"):
+    for k in ("u", "v", "p", "phi_l"):
         rel = np.abs(r1[k] - r2[k]).max() / np.abs(r1[k]).max()
         print(f"{k}: max relative difference 1 vs 2 ranks {rel:.2e}")
         assert rel < 1e-8
