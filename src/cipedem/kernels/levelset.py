@@ -146,3 +146,50 @@ def fraction_from_levelset(psi, dx, dy, C):
             h = (abs(gx) * dx + abs(gy) * dy) / gn
             c = 0.5 + (psi[j, i] / gn) / h
             C[j, i] = min(1.0, max(0.0, c))
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def _minmod(a, b):
+    if a * b <= 0.0:
+        return 0.0
+    return a if abs(a) < abs(b) else b
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def reinit_step_eno2(psi, psi0, dx, dy, dtau, j0, j1, i0, i1, out):
+    """As :func:`reinit_step` with second-order ENO one-sided differences away from the
+    interface (Osher & Fedkiw 2003, §7.3); needs two ghost layers.  Use inside TVD-RK2."""
+    h = min(dx, dy)
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            p0 = psi0[j, i]
+            p = psi[j, i]
+            near = (p0 * psi0[j, i - 1] <= 0.0 or p0 * psi0[j, i + 1] <= 0.0
+                    or p0 * psi0[j - 1, i] <= 0.0 or p0 * psi0[j + 1, i] <= 0.0)
+            if near:
+                gx = max(abs(psi0[j, i + 1] - psi0[j, i - 1]) * 0.5,
+                         abs(psi0[j, i + 1] - p0), abs(p0 - psi0[j, i - 1]), 1e-12 * h) / dx
+                gy = max(abs(psi0[j + 1, i] - psi0[j - 1, i]) * 0.5,
+                         abs(psi0[j + 1, i] - p0), abs(p0 - psi0[j - 1, i]), 1e-12 * h) / dy
+                dist = p0 / math.sqrt(gx * gx + gy * gy)
+                sgn = 1.0 if p0 > 0.0 else (-1.0 if p0 < 0.0 else 0.0)
+                out[j, i] = p - dtau / h * (sgn * abs(p) - dist)
+                continue
+            cxm = (psi[j, i - 2] - 2.0 * psi[j, i - 1] + p) / (dx * dx)
+            cx0 = (psi[j, i - 1] - 2.0 * p + psi[j, i + 1]) / (dx * dx)
+            cxp = (p - 2.0 * psi[j, i + 1] + psi[j, i + 2]) / (dx * dx)
+            cym = (psi[j - 2, i] - 2.0 * psi[j - 1, i] + p) / (dy * dy)
+            cy0 = (psi[j - 1, i] - 2.0 * p + psi[j + 1, i]) / (dy * dy)
+            cyp = (p - 2.0 * psi[j + 1, i] + psi[j + 2, i]) / (dy * dy)
+            a = (p - psi[j, i - 1]) / dx + 0.5 * dx * _minmod(cxm, cx0)
+            b = (psi[j, i + 1] - p) / dx - 0.5 * dx * _minmod(cx0, cxp)
+            c = (p - psi[j - 1, i]) / dy + 0.5 * dy * _minmod(cym, cy0)
+            d = (psi[j + 1, i] - p) / dy - 0.5 * dy * _minmod(cy0, cyp)
+            if p0 > 0.0:
+                g2 = (max(max(a, 0.0) ** 2, min(b, 0.0) ** 2)
+                      + max(max(c, 0.0) ** 2, min(d, 0.0) ** 2))
+                out[j, i] = p - dtau * (math.sqrt(g2) - 1.0)
+            else:
+                g2 = (max(min(a, 0.0) ** 2, max(b, 0.0) ** 2)
+                      + max(min(c, 0.0) ** 2, max(d, 0.0) ** 2))
+                out[j, i] = p + dtau * (math.sqrt(g2) - 1.0)
