@@ -32,8 +32,8 @@ def test_dam_break_volume_and_height(run80):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="front RMS with dT = 0.175 measured 3.20 % at 80^2 (4.11 % at 160^2, "
-                   "2.6 % at 40^2), above the 3 % target; 160^2 matches interFoam's 4.1 % / 12 %, so the "
+@pytest.mark.xfail(strict=True, reason="front RMS with dT = 0.175 measured 3.33 % at 80^2 (about 4.1 % at 160^2, "
+                   "2.5 % at 40^2), above the 3 % target; 160^2 matches interFoam's 4.1 % / 12 %, so the "
                    "remaining gap is between the converged two-phase flow and the shifted data")
 def test_dam_break_front(run80):
     assert run80["err_shift"] <= 0.03

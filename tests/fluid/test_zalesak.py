@@ -6,7 +6,9 @@ function is either the solver's default THINC/WLIC volume fraction (initial cell
 from 4 x 4 sub-samples) or H_ε(ψ) of the CIP-advected level set with the volume-conserving
 shift.  Shape error E = Σ|H_T - H_0| / Σ H_0 and area change must beat the plain unsplit CIP
 of the colour function: E = 0.11 and -6 % on 100², E = 0.054 and -3 % on 200².
-Measured: THINC 0.053 / 0.030, area change < 1e-9; level set 0.108 / 0.056, area 0.
+Measured: THINC 0.053 / 0.030, area change < 1e-9; level set 0.028 / 0.0097, area 0 (with
+the second-order departure point in the CIP kernel; with the node velocity alone the level
+set gave 0.108 / 0.056).
 """
 import numpy as np
 import pytest
@@ -81,14 +83,20 @@ def test_zalesak_levelset_100():
     shape, area = rotate_disk(100)
     print(f"Zalesak 100^2: shape error {shape:.4f}, area change {100 * area:.3f} %")
     assert shape < BASELINE[100][0]
-    assert abs(area) < abs(BASELINE[100][1])
+    assert abs(area) < 1e-6
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured shape error 0.056 on 200^2, above the 0.054 plain-CIP "
-                   "baseline; the area is conserved (0.00 %). THINC (the default) passes.")
 def test_zalesak_levelset_200():
     shape, area = rotate_disk(200)
     print(f"Zalesak 200^2: shape error {shape:.4f}, area change {100 * area:.3f} %")
-    assert abs(area) < abs(BASELINE[200][1])
+    assert abs(area) < 1e-6
     assert shape < BASELINE[200][0]
+
+
+def test_zalesak_levelset_without_correction_100():
+    """The CIP level set alone (no volume shift): measured area change -0.09 %, shape 0.028."""
+    shape, area = rotate_disk(100, mass_correction=False)
+    print(f"Zalesak level set, no correction, 100^2: shape error {shape:.4f}, area change {100 * area:.3f} %")
+    assert shape < BASELINE[100][0]
+    assert abs(area) < 0.005

@@ -7,8 +7,12 @@ One step of :meth:`FluidSolver.step` (the fluid part of Fig. 3):
    ``interface='thinc'`` (default) moves the liquid fraction C by THINC/WLIC in flux form
    (:mod:`.thinc`), conservative to round-off; ``interface='levelset'`` is the paper's
    CIP level set ψ with the smoothed Heaviside, reinitialised and shifted to conserve the
-   liquid volume (:mod:`.levelset`).  Chosen by measurement: Zalesak's disk shape error
-   0.053 / 0.030 (THINC, 100² / 200²) against 0.108 / 0.056 (level set), baseline 0.11 / 0.054;
+   liquid volume (:mod:`.levelset`).  Measured (Zalesak's disk, shape error 100² / 200²,
+   plain-CIP baseline 0.11 / 0.054): THINC 0.053 / 0.030, level set 0.028 / 0.0097, both
+   conserving the area; dam break 80², front RMS with the gate shift: THINC 3.33 %, level
+   set 3.58 %.  THINC is the default because it conserves liquid locally (the level set's
+   correction is a global shift, which inflates the whole surface to pay for a lost drop
+   or sheet) and gave the better front;
 3. phase functions φ_l = (1 - φ_s) C or (1 - φ_s) H_ε(ψ), φ_g = 1 - φ_s - φ_l and ρ*, μ, 1/K;
    φ_s is a given field (fixed obstacle) that the coupling stage will overwrite (eq. 33);
 4. explicit forces: viscous stress (7), gravity and the external force field ``f_ext``

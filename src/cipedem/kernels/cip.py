@@ -32,8 +32,21 @@ def advect_cip(f, fx, fy, u, v, dt, dx, dy, j0, j1, i0, i1, fo, fxo, fyo):
     """
     for j in range(j0, j1):
         for i in range(i0, i1):
-            uu = u[j, i]
-            vv = v[j, i]
+            # departure point to second order in time: the velocity at the midpoint of the
+            # back-trajectory, x - ½ u Δt (bilinear), not at the node.  With the node velocity
+            # alone a rotating flow samples off the circle (Zalesak's disk: -7 % area).
+            sx = -0.5 * u[j, i] * dt / dx
+            sy = -0.5 * v[j, i] * dt / dy
+            ax = abs(sx)
+            ay = abs(sy)
+            ii = i + 1 if sx > 0.0 else i - 1
+            jj = j + 1 if sy > 0.0 else j - 1
+            w00 = (1.0 - ax) * (1.0 - ay)
+            w10 = ax * (1.0 - ay)
+            w01 = (1.0 - ax) * ay
+            w11 = ax * ay
+            uu = w00 * u[j, i] + w10 * u[j, ii] + w01 * u[jj, i] + w11 * u[jj, ii]
+            vv = w00 * v[j, i] + w10 * v[j, ii] + w01 * v[jj, i] + w11 * v[jj, ii]
             si = 1 if uu >= 0.0 else -1
             sj = 1 if vv >= 0.0 else -1
             iu = i - si
