@@ -39,7 +39,7 @@ grid = Grid(n=(100, 30), extent=box)
 layer = ParticleLayer.from_grid(grid)
 
 # ---- materials and bodies
-grain = Material(k_n=k_n, k_s=0.5 * k_n, density=rho, friction=mu,
+grain = Material(k_n=k_n, k_s=2.0 / 7.0 * k_n, density=rho, friction=mu,
                  damping_ratio=damping_ratio_for_restitution(e))
 column = Body.granular(0.0, 0.0, W0, H0, d, grain, packing="random", seed=1, name="column")
 

@@ -3,7 +3,7 @@
 Scenes (DESIGN.md §6, the LIGGGHTS comparison):
   * loose: a granular column of N disks of d = 2 mm, about twice as high as wide, settled
     under gravity between walls, then released onto a 1 m floor with end walls; linear
-    spring-dashpot (k_n = 1e6 N/m, k_s = k_n/2), restitution 0.5, friction 0.5,
+    spring-dashpot (k_n = 1e6 N/m, k_s = 2/7 k_n), restitution 0.5, friction 0.5,
     dt = t_c/10, skin 1 mm;
   * bonded: a hexagonally packed bonded block of about N disks (6 bonds per particle) of
     E = 1e6 Pa, nu = 0.25 dropped 5 mm onto the floor.
@@ -31,7 +31,7 @@ D = 0.002
 
 def _materials():
     from cipedem.solid import Material, damping_ratio_for_restitution
-    grain = Material(k_n=1.0e6, k_s=0.5e6, density=2500.0, friction=0.5,
+    grain = Material(k_n=1.0e6, k_s=2.0 / 7.0 * 1.0e6, density=2500.0, friction=0.5,
                      damping_ratio=damping_ratio_for_restitution(0.5), name="grain")
     solid = Material(E=1.0e6, nu=0.25, density=2500.0, beta=1.05, damping_ratio=0.1,
                      friction=0.5, name="solid")

@@ -66,9 +66,9 @@ class Cantilever:
 
 
 def granular_material(d=0.002, restitution=0.5, friction=0.5, rho=2500.0, k_n=1.0e5):
-    """Linear spring-dashpot grains: k_s = k_n/2, zeta for the given restitution."""
+    """Linear spring-dashpot grains: k_s = 2/7 k_n, zeta for the given restitution."""
     from cipedem.solid import damping_ratio_for_restitution
-    return Material(k_n=k_n, k_s=0.5 * k_n, density=rho, friction=friction,
+    return Material(k_n=k_n, k_s=2.0 / 7.0 * k_n, density=rho, friction=friction,
                     damping_ratio=damping_ratio_for_restitution(restitution))
 
 

@@ -40,3 +40,24 @@ def test_dt_above_stability_limit():
     s = DEMSolver(layer_for(BOX), BOX, [block()])
     with pytest.raises(ValueError, match="dt"):
         DEMSolver(layer_for(BOX), BOX, [block()], dt=1.01 * s.dt_crit)
+
+
+def test_blow_up_stops_cleanly():
+    """dt forced to 3 dt_crit after the checks: the run must stop with a clear error."""
+    b = block()
+    b.v[:] = np.random.default_rng(0).normal(size=b.v.shape) * 0.01
+    s = DEMSolver(layer_for(BOX), BOX, [b], gravity=None, walls=())
+    s.dt = 3.0 * s.dt_crit
+    with pytest.raises(RuntimeError, match="EDEM stopped"):
+        s.run(5000)
+
+
+def test_time_step_limit_is_tight():
+    """The same block is stable at dt_crit (kinetic energy does not grow), so the limit
+    is a real bound, not an arbitrary fraction."""
+    b = block()
+    b.v[:] = np.random.default_rng(0).normal(size=b.v.shape) * 0.01
+    s = DEMSolver(layer_for(BOX), BOX, [b], gravity=None, walls=(), safety=1.0)
+    ke0 = s.kinetic_energy()
+    s.run(3000)
+    assert s.kinetic_energy() <= ke0

@@ -37,10 +37,11 @@ WALL_LEFT, WALL_RIGHT, WALL_BOTTOM, WALL_TOP = 0, 1, 2, 3
 
 @njit(cache=True)
 def cell_list(x, n_total, h):
-    """Counting sort of particles ``0:n_total`` into square cells of side ``h``.
+    """Counting sort of particles ``0:n_total`` into square cells of side >= ``h``.
 
-    Returns (x_lo, y_lo, ncx, ncy, start, order): the particles of cell c are
-    ``order[start[c]:start[c+1]]`` in increasing local index.
+    The number of cells is capped near 4 n_total (cells grow instead), so a particle far
+    away cannot make the grid huge.  Returns (x_lo, y_lo, ncx, ncy, h, start, order): the
+    particles of cell c are ``order[start[c]:start[c+1]]`` in increasing local index.
     """
     x_lo = x[0, 0]
     x_hi = x[0, 0]
@@ -51,6 +52,10 @@ def cell_list(x, n_total, h):
         x_hi = max(x_hi, x[p, 0])
         y_lo = min(y_lo, x[p, 1])
         y_hi = max(y_hi, x[p, 1])
+    cap = 4.0 * n_total + 16.0
+    if ((x_hi - x_lo) / h + 1.0) * ((y_hi - y_lo) / h + 1.0) > cap:
+        h = max(h, math.sqrt((x_hi - x_lo) * (y_hi - y_lo) / cap),
+                (x_hi - x_lo) / cap, (y_hi - y_lo) / cap)
     ncx = int((x_hi - x_lo) / h) + 1
     ncy = int((y_hi - y_lo) / h) + 1
     cell = np.empty(n_total, np.int64)
@@ -69,7 +74,7 @@ def cell_list(x, n_total, h):
         c = cell[p]
         order[fill[c]] = p
         fill[c] += 1
-    return x_lo, y_lo, ncx, ncy, start, order
+    return x_lo, y_lo, ncx, ncy, h, start, order
 
 
 @njit(cache=True)
@@ -143,7 +148,7 @@ def build_pairs(n, n_total, x, r, gid, skin,
     for p in range(n_total):
         rmax = max(rmax, r[p])
     h = 2.0 * rmax + skin
-    x_lo, y_lo, ncx, ncy, start, order = cell_list(x, n_total, h)
+    x_lo, y_lo, ncx, ncy, h, start, order = cell_list(x, n_total, h)
     lorder = np.argsort(gid[:n_total])
     sorted_gid = gid[:n_total][lorder]
 
@@ -243,7 +248,7 @@ def create_bonds(n, n_total, x, r, gid, body, bonded, tol):
         rmax = max(rmax, r[p])
     skin = 2.0 * rmax * tol
     h = 2.0 * rmax + skin
-    x_lo, y_lo, ncx, ncy, start, order = cell_list(x, n_total, h)
+    x_lo, y_lo, ncx, ncy, h, start, order = cell_list(x, n_total, h)
     keys = np.empty(64, np.int64)
     vals = np.empty(64, np.int64)
     ptr = np.zeros(n + 1, np.int64)

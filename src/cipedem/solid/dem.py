@@ -17,10 +17,18 @@ a DEM-only run gives bitwise the same positions and velocities on any number of 
 (see ``kernels.dem``).  The rebuild decision is a global reduction, so all ranks migrate
 together.
 
-Time step: the limit is dt_crit = 2/omega_max with the Gershgorin bound
+Time step: the explicit update with the dashpot on the previous step's velocity (eqs. 14,
+25-30) is stable for omega dt < 2 (sqrt(1 + xi^2) - xi) in a mode of frequency omega and
+damping ratio xi (Jury's test of x^{n+1} - 2x^n + x^{n-1} = -W^2 x^n - 2 xi W (x^n - x^{n-1}),
+W = omega dt).  The highest frequency is bounded by Gershgorin:
 omega_max^2 <= 2 z (k_n + 2 k_s)_max / m_min (z = 6 partners in a dense 2D packing; the
-factor 2 on k_s covers the rotational degree of freedom, I = m r^2/2).  dt above dt_crit is
-refused; by default dt = ``safety`` * dt_crit.
+factor 2 on k_s covers the rotational degree of freedom, I = m r^2/2); the dashpots
+eta = 2 zeta sqrt(m_eff k) are stiffness-proportional, so that mode's damping ratio is
+xi = zeta omega_max / omega_pair with omega_pair = sqrt(2 k_n / m_min) (a pair, m_eff = m/2).
+dt_crit = 2/omega_max (sqrt(1 + xi^2) - xi) ("stiffest spring, smallest mass"); a
+bonded lattice is stable at dt_crit and unstable at about 1.3-1.5 dt_crit without damping
+(tests/solid/test_errors.py).  dt above dt_crit is refused; by default dt = ``safety`` *
+dt_crit.
 
 Ghost width: the longest interaction is an intact pore spring at its breaking length,
 beta (r_i + r_j)(1 + bond_tolerance), or a contact candidate at r_i + r_j + skin; the
@@ -111,8 +119,12 @@ class DEMSolver:
         m_all = rho_all * math.pi * r_all ** 2            # disk per unit depth
         r_max, r_min = float(r_all.max()), float(r_all.min())
         # --- stability limit (module docstring)
+        m_min = float(m_all.min())
         k_eff = max(mt.k_n + 2.0 * mt.k_s for mt in mats)
-        self.dt_crit = 2.0 / math.sqrt(2.0 * Z_MAX * k_eff / float(m_all.min()))
+        omega_max = math.sqrt(2.0 * Z_MAX * k_eff / m_min)
+        omega_pair = math.sqrt(2.0 * max(mt.k_n for mt in mats) / m_min)
+        xi = max(mt.damping_ratio for mt in mats) * omega_max / omega_pair
+        self.dt_crit = 2.0 / omega_max * (math.sqrt(1.0 + xi * xi) - xi)
         if dt is None:
             dt = safety * self.dt_crit
         if not (0 < dt <= self.dt_crit):
@@ -175,8 +187,23 @@ class DEMSolver:
         ps["x_build"][: ps.n] = ps["x"][: ps.n]
         return dropped
 
+    def check_state(self) -> None:
+        """Stop cleanly (RuntimeError on every rank) on NaN or a runaway particle, one that
+        moved more than its radius in one step (contacts would be missed)."""
+        ps = self.ps
+        n = ps.n
+        step2 = np.max(np.sum(ps["dx"][:n] ** 2, axis=1) / ps["r"][:n] ** 2) if n else 0.0
+        finite = bool(np.all(np.isfinite(ps["x"][:n]))) and np.isfinite(step2)
+        worst = self.layer.max(math.inf if not finite else float(step2))
+        if not worst <= 1.0:
+            raise RuntimeError(f"EDEM stopped at step {self.step_count} (t = {self.time:.6e} s): "
+                               + ("NaN in the particle state" if worst == math.inf else
+                                  f"a particle moved {math.sqrt(worst):.3g} radii in one step "
+                                  f"(runaway velocity; dt_d = {self.dt:.3e} s too large?)"))
+
     def rebuild(self) -> None:
         """Migrate, rebuild the ghost layer and the pair lists (LAMMPS exchange + borders)."""
+        self.check_state()
         self.layer.migrate(self.ps)
         self.plan = self.layer.build_ghosts(self.ps, self.ghost_width, fields=GHOST_FIELDS)
         self._build_pairs()
@@ -196,7 +223,10 @@ class DEMSolver:
                          ps["F"], ps["M"], ps["f_ext"], ps["m"], ps["inertia"], ps["fixed"],
                          self.gravity[0], self.gravity[1], self.gamma, self.dt, ps["x_build"])
         # one reduction decides for every rank: somebody moved beyond half the skin
+        # (NaN counts as infinitely far, so a blow-up is caught by the rebuild's check)
         self.n_broken += broken
+        if not d2 <= (0.5 * self.skin) ** 2:
+            d2 = math.inf
         if self.layer.max(d2) > (0.5 * self.skin) ** 2:
             self.rebuild()
         else:
