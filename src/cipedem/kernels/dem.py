@@ -93,15 +93,6 @@ def _sort_by_key(keys, vals, m):
 
 
 @njit(cache=True)
-def _lookup(sorted_gid, order, g):
-    """Local index of global id g, or -1."""
-    k = np.searchsorted(sorted_gid, g)
-    if k < sorted_gid.shape[0] and sorted_gid[k] == g:
-        return order[k]
-    return -1
-
-
-@njit(cache=True)
 def _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, keys, vals):
     """Partners j != i with |x_j - x_i| < r_i + r_j + skin; returns their count."""
     cx = min(int((x[i, 0] - x_lo) / h), ncx - 1)
@@ -149,26 +140,50 @@ def build_pairs(n, n_total, x, r, gid, skin,
         rmax = max(rmax, r[p])
     h = 2.0 * rmax + skin
     x_lo, y_lo, ncx, ncy, h, start, order = cell_list(x, n_total, h)
-    lorder = np.argsort(gid[:n_total])
-    sorted_gid = gid[:n_total][lorder]
+    # global id -> local index (dense map over the local id range)
+    g_lo = gid[0]
+    g_hi = gid[0]
+    for p in range(n_total):
+        g_lo = min(g_lo, gid[p])
+        g_hi = max(g_hi, gid[p])
+    lmap = np.full(g_hi - g_lo + 1, -1, np.int64)
+    for p in range(n_total):
+        lmap[gid[p] - g_lo] = p
 
-    cap = 64
-    keys = np.empty(cap, np.int64)
-    vals = np.empty(cap, np.int64)
-    total = 0
+    # candidates of all owned particles, gathered once, each row sorted by gid
+    cap = max(8 * n + 64, ptr[n] + 64)
+    cg = np.empty(cap, np.int64)
+    cj = np.empty(cap, np.int64)
+    cptr = np.zeros(n + 1, np.int64)
+    keys = np.empty(64, np.int64)
+    vals = np.empty(64, np.int64)
+    m_tot = 0
     for i in range(n):
         m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order,
                         keys, vals)
-        total += m
-        if m > cap:
-            cap = 2 * m
-            keys = np.empty(cap, np.int64)
-            vals = np.empty(cap, np.int64)
+        if m > keys.shape[0]:
+            keys = np.empty(2 * m, np.int64)
+            vals = np.empty(2 * m, np.int64)
+            m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order,
+                            keys, vals)
+        _sort_by_key(keys, vals, m)
+        if m_tot + m > cap:
+            cap = 2 * (m_tot + m)
+            cg2 = np.empty(cap, np.int64)
+            cj2 = np.empty(cap, np.int64)
+            cg2[:m_tot] = cg[:m_tot]
+            cj2[:m_tot] = cj[:m_tot]
+            cg = cg2
+            cj = cj2
+        cg[m_tot:m_tot + m] = keys[:m]
+        cj[m_tot:m_tot + m] = vals[:m]
+        m_tot += m
+        cptr[i + 1] = m_tot
     nb_old = 0
     for q in range(ptr[n]):
         if kind[q] == 1:
             nb_old += 1
-    size = total + nb_old
+    size = m_tot + nb_old
     n_ptr = np.zeros(n + 1, np.int64)
     n_pgid = np.empty(size, np.int64)
     n_pj = np.empty(size, np.int64)
@@ -186,7 +201,8 @@ def build_pairs(n, n_total, x, r, gid, skin,
         q = ptr[i]
         while q < ptr[i + 1] and kind[q] == 1:
             if state[q] == 1:
-                j = _lookup(sorted_gid, lorder, pgid[q])
+                g = pgid[q] - g_lo
+                j = lmap[g] if 0 <= g < lmap.shape[0] else -1
                 if j >= 0:
                     n_pgid[w] = pgid[q]
                     n_pj[w] = j
@@ -200,13 +216,10 @@ def build_pairs(n, n_total, x, r, gid, skin,
                     dropped += 1
             q += 1
         b1 = w
-        # old contacts of this row: q .. ptr[i+1], sorted by gid
-        m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order,
-                        keys, vals)
-        _sort_by_key(keys, vals, m)
+        # contacts: candidates merged with the old contacts (q .. ptr[i+1], sorted by gid)
         bq = b0
-        for a in range(m):
-            g = keys[a]
+        for a in range(cptr[i], cptr[i + 1]):
+            g = cg[a]
             while bq < b1 and n_pgid[bq] < g:
                 bq += 1
             # a bonded partner gets a contact entry too, linked to its bond: the element
@@ -215,7 +228,7 @@ def build_pairs(n, n_total, x, r, gid, skin,
             while q < ptr[i + 1] and pgid[q] < g:
                 q += 1
             n_pgid[w] = g
-            n_pj[w] = vals[a]
+            n_pj[w] = cj[a]
             n_kind[w] = 0
             n_L0[w] = 0.0
             if q < ptr[i + 1] and pgid[q] == g:
@@ -280,7 +293,7 @@ def create_bonds(n, n_total, x, r, gid, body, bonded, tol):
 
 
 @njit(cache=True, inline='always')
-def _contact_law(first, overlap, en_old, es_old, dun, dus, kn, ks, eta_n, eta_s, mu, dt):
+def _contact_law(first, overlap, en_old, es_old, dun, dus, kn, ks, eta_n, eta_s, mu, inv_dt):
     """Element spring (eqs. 13-18) with no tension and Coulomb friction.
 
     On the first touching step the normal elastic part starts at k_n * overlap (the part
@@ -297,10 +310,10 @@ def _contact_law(first, overlap, en_old, es_old, dun, dus, kn, ks, eta_n, eta_s,
         es = es_old + ks * dus
     if en < 0.0:
         en = 0.0
-    fn = en + eta_n * dun / dt
+    fn = en + eta_n * dun * inv_dt
     if fn < 0.0:
         fn = 0.0
-    fs = es + eta_s * dus / dt
+    fs = es + eta_s * dus * inv_dt
     fmax = mu * fn
     if abs(fs) > fmax:
         fs = math.copysign(fmax, fs)
@@ -326,6 +339,7 @@ def pair_forces(n, x, dxp, dth, r, m, mat, ptr, pj, kind, state, e_n, e_s, L0, l
     Returns the number of bonds that broke in this call (counted on each side).
     """
     broken = 0
+    inv_dt = 1.0 / dt
     for i in range(n):
         fx = 0.0
         fy = 0.0
@@ -355,13 +369,15 @@ def pair_forces(n, x, dxp, dth, r, m, mat, ptr, pj, kind, state, e_n, e_s, L0, l
             else:
                 rs = ri + r[j]
                 if L2 >= rs * rs:
-                    state[q] = 0
-                    e_n[q] = 0.0
-                    e_s[q] = 0.0
+                    if state[q] != 0:   # separated: the history ends
+                        state[q] = 0
+                        e_n[q] = 0.0
+                        e_s[q] = 0.0
                     continue
                 L = math.sqrt(L2)
-            nx = ddx / L
-            ny = ddy / L
+            inv_L = 1.0 / L
+            nx = ddx * inv_L
+            ny = ddy * inv_L
             ux = dxp[i, 0] - dxp[j, 0]
             uy = dxp[i, 1] - dxp[j, 1]
             dun = ux * nx + uy * ny
@@ -373,13 +389,13 @@ def pair_forces(n, x, dxp, dth, r, m, mat, ptr, pj, kind, state, e_n, e_s, L0, l
                 es = e_s[q] + ks_b[a, b] * dus
                 e_n[q] = en
                 e_s[q] = es
-                fn = en + cn_b[a, b] * sq * dun / dt
-                fs = es + cs_b[a, b] * sq * dus / dt
+                fn = en + cn_b[a, b] * sq * dun * inv_dt
+                fs = es + cs_b[a, b] * sq * dus * inv_dt
             else:
                 en, es, fn, fs = _contact_law(state[q] == 0, ri + r[j] - L, e_n[q], e_s[q],
                                               dun, dus, kn_c[a, b], ks_c[a, b],
                                               cn_c[a, b] * sq, cs_c[a, b] * sq,
-                                              mu_c[a, b], dt)
+                                              mu_c[a, b], inv_dt)
                 state[q] = 1
                 e_n[q] = en
                 e_s[q] = es
@@ -408,9 +424,10 @@ def pair_forces(n, x, dxp, dth, r, m, mat, ptr, pj, kind, state, e_n, e_s, L0, l
                 ny = 1.0
             overlap = ri - gap
             if overlap <= 0.0:
-                w_state[i, wl] = 0
-                w_en[i, wl] = 0.0
-                w_es[i, wl] = 0.0
+                if w_state[i, wl] != 0:
+                    w_state[i, wl] = 0
+                    w_en[i, wl] = 0.0
+                    w_es[i, wl] = 0.0
                 continue
             ux = dxp[i, 0]
             uy = dxp[i, 1]
@@ -419,7 +436,7 @@ def pair_forces(n, x, dxp, dth, r, m, mat, ptr, pj, kind, state, e_n, e_s, L0, l
             sq = math.sqrt(mi)
             en, es, fn, fs = _contact_law(w_state[i, wl] == 0, overlap, w_en[i, wl],
                                           w_es[i, wl], dun, dus, kn_c[a, a], ks_c[a, a],
-                                          cn_c[a, a] * sq, cs_c[a, a] * sq, mu_c[a, a], dt)
+                                          cn_c[a, a] * sq, cs_c[a, a] * sq, mu_c[a, a], inv_dt)
             w_state[i, wl] = 1
             w_en[i, wl] = en
             w_es[i, wl] = es
