@@ -8,7 +8,8 @@ Tables 2 and 6 (validation/mm1952_*).  The experiment's gate takes a moment to l
 front is also compared after the usual shift ΔT = 0.175 (Z_exp(T) vs Z_sim(T - ΔT)).
 
 Run:   mpiexec -n 2 python cases/dam_break.py --n 80 --t-end 0.4 --out out/dam_break
-       (80² to t = 0.4 s: about half a minute on one core.)
+       (80² to t = 0.4 s: about 5 s on one core, 160²: about 35 s; run/bench_dam_break.py.)
+       Any -pressure_* PETSc option is passed through (e.g. -pressure_ksp_monitor).
 Output: out/dam_break/dam_break.h5 + .xmf (ParaView: u, v, velocity, p, liquid fraction every
 0.05 s), free-surface PNG frames surface_t*.png, front.csv (t, T, Z, H).
 """
