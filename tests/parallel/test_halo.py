@@ -178,3 +178,46 @@ def test_reductions_three_ranks():
     r = run_mpi(3, "tests.parallel.test_halo:reductions")
     assert float(r["sum"]) == 6.0 and float(r["max"]) == 3.0 and float(r["min"]) == 1.0
     np.testing.assert_array_equal(r["vec"], [6.0, 12.0])
+
+
+def accumulate_scene(proc_sizes=None, fold=False):
+    """Every rank deposits F(i, j) on its whole local array; return the accumulated field."""
+    from cipedem.parallel import boundary as bc
+    from cipedem.parallel.grid import Grid
+    grid = Grid(n=(9, 8), extent=((0.0, 1.0), (0.0, 1.0)), proc_sizes=tuple(proc_sizes) if proc_sizes else None,
+                sides={"left": bc.Periodic(), "right": bc.Periodic(), "bottom": bc.NoSlip(), "top": bc.Open()})
+    f = grid.field("q")
+    (xs, _), (ys, _) = grid.own
+    ii = np.arange(xs - grid.G, xs + grid.nxl + grid.G)
+    jj = np.arange(ys - grid.G, ys + grid.nyl + grid.G)
+    f.a[...] = F(ii[None, :], jj[:, None])
+    deposited = grid.sum(float(f.a.sum()))
+    blocks = grid.comm.allgather((xs, ys, grid.nxl, grid.nyl))
+    grid.accumulate(f, fold=fold)
+    return {"q": grid.gather(f), "deposited": deposited, "total": grid.sum(float(f.interior.sum())),
+            "blocks": np.array(blocks)}
+
+
+def _expected_accumulation(blocks, nx, ny, G, fold):
+    out = np.zeros((ny, nx))
+    for xs, ys, xm, ym in blocks:
+        for j in range(ys - G, ys + ym + G):
+            for i in range(xs - G, xs + xm + G):
+                jj = j
+                if j < 0 or j >= ny:
+                    if not fold:
+                        continue
+                    jj = -1 - j if j < 0 else 2 * ny - 1 - j
+                out[jj, i % nx] += F(i, j)
+    return out
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("nprocs,proc_sizes", [(1, None), (2, (2, 1)), (2, (1, 2)), (3, (3, 1))])
+@pytest.mark.parametrize("fold", [False, True])
+def test_accumulate_adds_ghost_contributions_to_owners(nprocs, proc_sizes, fold):
+    r = run_mpi(nprocs, "tests.parallel.test_halo:accumulate_scene", proc_sizes=proc_sizes, fold=fold)
+    exp = _expected_accumulation(r["blocks"], 9, 8, 3, fold)
+    np.testing.assert_allclose(r["q"], exp, rtol=1e-14)
+    if fold:  # nothing lost at the walls
+        assert abs(float(r["total"]) - float(r["deposited"])) <= 1e-12 * float(r["deposited"])

@@ -190,6 +190,41 @@ class Grid:
             self._restore_kept(f, kept)
             self._physical(f)
 
+    def accumulate(self, *fields: Field, fold: bool = True) -> None:
+        """Reverse halo: add every rank's ghost-cell contributions into the owning cells.
+
+        For deposits of particle quantities (solid volume, momentum; DESIGN.md §4.2): each
+        rank spreads its own particles over its local array, ghosts included; afterwards the
+        owned cells hold the sum over ranks and the ghosts are zero (call :meth:`halo` for
+        them).  With ``fold`` a contribution that fell outside a physical side is mirrored
+        back into the cell it faces, so nothing deposited near a wall is lost.  Cell-centred
+        fields only.
+        """
+        G, ym, xm = self.G, self.nyl, self.nxl
+        gv, lv = self._gvec, self._lvec
+        for f in fields:
+            if f.loc != "c":
+                raise ValueError(f"accumulate: field {f.name!r} is at {f.loc!r}; only cell centres are supported")
+            a = f.a
+            if fold:
+                if self._touches["left"]:
+                    a[:, G:2 * G] += a[:, G - 1::-1]
+                    a[:, :G] = 0.0
+                if self._touches["right"]:
+                    a[:, G + xm - G:G + xm] += a[:, G + xm:][:, ::-1]
+                    a[:, G + xm:] = 0.0
+                if self._touches["bottom"]:
+                    a[G:2 * G, :] += a[G - 1::-1, :]
+                    a[:G, :] = 0.0
+                if self._touches["top"]:
+                    a[G + ym - G:G + ym, :] += a[G + ym:, :][::-1, :]
+                    a[G + ym:, :] = 0.0
+            lv.getArray().reshape(ym + 2 * G, xm + 2 * G)[...] = a
+            gv.zeroEntries()
+            self.da.localToGlobal(lv, gv, addv=PETSc.InsertMode.ADD_VALUES)
+            a[...] = 0.0
+            a[G:G + ym, G:G + xm] = gv.getArray(readonly=True).reshape(ym, xm)
+
     def _boundary_nodes(self, f: Field) -> None:
         # A face field's node on the low side (u at x0, v at y0) is owned; a Dirichlet rule
         # sets it before the exchange, so neighbours see the boundary value in their ghosts.
