@@ -15,6 +15,7 @@ import numpy as np
 
 import cipedem  # noqa: F401  (initialises PETSc with the command line)
 from cipedem.case import options
+from cipedem.flows import leveque_swirl
 from cipedem.parallel import boundary as bc
 from cipedem.parallel.grid import Grid
 from cipedem.parallel.particles import ParticleSet
@@ -31,15 +32,7 @@ spacing = 0.01               # tracer spacing in the disk (m)
 grid = Grid(n=(args.cells, args.cells), extent=((0.0, 1.0), (0.0, 1.0)),
             sides={s: bc.FreeSlip() for s in bc.SIDES})
 u, v = grid.field("u", "x", "u"), grid.field("v", "y", "v")
-Xu, Yu = np.meshgrid(grid.xf, grid.yc)
-Xv, Yv = np.meshgrid(grid.xc, grid.yf)
-
-
-def velocity(t):
-    c = np.cos(np.pi * t / T)
-    u.a[...] = np.sin(np.pi * Xu) ** 2 * np.sin(2 * np.pi * Yu) * c
-    v.a[...] = -np.sin(np.pi * Yv) ** 2 * np.sin(2 * np.pi * Xv) * c
-
+velocity = leveque_swirl(grid, u, v, period=T)
 
 # --- tracers (built on rank 0, migrated to their owners) ---------------------------------
 ps = ParticleSet(grid.comm, fields={"x0": (np.float64, (2,))})

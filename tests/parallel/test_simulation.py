@@ -13,27 +13,10 @@ def swirl_restart(path, stage, T=1.0, dt=2.0 ** -6):
 
     dt is a power of two, so t lands on T/2 exactly and the uninterrupted run takes the same steps.
     """
-    from cipedem.parallel import boundary as bc
-    from cipedem.parallel.grid import Grid
-    from cipedem.parallel.particles import ParticleSet
     from cipedem.simulation import Simulation
-    from cipedem.tracers import Tracers
-    grid = Grid(n=(32, 32), extent=((0.0, 1.0), (0.0, 1.0)), sides={s: bc.FreeSlip() for s in bc.SIDES})
-    u, v = grid.field("u", "x", "u"), grid.field("v", "y", "v")
-    Xu, Yu = np.meshgrid(grid.xf, grid.yc)
-    Xv, Yv = np.meshgrid(grid.xc, grid.yf)
-
-    def velocity(t):
-        c = np.cos(np.pi * t / T)
-        u.a[...] = np.sin(np.pi * Xu) ** 2 * np.sin(2 * np.pi * Yu) * c
-        v.a[...] = -np.sin(np.pi * Yv) ** 2 * np.sin(2 * np.pi * Xv) * c
-
-    ps = ParticleSet(grid.comm, fields={"x0": (np.float64, (2,))})
-    if grid.comm.rank == 0 and stage != "second":
-        th = np.linspace(0, 2 * np.pi, 120, endpoint=False)
-        P = np.column_stack((0.5 + 0.15 * np.cos(th), 0.75 + 0.15 * np.sin(th)))
-        ps.append(gid=np.arange(len(P)), x=P, x0=P)
-    tr = Tracers(grid, u, v, ps, velocity, cfl=1.0)
+    from tests.parallel.test_tracers import swirl_tracers
+    grid, tr = swirl_tracers(32, T, n=120, with_particles=stage != "second")
+    ps = tr.ps
     if stage == "first":
         sim = Simulation(grid, [tr], end_time=0.5 * T, dt=dt, progress=False, checkpoint=path)
     else:

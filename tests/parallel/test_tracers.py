@@ -6,34 +6,31 @@ import pytest
 from cipedem.testing import run_mpi
 
 
-def swirl(cells=32, dt=0.02, T=1.0, end=None):
+def swirl_tracers(cells=32, T=1.0, n=200, with_particles=True):
+    """Grid and tracers on a circle of radius 0.15 about (0.5, 0.75) in LeVeque's swirl."""
+    from cipedem.flows import leveque_swirl
     from cipedem.parallel import boundary as bc
     from cipedem.parallel.grid import Grid
     from cipedem.parallel.particles import ParticleSet
-    from cipedem.simulation import Simulation
     from cipedem.tracers import Tracers
     grid = Grid(n=(cells, cells), extent=((0.0, 1.0), (0.0, 1.0)), sides={s: bc.FreeSlip() for s in bc.SIDES})
     u, v = grid.field("u", "x", "u"), grid.field("v", "y", "v")
-    Xu, Yu = np.meshgrid(grid.xf, grid.yc)
-    Xv, Yv = np.meshgrid(grid.xc, grid.yf)
-
-    def velocity(t):
-        c = np.cos(np.pi * t / T)
-        u.a[...] = np.sin(np.pi * Xu) ** 2 * np.sin(2 * np.pi * Yu) * c
-        v.a[...] = -np.sin(np.pi * Yv) ** 2 * np.sin(2 * np.pi * Xv) * c
-
     ps = ParticleSet(grid.comm, fields={"x0": (np.float64, (2,))})
-    if grid.comm.rank == 0:
-        th = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    if grid.comm.rank == 0 and with_particles:
+        th = np.linspace(0, 2 * np.pi, n, endpoint=False)
         P = np.column_stack((0.5 + 0.15 * np.cos(th), 0.75 + 0.15 * np.sin(th)))
         ps.append(gid=np.arange(len(P))[::-1], x=P, x0=P)
-    tr = Tracers(grid, u, v, ps, velocity, cfl=1.0)
-    crossings = []
-    owner0 = tr.layer.gather(ps, [])["gid"]
+    return grid, Tracers(grid, u, v, ps, leveque_swirl(grid, u, v, T), cfl=1.0)
+
+
+def swirl(cells=32, dt=0.02, T=1.0, end=None):
+    from cipedem.simulation import Simulation
+    grid, tr = swirl_tracers(cells, T)
+    ps = tr.ps
     sim = Simulation(grid, [tr], end_time=end or T, dt=dt, progress=False)
     sim.run()
     g = tr.layer.gather(ps, ["x", "x0"])
-    return {"x": g["x"], "x0": g["x0"], "gid": g["gid"], "steps": sim.step_count, "n0": len(owner0)}
+    return {"x": g["x"], "x0": g["x0"], "gid": g["gid"], "steps": sim.step_count}
 
 
 def test_midpoint_rule_is_second_order_in_dt():

@@ -40,41 +40,36 @@ def _open(path: str, mode: str, comm) -> h5py.File:
     return h5py.File(path, mode, driver="mpio", comm=comm)
 
 
-def _collective_write(ds, start, arr: np.ndarray) -> None:
-    """Write ``arr`` at offset ``start`` of ``ds`` collectively; an empty ``arr`` selects nothing."""
+def _selection(ds, start, buf: np.ndarray):
+    """File and memory spaces and a collective transfer list for ``buf`` at ``start``.
+
+    An empty ``buf`` selects nothing (and gets a one-row dummy buffer), so the rank still
+    takes part in the collective call."""
     fs = ds.id.get_space()
-    arr = np.ascontiguousarray(arr, dtype=ds.dtype)
-    if arr.size:
-        fs.select_hyperslab(tuple(int(s) for s in start), tuple(arr.shape))
-        ms = h5py.h5s.create_simple(arr.shape)
+    if buf.size:
+        fs.select_hyperslab(tuple(int(s) for s in start), tuple(buf.shape))
+        ms = h5py.h5s.create_simple(tuple(buf.shape))
     else:
         fs.select_none()
-        shape = (1,) + tuple(ds.shape[1:]) if len(ds.shape) > 0 else (1,)
-        ms = h5py.h5s.create_simple(shape)
+        buf = np.zeros((1,) + tuple(ds.shape[1:]), dtype=ds.dtype)
+        ms = h5py.h5s.create_simple(buf.shape)
         ms.select_none()
-        arr = np.zeros(shape, dtype=ds.dtype)
     dxpl = h5py.h5p.create(h5py.h5p.DATASET_XFER)
     dxpl.set_dxpl_mpio(h5py.h5fd.MPIO_COLLECTIVE)
-    ds.id.write(ms, fs, arr, dxpl=dxpl)
+    return fs, ms, dxpl, buf
+
+
+def _collective_write(ds, start, arr: np.ndarray) -> None:
+    """Write ``arr`` at offset ``start`` of ``ds`` collectively; an empty ``arr`` selects nothing."""
+    fs, ms, dxpl, buf = _selection(ds, start, np.ascontiguousarray(arr, dtype=ds.dtype))
+    ds.id.write(ms, fs, buf, dxpl=dxpl)
 
 
 def _collective_read(ds, start, shape) -> np.ndarray:
     out = np.empty(shape, dtype=ds.dtype)
     if ds.size == 0:  # known to every rank: nobody reads
         return out
-    fs = ds.id.get_space()
-    if out.size:
-        fs.select_hyperslab(tuple(int(s) for s in start), tuple(shape))
-        ms = h5py.h5s.create_simple(tuple(shape))
-        buf = out
-    else:
-        fs.select_none()
-        bshape = (1,) + tuple(ds.shape[1:])
-        ms = h5py.h5s.create_simple(bshape)
-        ms.select_none()
-        buf = np.empty(bshape, dtype=ds.dtype)
-    dxpl = h5py.h5p.create(h5py.h5p.DATASET_XFER)
-    dxpl.set_dxpl_mpio(h5py.h5fd.MPIO_COLLECTIVE)
+    fs, ms, dxpl, buf = _selection(ds, start, out)
     ds.id.read(ms, fs, buf, dxpl=dxpl)
     return out
 
