@@ -62,7 +62,8 @@ class FluidSolver:
     ``cfl``; ``dt_max``; level-set options (``eps_cells``, ``reinit_iters``,
     ``reinit_every``, ``mass_correction``); pressure tolerances (``ksp_rtol``,
     ``ksp_atol``, ``pc_lag``; any ``-pressure_*`` PETSc option overrides); stop limits ``u_limit``
-    (m/s) and ``drift_limit`` (relative liquid-volume change); ``log_every`` steps (0: quiet);
+    (m/s) and ``drift_limit`` (relative liquid-volume change, default 0.5 %, DESIGN.md §6);
+    ``log_every`` steps (0: quiet);
     ``interface`` ('thinc' default, or the paper's 'levelset') and THINC sharpness ``beta``;
     ``fixed_solid`` (φ_s ≥ ½ cells are a fixed obstacle); ``viscous`` (False skips eq. 7).
 
@@ -74,7 +75,7 @@ class FluidSolver:
     def __init__(self, grid, liquid=WATER, gas=AIR, solid=dict(rho=1000.0, mu=1.0e-3, c=1500.0),
                  gravity=(0.0, -9.81), cfl=0.25, dt_max=1e-2, eps_cells=1.5, reinit_iters=0,
                  reinit_every=1, mass_correction=True, ksp_rtol=1e-8, ksp_atol=1e-12,
-                 u_limit=100.0, drift_limit=0.05, log_every=0, fixed_solid=True, viscous=True,
+                 u_limit=100.0, drift_limit=0.005, log_every=0, fixed_solid=True, viscous=True,
                  pc_lag=1, interface="thinc", beta=3.5, external_force=False, log=print):
         for name, ph in (("liquid", liquid), ("gas", gas), ("solid", solid)):
             for key in ("rho", "mu", "c"):
