@@ -56,7 +56,7 @@ AIR = dict(rho=1.2, mu=1.8e-5, c=340.0)
 
 
 class FluidSolver:
-    """CIP-CUP solver for liquid (level set), gas and a given solid phase on ``grid``.
+    """CIP-CUP solver for liquid (THINC fraction or level set), gas and a given solid phase.
 
     Parameters (SI): liquid/gas/solid density, viscosity and sound speed; ``gravity``;
     ``cfl``; ``dt_max``; level-set options (``eps_cells``, ``reinit_iters``,
