@@ -239,14 +239,26 @@ class FluidSolver:
         return max(ph["mu"] for ph in phases) / min(ph["rho"] for ph in phases)
 
     # -------------------------------------------------------------------- step
+    def next_dt(self):
+        """Δt_c for the coming step (eq. 40: CFL, viscous and gravity limits; global)."""
+        g = self.grid
+        um, vm = self._velocity_max()
+        return fluid_dt(um, vm, self._nu_max(), g.dx, g.dy, self.gravity, cfl=self.cfl,
+                        dt_max=self.dt_max, dt_prev=self.dt)
+
     def step(self, dt=None):
-        """Advance one fluid step; returns the diagnostics dict (and raises FluidStop)."""
-        g, G = self.grid, self.grid.G
+        """Advance one fluid step; returns the diagnostics dict (and raises FluidStop).
+
+        = :meth:`advect` then :meth:`non_advection`; a coupled simulation calls the two
+        itself and redefines φ_s (eq. 33) and fills ``f_ext`` (eq. 35) in between (Fig. 3).
+        """
+        self.advect(self.next_dt() if dt is None else dt)
+        return self.non_advection()
+
+    def advect(self, dt):
+        """Advection phase (Fig. 3 step 2): liquid phase and u, v with their gradients."""
+        g = self.grid
         t0 = time.perf_counter()
-        if dt is None:
-            um, vm = self._velocity_max()
-            dt = fluid_dt(um, vm, self._nu_max(), g.dx, g.dy, self.gravity, cfl=self.cfl,
-                          dt_max=self.dt_max, dt_prev=self.dt)
         self.dt = dt
         # 1. advection phase (eqs. 1, 3): liquid fraction by THINC (flux form, u^n on the faces)
         #    or the level set by CIP; u, v by CIP with their gradients
@@ -266,6 +278,11 @@ class FluidSolver:
         self._halo(self.u.f, self.v.f)
         remember(self.u)
         remember(self.v)
+        self.timers["advection"] += time.perf_counter() - t0
+
+    def non_advection(self):
+        """Non-advection phase (Fig. 3 steps 4-5): properties, forces, eq. (6), projection."""
+        g, dt = self.grid, self.dt
         t1 = time.perf_counter()
         # 2. phase functions and ρ*, μ, 1/K from the advected interface and φ_s
         self._properties()
@@ -308,7 +325,6 @@ class FluidSolver:
         d = self.diagnose(its, res)
         t5 = time.perf_counter()
         tm = self.timers
-        tm["advection"] += t1 - t0
         tm["assembly"] += t3 - t2
         tm["solve"] += t4 - t3
         tm["rest"] += (t2 - t1) + (t5 - t4)
@@ -344,14 +360,7 @@ class FluidSolver:
     def run(self, t_end, callback=None, max_steps=10 ** 9):
         """Step to ``t_end`` (the last step is shortened to land on it); ``callback(solver, d)``."""
         while self.t < t_end - 1e-12 and self.nstep < max_steps:
-            dt = None
-            if self.dt is not None:
-                g = self.grid
-                um, vm = self._velocity_max()
-                dt = fluid_dt(um, vm, self._nu_max(), g.dx, g.dy, self.gravity, cfl=self.cfl,
-                              dt_max=self.dt_max, dt_prev=self.dt)
-                dt = min(dt, t_end - self.t)
-            d = self.step(dt)
+            d = self.step(min(self.next_dt(), t_end - self.t))
             if callback is not None:
                 callback(self, d)
         return self.last
