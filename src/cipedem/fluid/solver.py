@@ -1,6 +1,8 @@
 """The CIP-CUP fluid stage: solid, liquid and gas on one MAC grid (DESIGN.md §2.1, eqs. 1–7).
 
-One step of :meth:`FluidSolver.step` (the fluid part of Fig. 3):
+One step of :meth:`FluidSolver.step` (the fluid part of Fig. 3; ``step`` = ``advect`` (1-2)
+then ``non_advection`` (3-7), so a coupled step can redefine φ_s and fill the force field
+between the two):
 
 1. Δt from the CFL, viscous and gravity limits (§2.4);
 2. advection phase: CIP of u, v (with gradients) (eq. 1) and the liquid phase (eq. 3):
