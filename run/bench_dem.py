@@ -46,8 +46,10 @@ def _dt(mat):
 def settled_column(n, comm):
     """Centres of a column of about n grains settled between walls (cached in out/).
 
-    Settling uses a background damping of 20/s (it does not change the settled state) and
-    runs until twice the free-fall time of the column's height.
+    Up to 10,000 grains: a random packing (centres 1.1 d apart) settles under gravity with a
+    background damping of 20/s (zero at rest, so the settled state is a true equilibrium) for
+    twice the free-fall time of its height.  Larger columns (4 n0 grains) stack 2 x 2 copies of
+    the settled n0 = n/4 column and settle again for the free-fall time of their height.
     """
     from cipedem.parallel.particles import ParticleLayer
     from cipedem.solid import Body, DEMSolver
@@ -55,20 +57,31 @@ def settled_column(n, comm):
     if os.path.exists(path):
         return np.load(path)["x"]
     grain, _ = _materials()
-    wide = int(round(math.sqrt(n / 2.0)))
-    high = int(round(n / wide))
-    W = wide * 1.1 * D
-    Hc = high * 1.1 * D
+    if n > 10000:
+        x0 = settled_column(n // 4, comm)
+        W0 = x0[:, 0].max() + 0.5 * D
+        H0 = x0[:, 1].max() + 0.5 * D
+        tiles = [x0 + np.array([i * W0, j * (H0 + 0.1 * D)]) for j in range(2) for i in range(2)]
+        x = np.concatenate(tiles)
+        body = Body.from_points(x, D, grain)
+        W, Hc = 2 * W0, 2 * H0 + 0.1 * D
+        t_end = math.sqrt(2 * Hc / 9.81)
+    else:
+        wide = int(round(math.sqrt(n / 2.0)))
+        high = int(round(n / wide))
+        W = wide * 1.1 * D
+        Hc = high * 1.1 * D
+        body = Body.granular(0.0, 0.0, W, Hc, D, grain, packing="random", seed=1)
+        t_end = 2.0 * math.sqrt(2 * Hc / 9.81)
     box = ((0.0, W + 1e-9), (0.0, Hc + D))
-    body = Body.granular(0.0, 0.0, W, Hc, D, grain, packing="random", seed=1)
     layer = ParticleLayer(comm, np.linspace(0.0, W + 1e-9, comm.size + 1), [box[1][0], box[1][1]])
     s = DEMSolver(layer, box, [body], walls=("left", "right", "bottom"), dt=_dt(grain),
                   skin=0.5 * D, damping=20.0)
-    t_end = 2.0 * math.sqrt(2 * Hc / 9.81)
     while s.time < t_end:
         s.run(1000)
+        line = s.log()
         if comm.rank == 0:
-            print(f"settling: {s.log()}", flush=True)
+            print(f"settling: {line}", flush=True)
     x = s.gather(("x",))["x"]
     if comm.rank == 0:
         os.makedirs(os.path.dirname(path), exist_ok=True)
@@ -82,7 +95,7 @@ def worker(kind, n, steps):
     from cipedem.solid import Body, DEMSolver
     comm = MPI.COMM_WORLD
     grain, solid = _materials()
-    box = ((0.0, 1.0), (0.0, 0.6))
+    box = ((0.0, 1.0), (0.0, 1.0))
     if kind == "settle":
         settled_column(n, comm)
         return
@@ -98,7 +111,7 @@ def worker(kind, n, steps):
     xm = float(np.median(x[:, 0]))
     edges = np.array([0.0, 1.0]) if comm.size == 1 else \
         np.concatenate(([0.0], xm + (np.arange(comm.size - 1) - (comm.size - 2) / 2) * 0.02, [1.0]))
-    layer = ParticleLayer(comm, edges, [0.0, 0.6])
+    layer = ParticleLayer(comm, edges, [0.0, 1.0])
     s = DEMSolver(layer, box, [body], walls=("left", "right", "bottom"), dt=dt, skin=0.5 * D)
     s.run(10)                                   # compile and warm up
     comm.Barrier()
