@@ -87,3 +87,22 @@ def test_sliding_disk_rolls_at_two_thirds():
     v, w = g["v"][0, 0], g["omega"][0]
     print(f"v = {v:.8f} m/s, -omega r = {-w * 0.5 * D:.8f} m/s")
     assert abs(v - 2.0 / 3.0) < 1e-6 and abs(v + w * 0.5 * D) < 1e-9
+
+
+def test_restitution_with_varying_substeps():
+    """advance(dt_c) over fluid steps of changing length (N_d and dt_d chosen per step):
+    the dashpot divides each displacement by the dt that produced it, so e is unchanged."""
+    zeta = 0.2
+    mat = Material(k_n=1.0e5, k_s=2.0e4, density=1000.0, damping_ratio=zeta, friction=0.5)
+    box = ((0.0, 0.3), (0.0, 0.1))
+    bodies = [disk(0.10, 0.05, mat, (1.0, 0.0)), disk(0.13, 0.05, mat, (-1.0, 0.0))]
+    m = mat.density * math.pi * (0.5 * D) ** 2
+    t_c = math.pi / math.sqrt(mat.k_n / (0.5 * m))
+    s = DEMSolver(layer_for(box), box, bodies, walls=(), gravity=None, dt=t_c / 100)
+    rng = np.random.default_rng(3)
+    while s.time < 0.03:
+        s.advance(rng.uniform(0.3, 3.0) * t_c / 100)
+    g = s.gather(("v",))
+    e = (g["v"][1, 0] - g["v"][0, 0]) / 2.0
+    print(f"e = {e:.5f} with varying sub-steps, theory {restitution(zeta):.5f}")
+    assert abs(e / restitution(zeta) - 1.0) < 0.02

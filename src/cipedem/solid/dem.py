@@ -131,6 +131,7 @@ class DEMSolver:
             raise ValueError(f"dt = {dt:.6g} s is above the stability limit dt_crit = "
                              f"{self.dt_crit:.6g} s (stiffest spring, smallest mass)")
         self.dt = float(dt)
+        self._dt_last = self.dt
         # --- neighbour skin and ghost width
         self.skin = float(skin) if skin is not None else r_min
         if not (self.skin > 0):
@@ -218,7 +219,7 @@ class DEMSolver:
                                P.ptr, self.pj, P["kind"], P["state"], P["e_n"], P["e_s"],
                                P["L0"], self.link, t.kn, t.ks, t.cn, t.cs, t.mu, t.kn_b, t.ks_b, t.cn_b,
                                t.cs_b, t.beta, self.walls, self.box, ps["w_state"],
-                               ps["w_en"], ps["w_es"], self.dt, ps["F"], ps["M"])
+                               ps["w_en"], ps["w_es"], self._dt_last, ps["F"], ps["M"])
         d2 = K.integrate(n, ps["x"], ps["v"], ps["theta"], ps["omega"], ps["dx"], ps["dth"],
                          ps["F"], ps["M"], ps["f_ext"], ps["m"], ps["inertia"], ps["fixed"],
                          self.gravity[0], self.gravity[1], self.gamma, self.dt, ps["x_build"])
@@ -231,6 +232,8 @@ class DEMSolver:
             self.rebuild()
         else:
             self.layer.refresh_ghosts(ps, self.plan, REFRESH_FIELDS)
+        # the dashpots of the next step divide dx by the dt that produced it (eqs. 14, 17)
+        self._dt_last = self.dt
         self.step_count += 1
         self.time += self.dt
 
