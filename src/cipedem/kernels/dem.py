@@ -272,7 +272,11 @@ def create_bonds(n, n_total, x, r, gid, body, bonded, tol):
         if bonded[i]:
             m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order,
                             keys, vals)
-            m = min(m, keys.shape[0])
+            if m > keys.shape[0]:
+                keys = np.empty(2 * m, np.int64)
+                vals = np.empty(2 * m, np.int64)
+                m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order,
+                                keys, vals)
             _sort_by_key(keys, vals, m)
             for a in range(m):
                 j = vals[a]
