@@ -29,3 +29,12 @@ def test_bonded_block_crossing_ranks_bitwise(nprocs):
     r1, r2 = compare("tests.solid.scenes:block_run", nprocs=nprocs, steps=1000)
     assert np.array_equal(r1["bonds"], r2["bonds"])
     assert r1["bonds"][0] < 500          # bonds broke (the block starts with 537)
+
+
+def test_rank_without_particles():
+    """The column lies in rank 0's half: rank 1 owns nothing and still joins every step."""
+    r1 = run_mpi(1, "tests.solid.scenes:granular_run", steps=300)
+    r2 = run_mpi(2, "tests.solid.scenes:granular_run", steps=300)
+    assert list(r2["n_local"]) == [450, 0]
+    for k in ("x", "v", "omega"):
+        assert r1[k].tobytes() == r2[k].tobytes()
