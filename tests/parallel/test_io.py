@@ -105,6 +105,10 @@ def _check_xdmf(xmf, nsteps):
                     fname, dset = item.text.strip().split(":")
                     with h5py.File(os.path.join(os.path.dirname(xmf), fname), "r") as f:
                         assert f[dset].shape == dims, (dset, f[dset].shape, dims)
+                        dt = f[dset].dtype
+                    # the reader takes the bytes by NumberType and Precision: they must match
+                    kind = {"f": "Float", "i": "Char" if dt.itemsize == 1 else "Int", "u": "UChar"}[dt.kind]
+                    assert (item.get("NumberType"), item.get("Precision")) == (kind, str(dt.itemsize)), dset
                     resolved += 1
                 else:
                     assert len(item.text.split()) == int(np.prod(dims))
@@ -117,6 +121,8 @@ def _check_xdmf(xmf, nsteps):
                 n = int(topo.get("NumberOfElements"))
                 assert tuple(int(v) for v in g.find("Geometry/DataItem").get("Dimensions").split()) == (n, 2)
     assert resolved >= 2 * (len(FIELDS) + 1) + 4
+    ints = [it for it in root.iter("DataItem") if it.get("NumberType") == "Int" and it.get("Precision") == "4"]
+    assert ints, "the int32 particle field must be declared Int 4"
 
 
 def checkpoint_write(path):

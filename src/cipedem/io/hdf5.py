@@ -134,7 +134,7 @@ class Writer:
         """Write one output time: ``fields`` (name -> Field) and the owned ``particles``."""
         grp = self.f["steps"].create_group(f"{step:08d}")
         grp.attrs["time"], grp.attrs["step"] = float(time), int(step)
-        fmeta, pmeta, npart = {}, {}, 0
+        fmeta, pmeta, npart = {}, {}, 0  # name -> (trailing shape, dtype)
         if fields:
             fg = grp.create_group("fields")
             blocks = {name: centred(f) for name, f in fields.items()}
@@ -143,7 +143,7 @@ class Writer:
                     blocks[vname] = np.stack((blocks[a], blocks[b]), axis=-1)
             for name, blk in blocks.items():
                 _write_block(fg, name, self.grid, blk)
-                fmeta[name] = blk.shape[2:]
+                fmeta[name] = (blk.shape[2:], blk.dtype)
         if particles is not None:
             pg = grp.create_group("particles")
             names = list(particle_fields) if particle_fields is not None else particles.names
@@ -152,7 +152,7 @@ class Writer:
             for name in names:
                 rows = particles.owned(name)
                 _write_rows(pg, name, self.comm, rows, off, npart)
-                pmeta[name] = rows.shape[1:]
+                pmeta[name] = (rows.shape[1:], rows.dtype)
         self.f.flush()
         self.records.append((step, float(time), fmeta, pmeta, npart))
         self._write_xdmf()
@@ -187,10 +187,11 @@ class Writer:
                 geo = ET.SubElement(gr, "Geometry", GeometryType="ORIGIN_DXDY")
                 _item(geo, f"{g.y0!r} {g.x0!r}", "2", fmt="XML")
                 _item(geo, f"{g.dy!r} {g.dx!r}", "2", fmt="XML")
-                for name, tail in fmeta.items():
+                for name, (tail, dt) in fmeta.items():
                     at = ET.SubElement(gr, "Attribute", Name=name, Center="Cell",
                                        AttributeType="Vector" if tail else "Scalar")
-                    _item(at, f"{h5}:{base}/fields/{name}", " ".join(str(d) for d in (g.ny, g.nx) + tail))
+                    _item(at, f"{h5}:{base}/fields/{name}", " ".join(str(d) for d in (g.ny, g.nx) + tail),
+                          dtype=_xdmf_type(dt))
             if pmeta:
                 gr = ET.SubElement(parts, "Grid", Name=f"particles_{step}", GridType="Uniform")
                 ET.SubElement(gr, "Time", Value=repr(time))
@@ -198,13 +199,13 @@ class Writer:
                               NodesPerElement="1")
                 geo = ET.SubElement(gr, "Geometry", GeometryType="XY")
                 _item(geo, f"{h5}:{base}/particles/x", f"{npart} 2")
-                for name, tail in pmeta.items():
+                for name, (tail, dt) in pmeta.items():
                     if name == "x" or len(tail) > 1 or (tail and tail[0] != 2):
                         continue
                     at = ET.SubElement(gr, "Attribute", Name=name, Center="Node",
                                        AttributeType="Vector" if tail else "Scalar")
                     _item(at, f"{h5}:{base}/particles/{name}", " ".join(str(d) for d in (npart,) + tail),
-                          dtype=pmeta_dtype(name))
+                          dtype=_xdmf_type(dt))
         for coll in (fluid, parts):
             if len(coll) == 0:
                 dom.remove(coll)
@@ -216,8 +217,15 @@ class Writer:
         os.replace(tmp, self.xmf)
 
 
-def pmeta_dtype(name):
-    return ("Int", "8") if name in ("gid",) else ("Float", "8")
+def _xdmf_type(dtype):
+    """XDMF NumberType and Precision of a NumPy dtype (ParaView reads the bytes by these)."""
+    dt = np.dtype(dtype)
+    kind = {"f": "Float", "i": "Int", "u": "UInt", "b": "UChar"}[dt.kind]
+    if dt.kind == "i" and dt.itemsize == 1:
+        kind = "Char"
+    if dt.kind == "u" and dt.itemsize == 1:
+        kind = "UChar"
+    return kind, str(dt.itemsize)
 
 
 def _item(parent, text, dims, fmt="HDF", dtype=("Float", "8")):

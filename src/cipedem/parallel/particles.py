@@ -313,13 +313,26 @@ class ParticleLayer:
         return plan
 
     def refresh_ghosts(self, ps: ParticleSet, plan: GhostPlan, fields: Iterable[str]) -> None:
-        """Resend ``fields`` of the ghosts of ``plan`` (same particles, new values)."""
+        """Resend ``fields`` of the ghosts of ``plan`` (same particles, new values).
+
+        All fields travel in one message: each particle's rows are packed side by side as
+        raw bytes, exchanged with one Alltoallv and unpacked (the DEM refreshes three fields
+        every sub-step, so the latency of one message per field would dominate on 2+ ranks).
+        """
         if self.comm.size == 1:
             return
-        n = ps.n
-        for k in fields:
+        n, idx = ps.n, plan.send_idx
+        names = list(fields)
+        parts = [np.ascontiguousarray(ps.data[k][idx]).view(np.uint8).reshape(len(idx), -1) for k in names]
+        widths = [p.shape[1] for p in parts]
+        packed = np.concatenate(parts, axis=1) if parts else np.zeros((len(idx), 0), np.uint8)
+        got = self._exchange(packed, plan.send_counts, plan.recv_counts)[plan.recv_perm]
+        col = 0
+        for k, w in zip(names, widths):
             v = ps.data[k]
-            v[n:n + plan.n_ghost] = self._exchange(v[plan.send_idx], plan.send_counts, plan.recv_counts)[plan.recv_perm]
+            block = np.ascontiguousarray(got[:, col:col + w]).view(v.dtype).reshape((plan.n_ghost,) + v.shape[1:])
+            v[n:n + plan.n_ghost] = block
+            col += w
 
     # ------------------------------------------------------------ reductions
     def sum(self, x):
