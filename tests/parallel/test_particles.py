@@ -92,8 +92,10 @@ def migration_scene(width=0.12, shift=0.0, proc_sizes=None):
     out["ghost_payload"] = layer.min(int(np.array_equal(ps["payload"][ps.n:], allp[j])
                                          and np.array_equal(ps["x"][ps.n:], allx[j])))
     ps["v"][: ps.n] = ps.owned("x") * -5.0
-    layer.refresh_ghosts(ps, plan, ("v",))
-    out["refresh"] = layer.min(int(np.array_equal(ps["v"][ps.n:], allx[j] * -5.0)))
+    ps["payload"][: ps.n] += 1
+    layer.refresh_ghosts(ps, plan, ("v", "payload"))  # two dtypes in one message
+    out["refresh"] = layer.min(int(np.array_equal(ps["v"][ps.n:], allx[j] * -5.0)
+                                   and np.array_equal(ps["payload"][ps.n:], allp[j] + 1)))
     out["nprocs"] = comm.size
     return out
 

@@ -323,8 +323,9 @@ class ParticleLayer:
             return
         n, idx = ps.n, plan.send_idx
         names = list(fields)
-        parts = [np.ascontiguousarray(ps.data[k][idx]).view(np.uint8).reshape(len(idx), -1) for k in names]
-        widths = [p.shape[1] for p in parts]
+        widths = [ps.data[k].dtype.itemsize * int(np.prod(ps.data[k].shape[1:], dtype=np.int64)) for k in names]
+        parts = [np.ascontiguousarray(ps.data[k][idx]).view(np.uint8).reshape(len(idx), w)
+                 for k, w in zip(names, widths)]
         packed = np.concatenate(parts, axis=1) if parts else np.zeros((len(idx), 0), np.uint8)
         got = self._exchange(packed, plan.send_counts, plan.recv_counts)[plan.recv_perm]
         col = 0
