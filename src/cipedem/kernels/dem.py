@@ -300,20 +300,18 @@ def create_bonds(n, n_total, x, r, gid, body, bonded, tol):
 def _contact_law(first, overlap, en_old, es_old, dun, dus, kn, ks, eta_n, eta_s, mu, inv_dt):
     """Element spring (eqs. 13-18) with no tension and Coulomb friction.
 
-    On the first touching step the normal elastic part starts at k_n * overlap (the part
-    of the step's approach that happened before touching carries no force); afterwards it
-    accumulates k_n * dun (13).  f_n = e_n + d_n is clipped at 0 (no tension).  If
+    Normal elastic part e_n = k_n * overlap: the sum of the increments of (13) with the
+    exact change of overlap instead of its first-order estimate dun, so a rotating pair
+    does not drift (see ``pair_forces``).  The shear part accumulates k_s dus (16) from 0 at
+    the first touching step.  f_n = e_n + d_n is clipped at 0 (no tension).  If
     |e_s + d_s| > mu f_n the contact slides: the elastic part is set to the Coulomb bound
     and the dashpot is off.
     """
+    en = kn * overlap
     if first:
-        en = kn * overlap
         es = 0.0
     else:
-        en = en_old + kn * dun
         es = es_old + ks * dus
-    if en < 0.0:
-        en = 0.0
     fn = en + eta_n * dun * inv_dt
     if fn < 0.0:
         fn = 0.0
@@ -331,9 +329,16 @@ def pair_forces(n, x, dxp, dth, r, m, mat, ptr, pj, kind, state, e_n, e_s, L0, l
                 walls, box, w_state, w_en, w_es, dt, F, M):
     """Resultant force and moment on each owned particle (eqs. 12-21).
 
-    Pore springs (bonds): e_n += k_n dun, e_s += k_s dus about the natural length, in
-    tension and compression; a bond whose length exceeds beta * L0 (eq. 31) breaks
+    Pore springs (bonds): e_n = k_n (L0 - L) about the natural length L0, e_s += k_s dus
+    (16), in tension and compression; a bond whose length exceeds beta * L0 (eq. 31) breaks
     irreversibly (state -> 0, never acts again; eq. 32 holds only while intact).
+    Normal parts (bonds and contacts) use the exact change of distance rather than
+    accumulating the paper's first-order increment dun of (12-13): under a rigid rotation
+    dun = -L (1 - cos dth) per step, so the accumulated form drifts by k_n L Theta dth/2
+    after a turn Theta, a spurious tension that could break bonds of a spinning fragment.
+    Shear parts accumulate (16) as in the paper; e_s is a scalar along the current s, so it
+    turns with the pair.  A bond's lever arms are r_i L/(r_i + r_j) (the paper's r_i for
+    touching disks), so a rigidly rotating bonded pair with a gap carries no shear.
     Element springs (contacts): ``_contact_law``, off while the pair's bond (``link``) holds.
     Dashpots d = eta du/dt (14, 17) with
     eta = c sqrt(m_eff), c = 2 zeta sqrt(k) from the tables, m_eff = m_i m_j/(m_i+m_j).
@@ -385,17 +390,26 @@ def pair_forces(n, x, dxp, dth, r, m, mat, ptr, pj, kind, state, e_n, e_s, L0, l
             ux = dxp[i, 0] - dxp[j, 0]
             uy = dxp[i, 1] - dxp[j, 1]
             dun = ux * nx + uy * ny
-            dus = (ux * -ny + uy * nx) + (ri * dth[i] + r[j] * dth[j])
             mj = m[j]
             sq = math.sqrt(mi * mj / (mi + mj))
             if kind[q] == 1:
-                en = e_n[q] + kn_b[a, b] * dun
+                # lever arms to the point dividing L in the ratio of the radii: a rigid
+                # rotation of a bonded pair with a gap then leaves the shear spring unloaded
+                rj = r[j]
+                arm_i = ri * L / (ri + rj)
+                dus = (ux * -ny + uy * nx) + (arm_i * dth[i] + rj * L / (rj + ri) * dth[j])
+                en = kn_b[a, b] * (L0[q] - L)
                 es = e_s[q] + ks_b[a, b] * dus
                 e_n[q] = en
                 e_s[q] = es
                 fn = en + cn_b[a, b] * sq * dun * inv_dt
                 fs = es + cs_b[a, b] * sq * dus * inv_dt
+                fx += -fn * nx + fs * ny
+                fy += -fn * ny - fs * nx
+                mz += -arm_i * fs
+                continue
             else:
+                dus = (ux * -ny + uy * nx) + (ri * dth[i] + r[j] * dth[j])
                 en, es, fn, fs = _contact_law(state[q] == 0, ri + r[j] - L, e_n[q], e_s[q],
                                               dun, dus, kn_c[a, b], ks_c[a, b],
                                               cn_c[a, b] * sq, cs_c[a, b] * sq,
