@@ -145,3 +145,44 @@ def test_broken_bond_never_acts_again():
     assert n_pieces >= 2 and apart == (0, 0)
     assert pushed[0] == 0 and pushed[1] > 0 and F_pushed > 0.0
     assert apart2 == (0, 0)
+
+
+def test_spinning_bonded_body_does_not_drift():
+    """A bonded disk of 43 particles spins freely through 20 turns at 0.005 rad per step.
+
+    Accumulating the paper's first-order normal increments (12-13) drifts the normal
+    springs by -k_n L Theta dth/2 (Theta dth/2 = 0.31 here): measured with that form, the
+    bonds end 52 % shorter and 80 % of the angular momentum is lost.  The exact normal forces
+    keep the bonds at the small centrifugal strain and conserve the angular momentum.
+    """
+    mat = Material(E=1.0e6, nu=0.25, density=1000.0, beta=BETA, damping_ratio=0.1)
+    c = np.array([0.5, 0.5])
+    ang = np.linspace(0.0, 2.0 * math.pi, 13)[:-1]
+    disk_poly = c + 0.035 * np.column_stack((np.cos(ang), np.sin(ang)))
+    body = Body(disk_poly, D, mat, origin=c - np.array([0.5 * D, 0.5 * D]))
+    box = ((0.0, 1.0), (0.0, 1.0))
+    s0 = DEMSolver(layer_for(box), box, [body], walls=(), gravity=None)
+    omega = 0.005 / s0.dt
+    body.spin(omega)
+    s = DEMSolver(layer_for(box), box, [body], walls=(), gravity=None)
+    n0 = s.count()[0]
+    m = mat.density * math.pi * (0.5 * D) ** 2
+
+    def angular_momentum():
+        g = s.gather(("x", "v", "omega"))
+        rel = g["x"] - g["x"].mean(axis=0)
+        return m * np.sum(rel[:, 0] * g["v"][:, 1] - rel[:, 1] * g["v"][:, 0]) \
+            + 0.5 * m * (0.5 * D) ** 2 * g["omega"].sum()
+    H0 = angular_momentum()
+    s.run(int(20 * 2 * math.pi / (omega * s.dt)))
+    P = s.ps.pairs
+    row = np.repeat(np.arange(s.ps.n), np.diff(P.ptr))
+    b = P["kind"] == 1
+    L = np.linalg.norm(s.ps["x"][s.pj[b]] - s.ps["x"][row[b]], axis=1)
+    strain = np.abs(L / P["L0"][b] - 1.0).max()
+    H = angular_momentum()
+    print(f"{body.n} particles, {n0} bonds -> {s.count()[0]}, max bond strain {strain:.2e}, "
+          f"angular momentum {H / H0:.6f} of the initial")
+    assert s.count()[0] == n0
+    assert strain < 0.005
+    assert abs(H / H0 - 1.0) < 1e-3

@@ -334,8 +334,9 @@ def pair_forces(n, x, dxp, dth, r, m, mat, ptr, pj, kind, state, e_n, e_s, L0, l
     irreversibly (state -> 0, never acts again; eq. 32 holds only while intact).
     Normal parts (bonds and contacts) use the exact change of distance rather than
     accumulating the paper's first-order increment dun of (12-13): under a rigid rotation
-    dun = -L (1 - cos dth) per step, so the accumulated form drifts by k_n L Theta dth/2
-    after a turn Theta, a spurious tension that could break bonds of a spinning fragment.
+    dun = -L (1 - cos dth) per step, so the accumulated form drifts by -k_n L Theta dth/2
+    after a turn Theta: a spurious attraction that shrinks a spinning body (bonds 52 %
+    shorter after 20 turns at 0.005 rad per step, tests/solid/test_breakage.py).
     Shear parts accumulate (16) as in the paper; e_s is a scalar along the current s, so it
     turns with the pair.  A bond's lever arms are r_i L/(r_i + r_j) (the paper's r_i for
     touching disks), so a rigidly rotating bonded pair with a gap carries no shear.

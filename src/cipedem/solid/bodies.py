@@ -106,7 +106,8 @@ class Body:
     """Equal disks of diameter ``d`` of one ``material`` filling ``polygon``.
 
     ``bonded``: pore springs between touching neighbours at start (hexagonal only).
-    ``velocity``: initial (vx, vy) of every particle.  Supports: :meth:`clamp` (no
+    ``velocity``: initial (vx, vy) of every particle (:meth:`spin` adds a rigid rotation).
+    Supports: :meth:`clamp` (no
     translation nor rotation, e.g. a supported base) and :meth:`pin` (the particle nearest
     a point keeps its place but rotates).
     """
@@ -123,8 +124,17 @@ class Body:
             raise ValueError(f"polygon of body {name!r} holds no particle of diameter d = {d}")
         self.r = np.full(len(self.x), 0.5 * d)
         self.v = np.tile(np.asarray(velocity, dtype=float), (len(self.x), 1))
+        self.omega = np.zeros(len(self.x))
         self.fixed = np.full(len(self.x), FREE, dtype=np.int8)
         self.f_ext = np.zeros((len(self.x), 2))
+
+    def spin(self, omega: float, centre=None) -> "Body":
+        """Add a rigid rotation at ``omega`` [rad/s] about ``centre`` (default: the centroid)."""
+        c = self.x.mean(axis=0) if centre is None else np.asarray(centre, dtype=float)
+        rel = self.x - c
+        self.v += omega * np.column_stack((-rel[:, 1], rel[:, 0]))
+        self.omega += omega
+        return self
 
     @property
     def n(self) -> int:
@@ -155,6 +165,7 @@ class Body:
         b.x = x.copy()
         b.r = np.full(len(x), 0.5 * d)
         b.v = np.tile(v0, (len(x), 1))
+        b.omega = np.zeros(len(x))
         b.fixed = np.full(len(x), FREE, dtype=np.int8)
         b.f_ext = np.zeros((len(x), 2))
         return b

@@ -156,7 +156,8 @@ class DEMSolver:
             x = np.concatenate([b.x for b in bodies])
             mat = np.concatenate([np.full(b.n, mats.index(b.material)) for b in bodies])
             ps.append(gid=np.arange(len(x), dtype=np.int64), x=x,
-                      v=np.concatenate([b.v for b in bodies]), r=r_all, rho=rho_all, m=m_all,
+                      v=np.concatenate([b.v for b in bodies]),
+                      omega=np.concatenate([b.omega for b in bodies]), r=r_all, rho=rho_all, m=m_all,
                       inertia=0.5 * m_all * r_all ** 2, mat=mat,
                       body=np.concatenate([np.full(b.n, k) for k, b in enumerate(bodies)]),
                       bonded=np.concatenate([np.full(b.n, b.bonded) for b in bodies]),
