@@ -9,10 +9,10 @@ final height.  For aspect ratio 2 experiments with sand (Lajeunesse et al., J. F
 Mech. 2004; Lube et al. 2005) give a runout (L_f - L_0)/L_0 of about 3 and a final height of
 about 0.8 of the initial one.  Equal disks without rolling resistance, released from a
 loose random packing, run out much further (measured here: the 99th percentile of x gives
-(L_f - L_0)/L_0 = 5.5, the pile's top about 0.3 H_0, and single disks roll up to the
+(L_f - L_0)/L_0 = 5.7, the pile's top about 0.3 H_0, and single disks roll up to the
 far wall); a rolling-resistance model would be needed for a quantitative comparison.
 
-Run time: about a minute on one core (2,000 disks, 1 s of physical time).
+Run time: about 20 s on one core (2,048 disks, 1 s of physical time, 50,800 sub-steps).
 Run:  mpiexec -n 2 python cases/granular_collapse.py    (output in out/granular_collapse.h5/.xmf)
 """
 import math

@@ -128,8 +128,8 @@ class DEMSolver:
         if dt is None:
             dt = safety * self.dt_crit
         if not (0 < dt <= self.dt_crit):
-            raise ValueError(f"dt = {dt:.6g} s is above the stability limit dt_crit = "
-                             f"{self.dt_crit:.6g} s (stiffest spring, smallest mass)")
+            raise ValueError(f"dt = {dt:.6g} s must be > 0 and not above the stability limit "
+                             f"dt_crit = {self.dt_crit:.6g} s (stiffest spring, smallest mass)")
         self.dt = float(dt)
         self._dt_last = self.dt
         # --- neighbour skin and ghost width
