@@ -134,7 +134,7 @@ def test_broken_bond_never_acts_again():
     set_right_velocity(-v_pull)
     run(3 * steps_gap)                  # close the gap and push: contacts, not bonds
     pushed = across()
-    F_pushed = s.ps["F"][: s.ps.n][rclamp, 0].sum()
+    F_pushed = s.F[rclamp, 0].sum()
     set_right_velocity(v_pull)
     run(3 * steps_gap)                  # pull apart again
     apart2 = across()

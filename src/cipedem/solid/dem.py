@@ -51,8 +51,8 @@ F8, I8, I32 = np.float64, np.int8, np.int32
 FIELDS = {
     "v": (F8, (2,)), "dx": (F8, (2,)), "theta": F8, "omega": F8, "dth": F8,
     "r": F8, "rho": F8, "m": F8, "inertia": F8, "mat": I32, "body": I32,
-    "bonded": I8, "fixed": I8, "f_ext": (F8, (2,)), "F": (F8, (2,)), "M": F8,
-    "x_build": (F8, (2,)), "w_state": (I8, (4,)), "w_en": (F8, (4,)), "w_es": (F8, (4,)),
+    "bonded": I8, "fixed": I8, "f_ext": (F8, (2,)),
+    "w_state": (I8, (4,)), "w_en": (F8, (4,)), "w_es": (F8, (4,)),
     "n_bonds": F8,
 }
 PAIR_FIELDS = {"kind": I8, "state": I8, "e_n": F8, "e_s": F8, "L0": F8}
@@ -78,6 +78,11 @@ class DEMSolver:
     ghost_width : ghost-layer width (m); default the smallest that is safe
     damping : background (mass-proportional) damping rate gamma (1/s), 0 by default
     bond_tolerance : pore springs join neighbours with L <= (r_i + r_j)(1 + tol) at start
+
+    Attributes: ``ps`` the ParticleSet (owned, then ghosts; fields ``FIELDS``, pair columns
+    ``PAIR_FIELDS``); ``F``, ``M`` the spring forces and moments on the owned particles in
+    the last step (work arrays, rebuilt with the neighbour lists, not migrated); ``dt``,
+    ``dt_crit``, ``time``, ``step_count``, ``n_rebuilds``, ``n_broken``.
     """
 
     def __init__(self, layer: ParticleLayer, box, bodies: Sequence[Body],
@@ -186,7 +191,10 @@ class DEMSolver:
             ps.n, ps.n_total, ps["x"], ps["r"], ps["gid"], self.skin, P.ptr, P["gid"],
             P["kind"], P["state"], P["e_n"], P["e_s"], P["L0"])
         ps.set_pairs(ptr, gid=pgid, kind=kind, state=state, e_n=e_n, e_s=e_s, L0=L0)
-        ps["x_build"][: ps.n] = ps["x"][: ps.n]
+        # per-step work arrays of the owned particles (not migrated: rebuilt here)
+        self.x_build = ps["x"][: ps.n].copy()
+        self.F = np.zeros((ps.n, 2))
+        self.M = np.zeros(ps.n)
         return dropped
 
     def check_state(self) -> None:
@@ -241,10 +249,10 @@ class DEMSolver:
                                P.ptr, self.pj, P["kind"], P["state"], P["e_n"], P["e_s"],
                                P["L0"], self.link, t.kn, t.ks, t.cn, t.cs, t.mu, t.kn_b, t.ks_b, t.cn_b,
                                t.cs_b, t.beta, self.walls, self.box, ps["w_state"],
-                               ps["w_en"], ps["w_es"], self._dt_last, ps["F"], ps["M"])
+                               ps["w_en"], ps["w_es"], self._dt_last, self.F, self.M)
         d2 = K.integrate(n, ps["x"], ps["v"], ps["theta"], ps["omega"], ps["dx"], ps["dth"],
-                         ps["F"], ps["M"], ps["f_ext"], ps["m"], ps["inertia"], ps["fixed"],
-                         self.gravity[0], self.gravity[1], self.gamma, self.dt, ps["x_build"])
+                         self.F, self.M, ps["f_ext"], ps["m"], ps["inertia"], ps["fixed"],
+                         self.gravity[0], self.gravity[1], self.gamma, self.dt, self.x_build)
         # one reduction decides for every rank: somebody moved beyond half the skin
         # (NaN counts as infinitely far, so a blow-up is caught by the rebuild's check)
         self.n_broken += broken
