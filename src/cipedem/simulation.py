@@ -2,8 +2,9 @@
 
 A :class:`Simulation` runs a list of *stages* on one grid.  A stage is any object with
 
-``advance(t, dt)``            advance its state from t to t + dt
-``dt_limit(t) -> float``      (optional) its largest stable Δt, already reduced over ranks
+``advance(dt)``               advance its state by dt (a stage that needs the time keeps it)
+``dt_limit() -> float``       (optional) its largest stable Δt, already reduced over ranks
+``restarted(t)``              (optional) told the time after a restart from a checkpoint
 ``output() -> (fields, particles, names)``  (optional) what the output file gets
 ``state() -> (fields, particles)``          (optional) complete state for checkpoints
 ``diagnostics() -> dict``     (optional) numbers for the log
@@ -78,7 +79,7 @@ class Simulation:
 
     # ------------------------------------------------------------ time loop
     def _dt_limit(self) -> float:
-        lims = [s.dt_limit(self.t) for s in self.stages if hasattr(s, "dt_limit")]
+        lims = [s.dt_limit() for s in self.stages if hasattr(s, "dt_limit")]
         return min(lims) if lims else math.inf
 
     def next_dt(self) -> float:
@@ -99,7 +100,7 @@ class Simulation:
     def step(self, dt: float) -> None:
         """One step: every stage in order."""
         for s in self.stages:
-            s.advance(self.t, dt)
+            s.advance(dt)
 
     def run(self) -> "Simulation":
         self.say(self.describe())
@@ -197,7 +198,7 @@ class Simulation:
             self._next_ck = self.t + self.checkpoint_interval
         for s in self.stages:
             if hasattr(s, "restarted"):
-                s.restarted()
+                s.restarted(self.t)
         return self
 
     def close(self):

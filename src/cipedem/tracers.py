@@ -31,6 +31,7 @@ class Tracers:
             raise ValueError(f"cfl must be in (0, 1], got {cfl}")
         self.grid, self.u, self.v, self.ps = grid, u, v, particles
         self.velocity, self.cfl = velocity, float(cfl)
+        self.t = 0.0
         self.layer = ParticleLayer.from_grid(grid)
         self.layer.migrate(self.ps)
         self.name = "tracers"
@@ -50,9 +51,9 @@ class Tracers:
             out[:, comp] = col
         return out
 
-    def dt_limit(self, t: float) -> float:
+    def dt_limit(self) -> float:
         """Largest Δt that moves no tracer more than ``cfl`` cells (global)."""
-        self.velocity(t)
+        self.velocity(self.t)
         self.grid.halo(self.u, self.v)
         vmax = 0.0
         if self.ps.n:
@@ -60,8 +61,9 @@ class Tracers:
         vmax = self.grid.max(vmax)
         return np.inf if vmax == 0 else self.cfl * min(self.grid.dx, self.grid.dy) / vmax
 
-    def advance(self, t: float, dt: float) -> None:
+    def advance(self, dt: float) -> None:
         """One midpoint step from t to t + dt, then migration."""
+        t = self.t
         x = self.ps.owned("x")
         self.velocity(t)
         self.grid.halo(self.u, self.v)
@@ -69,7 +71,11 @@ class Tracers:
         self.velocity(t + 0.5 * dt)
         self.grid.halo(self.u, self.v)
         x += dt * self._interp(xs)
+        self.t = t + dt
         self.layer.migrate(self.ps)
+
+    def restarted(self, t: float) -> None:
+        self.t = t
 
     def diagnostics(self) -> dict:
         return {"tracers": self.ps.global_count()}

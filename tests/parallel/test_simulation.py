@@ -47,7 +47,7 @@ class _Blowup:
         self.grid, self.f, self.k = grid, grid.field("q"), 0
         self.f.a[...] = 1.0
 
-    def advance(self, t, dt):
+    def advance(self, dt):
         self.k += 1
         self.f.a *= 2.0
         if self.k == 6:
@@ -84,10 +84,10 @@ def test_bad_run_parameters_are_refused():
     grid = Grid(n=(8, 8))
 
     class Stiff:
-        def dt_limit(self, t):
+        def dt_limit(self):
             return 1e-3
 
-        def advance(self, t, dt):
+        def advance(self, dt):
             pass
 
     with pytest.raises(ValueError, match="end_time"):
