@@ -10,8 +10,9 @@ Scenes (DESIGN.md §6, the LIGGGHTS comparison):
 Timing covers the release phase only (the settled packing is computed once and cached in
 out/). The rank blocks split the particles at their median x at the start.
 
-Usage:  python run/bench_dem.py [--sizes 10000 40000] [--steps 2000] [--ranks 1 2]
-prints one line per run and a table at the end.  Run it alone: the machine has 2 cores.
+Usage:  python run/bench_dem.py [--sizes 10000 40000] [--steps 5000] [--ranks 1 2] [--repeat 3]
+(--steps is for 10,000 particles, scaled as 1/N) prints one line per run and a table of the
+best and median rate of the repeats at the end.  Run it alone: the machine has 2 cores.
 """
 import argparse
 import json
@@ -130,8 +131,9 @@ def worker(kind, n, steps):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sizes", type=int, nargs="+", default=[10000, 40000])
-    ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--steps", type=int, default=5000)
     ap.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--kinds", nargs="+", default=["loose", "bonded"])
     ap.add_argument("--worker", nargs=3, metavar=("KIND", "N", "STEPS"))
     a = ap.parse_args()
@@ -146,21 +148,26 @@ def main():
                                 "settle", str(n), "1"], check=True, capture_output=True)
             for p in a.ranks:
                 steps = max(200, a.steps * 10000 // max(n, 1))
-                out = subprocess.run(["mpiexec", "-n", str(p), sys.executable, __file__,
-                                      "--worker", kind, str(n), str(steps)],
-                                     check=True, capture_output=True, text=True).stdout
-                r = json.loads(out.split("RESULT ", 1)[1].splitlines()[0])
-                print(f"{kind:7s} N={r['n']:6d} ranks={p}: {r['rate'] / 1e6:6.2f} M particle-steps/s "
-                      f"({r['steps']} steps in {r['wall']:.2f} s, {r['contacts_pp']:.2f} contacts and "
-                      f"{r['bonds_pp']:.2f} bonds per particle, {r['rebuilds']} rebuilds)", flush=True)
+                rates = []
+                for _ in range(a.repeat):
+                    out = subprocess.run(["mpiexec", "-n", str(p), sys.executable, __file__,
+                                          "--worker", kind, str(n), str(steps)],
+                                         check=True, capture_output=True, text=True).stdout
+                    r = json.loads(out.split("RESULT ", 1)[1].splitlines()[0])
+                    rates.append(r["rate"])
+                    print(f"{kind:7s} N={r['n']:6d} ranks={p}: {r['rate'] / 1e6:6.2f} M particle-steps/s "
+                          f"({r['steps']} steps in {r['wall']:.2f} s, {r['contacts_pp']:.2f} contacts and "
+                          f"{r['bonds_pp']:.2f} bonds per particle, {r['rebuilds']} rebuilds)", flush=True)
+                r["best"], r["median"] = max(rates), float(np.median(rates))
                 rows.append(r)
-    print("\n| scene  | N      | ranks | M particle-steps/s | per core | contacts/p | bonds/p | target/core |")
-    print("|--------|--------|-------|--------------------|----------|------------|---------|-------------|")
+    print(f"\nbest and median of {a.repeat} runs (the machine is shared: the best is the least disturbed)")
+    print("| scene  | N      | ranks | best M p-steps/s | median | best per core | contacts/p | bonds/p | target/core |")
+    print("|--------|--------|-------|------------------|--------|---------------|------------|---------|-------------|")
     for r in rows:
         target = 3.57 if r["kind"] == "loose" else 1.785
-        print(f"| {r['kind']:6s} | {r['n']:6d} | {r['ranks']:5d} | {r['rate'] / 1e6:18.2f} | "
-              f"{r['rate'] / 1e6 / r['ranks']:8.2f} | {r['contacts_pp']:10.2f} | {r['bonds_pp']:7.2f} | "
-              f"{target:11.2f} |")
+        print(f"| {r['kind']:6s} | {r['n']:6d} | {r['ranks']:5d} | {r['best'] / 1e6:16.2f} | "
+              f"{r['median'] / 1e6:6.2f} | {r['best'] / 1e6 / r['ranks']:13.2f} | "
+              f"{r['contacts_pp']:10.2f} | {r['bonds_pp']:7.2f} | {target:11.2f} |")
 
 
 if __name__ == "__main__":
