@@ -8,11 +8,12 @@ Pair convention (paper eq. 12), seen from particle i towards partner j:
     n = (x_j - x_i)/L = (cos a_ij, sin a_ij),   s = (-sin a_ij, cos a_ij),
     dun = (dx_i - dx_j) . n                          (approach > 0)
     dus = (dx_i - dx_j) . s + (r_i dth_i + r_j dth_j)
-Seen from j both increments are bitwise the same numbers (n and the displacement
-difference change sign exactly, a + b == b + a), so each side keeps its own copy of the
-accumulated elastic forces e_n, e_s (eqs. 13, 16) and the copies never diverge.  The force
-on i is  -(f_n n + f_s s)  and its moment  -r_i f_s  (eqs. 19-21); on j it is the exact
-negation.  Every owned particle sums its own pairs in the order of its CSR row (bonds by
+(for a bond the lever arms are r_i L/(r_i + r_j), see ``pair_forces``).  Seen from j both
+increments are bitwise the same numbers (n and the displacement difference change sign
+exactly, a + b == b + a), so each side keeps its own copy of the accumulated shear force
+e_s (eq. 16) and the copies never diverge; the normal elastic force e_n follows from the
+distance, which is symmetric too.  The force on i is  -(f_n n + f_s s)  and its moment
+-arm_i f_s  (eqs. 19-21); on j it is the exact negation.  Every owned particle sums its own pairs in the order of its CSR row (bonds by
 partner gid, then contacts by partner gid, then walls), so the sums do not depend on how
 particles are numbered locally or distributed over ranks.
 
