@@ -96,3 +96,14 @@ def test_pinned_plate_swings_about_its_pin_and_clamped_base_holds():
     assert abs(g["theta"][pin] / theta_plate - 1.0) < 0.1
     assert abs(theta_plate / theta_rigid - 1.0) < 0.1
     assert np.array_equal(g["x"][base], wall.x[base - plate.n])
+
+
+def test_cell_mass_gives_the_body_its_density():
+    """mass='cell': a hexagonal rectangle weighs rho times its area (to the edge rows)."""
+    b = Body.rectangle(0.2, 0.2, 0.6, 0.4, D, MAT)
+    s = DEMSolver(layer_for(BOX), BOX, [b], gravity=None, mass="cell")
+    m_total = s.layer.sum(float(s.ps["m"][: s.ps.n].sum()))
+    print(f"mass {m_total:.4f} kg/m, rho A = {MAT.density * 0.4 * 0.2:.4f} kg/m")
+    assert abs(m_total / (MAT.density * 0.4 * 0.2) - 1.0) < 0.01
+    with pytest.raises(ValueError, match="mass"):
+        DEMSolver(layer_for(BOX), BOX, [b], mass="sphere")

@@ -140,6 +140,12 @@ class Body:
     def n(self) -> int:
         return len(self.x)
 
+    @property
+    def cell_area(self) -> float:
+        """Area one disk occupies in the packing (m^2 per m depth)."""
+        a = {"hexagonal": math.sqrt(3.0) / 2.0, "square": 1.0, "random": 1.21}[self.packing]
+        return a * self.d * self.d
+
     def clamp(self, mask) -> "Body":
         """Clamp the particles where ``mask`` (bool array, or callable of x (n, 2)) holds."""
         m = mask(self.x) if callable(mask) else np.asarray(mask, dtype=bool)

@@ -78,6 +78,9 @@ class DEMSolver:
     ghost_width : ghost-layer width (m); default the smallest that is safe
     damping : background (mass-proportional) damping rate gamma (1/s), 0 by default
     bond_tolerance : pore springs join neighbours with L <= (r_i + r_j)(1 + tol) at start
+    mass : 'disk' (m = rho pi r^2, default) or 'cell' (m = rho times the area a disk occupies
+        in its packing, sqrt(3)/2 d^2 hexagonal: a body then has the mass rho times its area,
+        which the coupling's phi_s = 1 in a full cell implies, DESIGN.md §2.3)
 
     Attributes: ``ps`` the ParticleSet (owned, then ghosts; fields ``FIELDS``, pair columns
     ``PAIR_FIELDS``); ``F``, ``M`` the spring forces and moments on the owned particles in
@@ -89,7 +92,7 @@ class DEMSolver:
                  walls: Iterable[str] = ("left", "right", "bottom"),
                  gravity=(0.0, -9.81), dt: Optional[float] = None, skin: Optional[float] = None,
                  ghost_width: Optional[float] = None, damping: float = 0.0,
-                 bond_tolerance: float = 0.01, safety: float = 0.5):
+                 bond_tolerance: float = 0.01, safety: float = 0.5, mass: str = "disk"):
         self.layer = layer
         (x0, x1), (y0, y1) = box
         self.box = np.array([x0, x1, y0, y1], dtype=float)
@@ -121,7 +124,12 @@ class DEMSolver:
 
         r_all = np.concatenate([b.r for b in bodies])
         rho_all = np.concatenate([np.full(b.n, b.material.density) for b in bodies])
-        m_all = rho_all * math.pi * r_all ** 2            # disk per unit depth
+        if mass not in ("disk", "cell"):
+            raise ValueError(f"mass must be 'disk' or 'cell', got {mass!r}")
+        if mass == "disk":                               # the disk's own area per unit depth
+            m_all = rho_all * math.pi * r_all ** 2
+        else:                                            # the area the disk occupies in its packing
+            m_all = rho_all * np.concatenate([np.full(b.n, b.cell_area) for b in bodies])
         r_max, r_min = float(r_all.max()), float(r_all.min())
         # --- stability limit (module docstring)
         m_min = float(m_all.min())
