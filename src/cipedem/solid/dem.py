@@ -219,26 +219,8 @@ class DEMSolver:
                                   f"a particle moved {math.sqrt(worst):.3g} radii in one step "
                                   f"(runaway velocity; dt_d = {self.dt:.3e} s too large?)"))
 
-    def _refresh_ghosts(self) -> None:
-        """LAMMPS "forward": new x, dx, dth of the existing ghosts.
-
-        Workaround (notes/requests-solid.md): ``ParticleLayer.refresh_ghosts`` packs the
-        fields with ``reshape(len(idx), -1)``, which fails on a rank that sends no ghosts;
-        then (decided collectively at the ghost build) each field is exchanged on its own.
-        """
-        ps, plan = self.ps, self.plan
-        if not self._refresh_per_field:
-            self.layer.refresh_ghosts(ps, plan, REFRESH_FIELDS)
-            return
-        for k in REFRESH_FIELDS:
-            v = ps.data[k]
-            v[ps.n:ps.n + plan.n_ghost] = self.layer._exchange(
-                v[plan.send_idx], plan.send_counts, plan.recv_counts)[plan.recv_perm]
-
     def _build_ghosts(self) -> None:
         self.plan = self.layer.build_ghosts(self.ps, self.ghost_width, fields=GHOST_FIELDS)
-        self._refresh_per_field = self.layer.comm.size > 1 and \
-            bool(self.layer.max(int(len(self.plan.send_idx) == 0)))
 
     def rebuild(self) -> None:
         """Migrate, rebuild the ghost layer and the pair lists (LAMMPS exchange + borders)."""
@@ -269,7 +251,8 @@ class DEMSolver:
         if self.layer.max(d2) > (0.5 * self.skin) ** 2:
             self.rebuild()
         else:
-            self._refresh_ghosts()
+            # LAMMPS "forward": new x, dx, dth of the existing ghosts, one message
+            self.layer.refresh_ghosts(self.ps, self.plan, REFRESH_FIELDS)
         # the dashpots of the next step divide dx by the dt that produced it (eqs. 14, 17)
         self._dt_last = self.dt
         self.step_count += 1
