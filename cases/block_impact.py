@@ -10,20 +10,18 @@ fragments then act as loose particles through element springs only.  The log pri
 intact bond count: about 77 % of the pore springs are broken at t = 0.1 s.
 
 Run time: about 5 s on one core (3,450 disks, 7,200 sub-steps).
-Run:  mpiexec -n 2 python cases/block_impact.py    (output in out/block_impact.h5/.xmf)
+Run:  mpiexec -n 2 python cases/block_impact.py    (output in out/block_impact/block_impact.h5/.xmf)
 """
-import os
-import sys
-
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "src"))
-from cipedem.io import Writer                                   # noqa: E402
-from cipedem.parallel.grid import Grid                          # noqa: E402
-from cipedem.parallel.particles import ParticleLayer            # noqa: E402
-from cipedem.solid import Body, DEMSolver, Material             # noqa: E402
+import cipedem  # noqa: F401  (initialises PETSc with the command line)
+from cipedem.case import options
+from cipedem.parallel.grid import Grid
+from cipedem.parallel.particles import ParticleLayer
+from cipedem.simulation import Simulation
+from cipedem.solid import Body, DEMSolver, Material
 
 # ---- parameters (SI)
+args = options(__doc__, name="block_impact", end_time=0.1, output_interval=0.005, log_every=1)
 d = 0.004                                   # disk diameter
-t_end, n_out = 0.1, 20
 box = ((0.0, 0.6), (0.0, 0.4))
 
 # ---- grid (rank blocks and output)
@@ -37,20 +35,12 @@ block = Body.rectangle(0.20, 0.06, 0.40, 0.26, d, solid, velocity=(0.0, -4.0), n
 step = Body.rectangle(0.25, 0.0, 0.45, 0.04, d, base, name="step").clamp(lambda x: x[:, 1] > -1)
 
 # ---- solver
-s = DEMSolver(layer, box, [block, step], walls=("left", "right", "bottom"))
-root = grid.comm.rank == 0
+dem = DEMSolver(layer, box, [block, step], walls=("left", "right", "bottom"))
 
-# ---- output and run
-os.makedirs("out", exist_ok=True)
-with Writer("out/block_impact.h5", grid) as out:
-    s.write(out)
-    chunk = max(1, int(t_end / n_out / s.dt))
-    for k in range(n_out):
-        s.run(chunk)
-        s.write(out)
-        line = s.log()
-        if root:
-            print(line, flush=True)
-    nb, _ = s.count()
-    if root:
-        print(f"intact bonds {nb} of {s.n_bonds0} ({100 * (1 - nb / s.n_bonds0):.1f} % broken)")
+# ---- output and run: the driver steps by output intervals, the EDEM sub-cycles inside
+sim = Simulation(grid, [dem], end_time=args.end_time, output=f"{args.output}/block_impact.h5",
+                 output_interval=args.output_interval, dt=args.dt or args.output_interval,
+                 log_every=args.log_every, progress=not args.quiet)
+sim.run()
+nb, _ = dem.count()
+sim.say(f"intact bonds {nb} of {dem.n_bonds0} ({100 * (1 - nb / dem.n_bonds0):.1f} % broken)")

@@ -11,21 +11,21 @@ diagonal bonds, an O(d/H) surface effect).
 
 Reference: Euler-Bernoulli beam theory; tests/solid/test_lattice.py asserts the numbers.
 Run time: about 20 s on one core.
-Run:  mpiexec -n 1 python cases/cantilever.py     (or -n 2; output in out/cantilever.h5/.xmf)
+Run:  mpiexec -n 1 python cases/cantilever.py     (or -n 2; output in out/cantilever/cantilever.h5/.xmf)
 """
 import math
-import os
-import sys
 
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "src"))
-from cipedem.io import Writer                                   # noqa: E402
-from cipedem.parallel.grid import Grid                          # noqa: E402
-from cipedem.parallel.particles import ParticleLayer            # noqa: E402
-from cipedem.solid import Body, DEMSolver, Material             # noqa: E402
+import cipedem  # noqa: F401  (initialises PETSc with the command line)
+from cipedem.case import options
+from cipedem.io import Writer
+from cipedem.parallel.grid import Grid
+from cipedem.parallel.particles import ParticleLayer
+from cipedem.solid import Body, DEMSolver, Material
 
-# ---- parameters (SI)
+# ---- parameters (SI); the run has two phases of its own, so only --output applies
+args = options(__doc__, name="cantilever")
 d, rows, ratio = 0.01, 12, 10.0           # disk diameter, rows, L/H
 E, nu, rho, zeta = 1.0e6, 0.25, 1000.0, 0.05
 h = d * math.sqrt(3.0) / 2.0
@@ -64,8 +64,7 @@ def tip_deflection():
 
 
 # ---- output and run
-os.makedirs("out", exist_ok=True)
-with Writer("out/cantilever.h5", grid) as out:
+with Writer(f"{args.output}/cantilever.h5", grid) as out:
     s.write(out)
     prev = 0.0
     for k in range(40):                                     # static: dynamic relaxation

@@ -56,6 +56,10 @@ class Simulation:
         self.log_every, self.progress, self.max_steps = int(log_every), bool(progress), int(max_steps)
         self.rank0 = grid.comm.rank == 0
         self.stream = stream or sys.stderr
+        # On a terminal the progress line rewrites itself; in a log file it is a line
+        # every 10 s instead.
+        self._tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self._progress_every = 2.0 if self._tty else 10.0
         self.writer = Writer(output, grid, vectors=vectors) if output else None
         self._next_out = self.t
         self._next_ck = self.t + checkpoint_interval if checkpoint_interval else math.inf
@@ -69,6 +73,8 @@ class Simulation:
     def say(self, msg: str) -> None:
         """Print a line on rank 0 (driver output, never physics)."""
         if self.rank0:
+            if self._tty:
+                msg = "\r\033[K" + msg  # over the progress line
             print(msg, file=self.stream, flush=True)
 
     def describe(self) -> str:
@@ -123,7 +129,7 @@ class Simulation:
                 if self.log_every and self.step_count % self.log_every == 0:
                     self.say(self._diag_line(dt))
                 now = _time.perf_counter()
-                if self.progress and self.rank0 and now - last_print > 2.0:
+                if self.progress and self.rank0 and now - last_print > self._progress_every:
                     last_print = now
                     self._progress(dt, now)
         except SimulationStopped as err:
@@ -135,13 +141,15 @@ class Simulation:
             raise
         if self.progress and self.rank0:
             self._progress(dt if self.step_count else 0.0, _time.perf_counter(), end="\n")
+        self.say(f"{self.step_count} steps in {_time.perf_counter() - self.wall['loop']:.2f} s of wall time")
         if self.checkpoint:
             self.write_checkpoint()
         self.close()
         self.wall["end"] = _time.perf_counter()
         return self
 
-    def _progress(self, dt, now, end="\r"):
+    def _progress(self, dt, now, end=None):
+        end = end or ("\r" if self._tty else "\n")
         el = now - self.wall["loop"]
         rate = self.step_count / el if el > 0 else 0.0
         frac = (self.t - 0.0) / self.end_time if self.end_time else 1.0

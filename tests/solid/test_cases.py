@@ -5,13 +5,13 @@ import h5py
 import numpy as np
 import pytest
 
-from cipedem.testing import ROOT, run_script
+from cipedem.testing import run_script
 
 pytestmark = [pytest.mark.slow, pytest.mark.mpi]
 
 
-def final_particles(name):
-    path = os.path.join(ROOT, "out", f"{name}.h5")
+def final_particles(out, name):
+    path = os.path.join(out, f"{name}.h5")
     assert os.path.exists(os.path.splitext(path)[0] + ".xmf")
     with h5py.File(path, "r") as f:
         last = sorted(f["steps"])[-1]
@@ -21,10 +21,11 @@ def final_particles(name):
 
 
 @pytest.mark.parametrize("case", ["cantilever", "granular_collapse", "block_impact"])
-def test_case_runs_on_1_and_2_ranks(case):
+def test_case_runs_on_1_and_2_ranks(case, tmp_path):
     out = []
     for n in (1, 2):
-        run_script(n, f"cases/{case}.py")
-        out.append(final_particles(case))
+        d = str(tmp_path / f"n{n}")
+        run_script(n, f"cases/{case}.py", "--output", d, "--quiet")
+        out.append(final_particles(d, case))
     for k in ("x", "v"):
         assert out[0][k].tobytes() == out[1][k].tobytes(), f"{case}: {k} differs on 1 and 2 ranks"

@@ -41,6 +41,7 @@ from typing import Iterable, Optional, Sequence
 
 import numpy as np
 
+from ..errors import SimulationStopped
 from ..kernels import dem as K
 from ..parallel.particles import ParticleLayer, ParticleSet
 from .bodies import Body
@@ -206,15 +207,15 @@ class DEMSolver:
         return dropped
 
     def check_state(self) -> None:
-        """Stop cleanly (RuntimeError on every rank) on NaN or a runaway particle, one that
-        moved more than its radius in one step (contacts would be missed)."""
+        """Stop cleanly (SimulationStopped, a RuntimeError, on every rank) on NaN or a runaway
+        particle, one that moved more than its radius in one step (contacts would be missed)."""
         ps = self.ps
         n = ps.n
         step2 = np.max(np.sum(ps["dx"][:n] ** 2, axis=1) / ps["r"][:n] ** 2) if n else 0.0
         finite = bool(np.all(np.isfinite(ps["x"][:n]))) and np.isfinite(step2)
         worst = self.layer.max(math.inf if not finite else float(step2))
         if not worst <= 1.0:
-            raise RuntimeError(f"EDEM stopped at step {self.step_count} (t = {self.time:.6e} s): "
+            raise SimulationStopped(f"EDEM stopped at step {self.step_count} (t = {self.time:.6e} s): "
                                + ("NaN in the particle state" if worst == math.inf else
                                   f"a particle moved {math.sqrt(worst):.3g} radii in one step "
                                   f"(runaway velocity; dt_d = {self.dt:.3e} s too large?)"))
@@ -300,6 +301,21 @@ class DEMSolver:
         self.update_bond_counts()
         writer.write(self.step_count, self.time, particles=self.ps,
                      particle_fields=self.OUTPUT_FIELDS)
+
+    # ------------------------------------------- stage protocol (cipedem.simulation)
+    def output(self):
+        """(fields, particles, names) for the driver's output records."""
+        self.update_bond_counts()
+        return {}, self.ps, self.OUTPUT_FIELDS
+
+    def diagnostics(self) -> dict:
+        nb, nc = self.count()
+        return {"KE": self.kinetic_energy(), "bonds": nb, "contacts": nc, "rebuilds": self.n_rebuilds}
+
+    def describe(self) -> str:
+        return (f"EDEM: {self.ps.global_count()} disks, dt_d = {self.dt:.3e} s "
+                f"(limit {self.dt_crit:.3e} s), {self.n_bonds0} pore springs at start, "
+                f"ghost width {self.ghost_width:.4g} m, skin {self.skin:.4g} m")
 
     def gather(self, names=("x", "v")):
         """All particles sorted by gid (every rank gets the same arrays)."""
