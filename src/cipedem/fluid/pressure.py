@@ -51,6 +51,10 @@ class PressureSolver:
         # for the same iteration counts.
         if not opts.hasName(prefix + "pc_hypre_boomeramg_relax_type_all"):
             opts.setValue(prefix + "pc_hypre_boomeramg_relax_type_all", "l1scaled-Jacobi")
+        # HMIS coarsening: the parallel one, and 14 % less solve time than Falgout on the dam
+        # break (80², A/B twice) for 20 % more V-cycles; the same results.
+        if not opts.hasName(prefix + "pc_hypre_boomeramg_coarsen_type"):
+            opts.setValue(prefix + "pc_hypre_boomeramg_coarsen_type", "HMIS")
         self.ksp.setTolerances(rtol=rtol, atol=atol, max_it=max_it)
         self.ksp.setInitialGuessNonzero(True)
         self.ksp.setOperators(self.A)
