@@ -7,7 +7,7 @@ residual column height H = η/(2a) against τ = t √(g/a) are compared with Mar
 Tables 2 and 6 (validation/mm1952_*).  The experiment's gate takes a moment to lift, so the
 front is also compared after the usual shift ΔT = 0.175 (Z_exp(T) vs Z_sim(T - ΔT)).
 
-Run:   mpiexec -n 2 python cases/dam_break.py --n 80 --t-end 0.4 --out out/dam_break
+Run:   mpiexec -n 2 python cases/dam_break.py --cells 80 --end-time 0.4 --output out/dam_break
        (80² to t = 0.4 s: about 5 s on one core, 160²: about 35 s; run/bench_dam_break.py.)
        Any -pressure_* PETSc option is passed through (e.g. -pressure_ksp_monitor).
 Output: out/dam_break/dam_break.h5 + .xmf (ParaView: u, v, velocity, p, liquid fraction every
@@ -15,18 +15,16 @@ Output: out/dam_break/dam_break.h5 + .xmf (ParaView: u, v, velocity, p, liquid f
 """
 from __future__ import annotations
 
-import argparse
 import os
-import sys
 
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "src"))
-
-from cipedem.parallel.grid import Grid                 # noqa: E402
-from cipedem.parallel import boundary as bc            # noqa: E402
-from cipedem.fluid.solver import FluidSolver, WATER, AIR  # noqa: E402
-from cipedem.fluid.diagnostics import FluidStop       # noqa: E402
+import cipedem  # noqa: F401  (initialises PETSc with the command line)
+from cipedem.case import options
+from cipedem.fluid.solver import AIR, WATER, FluidSolver
+from cipedem.fluid.diagnostics import FluidStop
+from cipedem.parallel import boundary as bc
+from cipedem.parallel.grid import Grid
 
 # ---------------------------------------------------------------- parameters
 A = 0.146                 # column width a (m); height 2a
@@ -220,15 +218,15 @@ def rank_fields(n=40, steps=50, ksp_rtol=1e-12, interface="thinc"):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n", type=int, default=80, help="cells per side")
-    ap.add_argument("--t-end", type=float, default=0.4, help="end time (s)")
-    ap.add_argument("--out", default="out/dam_break", help="output directory ('' for none)")
-    ap.add_argument("--log-every", type=int, default=20)
-    ap.add_argument("--no-mass-correction", action="store_true")
-    ap.add_argument("--walls", choices=("freeslip", "noslip"), default="noslip")
-    args, _ = ap.parse_known_args(argv)   # the rest goes to PETSc (-pressure_ksp_type ...)
+    def extra(ap):
+        ap.add_argument("--no-mass-correction", action="store_true")
+        ap.add_argument("--walls", choices=("freeslip", "noslip"), default="noslip")
+
+    args = options(__doc__, argv, extra=extra, name="dam_break", cells=80, end_time=0.4,
+                   output_interval=0.05, log_every=20)
+    args.n, args.t_end, args.out = args.cells, args.end_time, args.output
     res = simulate(n=args.n, t_end=args.t_end, out=args.out or None, log_every=args.log_every,
+                   output_every=args.output_interval,
                    mass_correction=not args.no_mass_correction, walls=args.walls)
     g = res["grid"]
     if g.comm.rank == 0:

@@ -6,22 +6,18 @@ p(y) = p_top + ρ_a g (H_top - h) + ρ_w g (h - y) below the surface.  The C-CUP
 gravity and the pressure gradient on the same faces, so the spurious velocity is set by the
 solver tolerance only.
 
-Run:   mpiexec -n 2 python cases/hydrostatic_tank.py --n 20 --t-end 1.0
+Run:   mpiexec -n 2 python cases/hydrostatic_tank.py --cells 20 --end-time 1.0
        (a few seconds).
 """
 from __future__ import annotations
 
-import argparse
-import os
-import sys
-
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "src"))
-
-from cipedem.parallel.grid import Grid                   # noqa: E402
-from cipedem.parallel import boundary as bc              # noqa: E402
-from cipedem.fluid.solver import FluidSolver, WATER, AIR  # noqa: E402
+import cipedem  # noqa: F401  (initialises PETSc with the command line)
+from cipedem.case import options
+from cipedem.fluid.solver import AIR, WATER, FluidSolver
+from cipedem.parallel import boundary as bc
+from cipedem.parallel.grid import Grid
 
 # ---------------------------------------------------------------- parameters
 WIDTH, HEIGHT, DEPTH = 0.5, 1.0, 0.6
@@ -49,12 +45,9 @@ def simulate(n=20, t_end=1.0, open_top=False, log_every=0):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n", type=int, default=20)
-    ap.add_argument("--t-end", type=float, default=1.0)
-    ap.add_argument("--open-top", action="store_true")
-    args, _ = ap.parse_known_args(argv)
-    r = simulate(args.n, args.t_end, args.open_top, log_every=20)
+    args = options(__doc__, argv, extra=lambda ap: ap.add_argument("--open-top", action="store_true"),
+                   name="hydrostatic_tank", cells=20, end_time=1.0, log_every=20)
+    r = simulate(args.cells, args.end_time, args.open_top, log_every=args.log_every)
     from mpi4py import MPI
     if MPI.COMM_WORLD.rank == 0:
         print(f"{r['steps']} steps: p_bottom - p_top = {r['dp_bottom_top']:.4f} Pa, exact {r['dp_exact']:.4f} Pa "

@@ -2,4 +2,4 @@
 # The main scene on 2 ranks, with all set-up done first (README: "Run the main scene").
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-exec bash "$here/run/case" tracer_swirl -n 2 "$@"
+exec bash "$here/run/case" dam_break -n 2 "$@"

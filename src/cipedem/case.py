@@ -14,8 +14,10 @@ import os
 import sys
 
 
-def options(doc: str, argv=None, **defaults) -> argparse.Namespace:
-    """Parse the shared options; ``defaults`` give the scene's own values (cells, end_time, ...)."""
+def options(doc: str, argv=None, extra=None, **defaults) -> argparse.Namespace:
+    """Parse the shared options; ``defaults`` give the scene's own values (cells, end_time, ...).
+
+    ``extra(parser)`` may add the scene's own options (its variants: STYLE.md §7)."""
     p = argparse.ArgumentParser(description=(doc or "").strip().splitlines()[0] if doc else None,
                                 epilog="Unknown options starting with a single '-' go to PETSc.")
     p.add_argument("--cells", type=int, default=defaults.get("cells", 64),
@@ -31,6 +33,8 @@ def options(doc: str, argv=None, **defaults) -> argparse.Namespace:
     p.add_argument("--log-every", type=int, default=defaults.get("log_every", 0),
                    help="print a diagnostics line every N steps (0: progress line only)")
     p.add_argument("--quiet", action="store_true", help="no progress line")
+    if extra is not None:
+        extra(p)
     args, rest = p.parse_known_args(sys.argv[1:] if argv is None else argv)
     bad = [a for a in rest if a.startswith("--")]
     if bad:
