@@ -1,15 +1,12 @@
 #!/usr/bin/env bash
-# Set up (if needed) and run the test suite (README: "Run the tests").
-#   run/test.sh               default suite (about 10 minutes on 2 cores)
-#   run/test.sh -m slow       the slow validation runs only
-#   run/test.sh -m ""         everything
+# Set up (if needed) and run the whole test suite (README: "Run the tests").
+#   run/test.sh                   everything, the slow validation runs included (about 6 min on 2 cores)
+#   run/test.sh -m "not slow"     skip the slow validation runs (about 3 min)
+#   run/test.sh -m slow           only the slow validation runs
+#   run/test.sh tests/parallel    one folder (any pytest arguments pass through)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$here/run/setup.sh"
 source "$here/run/env.sh"
 cd "$here"
-args=("$@")
-has_m=0
-for a in "${args[@]}"; do [ "$a" = "-m" ] && has_m=1; done
-[ $has_m -eq 1 ] || args=(-m "not slow" "${args[@]}")
-exec python -m pytest -q -ra "${args[@]}"
+exec python -m pytest -q -ra "$@"
