@@ -36,7 +36,7 @@ if not os.path.isdir(VALIDATION):
     VALIDATION = "/work/shared/validation"
 
 
-def build(n=80, ksp_rtol=1e-6, walls="noslip", cfl=0.5, **solver_kw):
+def build(n=80, ksp_rtol=1e-6, walls="noslip", cfl=0.5, proc_sizes=None, **solver_kw):
     """Grid, solver and initial state of the dam break on n x n cells.
 
     Walls are no-slip (``walls='freeslip'`` for the other); the wall boundary layer
@@ -47,7 +47,8 @@ def build(n=80, ksp_rtol=1e-6, walls="noslip", cfl=0.5, **solver_kw):
     """
     wall = bc.NoSlip() if walls == "noslip" else bc.FreeSlip()
     grid = Grid(None, n=(n, n), extent=((0.0, TANK[0]), (0.0, TANK[1])),
-                sides={"left": wall, "right": wall, "bottom": wall, "top": bc.Open()})
+                sides={"left": wall, "right": wall, "bottom": wall, "top": bc.Open()},
+                proc_sizes=tuple(proc_sizes) if proc_sizes else None)
     fs = FluidSolver(grid, liquid=WATER, gas=AIR, gravity=(0.0, -G_ACC), ksp_rtol=ksp_rtol, cfl=cfl,
                      **solver_kw)
     X, Y = grid.cell_centres()
@@ -208,9 +209,10 @@ def _frame(fs, out, t_label):
     plt.close(fig)
 
 
-def rank_fields(n=40, steps=50, ksp_rtol=1e-12, interface="thinc"):
+def rank_fields(n=40, steps=50, ksp_rtol=1e-12, interface="thinc", proc_sizes=None):
     """For the rank-agreement test: gathered fields after ``steps`` steps."""
-    res = simulate(n=n, steps=steps, ksp_rtol=ksp_rtol, frames=(), interface=interface)
+    res = simulate(n=n, steps=steps, ksp_rtol=ksp_rtol, frames=(), interface=interface,
+                   proc_sizes=proc_sizes)
     fs, g = res["solver"], res["grid"]
     g.halo(fs.u.f, fs.v.f)
     return {"u": g.gather(fs.u.f), "v": g.gather(fs.v.f), "p": g.gather(fs.p), "phi_l": g.gather(fs.phi_l),

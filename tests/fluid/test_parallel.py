@@ -9,11 +9,13 @@ import pytest
 from cipedem.testing import run_mpi
 
 
-@pytest.mark.parametrize("interface", ["thinc", "levelset"])
-def test_dam_break_one_vs_two_ranks(interface):
+@pytest.mark.parametrize("interface,proc_sizes", [("thinc", (1, 2)), ("levelset", (1, 2)), ("thinc", (2, 1))])
+def test_dam_break_one_vs_two_ranks(interface, proc_sizes):
+    """Both cuts: across y (ranks stacked) and across x (the open top's kept face row then
+    crosses the rank boundary)."""
     kw = dict(n=40, steps=50, ksp_rtol=1e-12, interface=interface)
     r1 = run_mpi(1, "cases.dam_break:rank_fields", **kw)
-    r2 = run_mpi(2, "cases.dam_break:rank_fields", **kw)
+    r2 = run_mpi(2, "cases.dam_break:rank_fields", proc_sizes=proc_sizes, **kw)
     assert abs(float(r1["t"]) - float(r2["t"])) < 1e-12 * float(r1["t"])
     for k in ("u", "v", "p", "phi_l"):
         rel = np.abs(r1[k] - r2[k]).max() / np.abs(r1[k]).max()

@@ -15,10 +15,12 @@ from ..parallel import boundary as bc
 
 
 def _derivative_rule(rule: bc.Rule, normal: bool) -> bc.Rule:
-    if rule.kind == "periodic":
-        return rule
+    if rule.kind in ("periodic", "keep"):
+        return rule  # a kept boundary node (open side) carries its gradients as unknowns too
     if rule.kind == "copy":
         return bc.Rule("copy")
+    if rule.kind == "value":
+        return bc.Rule("value", 0.0)
     if normal:
         return bc.Rule("odd", 0.0) if rule.kind == "even" else bc.Rule("even")
     return bc.Rule("even") if rule.kind == "even" else bc.Rule("odd", 0.0)

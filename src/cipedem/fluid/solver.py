@@ -33,7 +33,7 @@ viscous and coupling terms are the paper's, only their place in the split moves.
 
 Boundaries come from the grid's sides (no-slip, free-slip, open, inflow, outflow) through
 ghost cells.  On an open top the normal velocity on the boundary face is an unknown (set
-by the atmospheric pressure through (6)), so the solver keeps that face row through halos.
+by the atmospheric pressure through (6)); the grid's `keep` rule carries that face row through halos.
 """
 from __future__ import annotations
 
@@ -127,7 +127,6 @@ class FluidSolver:
         self.wx, self.wy = np.ones(shp), np.ones(shp)   # face weights: 0 = closed by a fixed obstacle
         self.pressure = PressureSolver(g, rtol=ksp_rtol, atol=ksp_atol, pc_lag=pc_lag)
         self.ub, self.vb = np.array(self.u.box), np.array(self.v.box)
-        self._keep_top = self.v.box[1] > g.G + g.nyl   # open top: keep the boundary-face row
         self.t, self.nstep, self.dt = 0.0, 0, None
         # liquid may cross open/inflow/outflow sides: the drift is measured against V0 + inflow
         self._open_boundary = any(isinstance(sd, (bc.Open, bc.Inflow, bc.Outflow)) for sd in g.sides.values())
@@ -206,12 +205,9 @@ class FluidSolver:
 
     # ----------------------------------------------------------------- helpers
     def _halo(self, *fields):
-        """grid.halo, keeping the open-top boundary face of v-located fields (an unknown there)."""
-        g, k = self.grid, self.grid.G + self.grid.nyl
-        keep = [(f, f.a[k].copy()) for f in fields if self._keep_top and f.loc == "y"]
-        g.halo(*fields)
-        for f, row in keep:
-            f.a[k] = row
+        """grid.halo; an open top keeps its boundary face of v (and v's gradients) as unknowns
+        through the 'keep' rule of the parallel layer (cipedem.parallel.boundary)."""
+        self.grid.halo(*fields)
 
     def _properties(self):
         L, Gs, S = self.liquid, self.gas, self.solid

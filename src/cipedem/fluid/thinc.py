@@ -10,7 +10,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..kernels import thinc as tk
-from ..parallel import boundary as bc
 
 
 class VolumeFraction:
@@ -25,22 +24,9 @@ class VolumeFraction:
         self._cc = np.zeros(grid.shape_local)
         self._tmp = np.zeros(grid.shape_local)
         self.nstep = 0
-        # Inflow sides: the ghost cells carry the inflow's own fraction (1 below the depth),
-        # not the odd reflection 2 C_b - C (which would reach 2 next to dry cells).
-        self._inflow = []
-        G = grid.G
-        for side, lo in (("left", True), ("right", False)):
-            sd = grid.sides[side]
-            touches = grid.own[0][0] == 0 if lo else grid.own[0][1] == grid.nx
-            if isinstance(sd, bc.Inflow) and touches:
-                prof = (grid.yc - grid.y0 < sd.depth).astype(float)
-                cols = slice(0, G) if lo else slice(G + grid.nxl, G + grid.nxl + G)
-                self._inflow.append((cols, prof))
-
     def _halo(self):
+        # an inflow side gives the ghosts its own fraction (the 'value' rule), not 2 C_b - C
         self.grid.halo(self.C)
-        for cols, prof in self._inflow:
-            self.C.a[:, cols] = prof[:, None]
 
     @property
     def a(self):
@@ -53,8 +39,7 @@ class VolumeFraction:
     def boundary_inflow(self, u, v, dt):
         """Net liquid volume entering the domain through its boundary over Δt (global sum)."""
         g = self.grid
-        sides = np.array([g.own[0][0] == 0 and not g.periodic[0], g.own[0][1] == g.nx and not g.periodic[0],
-                          g.own[1][0] == 0 and not g.periodic[1], g.own[1][1] == g.ny and not g.periodic[1]])
+        sides = np.array([g.touches(s) for s in ("left", "right", "bottom", "top")])
         return g.sum(tk.boundary_inflow(self.C.a, u, v, dt, g.dx, g.dy, g.G, g.nyl, g.nxl, sides))
 
     def step(self, u, v, dt):
