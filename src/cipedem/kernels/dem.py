@@ -118,6 +118,19 @@ def _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, keys,
 
 
 @njit(cache=True)
+def _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, keys, vals):
+    """Candidates of particle i sorted by partner gid; the buffers grow when they are short.
+    Returns (m, keys, vals) with the (possibly new) buffers."""
+    m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, keys, vals)
+    if m > keys.shape[0]:
+        keys = np.empty(2 * m, np.int64)
+        vals = np.empty(2 * m, np.int64)
+        m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, keys, vals)
+    _sort_by_key(keys, vals, m)
+    return m, keys, vals
+
+
+@njit(cache=True)
 def build_pairs(n, n_total, x, r, gid, skin,
                 ptr, pgid, kind, state, e_n, e_s, L0):
     """Rebuild the pair rows of the owned particles from a cell list.
@@ -160,14 +173,8 @@ def build_pairs(n, n_total, x, r, gid, skin,
     vals = np.empty(64, np.int64)
     m_tot = 0
     for i in range(n):
-        m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order,
-                        keys, vals)
-        if m > keys.shape[0]:
-            keys = np.empty(2 * m, np.int64)
-            vals = np.empty(2 * m, np.int64)
-            m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order,
-                            keys, vals)
-        _sort_by_key(keys, vals, m)
+        m, keys, vals = _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start,
+                                           order, keys, vals)
         if m_tot + m > cap:
             cap = 2 * (m_tot + m)
             cg2 = np.empty(cap, np.int64)
@@ -271,14 +278,8 @@ def create_bonds(n, n_total, x, r, gid, body, bonded, tol):
     w = 0
     for i in range(n):
         if bonded[i]:
-            m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order,
-                            keys, vals)
-            if m > keys.shape[0]:
-                keys = np.empty(2 * m, np.int64)
-                vals = np.empty(2 * m, np.int64)
-                m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order,
-                                keys, vals)
-            _sort_by_key(keys, vals, m)
+            m, keys, vals = _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start,
+                                               order, keys, vals)
             for a in range(m):
                 j = vals[a]
                 if body[j] != body[i] or not bonded[j]:

@@ -56,6 +56,28 @@ def add_constant(a, c, j0, j1, i0, i1):
             a[j, i] += c
 
 
+@nb.njit(cache=True, inline="always")
+def _near_interface(psi0, j, i):
+    """An interface cell: ψ0 changes sign with a neighbour."""
+    p0 = psi0[j, i]
+    return (p0 * psi0[j, i - 1] <= 0.0 or p0 * psi0[j, i + 1] <= 0.0
+            or p0 * psi0[j - 1, i] <= 0.0 or p0 * psi0[j + 1, i] <= 0.0)
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy", inline="always")
+def _subcell_fix(psi, psi0, j, i, dx, dy, dtau, h):
+    """Russo–Smereka update of an interface cell: relax ψ to the distance ψ0/|∇ψ0|, which
+    keeps the zero level where ψ0 put it."""
+    p0, p = psi0[j, i], psi[j, i]
+    gx = max(abs(psi0[j, i + 1] - psi0[j, i - 1]) * 0.5,
+             abs(psi0[j, i + 1] - p0), abs(p0 - psi0[j, i - 1]), 1e-12 * h) / dx
+    gy = max(abs(psi0[j + 1, i] - psi0[j - 1, i]) * 0.5,
+             abs(psi0[j + 1, i] - p0), abs(p0 - psi0[j - 1, i]), 1e-12 * h) / dy
+    dist = p0 / math.sqrt(gx * gx + gy * gy)
+    sgn = 1.0 if p0 > 0.0 else (-1.0 if p0 < 0.0 else 0.0)
+    return p - dtau / h * (sgn * abs(p) - dist)
+
+
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
 def reinit_step(psi, psi0, dx, dy, dtau, j0, j1, i0, i1, out):
     """One explicit reinitialisation sweep (first-order Godunov + Russo–Smereka sub-cell fix)."""
@@ -64,17 +86,8 @@ def reinit_step(psi, psi0, dx, dy, dtau, j0, j1, i0, i1, out):
         for i in range(i0, i1):
             p0 = psi0[j, i]
             p = psi[j, i]
-            # interface cell if ψ0 changes sign with a neighbour
-            near = (p0 * psi0[j, i - 1] <= 0.0 or p0 * psi0[j, i + 1] <= 0.0
-                    or p0 * psi0[j - 1, i] <= 0.0 or p0 * psi0[j + 1, i] <= 0.0)
-            if near:
-                gx = max(abs(psi0[j, i + 1] - psi0[j, i - 1]) * 0.5,
-                         abs(psi0[j, i + 1] - p0), abs(p0 - psi0[j, i - 1]), 1e-12 * h) / dx
-                gy = max(abs(psi0[j + 1, i] - psi0[j - 1, i]) * 0.5,
-                         abs(psi0[j + 1, i] - p0), abs(p0 - psi0[j - 1, i]), 1e-12 * h) / dy
-                dist = p0 / math.sqrt(gx * gx + gy * gy)
-                sgn = 1.0 if p0 > 0.0 else (-1.0 if p0 < 0.0 else 0.0)
-                out[j, i] = p - dtau / h * (sgn * abs(p) - dist)
+            if _near_interface(psi0, j, i):
+                out[j, i] = _subcell_fix(psi, psi0, j, i, dx, dy, dtau, h)
             else:
                 a = (p - psi[j, i - 1]) / dx
                 b = (psi[j, i + 1] - p) / dx
@@ -164,16 +177,8 @@ def reinit_step_eno2(psi, psi0, dx, dy, dtau, j0, j1, i0, i1, out):
         for i in range(i0, i1):
             p0 = psi0[j, i]
             p = psi[j, i]
-            near = (p0 * psi0[j, i - 1] <= 0.0 or p0 * psi0[j, i + 1] <= 0.0
-                    or p0 * psi0[j - 1, i] <= 0.0 or p0 * psi0[j + 1, i] <= 0.0)
-            if near:
-                gx = max(abs(psi0[j, i + 1] - psi0[j, i - 1]) * 0.5,
-                         abs(psi0[j, i + 1] - p0), abs(p0 - psi0[j, i - 1]), 1e-12 * h) / dx
-                gy = max(abs(psi0[j + 1, i] - psi0[j - 1, i]) * 0.5,
-                         abs(psi0[j + 1, i] - p0), abs(p0 - psi0[j - 1, i]), 1e-12 * h) / dy
-                dist = p0 / math.sqrt(gx * gx + gy * gy)
-                sgn = 1.0 if p0 > 0.0 else (-1.0 if p0 < 0.0 else 0.0)
-                out[j, i] = p - dtau / h * (sgn * abs(p) - dist)
+            if _near_interface(psi0, j, i):
+                out[j, i] = _subcell_fix(psi, psi0, j, i, dx, dy, dtau, h)
                 continue
             cxm = (psi[j, i - 2] - 2.0 * psi[j, i - 1] + p) / (dx * dx)
             cx0 = (psi[j, i - 1] - 2.0 * p + psi[j, i + 1]) / (dx * dx)
