@@ -142,6 +142,9 @@ class Simulation:
         if self.progress and self.rank0:
             self._progress(dt if self.step_count else 0.0, _time.perf_counter(), end="\n")
         self.say(f"{self.step_count} steps in {_time.perf_counter() - self.wall['loop']:.2f} s of wall time")
+        if self.writer is not None and self.output_interval is not None and \
+                (not self.writer.records or self.writer.records[-1][0] != self.step_count):
+            self._maybe_output(force=True)  # the end state is always in the output
         if self.checkpoint:
             self.write_checkpoint()
         self.close()

@@ -3,9 +3,12 @@ from __future__ import annotations
 
 import math
 
+from ..errors import SimulationStopped
 
-class FluidStop(RuntimeError):
-    """A run stopped on purpose: NaN, runaway velocity or liquid-volume drift. Output is kept."""
+
+class FluidStop(SimulationStopped):
+    """A run stopped on purpose: NaN, runaway velocity or liquid-volume drift. Output is kept
+    (the driver, :mod:`cipedem.simulation`, writes a last record and closes the file)."""
 
 
 HEADER = ("{:>6} {:>10} {:>9} {:>6} {:>12} {:>12} {:>10} {:>10} {:>9} {:>4} {:>9} {:>10}".format(

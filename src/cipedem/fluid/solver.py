@@ -363,6 +363,29 @@ class FluidSolver:
                 callback(self, d)
         return self.last
 
+    # ------------------------------------------- stage protocol (cipedem.simulation)
+    def dt_limit(self):
+        """The driver's view of :meth:`next_dt` (global)."""
+        return self.next_dt()
+
+    def advance(self, dt):
+        """One fluid step of exactly ``dt`` (FluidStop propagates to the driver)."""
+        self.step(dt)
+
+    def output(self):
+        """(fields, particles, names) for an output record: u, v, p and the interface."""
+        self.grid.halo(self.p, self.phi_s)
+        fields = {"u": self.u.f, "v": self.v.f, "p": self.p, "phi_s": self.phi_s}
+        if self.vof is not None:
+            fields["liquid"] = self.vof.C
+        else:
+            fields["levelset"] = self.ls.psi.f
+        return fields, None
+
+    def diagnostics(self):
+        keys = ("cfl", "drift", "max_div", "ksp_its", "KE")
+        return {k: self.last[k] for k in keys if k in self.last}
+
     def describe(self):
         L, Gs, S = self.liquid, self.gas, self.solid
         if self.vof is not None:
