@@ -20,7 +20,7 @@ from cipedem.simulation import Simulation
 from cipedem.solid import Body, DEMSolver, Material
 
 # ---- parameters (SI)
-args = options(__doc__, name="block_impact", end_time=0.1, output_interval=0.005, log_every=1)
+args = options(__doc__, use=("end_time", "output_interval", "output", "dt", "log_every", "quiet"), name="block_impact", end_time=0.1, output_interval=0.005, log_every=1)
 d = 0.004                                   # disk diameter
 box = ((0.0, 0.6), (0.0, 0.4))
 

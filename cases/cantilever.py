@@ -25,7 +25,7 @@ from cipedem.parallel.particles import ParticleLayer
 from cipedem.solid import Body, DEMSolver, Material
 
 # ---- parameters (SI); the run has two phases of its own, so only --output applies
-args = options(__doc__, name="cantilever")
+args = options(__doc__, use=("output", "quiet"), name="cantilever")
 d, rows, ratio = 0.01, 12, 10.0           # disk diameter, rows, L/H
 E, nu, rho, zeta = 1.0e6, 0.25, 1000.0, 0.05
 h = d * math.sqrt(3.0) / 2.0
@@ -72,7 +72,7 @@ with Writer(f"{args.output}/cantilever.h5", grid) as out:
         delta = tip_deflection()
         s.write(out)
         line = s.log()                                      # collective: every rank
-        if root:
+        if root and not args.quiet:
             print(line, f" tip {delta:.6e} m", flush=True)
         if abs(delta - prev) < 1e-5 * abs(delta):
             break

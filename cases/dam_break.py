@@ -224,7 +224,8 @@ def main(argv=None):
         ap.add_argument("--no-mass-correction", action="store_true")
         ap.add_argument("--walls", choices=("freeslip", "noslip"), default="noslip")
 
-    args = options(__doc__, argv, extra=extra, name="dam_break", cells=80, end_time=0.4,
+    args = options(__doc__, argv, extra=extra, use=("cells", "end_time", "output_interval", "output", "log_every"),
+                   name="dam_break", cells=80, end_time=0.4,
                    output_interval=0.05, log_every=20)
     args.n, args.t_end, args.out = args.cells, args.end_time, args.output
     res = simulate(n=args.n, t_end=args.t_end, out=args.out or None, log_every=args.log_every,

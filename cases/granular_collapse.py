@@ -27,7 +27,7 @@ from cipedem.simulation import Simulation
 from cipedem.solid import Body, DEMSolver, Material, damping_ratio_for_restitution
 
 # ---- parameters (SI)
-args = options(__doc__, name="granular_collapse", end_time=1.0, output_interval=0.05, log_every=1)
+args = options(__doc__, use=("end_time", "output_interval", "output", "dt", "log_every", "quiet"), name="granular_collapse", end_time=1.0, output_interval=0.05, log_every=1)
 d, wide, high = 0.002, 32, 64              # disk diameter, disks across and up the column
 k_n, rho, e, mu = 1.0e6, 2500.0, 0.5, 0.5  # stiffness (N/m per m depth), density, restitution, friction
 W0, H0 = wide * 1.1 * d, high * 1.1 * d    # the random packing spaces centres by 1.1 d

@@ -46,6 +46,7 @@ def simulate(n=20, t_end=1.0, open_top=False, log_every=0):
 
 def main(argv=None):
     args = options(__doc__, argv, extra=lambda ap: ap.add_argument("--open-top", action="store_true"),
+                   use=("cells", "end_time", "log_every"),
                    name="hydrostatic_tank", cells=20, end_time=1.0, log_every=20)
     r = simulate(args.cells, args.end_time, args.open_top, log_every=args.log_every)
     from mpi4py import MPI

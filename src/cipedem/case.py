@@ -14,28 +14,48 @@ import os
 import sys
 
 
-def options(doc: str, argv=None, extra=None, **defaults) -> argparse.Namespace:
+SHARED = ("cells", "end_time", "output_interval", "output", "dt", "checkpoint", "restart", "log_every", "quiet")
+
+
+def options(doc: str, argv=None, extra=None, use=SHARED, **defaults) -> argparse.Namespace:
     """Parse the shared options; ``defaults`` give the scene's own values (cells, end_time, ...).
 
-    ``extra(parser)`` may add the scene's own options (its variants: STYLE.md §7)."""
+    ``use`` names the shared options the scene honours (the others are not offered, so no
+    option is silently ignored); ``extra(parser)`` may add the scene's own options (its
+    variants: STYLE.md §7)."""
+    for u in use:
+        if u not in SHARED:
+            raise ValueError(f"use: unknown shared option {u!r}; known: {SHARED}")
     p = argparse.ArgumentParser(description=(doc or "").strip().splitlines()[0] if doc else None,
                                 epilog="Unknown options starting with a single '-' go to PETSc.")
-    p.add_argument("--cells", type=int, default=defaults.get("cells", 64),
-                   help="cells along the reference direction (the scene sets the aspect)")
-    p.add_argument("--end-time", type=float, default=defaults.get("end_time", 1.0), help="end time (s)")
-    p.add_argument("--output-interval", type=float, default=defaults.get("output_interval", 0.1),
-                   help="time between output records (s)")
-    p.add_argument("--output", default=defaults.get("output", os.path.join("out", defaults.get("name", "case"))),
-                   help="output directory (HDF5 + XDMF, frames)")
-    p.add_argument("--dt", type=float, default=defaults.get("dt"), help="fixed time step (s); default adaptive")
-    p.add_argument("--checkpoint", action="store_true", help="write a checkpoint at the end")
-    p.add_argument("--restart", default=None, help="restart from this checkpoint file")
-    p.add_argument("--log-every", type=int, default=defaults.get("log_every", 0),
-                   help="print a diagnostics line every N steps (0: progress line only)")
-    p.add_argument("--quiet", action="store_true", help="no progress line")
+    if "cells" in use:
+        p.add_argument("--cells", type=int, default=defaults.get("cells", 64),
+                       help="cells along the reference direction (the scene sets the aspect)")
+    if "end_time" in use:
+        p.add_argument("--end-time", type=float, default=defaults.get("end_time", 1.0), help="end time (s)")
+    if "output_interval" in use:
+        p.add_argument("--output-interval", type=float, default=defaults.get("output_interval", 0.1),
+                       help="time between output records (s)")
+    if "output" in use:
+        p.add_argument("--output", default=defaults.get("output", os.path.join("out", defaults.get("name", "case"))),
+                       help="output directory (HDF5 + XDMF, frames)")
+    if "dt" in use:
+        p.add_argument("--dt", type=float, default=defaults.get("dt"), help="fixed time step (s); default adaptive")
+    if "checkpoint" in use:
+        p.add_argument("--checkpoint", action="store_true", help="write a checkpoint at the end")
+    if "restart" in use:
+        p.add_argument("--restart", default=None, help="restart from this checkpoint file")
+    if "log_every" in use:
+        p.add_argument("--log-every", type=int, default=defaults.get("log_every", 0),
+                       help="print a diagnostics line every N steps (0: progress line only)")
+    if "quiet" in use:
+        p.add_argument("--quiet", action="store_true", help="no progress line")
     if extra is not None:
         extra(p)
     args, rest = p.parse_known_args(sys.argv[1:] if argv is None else argv)
+    for name in SHARED:  # the ones not offered keep the scene's default (or None)
+        if not hasattr(args, name):
+            setattr(args, name, defaults.get(name, False if name in ("checkpoint", "quiet") else None))
     bad = [a for a in rest if a.startswith("--")]
     if bad:
         p.error(f"unknown option(s) {bad}; PETSc options take a single dash")
