@@ -78,6 +78,19 @@ def _subcell_fix(psi, psi0, j, i, dx, dy, dtau, h):
     return p - dtau / h * (sgn * abs(p) - dist)
 
 
+@nb.njit(cache=True, fastmath=True, error_model="numpy", inline="always")
+def _godunov(p, p0, a, b, c, d, dtau):
+    """ψ - Δτ S(ψ0)(|∇ψ| - 1) with Godunov's upwind |∇ψ| from the one-sided differences
+    a = D⁻x, b = D⁺x, c = D⁻y, d = D⁺y (Osher & Fedkiw 2003, eq. 7.4)."""
+    if p0 > 0.0:
+        g2 = (max(max(a, 0.0) ** 2, min(b, 0.0) ** 2)
+              + max(max(c, 0.0) ** 2, min(d, 0.0) ** 2))
+        return p - dtau * (math.sqrt(g2) - 1.0)
+    g2 = (max(min(a, 0.0) ** 2, max(b, 0.0) ** 2)
+          + max(min(c, 0.0) ** 2, max(d, 0.0) ** 2))
+    return p + dtau * (math.sqrt(g2) - 1.0)
+
+
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
 def reinit_step(psi, psi0, dx, dy, dtau, j0, j1, i0, i1, out):
     """One explicit reinitialisation sweep (first-order Godunov + Russo–Smereka sub-cell fix)."""
@@ -93,14 +106,7 @@ def reinit_step(psi, psi0, dx, dy, dtau, j0, j1, i0, i1, out):
                 b = (psi[j, i + 1] - p) / dx
                 c = (p - psi[j - 1, i]) / dy
                 d = (psi[j + 1, i] - p) / dy
-                if p0 > 0.0:
-                    g2 = (max(max(a, 0.0) ** 2, min(b, 0.0) ** 2)
-                          + max(max(c, 0.0) ** 2, min(d, 0.0) ** 2))
-                    out[j, i] = p - dtau * (math.sqrt(g2) - 1.0)
-                else:
-                    g2 = (max(min(a, 0.0) ** 2, max(b, 0.0) ** 2)
-                          + max(min(c, 0.0) ** 2, max(d, 0.0) ** 2))
-                    out[j, i] = p + dtau * (math.sqrt(g2) - 1.0)
+                out[j, i] = _godunov(p, p0, a, b, c, d, dtau)
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
@@ -190,11 +196,4 @@ def reinit_step_eno2(psi, psi0, dx, dy, dtau, j0, j1, i0, i1, out):
             b = (psi[j, i + 1] - p) / dx - 0.5 * dx * _minmod(cx0, cxp)
             c = (p - psi[j - 1, i]) / dy + 0.5 * dy * _minmod(cym, cy0)
             d = (psi[j + 1, i] - p) / dy - 0.5 * dy * _minmod(cy0, cyp)
-            if p0 > 0.0:
-                g2 = (max(max(a, 0.0) ** 2, min(b, 0.0) ** 2)
-                      + max(max(c, 0.0) ** 2, min(d, 0.0) ** 2))
-                out[j, i] = p - dtau * (math.sqrt(g2) - 1.0)
-            else:
-                g2 = (max(min(a, 0.0) ** 2, max(b, 0.0) ** 2)
-                      + max(min(c, 0.0) ** 2, max(d, 0.0) ** 2))
-                out[j, i] = p + dtau * (math.sqrt(g2) - 1.0)
+            out[j, i] = _godunov(p, p0, a, b, c, d, dtau)
