@@ -63,7 +63,7 @@ class Simulation:
         self.writer = Writer(output, grid, vectors=vectors) if output else None
         self._next_out = self.t
         self._next_ck = self.t + checkpoint_interval if checkpoint_interval else math.inf
-        self.wall = {"start": _time.perf_counter()}
+        self._t_loop = self._t_sim_loop = self._step_loop = None  # wall clock, time, step at the loop start
         if dt is not None:
             limit = self._dt_limit()
             if dt > limit:
@@ -110,7 +110,7 @@ class Simulation:
 
     def run(self) -> "Simulation":
         self.say(self.describe())
-        self.wall["loop"] = _time.perf_counter()
+        self._t_loop, self._t_sim_loop, self._step_loop = _time.perf_counter(), self.t, self.step_count
         last_print = 0.0
         try:
             self._maybe_output(force=self.t == self._next_out)
@@ -141,22 +141,22 @@ class Simulation:
             raise
         if self.progress and self.rank0:
             self._progress(dt if self.step_count else 0.0, _time.perf_counter(), end="\n")
-        self.say(f"{self.step_count} steps in {_time.perf_counter() - self.wall['loop']:.2f} s of wall time")
+        self.say(f"{self.step_count - self._step_loop} steps in {_time.perf_counter() - self._t_loop:.2f} s of wall time")
         if self.writer is not None and self.output_interval is not None and \
                 (not self.writer.records or self.writer.records[-1][0] != self.step_count):
             self._maybe_output(force=True)  # the end state is always in the output
         if self.checkpoint:
             self.write_checkpoint()
         self.close()
-        self.wall["end"] = _time.perf_counter()
         return self
 
     def _progress(self, dt, now, end=None):
         end = end or ("\r" if self._tty else "\n")
-        el = now - self.wall["loop"]
-        rate = self.step_count / el if el > 0 else 0.0
-        frac = (self.t - 0.0) / self.end_time if self.end_time else 1.0
-        eta = el * (1 - frac) / frac if frac > 0 else math.inf
+        el = now - self._t_loop
+        rate = (self.step_count - self._step_loop) / el if el > 0 else 0.0
+        # ETA from the part run in this loop (a restart starts at its checkpoint's time)
+        done, left = self.t - self._t_sim_loop, self.end_time - self.t
+        eta = el * left / done if done > 0 else math.inf
         print(f"t = {self.t:.5g}/{self.end_time:.5g} s  dt = {dt:.3e} s  step {self.step_count}  "
               f"{rate:.1f} steps/s  ETA {eta:.0f} s   ", end=end, file=self.stream, flush=True)
 

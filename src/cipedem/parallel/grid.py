@@ -335,12 +335,6 @@ class Grid:
             out[bj:bj + blk.shape[0], bi:bi + blk.shape[1]] = blk
         return out
 
-    def scatter(self, f, global_array: np.ndarray) -> None:
-        """Set a field's owned values from a global (ny, nx) array (same on every rank)."""
-        a = f.a if isinstance(f, Field) else f
-        (i0, i1), (j0, j1) = self.own
-        a[self.interior] = global_array[j0:j1, i0:i1]
-
     def cell_centres(self):
         """Meshgrid (X, Y) of the local array's cell centres, ghosts included, shape_local."""
         return np.meshgrid(self.xc, self.yc)
