@@ -1,20 +1,28 @@
-"""Command-line options every case script shares.
+"""What every case script shares: the command line, the driver's settings, the end report.
 
 A case script is a short file with fixed sections (parameters, grid, materials and bodies,
 solver, output, run; STYLE.md §7).  :func:`options` parses the common run controls; every
-argument it does not know (``-pressure_ksp_type gmres``, ``-log_view``...) is left for PETSc,
-which read the whole command line when :mod:`cipedem` was imported.
+argument it does not know that starts with one dash (``-pressure_ksp_type gmres``,
+``-log_view`` ...) is left for PETSc, which read the whole command line when :mod:`cipedem`
+was imported.  :func:`simulation` builds the driver from them and :func:`run` runs it
+(restart, clean stop with a non-zero exit status).  :func:`report` prints the measured
+results and writes them to ``OUTPUT/NAME_results.json`` for scripts and tests.
 
     mpiexec -n 2 python cases/NAME.py --cells 80 --end-time 0.4 -pressure_ksp_rtol 1e-10
 """
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import os
 import sys
 
+SHARED = ("cells", "end_time", "output_interval", "output", "dt", "checkpoint", "checkpoint_interval",
+          "restart", "log_every", "max_steps", "quiet")
 
-SHARED = ("cells", "end_time", "output_interval", "output", "dt", "checkpoint", "restart", "log_every", "quiet")
+#: exit status of a run stopped by one of its limits (NaN, runaway, volume, solver)
+EXIT_STOPPED = 3
 
 
 def options(doc: str, argv=None, extra=None, use=SHARED, **defaults) -> argparse.Namespace:
@@ -24,13 +32,14 @@ def options(doc: str, argv=None, extra=None, use=SHARED, **defaults) -> argparse
     option is silently ignored); ``extra(parser)`` may add the scene's own options (its
     variants: STYLE.md §7).  ``min_cells`` (a default) is the coarsest grid on which the scene
     still has its geometry (e.g. two cells across the dam-break column).  Values that make
-    no sense (no cells, an end time or interval ≤ 0) stop here with the option's name,
-    before any work is done."""
+    no sense (too few cells, an end time or interval ≤ 0 or not finite) stop here with the
+    option's name, before any work is done."""
     for u in use:
         if u not in SHARED:
             raise ValueError(f"use: unknown shared option {u!r}; known: {SHARED}")
     p = argparse.ArgumentParser(description=(doc or "").strip().splitlines()[0] if doc else None,
                                 epilog="Unknown options starting with a single '-' go to PETSc.")
+    name = defaults.get("name", "case")
     if "cells" in use:
         p.add_argument("--cells", type=int, default=defaults.get("cells", 64),
                        help="cells along the reference direction (the scene sets the aspect)")
@@ -40,35 +49,86 @@ def options(doc: str, argv=None, extra=None, use=SHARED, **defaults) -> argparse
         p.add_argument("--output-interval", type=float, default=defaults.get("output_interval", 0.1),
                        help="time between output records (s)")
     if "output" in use:
-        p.add_argument("--output", default=defaults.get("output", os.path.join("out", defaults.get("name", "case"))),
-                       help="output directory (HDF5 + XDMF, frames)")
+        p.add_argument("--output", default=defaults.get("output", os.path.join("out", name)),
+                       help="output directory (HDF5 + XDMF, sensors CSV, frames)")
     if "dt" in use:
         p.add_argument("--dt", type=float, default=defaults.get("dt"), help="fixed time step (s); default adaptive")
     if "checkpoint" in use:
         p.add_argument("--checkpoint", action="store_true", help="write a checkpoint at the end")
+    if "checkpoint_interval" in use:
+        p.add_argument("--checkpoint-interval", type=float, default=None,
+                       help="write a checkpoint every that many seconds of simulated time")
     if "restart" in use:
         p.add_argument("--restart", default=None, help="restart from this checkpoint file")
     if "log_every" in use:
         p.add_argument("--log-every", type=int, default=defaults.get("log_every", 0),
                        help="print a diagnostics line every N steps (0: progress line only)")
+    if "max_steps" in use:
+        p.add_argument("--max-steps", type=int, default=None, help="stop after this many steps")
     if "quiet" in use:
         p.add_argument("--quiet", action="store_true", help="no progress line")
     if extra is not None:
         extra(p)
     args, rest = p.parse_known_args(sys.argv[1:] if argv is None else argv)
-    for name in SHARED:  # the ones not offered keep the scene's default (or None)
-        if not hasattr(args, name):
-            setattr(args, name, defaults.get(name, False if name in ("checkpoint", "quiet") else None))
+    for key in SHARED:  # the ones not offered keep the scene's default (or None)
+        if not hasattr(args, key):
+            setattr(args, key, defaults.get(key, False if key in ("checkpoint", "quiet") else None))
     bad = [a for a in rest if a.startswith("--")]
     if bad:
         p.error(f"unknown option(s) {bad}; PETSc options take a single dash")
     min_cells = int(defaults.get("min_cells", 1))
     if "cells" in use and args.cells < min_cells:
         p.error(f"--cells {args.cells}: this scene needs at least {min_cells} cells")
-    for name, flag in (("end_time", "--end-time"), ("output_interval", "--output-interval"), ("dt", "--dt")):
-        value = getattr(args, name) if name in use else None
-        if value is not None and not value > 0:
-            p.error(f"{flag} {value}: must be > 0")
-    if "log_every" in use and args.log_every < 0:
-        p.error(f"--log-every {args.log_every}: must be >= 0")
+    for key, flag in (("end_time", "--end-time"), ("output_interval", "--output-interval"), ("dt", "--dt"),
+                      ("checkpoint_interval", "--checkpoint-interval")):
+        value = getattr(args, key) if key in use else None
+        if value is not None and not (value > 0 and math.isfinite(value)):
+            p.error(f"{flag} {value}: must be a finite number > 0")
+    for key, flag in (("log_every", "--log-every"), ("max_steps", "--max-steps")):
+        value = getattr(args, key) if key in use else None
+        if value is not None and value < 0:
+            p.error(f"{flag} {value}: must be >= 0")
+    if "output" in use and args.output == "":
+        p.error("--output '': give a directory")
+    args.name = name
     return args
+
+
+def simulation(grid, args, name=None, **kw):
+    """The driver for a case: its stages (``fluid=``, ``solid=``, ``coupling=``, ``passive=``,
+    ``sensors=`` ...) with the run controls from the parsed ``args``."""
+    from .simulation import Simulation
+    params = {k: v for k, v in vars(args).items() if isinstance(v, (int, float, str, bool, type(None)))}
+    return Simulation(grid, end_time=args.end_time, dt=args.dt, output=args.output or None,
+                      name=name or args.name, output_interval=args.output_interval,
+                      checkpoint=bool(args.checkpoint), checkpoint_interval=args.checkpoint_interval,
+                      log_every=args.log_every or 0, progress=not args.quiet, max_steps=args.max_steps,
+                      parameters=params, **kw)
+
+
+def run(sim, args):
+    """Restart if asked, run, and on a stop by a limit exit with status ``EXIT_STOPPED``
+    (the driver has written the last record and printed why)."""
+    from .errors import SimulationStopped
+    if args.restart:
+        sim.restart(args.restart)
+    try:
+        sim.run()
+    except SimulationStopped:
+        sys.stdout.flush()
+        sys.exit(EXIT_STOPPED)
+    return sim
+
+
+def report(sim, **results):
+    """Print ``key = value`` lines of a run's measured results (rank 0) and write them to
+    ``OUTPUT/NAME_results.json``."""
+    clean = {k: (float(v) if hasattr(v, "__float__") and not isinstance(v, (bool, int, str)) else v)
+             for k, v in results.items()}
+    for k, v in clean.items():
+        sim.say(f"result {k} = {v:.6g}" if isinstance(v, float) else f"result {k} = {v}")
+    if sim.output_dir and sim.rank0:
+        os.makedirs(sim.output_dir, exist_ok=True)
+        with open(os.path.join(sim.output_dir, f"{sim.name}_results.json"), "w") as fh:
+            json.dump(clean, fh, indent=1)
+    return clean

@@ -1,73 +1,243 @@
-"""The driver: time loop, output, checkpoints, the progress line and clean stops.
+"""The driver: the one time loop of cipedem, its clock, output, sensors, checkpoints and stops.
 
-A :class:`Simulation` runs a list of *stages* on one grid.  A stage is any object with
+A :class:`Simulation` holds the stages of a scene (:mod:`cipedem.stage`): the fluid, the
+EDEM solid, the grid's solid phase (none, a fixed obstacle, or the coupling of the two), and
+passive stages (tracers).  It owns time and step count, picks Δt from the stages' limits,
+runs :meth:`Simulation.step` (Fig. 3 of the paper), and after each step checks the stages,
+samples the sensors, writes output records and checkpoints, and prints the diagnostics and
+progress lines.  An absent stage is a null object whose calls cost nothing (DESIGN.md §4.3).
 
-``advance(dt)``               advance its state by dt (a stage that needs the time keeps it)
-``dt_limit() -> float``       (optional) its largest stable Δt, already reduced over ranks
-``restarted(t)``              (optional) told the time after a restart from a checkpoint
-``output() -> (fields, particles, names)``  (optional) what the output file gets
-``state() -> (fields, particles)``          (optional) complete state for checkpoints
-``diagnostics() -> dict``     (optional) numbers for the log
-``check()``                   (optional) raise :class:`SimulationStopped` when the run went wrong
-``describe() -> str``         (optional) one line for the log: what the stage runs
-
-The stages run in the order given; a coupled scene puts its own :meth:`step` (Fig. 3 of the
-paper) in a subclass.  A run that stops on :class:`SimulationStopped` writes one last
-output record and closes the file before the error propagates, so the output so far stays
-readable; the message says why it stopped.
+Records, sensor samples and the end land exactly on their times: the step that would pass
+one is shortened to end on it (the summary says how many were).  A run that stops on
+:class:`~cipedem.errors.SimulationStopped` writes one last record, closes its files and
+re-raises, so the output so far stays readable; the message says why and when.
 """
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import sys
 import time as _time
-from typing import Optional, Sequence
+from typing import Dict, Iterable, Optional, Sequence
 
 from .errors import SimulationStopped
-from .io import Writer, write_checkpoint
+from .io import Writer, read_checkpoint, write_checkpoint
+from .stage import NO_FLUID, NO_SOLID, NO_SOLID_STAGE, Record, State
+
+
+def _close_to(a: float, b: float) -> bool:
+    return math.isfinite(a) and math.isfinite(b) and abs(a - b) <= 1e-12 * max(1.0, abs(a), abs(b))
+
+
+class Schedule:
+    """Times ``origin + k · interval`` (k = 1, 2, ...), computed from k, never accumulated, so a
+    record asked every 0.05 s lands on 0.05, 0.1, 0.15 s to round-off."""
+
+    def __init__(self, origin: float, interval: Optional[float], t: float):
+        self.start, self.interval, self.k = float(origin), interval, 1
+        self.advance_past(t)
+
+    def next(self) -> float:
+        return math.inf if not self.interval else self.start + self.k * self.interval
+
+    def due(self, t: float) -> bool:
+        n = self.next()
+        return n <= t or _close_to(n, t)
+
+    def advance_past(self, t: float) -> None:
+        while self.interval and self.due(t):
+            self.k += 1
 
 
 class Simulation:
-    """Time loop over ``stages`` from ``t_start`` to ``end_time`` (s).
+    """Time loop of one scene from ``t_start`` to ``end_time`` (s).
 
-    ``dt`` fixes the time step (checked against the stages' limits); by default Δt is the
-    smallest stage limit times ``dt_safety``, capped so output times are hit exactly.
-    ``output`` is the HDF5 path (``None``: no output); ``output_interval`` in s.
-    ``checkpoint`` is a path written at the end (and every ``checkpoint_interval`` s).
+    Parameters
+    ----------
+    grid : the Eulerian grid (its communicator is the run's)
+    fluid : a :class:`~cipedem.stage.FluidStage` (CIP-CUP), or None
+    solid : the EDEM stage (a :class:`~cipedem.stage.WholeStage` sub-stepping inside), or None
+    coupling : the grid's solid phase built on the two (:mod:`cipedem.coupling`), or None
+        (then the fluid's own, e.g. a fixed obstacle)
+    passive : further whole stages advanced after the fluid (tracers)
+    dt : a fixed Δt (checked against the stages' limits); default: the smallest limit
+    output : output directory (None: no files); ``name``: the files' stem
+    output_interval : time between output records (s); None: first and last state only
+    sensors : :mod:`cipedem.sensors` objects sampled after every step (or at their interval)
+        and written to ``output/NAME.csv`` per sensor
+    checkpoint_interval : time between checkpoints (s); ``checkpoint``: write one at the end
+    log_every : a diagnostics line every that many steps (0: none)
+    parameters : the scene's parameters (dict), kept for the output's metadata
     """
 
-    def __init__(self, grid, stages: Sequence, end_time: float, output: Optional[str] = None,
-                 output_interval: Optional[float] = None, dt: Optional[float] = None,
-                 checkpoint: Optional[str] = None, checkpoint_interval: Optional[float] = None,
-                 log_every: int = 0, progress: bool = True, t_start: float = 0.0, step: int = 0,
-                 vectors=None, max_steps: int = 10 ** 9, stream=None):
+    def __init__(self, grid, *, end_time: float, fluid=None, solid=None, coupling=None,
+                 passive: Sequence = (), dt: Optional[float] = None, output: Optional[str] = None,
+                 name: str = "run", output_interval: Optional[float] = None, sensors: Sequence = (),
+                 checkpoint: bool = False, checkpoint_interval: Optional[float] = None,
+                 log_every: int = 0, progress: bool = True, t_start: float = 0.0,
+                 max_steps: Optional[int] = None, stream=None, vectors=None,
+                 parameters: Optional[dict] = None):
         if not end_time > t_start:
             raise ValueError(f"end_time must be > t_start = {t_start}, got {end_time}")
-        if output_interval is not None and not output_interval > 0:
-            raise ValueError(f"output_interval must be > 0, got {output_interval}")
-        if dt is not None and not dt > 0:
-            raise ValueError(f"dt must be > 0, got {dt}")
-        self.grid, self.stages = grid, list(stages)
-        self.t, self.step_count, self.end_time = float(t_start), int(step), float(end_time)
-        self.dt_fixed = dt
-        self.output_interval = output_interval
-        self.checkpoint, self.checkpoint_interval = checkpoint, checkpoint_interval
-        self.log_every, self.progress, self.max_steps = int(log_every), bool(progress), int(max_steps)
+        for label, value in (("output_interval", output_interval), ("checkpoint_interval", checkpoint_interval),
+                             ("dt", dt)):
+            if value is not None and not value > 0:
+                raise ValueError(f"{label} must be > 0, got {value}")
+        self.grid = grid
+        self.fluid = fluid if fluid is not None else NO_FLUID
+        self.solid = solid if solid is not None else NO_SOLID_STAGE
+        self.coupling = coupling if coupling is not None else getattr(self.fluid, "solid_phase", NO_SOLID)
+        self.passive = list(passive)
+        self.stages = [s for s in (fluid, solid, coupling, *self.passive) if s is not None]
+        self.t, self.step_count, self.end_time = float(t_start), 0, float(end_time)
+        self.dt_fixed, self.max_steps = dt, max_steps
+        self.name, self.output_dir, self.parameters = name, output, dict(parameters or {})
+        self.output_interval, self.sensors = output_interval, list(sensors)
+        self.checkpoint, self.checkpoint_interval = bool(checkpoint), checkpoint_interval
+        self.log_every, self.progress = int(log_every), bool(progress)
         self.rank0 = grid.comm.rank == 0
         self.stream = stream or sys.stderr
-        # On a terminal the progress line rewrites itself; in a log file it is a line
-        # every 10 s instead.
+        # On a terminal the progress line rewrites itself; in a log file it is a line every 10 s.
         self._tty = bool(getattr(self.stream, "isatty", lambda: False)())
         self._progress_every = 2.0 if self._tty else 10.0
-        self.writer = Writer(output, grid, vectors=vectors) if output else None
-        self._next_out = self.t
-        self._next_ck = self.t + checkpoint_interval if checkpoint_interval else math.inf
-        self._t_loop = self._t_sim_loop = self._step_loop = None  # wall clock, time, step at the loop start
+        self.timers: Dict[str, float] = {}
+        self.shortened = 0
+        self.last_dt = 0.0
+        self._vectors = vectors
+        self.writer = None
+        self.series = {s.name: [] for s in self.sensors}   # rows (t, step, values...) per sensor
+        self.t_origin = self.t
+        self._schedules()
         if dt is not None:
-            limit = self._dt_limit()
+            limit, who = self._dt_limit()
             if dt > limit:
-                raise ValueError(f"dt = {dt:.4g} s is above the stability limit {limit:.4g} s of the stages")
+                raise ValueError(f"dt = {dt:.4g} s is above the stability limit {limit:.4g} s of the {who} stage")
+
+    def _schedules(self):
+        t0, t = self.t_origin, self.t
+        self._out = Schedule(t0, self.output_interval, t)
+        self._ck = Schedule(t0, self.checkpoint_interval, t)
+        self._sensor_due = [Schedule(t0, getattr(s, "interval", None), t) for s in self.sensors]
+
+    # --------------------------------------------------------------- the step
+    @contextlib.contextmanager
+    def _timed(self, part: str):
+        t0 = _time.perf_counter()
+        try:
+            yield
+        finally:
+            self.timers[part] = self.timers.get(part, 0.0) + _time.perf_counter() - t0
+
+    def step(self, dt: float) -> None:
+        """One time step in the order of Fig. 3 of the paper (DESIGN.md §2.4)."""
+        edem, fluid, solid_phase, timed = self.solid, self.fluid, self.coupling, self._timed
+        with timed("EDEM"):
+            edem.advance(dt)                           # (1) N_d EDEM sub-steps with the fluid force (36), eq. (40)
+        with timed("advection"):
+            fluid.advect(dt)                           # (2) CIP advection of u, v (1) and of the liquid (3)
+        with timed("coupling"):
+            solid_phase.redefine(fluid)                # (3) φ_s, ρ_s and ū_d from the particles (33)
+        with timed("forces"):
+            fluid.explicit_forces(dt)                  #     viscous stress (7) and gravity: u**
+        with timed("coupling"):
+            solid_phase.correct_momentum(fluid, dt)    # (34)-(35) the solid's share of u** from ū_d
+        with timed("pressure"):
+            fluid.pressure(dt, solid_phase)            # (4) pressure equation (6) on ρ*, projection
+        with timed("coupling"):
+            solid_phase.exchange(fluid, dt)            # (36) the fluid force on the particles
+        with timed("fluid"):
+            fluid.finish(dt)                           # (5) gradient correction, diagnostics
+        for stage in self.passive:
+            with timed(stage.name):
+                stage.advance(dt)
+
+    # ---------------------------------------------------------------- time step
+    def _dt_limit(self):
+        limit, who = math.inf, None
+        for s in self.stages:
+            lim = s.dt_limit()
+            if lim < limit:
+                limit, who = lim, s.name
+        return limit, who
+
+    def next_dt(self) -> float:
+        """Δt for the coming step: the stages' smallest limit (or the fixed dt), shortened to end
+        on the next output, sensor or end time."""
+        limit, who = self._dt_limit()
+        if self.dt_fixed is not None:
+            if self.dt_fixed > limit * (1 + 1e-12):
+                raise SimulationStopped(f"dt = {self.dt_fixed:.4g} s exceeds the current stability limit "
+                                        f"{limit:.4g} s of the {who} stage")
+            dt = self.dt_fixed
+        else:
+            dt = limit
+        if not math.isfinite(dt):
+            raise ValueError("no stage limits the time step: give dt")
+        if not dt > 0:
+            raise SimulationStopped(f"the {who} stage limits the time step to {dt:.3g} s")
+        target = min([self.end_time, self._out.next()] + [s.next() for s in self._sensor_due])
+        if self.t + dt >= target - 1e-12 * max(1.0, abs(target)):
+            if target - self.t < dt * (1 - 1e-12) and target != self.end_time:
+                self.shortened += 1
+            dt = target - self.t
+        elif self.t + 2 * dt > target:
+            dt = 0.5 * (target - self.t)   # two even steps instead of a sliver
+            self.shortened += 1
+        if not self.t + dt > self.t:
+            raise SimulationStopped(f"the time step {dt:.3g} s no longer advances t = {self.t:.17g} s")
+        return dt
+
+    # --------------------------------------------------------------- the loop
+    def run(self) -> "Simulation":
+        """Run to the end time; returns self.  Raises SimulationStopped (after writing the
+        last record) if a stage reports that the run went wrong."""
+        self.say(self.describe())
+        self._open_output()
+        t_loop, t_sim0, step0 = _time.perf_counter(), self.t, self.step_count
+        last_print = 0.0
+        try:
+            if self.step_count == 0:
+                self._record()
+            self._sample()
+            while not (self.t >= self.end_time or _close_to(self.t, self.end_time)):
+                if self.max_steps is not None and self.step_count >= self.max_steps:
+                    break
+                dt = self.next_dt()
+                self.step(dt)
+                self.t += dt
+                self.step_count += 1
+                self.last_dt = dt
+                for s in self.stages:
+                    s.check()
+                self._sample()
+                if self._out.due(self.t):
+                    self._record()
+                if self._ck.due(self.t):
+                    self.write_checkpoint()
+                    self._ck.advance_past(self.t)
+                if self.log_every and self.step_count % self.log_every == 0:
+                    self.say(self.diagnostics_line())
+                now = _time.perf_counter()
+                if self.progress and self.rank0 and now - last_print > self._progress_every:
+                    last_print = now
+                    self._progress(now - t_loop, self.t - t_sim0, self.step_count - step0)
+        except SimulationStopped as err:
+            self.say(f"\nstopped at t = {self.t:.6g} s, step {self.step_count}: {err}")
+            try:
+                self._record()
+            finally:
+                self.close()
+            raise
+        wall = _time.perf_counter() - t_loop
+        if self.progress and self.rank0:
+            self._progress(wall, self.t - t_sim0, self.step_count - step0, end="\n")
+        self._record()   # the end state is always in the output
+        if self.checkpoint:
+            self.write_checkpoint()
+        self.close()
+        self.say(self.summary(wall, self.step_count - step0))
+        return self
 
     # --------------------------------------------------------------- logging
     def say(self, msg: str) -> None:
@@ -80,139 +250,142 @@ class Simulation:
     def describe(self) -> str:
         lines = [self.grid.describe()]
         for s in self.stages:
-            lines.append("  stage " + (s.describe() if hasattr(s, "describe") else type(s).__name__))
+            lines.append(f"  stage {s.name}: {s.describe()}")
+        skipped = [label for label, s in (("fluid", self.fluid), ("EDEM", self.solid), ("coupling", self.coupling))
+                   if s in (NO_FLUID, NO_SOLID_STAGE, NO_SOLID)]
+        if skipped:
+            lines.append("  not run (absent from the scene): " + ", ".join(skipped))
         return "\n".join(lines)
 
-    # ------------------------------------------------------------ time loop
-    def _dt_limit(self) -> float:
-        lims = [s.dt_limit() for s in self.stages if hasattr(s, "dt_limit")]
-        return min(lims) if lims else math.inf
-
-    def next_dt(self) -> float:
-        limit = self._dt_limit()
-        dt = self.dt_fixed if self.dt_fixed is not None else limit
-        if self.dt_fixed is not None and dt > limit * (1 + 1e-12):
-            raise SimulationStopped(f"dt = {dt:.4g} s exceeds the current stability limit {limit:.4g} s at t = {self.t:.6g} s")
-        if not math.isfinite(dt):
-            raise ValueError("no stage limits the time step: give dt")
-        # land exactly on output times and the end time
-        target = min(self.end_time, self._next_out if self._next_out > self.t else math.inf)
-        if self.t + dt >= target - 1e-12 * max(1.0, abs(target)):
-            dt = target - self.t
-        elif self.t + 2 * dt > target:
-            dt = 0.5 * (target - self.t)  # two even steps instead of a sliver
-        return dt
-
-    def step(self, dt: float) -> None:
-        """One step: every stage in order."""
+    def diagnostics(self) -> dict:
+        """Driver and stage numbers of the last step (collective: every rank calls it)."""
+        d = {"step": self.step_count, "t": self.t, "dt": self.last_dt}
         for s in self.stages:
-            s.advance(dt)
+            d.update(s.diagnostics())
+        return d
 
-    def run(self) -> "Simulation":
-        self.say(self.describe())
-        self._t_loop, self._t_sim_loop, self._step_loop = _time.perf_counter(), self.t, self.step_count
-        last_print = 0.0
-        try:
-            self._maybe_output(force=self.t == self._next_out)
-            while self.t < self.end_time - 1e-12 * max(1.0, self.end_time) and self.step_count < self.max_steps:
-                dt = self.next_dt()
-                self.step(dt)
-                self.t += dt
-                self.step_count += 1
-                for s in self.stages:
-                    if hasattr(s, "check"):
-                        s.check()
-                self._maybe_output()
-                if self.t >= self._next_ck:
-                    self.write_checkpoint()
-                    self._next_ck += self.checkpoint_interval
-                if self.log_every and self.step_count % self.log_every == 0:
-                    self.say(self._diag_line(dt))
-                now = _time.perf_counter()
-                if self.progress and self.rank0 and now - last_print > self._progress_every:
-                    last_print = now
-                    self._progress(dt, now)
-        except SimulationStopped as err:
-            self.say(f"\nstopped at t = {self.t:.6g} s, step {self.step_count}: {err}")
-            try:
-                self._maybe_output(force=True)
-            finally:
-                self.close()
-            raise
-        if self.progress and self.rank0:
-            self._progress(dt if self.step_count else 0.0, _time.perf_counter(), end="\n")
-        self.say(f"{self.step_count - self._step_loop} steps in {_time.perf_counter() - self._t_loop:.2f} s of wall time")
-        if self.writer is not None and self.output_interval is not None and \
-                (not self.writer.records or self.writer.records[-1][0] != self.step_count):
-            self._maybe_output(force=True)  # the end state is always in the output
-        if self.checkpoint:
-            self.write_checkpoint()
-        self.close()
-        return self
-
-    def _progress(self, dt, now, end=None):
-        end = end or ("\r" if self._tty else "\n")
-        el = now - self._t_loop
-        rate = (self.step_count - self._step_loop) / el if el > 0 else 0.0
-        # ETA from the part run in this loop (a restart starts at its checkpoint's time)
-        done, left = self.t - self._t_sim_loop, self.end_time - self.t
-        eta = el * left / done if done > 0 else math.inf
-        print(f"t = {self.t:.5g}/{self.end_time:.5g} s  dt = {dt:.3e} s  step {self.step_count}  "
-              f"{rate:.1f} steps/s  ETA {eta:.0f} s   ", end=end, file=self.stream, flush=True)
-
-    def _diag_line(self, dt) -> str:
-        parts = [f"step {self.step_count}", f"t={self.t:.6g}", f"dt={dt:.3e}"]
-        for s in self.stages:
-            if hasattr(s, "diagnostics"):
-                for k, v in s.diagnostics().items():
-                    parts.append(f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}")
+    def diagnostics_line(self) -> str:
+        """``key=value`` pairs, parseable (tests compare them with a stored reference log)."""
+        parts = []
+        for k, v in self.diagnostics().items():
+            parts.append(f"{k}={v:.9g}" if isinstance(v, float) else f"{k}={v}")
         return "  ".join(parts)
 
-    # --------------------------------------------------------------- output
-    def _collect(self, method):
-        fields, particles, names = {}, None, None
-        for s in self.stages:
-            if hasattr(s, method):
-                got = getattr(s, method)()
-                f, p = got[0], got[1]
-                fields.update(f or {})
-                if p is not None:
-                    particles = p
-                    names = got[2] if len(got) > 2 else None
-        return fields, particles, names
+    def _progress(self, wall, done, steps, end=None):
+        end = end or ("\r" if self._tty else "\n")
+        rate = steps / wall if wall > 0 else 0.0
+        left = self.end_time - self.t
+        eta = wall * left / done if done > 0 else math.inf
+        print(f"t = {self.t:.5g}/{self.end_time:.5g} s  dt = {self.last_dt:.3e} s  step {self.step_count}  "
+              f"{rate:.1f} steps/s  ETA {eta:.0f} s   ", end=end, file=self.stream, flush=True)
 
-    def _maybe_output(self, force=False):
-        if self.writer is None or self.output_interval is None:
+    def summary(self, wall: float, steps: int) -> str:
+        total = sum(self.timers.values()) or 1.0
+        parts = ", ".join(f"{k} {100 * v / total:.0f} %" for k, v in self.timers.items() if v > 1e-3 * total)
+        line = f"{steps} steps in {wall:.2f} s of wall time ({parts})"
+        if self.shortened:
+            line += f"; {self.shortened} steps shortened to land on output, sensor or end times"
+        return line
+
+    # ---------------------------------------------------------------- output
+    def _open_output(self):
+        if self.output_dir and self.writer is None:
+            path = os.path.join(self.output_dir, f"{self.name}.h5")
+            self.writer = Writer(path, self.grid, vectors=self._vectors)
+
+    def _collect(self) -> Record:
+        rec = Record(fields={})
+        for s in self.stages:
+            r = s.output()
+            rec.fields.update(r.fields)
+            if r.particles is not None:
+                rec.particles, rec.particle_fields = r.particles, r.particle_fields
+        return rec
+
+    def _record(self) -> None:
+        """Write an output record of the current state (once per step: a step already
+        written is skipped)."""
+        if self.writer is not None and not (self.writer.records and self.writer.records[-1][0] == self.step_count):
+            rec = self._collect()
+            self.writer.write(self.step_count, self.t, rec.fields, rec.particles,
+                              rec.particle_fields or None)
+        self._out.advance_past(self.t)
+
+    def _sample(self) -> None:
+        for sensor, sched in zip(self.sensors, self._sensor_due):
+            if sched.interval is None or sched.due(self.t) or self.step_count == 0:
+                row = (self.t, self.step_count, *[float(x) for x in sensor.sample()])
+                self.series[sensor.name].append(row)
+                sched.advance_past(self.t)
+
+    def sensor_table(self, name: str):
+        """The samples of sensor ``name`` as ``{column: numpy array}`` (t and step first)."""
+        import numpy as np
+        sensor = next(s for s in self.sensors if s.name == name)
+        rows = np.array(self.series[name], dtype=float).reshape(-1, 2 + len(sensor.columns))
+        cols = ("t", "step") + tuple(sensor.columns)
+        return {c: rows[:, k] for k, c in enumerate(cols)}
+
+    def _write_sensors(self) -> None:
+        if not (self.output_dir and self.rank0):
             return
-        if force or self.t >= self._next_out - 1e-12 * max(1.0, abs(self._next_out)):
-            fields, particles, names = self._collect("output")
-            self.writer.write(self.step_count, self.t, fields, particles, names)
-            while self._next_out <= self.t + 1e-12 * max(1.0, abs(self.t)):
-                self._next_out += self.output_interval
+        for s in self.sensors:
+            path = os.path.join(self.output_dir, f"{s.name}.csv")
+            with open(path + ".tmp", "w") as fh:
+                fh.write(",".join(("t", "step") + tuple(s.columns)) + "\n")
+                for row in self.series[s.name]:
+                    fh.write(",".join(f"{v:.12g}" for v in row) + "\n")
+            os.replace(path + ".tmp", path)
 
-    def write_checkpoint(self, path: Optional[str] = None) -> str:
-        path = path or self.checkpoint
-        fields, particles, _ = self._collect("state" if any(hasattr(s, "state") for s in self.stages) else "output")
-        write_checkpoint(path, self.grid, fields, particles, self.t, self.step_count)
-        return path
-
-    def restart(self, path: str) -> "Simulation":
-        """Restore the stages' state, the time and the step counter from a checkpoint."""
-        from .io import read_checkpoint
-        fields, particles, _ = self._collect("state" if any(hasattr(s, "state") for s in self.stages) else "output")
-        self.t, self.step_count = read_checkpoint(path, self.grid, fields, particles)
-        self._next_out = self.t
-        if self.output_interval:
-            # the record at the restart time was written by the first run
-            self._next_out = self.t + self.output_interval
-        if self.checkpoint_interval:
-            self._next_ck = self.t + self.checkpoint_interval
-        for s in self.stages:
-            if hasattr(s, "restarted"):
-                s.restarted(self.t)
-        return self
-
-    def close(self):
+    def close(self) -> None:
+        self._write_sensors()
         if self.writer is not None:
             self.writer.close()
             self.writer = None
+
+    # ------------------------------------------------------------ checkpoints
+    def _states(self) -> Dict[str, State]:
+        return {s.name: s.state() for s in self.stages}
+
+    @staticmethod
+    def _flatten(states: Dict[str, State]):
+        fields, particles, scalars = {}, None, {}
+        for name, st in states.items():
+            for k, f in st.fields.items():
+                fields[f"{name}/{k}"] = f
+            if st.particles is not None:
+                particles = st.particles
+            for k, v in st.scalars.items():
+                scalars[f"{name}/{k}"] = v
+        return fields, particles, scalars
+
+    def checkpoint_path(self) -> str:
+        return os.path.join(self.output_dir or ".", f"{self.name}_checkpoint.h5")
+
+    def write_checkpoint(self, path: Optional[str] = None) -> str:
+        """Write every stage's complete state, the clock and the sensors' schedules; the file
+        is written beside the target and renamed, so a kill mid-write keeps the old one."""
+        path = path or self.checkpoint_path()
+        fields, particles, scalars = self._flatten(self._states())
+        scalars.update({"driver/shortened": self.shortened, "driver/last_dt": self.last_dt,
+                        "driver/t_origin": self.t_origin})
+        tmp = path + ".tmp"
+        write_checkpoint(tmp, self.grid, fields, particles, self.t, self.step_count, extra=scalars)
+        if self.rank0:
+            os.replace(tmp, path)
+        self.grid.comm.Barrier()
+        return path
+
+    def restart(self, path: str) -> "Simulation":
+        """Restore every stage's state, the time and the step count from a checkpoint."""
+        states = self._states()
+        fields, particles, _ = self._flatten(states)
+        self.t, self.step_count, scalars = read_checkpoint(path, self.grid, fields, particles, with_attrs=True)
+        for name, st in states.items():
+            mine = {k.split("/", 1)[1]: v for k, v in scalars.items() if k.startswith(name + "/")}
+            next(s for s in self.stages if s.name == name).restore(mine)
+        self.shortened = int(scalars.get("driver/shortened", 0))
+        self.last_dt = float(scalars.get("driver/last_dt", 0.0))
+        self.t_origin = float(scalars.get("driver/t_origin", 0.0))
+        self._schedules()
+        return self

@@ -7,38 +7,56 @@ options database says otherwise (``-pressure_ksp_type gmres -pressure_pc_type ga
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from petsc4py import PETSc
 
-from ..kernels import pressure as pk
-from ..parallel import boundary as bc
+from ..kernels import pressure as pressure_kernels
+from ..parallel import boundary
 
 SIDE_ORDER = ("left", "right", "bottom", "top")
+
+
+@dataclass(frozen=True)
+class PressureSettings:
+    """Krylov tolerances of the pressure solve (relative ``rtol``, absolute ``atol``,
+    ``max_it`` iterations) and ``pc_lag``: rebuild the AMG hierarchy every that many steps.
+    Any ``-pressure_ksp_*`` / ``-pressure_pc_*`` PETSc option overrides them."""
+    rtol: float = 1e-8
+    atol: float = 1e-12
+    max_it: int = 500
+    pc_lag: int = 1
+
+    def __post_init__(self):
+        if not (self.rtol > 0 and self.atol >= 0):
+            raise ValueError(f"PressureSettings: rtol must be > 0 and atol >= 0, got {self.rtol}, {self.atol}")
+        if not (self.max_it >= 1 and self.pc_lag >= 1):
+            raise ValueError(f"PressureSettings: max_it and pc_lag must be >= 1, got {self.max_it}, {self.pc_lag}")
 
 
 class PressureSolver:
     """Assembles and solves (6) for the cell-centred pressure of ``grid``.
 
-    ``pc_lag`` (or the option ``-pressure_pc_lag``): rebuild the preconditioner every that
-    many steps.  ``rules``: the pressure field's ghost rules per side (default those the
-    grid's sides give a 'p' field); an 'odd' side is a Dirichlet side of the matrix with the
-    rule's value, so the matrix and the field's ghosts always agree.
+    ``settings``: :class:`PressureSettings` (``-pressure_pc_lag`` overrides its ``pc_lag``).
+    ``rules``: the pressure field's ghost rules per side (default those the grid's sides
+    give a 'p' field); an 'odd' side is a Dirichlet side of the matrix with the rule's
+    value, so the matrix and the field's ghosts always agree.
     """
 
-    def __init__(self, grid, prefix="pressure_", rtol=1e-8, atol=1e-10, max_it=500, pc_lag=1, rules=None):
-        if rtol <= 0 or atol < 0:
-            raise ValueError("rtol must be > 0 and atol >= 0")
+    def __init__(self, grid, prefix="pressure_", settings: PressureSettings = PressureSettings(), rules=None):
+        rtol, atol, max_it, pc_lag = settings.rtol, settings.atol, settings.max_it, settings.pc_lag
         self.grid = grid
         G = grid.G
         if rules is None:
-            rules = {s: bc.rule_for(s, grid.sides[s], "p", "c") for s in SIDE_ORDER}
+            rules = {s: boundary.rule_for(s, grid.sides[s], "p", "c") for s in SIDE_ORDER}
         fixed = [s for s in SIDE_ORDER if rules[s].kind == "odd"]
         for s in fixed:
             if callable(rules[s].value):
                 raise ValueError(f"pressure on the {s} side must be a constant, got {rules[s].value!r}")
         self.dirichlet = np.array([s in fixed for s in SIDE_ORDER], dtype=np.bool_)
         self.p_bound = np.array([float(rules[s].value) if s in fixed else 0.0 for s in SIDE_ORDER])
-        self.indptr, self.cols = pk.csr_pattern(grid.global_index, G, grid.nyl, grid.nxl)
+        self.indptr, self.cols = pressure_kernels.csr_pattern(grid.global_index, G, grid.nyl, grid.nxl)
         self.vals = np.zeros(self.cols.shape[0])
         n = grid.nxl * grid.nyl
         N = grid.nx * grid.ny
@@ -71,6 +89,7 @@ class PressureSolver:
         # and the stale hierarchy stays an SPD preconditioner for CG (a few more iterations).
         self.pc_lag = max(1, int(opts.getInt(prefix + "pc_lag", pc_lag)))
         self.nassembly = 0
+        self._no_source = np.zeros((1, 1))
         self.iterations = 0
         self.total_iterations = 0
         self.residual = 0.0
@@ -86,18 +105,21 @@ class PressureSolver:
             if not hasattr(self, "_ones"):
                 self._ones = np.ones(g.shape_local)
             wx = wy = self._ones
-        pk.assemble_values(rho, kinv, wx, wy, g.global_index, g.G, g.nyl, g.nxl, g.dx, g.dy, dt,
+        pressure_kernels.assemble_values(rho, kinv, wx, wy, g.global_index, g.G, g.nyl, g.nxl, g.dx, g.dy, dt,
                            self.dirichlet, self.vals)
         self.A.setValuesCSR(self.indptr, self.cols, self.vals)
         self.A.assemble()
         self.ksp.getPC().setReusePreconditioner(self.nassembly % self.pc_lag != 0)
         self.nassembly += 1
 
-    def set_rhs(self, p_old, kinv, rho, u, v, dt):
+    def set_rhs(self, p_old, kinv, rho, u, v, dt, source=None):
+        """Right-hand side of (6); ``source``: the divergence to leave per cell (or None)."""
         g = self.grid
         b = self.b.getArray()
-        pk.rhs_values(p_old, kinv, rho, u, v, g.global_index, g.G, g.nyl, g.nxl, g.dx, g.dy, dt,
-                      self.dirichlet, self.p_bound, b)
+        has = source is not None
+        pressure_kernels.rhs_values(p_old, kinv, rho, u, v, source if has else self._no_source, has,
+                                    g.global_index, g.G, g.nyl, g.nxl, g.dx, g.dy, dt,
+                                    self.dirichlet, self.p_bound, b)
 
     def set_rhs_array(self, values):
         """Right-hand side given directly on the owned cells (tests: manufactured solutions)."""

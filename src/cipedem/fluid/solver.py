@@ -1,169 +1,173 @@
 """The CIP-CUP fluid stage: solid, liquid and gas on one MAC grid (DESIGN.md §2.1, eqs. 1–7).
 
-One step of :meth:`FluidSolver.step` (the fluid part of Fig. 3; ``step`` = ``advect`` (1-2)
-then ``non_advection`` (3-7), so a coupled step can redefine φ_s and fill the force field
-between the two):
+The stage offers the split steps of Fig. 3 (:class:`cipedem.stage.FluidStage`), which the
+driver calls in this order, with the grid's solid phase acting between them:
 
-1. Δt from the CFL, viscous and gravity limits (§2.4);
-2. advection phase: CIP of u, v (with gradients) (eq. 1) and the liquid phase (eq. 3):
-   ``interface='thinc'`` (default) moves the liquid fraction C by THINC/WLIC in flux form
-   (:mod:`.thinc`), conservative to round-off; ``interface='levelset'`` is the paper's
-   CIP level set ψ with the smoothed Heaviside, reinitialised and shifted to conserve the
-   liquid volume (:mod:`.levelset`).  Measured (Zalesak's disk, shape error 100² / 200²,
-   plain-CIP baseline 0.11 / 0.054): THINC 0.053 / 0.030, level set 0.028 / 0.0097, both
-   conserving the area; dam break 80², front RMS with the gate shift: THINC 3.33 %, level
-   set 3.58 %.  THINC is the default because it conserves liquid locally (the level set's
-   correction is a global shift, which inflates the whole surface to pay for a lost drop
-   or sheet) and gave the better front;
-3. phase functions φ_l = (1 - φ_s) C or (1 - φ_s) H_ε(ψ), φ_g = 1 - φ_s - φ_l and ρ*, μ, 1/K;
-   φ_s is a given field (fixed obstacle) that the coupling stage will overwrite (eq. 33);
-4. explicit forces: viscous stress (7), gravity and the external force field ``f_ext``
-   (N/m³ at cell centres; the coupling's eq. 35 goes there) give u**;
-5. C-CUP pressure equation (6) on ρ*, solved by KSP (prefix ``pressure_``);
-6. projection u^{n+1} = u** - Δt ∇p^{n+1}/ρ_f.  A fixed obstacle (``fixed_solid``, the
-   default while φ_s is a given field) closes every face next to a cell with φ_s ≥ ½:
-   u** = 0 there and the face drops out of (6), so it is a wall inside the domain and the
-   velocity stays divergence-free; the coupling issue replaces this by the force (35);
-7. gradient correction of u, v by the non-advection change (Yabe et al. 2001).
+1. :meth:`FluidSolver.advect` — advection phase: u, v by CIP with their gradients (eq. 1)
+   and the liquid by the interface (eq. 3: THINC fraction or level set, :mod:`.interface`);
+2. (the solid phase redefines φ_s, eq. 33)
+3. :meth:`FluidSolver.explicit_forces` — the mixture (φ_l = (1 - φ_s) c, ρ*, μ, 1/K,
+   :mod:`.phases`), then the viscous stress (7), gravity and any external forcing give u**;
+4. (the solid phase corrects the solid's share of u**, eqs. 34–35)
+5. :meth:`FluidSolver.pressure` — C-CUP pressure equation (6) on ρ*, solved by KSP (prefix
+   ``pressure_``), and the projection u^{n+1} = u** - Δt ∇p^{n+1}/ρ_f;
+6. (the solid phase hands the fluid force back to the particles, eq. 36)
+7. :meth:`FluidSolver.finish` — gradient correction of u, v by the non-advection change
+   (Yabe et al. 2001) and the step's diagnostics.
 
-Note on ordering: the paper solves (6) before the viscous stage (7).  We put gravity, the
-viscous and the external forces in u** *before* the pressure solve so the pressure
-balances them within the step (exact discrete hydrostatics: a still tank stays still); the
-viscous and coupling terms are the paper's, only their place in the split moves.
+Note on ordering: the paper solves (6) before the viscous stage (7).  We put gravity and the
+viscous and external forces in u** *before* the pressure solve so the pressure balances
+them within the step (exact discrete hydrostatics: a still tank stays still); the terms are
+the paper's, only their place in the split moves.
 
 Boundaries come from the grid's sides (no-slip, free-slip, open, inflow, outflow) through
-ghost cells.  On an open top the normal velocity on the boundary face is an unknown (set
-by the atmospheric pressure through (6)); the grid's `keep` rule carries that face row through halos.
+ghost cells.  On an open top the normal velocity on the boundary face is an unknown (set by
+the atmospheric pressure through (6)); the grid's `keep` rule carries that face row through
+halos.
 """
 from __future__ import annotations
 
-import time
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..kernels import cip as cipk
-from ..kernels import levelset as lsk
-from ..kernels import pressure as pk
-from ..kernels import viscosity as vk
-from ..parallel import boundary as bc
+from ..kernels import cip as cip_kernels
+from ..kernels import forces as force_kernels
+from ..kernels import pressure as pressure_kernels
+from ..parallel import boundary
+from ..stage import NO_SOLID, BaseStage, Record, State
 from . import diagnostics
 from .advection import CIPField, advect, correct_gradients, remember
-from .levelset import LevelSet
-from .thinc import VolumeFraction
-from .pressure import PressureSolver
+from .forces import NO_FORCING
+from .obstacle import FixedObstacle
+from .phases import AIR, SOLID, WATER, Mixture, Phase
+from .pressure import PressureSettings, PressureSolver
+from .thinc import Thinc
 from .timestep import fluid_dt
 
-WATER = dict(rho=1000.0, mu=1.0e-3, c=1500.0)
-AIR = dict(rho=1.2, mu=1.8e-5, c=340.0)
+
+@dataclass(frozen=True)
+class TimeStep:
+    """Δt_c from the CFL number ``cfl`` (of the fastest face velocity), at most ``dt_max`` [s]
+    (:func:`cipedem.fluid.timestep.fluid_dt`)."""
+    cfl: float = 0.25
+    dt_max: float = 1e-2
+
+    def __post_init__(self):
+        if not 0 < self.cfl <= 1:
+            raise ValueError(f"TimeStep: cfl must be in (0, 1], got {self.cfl}")
+        if not self.dt_max > 0:
+            raise ValueError(f"TimeStep: dt_max must be > 0, got {self.dt_max}")
 
 
-class FluidSolver:
-    """CIP-CUP solver for liquid (THINC fraction or level set), gas and a given solid phase.
+@dataclass(frozen=True)
+class Limits:
+    """A run stops cleanly when |u| exceeds ``u_limit`` [m/s] or the liquid volume drifts by
+    more than ``drift_limit`` (relative; DESIGN.md §6: 0.5 %)."""
+    u_limit: float = 100.0
+    drift_limit: float = 0.005
 
-    Parameters (SI): liquid/gas/solid density, viscosity and sound speed; ``gravity``;
-    ``cfl``; ``dt_max``; level-set options (``eps_cells``, ``reinit_iters``,
-    ``reinit_every``, ``mass_correction``); pressure tolerances (``ksp_rtol``,
-    ``ksp_atol``, ``pc_lag``; any ``-pressure_*`` PETSc option overrides); stop limits ``u_limit``
-    (m/s) and ``drift_limit`` (relative liquid-volume change, default 0.5 %, DESIGN.md §6);
-    ``log_every`` steps (0: quiet);
-    ``interface`` ('thinc' default, or the paper's 'levelset') and THINC sharpness ``beta``;
-    ``fixed_solid`` (φ_s ≥ ½ cells are a fixed obstacle); ``viscous`` (False skips eq. 7).
+    def __post_init__(self):
+        if not (self.u_limit > 0 and self.drift_limit > 0):
+            raise ValueError(f"Limits: u_limit and drift_limit must be > 0, got {self.u_limit}, {self.drift_limit}")
 
-    For the coupling: ``phi_s`` (a field) and ``f_ext_x``, ``f_ext_y`` (arrays, N/m³ at the
-    cell centres; only owned cells need filling) are the inputs it fills before
-    :meth:`step`; construct with ``external_force=True`` so they are exchanged each step.
+
+class FluidSolver(BaseStage):
+    """CIP-CUP solver for liquid and gas, with the grid's solid phase φ_s.
+
+    Parameters (SI)
+    ---------------
+    grid : :class:`cipedem.parallel.grid.Grid`
+    liquid, gas, solid : :class:`~cipedem.fluid.phases.Phase` (ρ, μ, C); ``solid`` is the
+        phase of a fixed obstacle (the coupling sets the solid density per cell)
+    gravity : (g_x, g_y) [m/s²]
+    interface : settings of the liquid interface, :class:`~cipedem.fluid.thinc.Thinc` (default)
+        or :class:`~cipedem.fluid.levelset.LevelSet`
+    viscous : False skips the viscous stress (7)
+    time_step : :class:`TimeStep`;  pressure : :class:`~cipedem.fluid.pressure.PressureSettings`
+        (any ``-pressure_*`` PETSc option overrides);  limits : :class:`Limits`
+    forcing : an external force (:mod:`cipedem.fluid.forces`), default none
     """
 
-    def __init__(self, grid, liquid=WATER, gas=AIR, solid=dict(rho=1000.0, mu=1.0e-3, c=1500.0),
-                 gravity=(0.0, -9.81), cfl=0.25, dt_max=1e-2, eps_cells=1.5, reinit_iters=0,
-                 reinit_every=1, mass_correction=True, ksp_rtol=1e-8, ksp_atol=1e-12,
-                 u_limit=100.0, drift_limit=0.005, log_every=0, fixed_solid=True, viscous=True,
-                 pc_lag=1, interface="thinc", beta=3.5, external_force=False, log=print):
-        for name, ph in (("liquid", liquid), ("gas", gas), ("solid", solid)):
-            for key in ("rho", "mu", "c"):
-                if key not in ph or not ph[key] >= 0:
-                    raise ValueError(f"{name}: need rho, mu, c >= 0, got {ph}")
-            if ph["rho"] <= 0 or ph["c"] <= 0:
-                raise ValueError(f"{name}: rho and c must be > 0, got {ph}")
-        if interface not in ("thinc", "levelset"):
-            raise ValueError(f"interface must be 'thinc' or 'levelset', got {interface!r}")
-        if not 0 < cfl <= 1:
-            raise ValueError(f"cfl must be in (0, 1], got {cfl}")
+    name = "fluid"
+
+    def __init__(self, grid, liquid: Phase = WATER, gas: Phase = AIR, solid: Phase = SOLID,
+                 gravity=(0.0, -9.81), interface=None, viscous: bool = True,
+                 time_step: TimeStep = TimeStep(), pressure: PressureSettings = PressureSettings(),
+                 limits: Limits = Limits(), forcing=None):
+        for label, ph in (("liquid", liquid), ("gas", gas), ("solid", solid)):
+            if not isinstance(ph, Phase):
+                raise ValueError(f"{label}: expected a Phase(rho, mu, c), got {ph!r}")
         self.grid = g = grid
-        self.liquid, self.gas, self.solid = dict(liquid), dict(gas), dict(solid)
         self.gravity = tuple(float(x) for x in gravity)
-        self.cfl, self.dt_max = float(cfl), float(dt_max)
-        self.u_limit, self.drift_limit = float(u_limit), float(drift_limit)
-        self.log_every, self.log = int(log_every), log
-        self.fixed_solid, self.viscous = bool(fixed_solid), bool(viscous)
+        self.time_step, self.limits, self.viscous = time_step, limits, bool(viscous)
+        self.forcing = forcing if forcing is not None else NO_FORCING
+        self.mixture = Mixture(grid, liquid, gas, solid)
 
         # No-slip walls: the tangential velocity is mirrored (slip) for the CIP upwind
         # interpolation and odd (u = 0 on the wall) only for the viscous stress.  Used in the
         # advection, the odd ghost acts as an O(Δx) numerical friction far above the physical
         # wall shear when the boundary layer is below Δx (dam break: the front 2-5 % slower,
         # residual column 10 % off at 80²).
-        slip_u = {s: bc.Rule("even") for s in ("bottom", "top") if isinstance(g.sides[s], bc.NoSlip)}
-        slip_v = {s: bc.Rule("even") for s in ("left", "right") if isinstance(g.sides[s], bc.NoSlip)}
+        slip_u = {s: boundary.Rule("even") for s in ("bottom", "top") if isinstance(g.sides[s], boundary.NoSlip)}
+        slip_v = {s: boundary.Rule("even") for s in ("left", "right") if isinstance(g.sides[s], boundary.NoSlip)}
         self.u = CIPField(g, "u", loc="x", kind="u", rules=slip_u)
         self.v = CIPField(g, "v", loc="y", kind="v", rules=slip_v)
-        self.walls = None
+        self.noslip_copies = None
         if (slip_u or slip_v) and viscous:
-            self.walls = (g.field("u_wall", loc="x", kind="u"), g.field("v_wall", loc="y", kind="v"))
-        self.ls = LevelSet(g, eps_cells=eps_cells, reinit_iters=reinit_iters,
-                           reinit_every=reinit_every, mass_correction=mass_correction)
-        self.interface = interface
-        self.vof = VolumeFraction(g, beta=beta) if interface == "thinc" else None
+            self.noslip_copies = (g.field("u_wall", loc="x", kind="u"), g.field("v_wall", loc="y", kind="v"))
+        self.interface = (interface if interface is not None else Thinc()).build(g)
         self.p = g.field("p", loc="c", kind="p")
         self.phi_s = g.field("phi_s", loc="c", kind="scalar")
-        # coupling force density (N/m³) at the cell centres; halo'd each step when switched on
-        self.external_force = bool(external_force)
-        self.f_ext = (g.field("f_ext_x", loc="c", kind="scalar"), g.field("f_ext_y", loc="c", kind="scalar"))
-        self.f_ext_x, self.f_ext_y = self.f_ext[0].a, self.f_ext[1].a
+        self.solid_phase = NO_SOLID     # a FixedObstacle (set_state) or the coupling replaces it
         shp = g.shape_local
-        self.phi_l, self.rho, self.mu, self.kinv = (np.zeros(shp) for _ in range(4))
         self.uc, self.vc, self.v_at_u, self.u_at_v = (np.zeros(shp) for _ in range(4))
-        self._uo, self._vo = np.zeros(shp), np.zeros(shp)
-        self.weight = np.zeros(shp)
-        self.wx, self.wy = np.ones(shp), np.ones(shp)   # face weights: 0 = closed by a fixed obstacle
-        self.pressure = PressureSolver(g, rtol=ksp_rtol, atol=ksp_atol, pc_lag=pc_lag, rules=self.p.rules)
-        self.ub, self.vb = np.array(self.u.box), np.array(self.v.box)
-        self.t, self.nstep, self.dt = 0.0, 0, None
-        # liquid may cross open/inflow/outflow sides: the drift is measured against V0 + inflow
-        self._open_boundary = any(isinstance(sd, (bc.Open, bc.Inflow, bc.Outflow)) for sd in g.sides.values())
-        self.V_in = 0.0
-        self.V0 = None
-        self.timers = dict(advection=0.0, assembly=0.0, solve=0.0, rest=0.0)
+        self._u_new, self._v_new = np.zeros(shp), np.zeros(shp)
+        self.weight = np.full(shp, g.dx * g.dy)   # fluid volume (1 - φ_s) ΔV of each cell
+        self._ones = np.ones(shp)
+        self.pressure_solver = PressureSolver(g, settings=pressure, rules=self.p.rules)
+        self.u_box, self.v_box = np.array(self.u.box), np.array(self.v.box)
+        self.V0, self.V_in = None, 0.0   # reference liquid volume, net volume in through the sides
+        self.dt_prev = None              # the last Δt this stage proposed (growth limit)
+        self._proposed = None
         self.last = {}
 
     # ------------------------------------------------------------------ set-up
     def set_state(self, psi, u=None, v=None, phi_s=None, fraction=None):
-        """Initial level set ψ (local array with ghosts, > 0 in liquid), velocities, solid field.
-
-        With the THINC interface the liquid fraction is ``fraction`` if given, else the
-        linear-interface estimate from ψ (exact for a grid-aligned straight surface).
-        """
+        """Initial liquid from a signed distance ψ (local array with ghosts, > 0 in liquid),
+        velocities u, v (face arrays), a fixed obstacle φ_s and, for the fraction interface,
+        the liquid ``fraction`` itself (default: the linear-interface estimate from ψ)."""
         g = self.grid
         if phi_s is not None:
-            self.phi_s.a[...] = phi_s
-        self.update_solid()
+            self.solid_phase = FixedObstacle(self, phi_s)
+        else:
+            g.halo(self.phi_s)
+            self.update_weight()
         if u is not None:
             self.u.f.a[...] = u
         if v is not None:
             self.v.f.a[...] = v
-        self.grid.halo(self.u.f, self.v.f)
+        g.halo(self.u.f, self.v.f)
         for cf in (self.u, self.v):
             cf.init_gradients()
-        self.grid.halo(self.u.fx, self.u.fy, self.v.fx, self.v.fy)
-        self.ls.set(psi, self.weight)
-        if self.vof is not None:
-            if fraction is None:
-                fraction = np.zeros(g.shape_local)
-                lsk.fraction_from_levelset(self.ls.a, g.dx, g.dy, fraction)
-            self.vof.set(fraction)
-        self._properties()
-        G = g.G
-        self.V0 = g.sum(float(self.phi_l[G:G + g.nyl, G:G + g.nxl].sum() * g.dx * g.dy))
+        g.halo(self.u.fx, self.u.fy, self.v.fx, self.v.fy)
+        self.interface.set(psi, self.weight, fraction)
+        self.update_mixture()
+        self.V0 = self.liquid_volume()
         self._initial_pressure()
+
+    def update_weight(self):
+        """Fluid volume of each cell, (1 - φ_s) ΔV, after φ_s changed (halo'd)."""
+        g = self.grid
+        self.weight[...] = (1.0 - self.phi_s.a) * g.dx * g.dy
+
+    def update_mixture(self):
+        """Phase functions and ρ*, μ, 1/K from the interface and φ_s (eqs. 2, 5)."""
+        self.interface.mixture(self.mixture, self.phi_s.a)
+
+    def liquid_volume(self) -> float:
+        g, G = self.grid, self.grid.G
+        return g.sum(float(self.mixture.phi_l[G:G + g.nyl, G:G + g.nxl].sum() * g.dx * g.dy))
 
     def _initial_pressure(self):
         """p^0 in balance with gravity and the external force: (6) in its incompressible limit.
@@ -174,222 +178,161 @@ class FluidSolver:
         closed box); the velocities are left untouched.
         """
         g = self.grid
-        dt = fluid_dt(0.0, 0.0, 0.0, g.dx, g.dy, self.gravity, cfl=self.cfl, dt_max=self.dt_max)
+        dt = fluid_dt(0.0, 0.0, 0.0, g.dx, g.dy, self.gravity, cfl=self.time_step.cfl,
+                      dt_max=self.time_step.dt_max)
         saved = self.u.f.a.copy(), self.v.f.a.copy()
         self._predict(self.u.f.a, self.v.f.a, dt, viscous=False)
-        self._pressure(self.kinv * 1e-8, np.zeros_like(self.p.a), dt)
+        self.solid_phase.correct_momentum(self, dt)
+        self._solve_pressure(self.mixture.kinv * 1e-8, np.zeros_like(self.p.a), dt, self.solid_phase)
         self.u.f.a[...], self.v.f.a[...] = saved
 
-    def _predict(self, ua, va, dt, viscous):
-        """u** = u + Δt (viscous stress (7) + gravity + f_ext) on the owned faces, from the
-        velocities ``ua``, ``va`` (ghosts filled); faces of a fixed obstacle held; halo'd."""
-        g = self.grid
-        gx, gy = self.gravity
-        vk.explicit_forces(ua, va, self.mu, self.rho, self.f_ext_x, self.f_ext_y, dt,
-                           g.dx, g.dy, gx, gy, viscous, self.ub, self.vb, self._uo, self._vo)
-        for cf, o in ((self.u, self._uo), (self.v, self._vo)):
-            j0, j1, i0, i1 = cf.box
-            cf.f.a[j0:j1, i0:i1] = o[j0:j1, i0:i1]
-        if self.fixed_solid:   # faces of a fixed obstacle are walls for u** and for (6)
-            vk.hold_solid(self.u.f.a, self.v.f.a, self.wx, self.wy, self.ub, self.vb)
-        self.grid.halo(self.u.f, self.v.f)
-
-    def _pressure(self, kinv, p_old, dt):
-        """Assemble and solve the C-CUP pressure equation (6) on ρ* for p (halo'd), with
-        compressibility ``kinv`` and the previous pressure ``p_old``; returns the Krylov
-        iterations and residual and the assembly and solve times (s)."""
-        t0 = time.perf_counter()
-        self.pressure.assemble(self.rho, kinv, dt, self.wx, self.wy)
-        self.pressure.set_rhs(p_old, kinv, self.rho, self.u.f.a, self.v.f.a, dt)
-        t1 = time.perf_counter()
-        its, res = self.pressure.solve(self.p)
-        t2 = time.perf_counter()
-        self.grid.halo(self.p)
-        return its, res, t1 - t0, t2 - t1
-
-    def update_solid(self):
-        """After the coupling has rewritten φ_s (owned cells, eq. 33): exchange it and refresh
-        the volume weights and, for a fixed obstacle, the closed faces."""
-        g = self.grid
-        g.halo(self.phi_s)
-        self.weight[...] = (1.0 - self.phi_s.a) * g.dx * g.dy
-        if self.fixed_solid:
-            pk.closed_faces(self.phi_s.a, 0.5, self.wx, self.wy)
-
-    # ----------------------------------------------------------------- helpers
-    def _properties(self):
-        L, Gs, S = self.liquid, self.gas, self.solid
-        K = (L["rho"] * L["c"] ** 2, Gs["rho"] * Gs["c"] ** 2, S["rho"] * S["c"] ** 2)
-        if self.vof is not None:
-            lsk.fraction_properties(self.vof.a, self.phi_s.a, L["rho"], Gs["rho"], S["rho"],
-                                    L["mu"], Gs["mu"], S["mu"], *K, self.phi_l, self.rho, self.mu, self.kinv)
-        else:
-            lsk.phase_properties(self.ls.a, self.phi_s.a, self.ls.eps, L["rho"], Gs["rho"], S["rho"],
-                                 L["mu"], Gs["mu"], S["mu"], *K, self.phi_l, self.rho, self.mu, self.kinv)
-
+    # ------------------------------------------------------------ time step
     def _velocity_max(self):
         """Global max |u|, |v| on the owned faces; a NaN there stops the run before it spreads."""
         g = self.grid
         um = g.max(float(np.abs(self.u.f.a[g.interior]).max()))
         vm = g.max(float(np.abs(self.v.f.a[g.interior]).max()))
         if not (np.isfinite(um) and np.isfinite(vm)):
-            raise diagnostics.FluidStop(f"NaN/Inf in the velocity at step {self.nstep}, t = {self.t:.6g} s")
+            raise diagnostics.FluidStop("NaN/Inf in the velocity")
         return um, vm
 
-    def _nu_max(self):
-        # μ and ρ are averaged separately onto faces and corners, so a face of light gas next
-        # to a viscous phase sees max μ / min ρ: the explicit viscous limit must use that.
-        if not self.viscous:
-            return 0.0
-        phases = (self.liquid, self.gas, self.solid)
-        return max(ph["mu"] for ph in phases) / min(ph["rho"] for ph in phases)
-
-    # -------------------------------------------------------------------- step
-    def next_dt(self):
+    def dt_limit(self) -> float:
         """Δt_c for the coming step (eq. 40: CFL, viscous and gravity limits; global)."""
         g = self.grid
         um, vm = self._velocity_max()
-        return fluid_dt(um, vm, self._nu_max(), g.dx, g.dy, self.gravity, cfl=self.cfl,
-                        dt_max=self.dt_max, dt_prev=self.dt)
+        nu = self.mixture.nu_max() if self.viscous else 0.0
+        self._proposed = fluid_dt(um, vm, nu, g.dx, g.dy, self.gravity, cfl=self.time_step.cfl,
+                                  dt_max=self.time_step.dt_max, dt_prev=self.dt_prev)
+        return self._proposed
 
-    def step(self, dt=None):
-        """Advance one fluid step; returns the diagnostics dict (and raises FluidStop).
-
-        = :meth:`advect` then :meth:`non_advection`; a coupled simulation calls the two
-        itself and redefines φ_s (eq. 33) and fills ``f_ext`` (eq. 35) in between (Fig. 3).
-        """
-        self.advect(self.next_dt() if dt is None else dt)
-        return self.non_advection()
-
+    # ------------------------------------------------ the split steps (Fig. 3)
     def advect(self, dt):
-        """Advection phase (Fig. 3 step 2): liquid phase and u, v with their gradients."""
+        """Advection phase (Fig. 3 step 2): the liquid and u, v with their gradients, by u^n."""
         g = self.grid
-        t0 = time.perf_counter()
-        self.dt = dt
-        # 1. advection phase (eqs. 1, 3): liquid fraction by THINC (flux form, u^n on the faces)
-        #    or the level set by CIP; u, v by CIP with their gradients
-        if self.vof is not None:
-            self.grid.halo(*self.u.fields(), *self.v.fields())
-            if self._open_boundary:
-                self.V_in += self.vof.boundary_inflow(self.u.f.a, self.v.f.a, dt)
-            self.vof.step(self.u.f.a, self.v.f.a, dt)
-        else:
-            self.grid.halo(*self.u.fields(), *self.v.fields(), *self.ls.psi.fields())
-        cipk.staggered_velocities(self.u.f.a, self.v.f.a, self.uc, self.vc, self.v_at_u, self.u_at_v)
+        self.dt_prev = self._proposed if self._proposed is not None else dt
+        self._proposed = None
+        g.halo(*self.u.fields(), *self.v.fields(), *self.interface.halo_fields())
+        cip_kernels.staggered_velocities(self.u.f.a, self.v.f.a, self.uc, self.vc, self.v_at_u, self.u_at_v)
+        self.V_in += self.interface.advect(self.u.f.a, self.v.f.a, self.uc, self.vc, dt, self.weight)
         advect(self.u, self.u.f.a, self.v_at_u, dt)
         advect(self.v, self.u_at_v, self.v.f.a, dt)
-        if self.vof is None:
-            # ψ: advection, reinitialisation, volume-conserving shift (halo'd on return)
-            self.ls.step(self.uc, self.vc, dt, self.weight)
-        self.grid.halo(self.u.f, self.v.f)
+        g.halo(self.u.f, self.v.f)
         remember(self.u)
         remember(self.v)
-        self.timers["advection"] += time.perf_counter() - t0
 
-    def non_advection(self):
-        """Non-advection phase (Fig. 3 steps 4-5): properties, forces, eq. (6), projection."""
-        g, dt = self.grid, self.dt
-        t1 = time.perf_counter()
-        # 2. phase functions and ρ*, μ, 1/K from the advected interface and φ_s
-        self._properties()
-        # 3. explicit forces: viscous stress (7), gravity, external force field -> u**
-        if self.external_force:   # owned values from the coupling; faces need the neighbours'
-            g.halo(*self.f_ext)
+    def explicit_forces(self, dt):
+        """The mixture on the advected interface and φ_s, then u** = u* + Δt (viscous stress (7)
+        + gravity + external force) on the owned faces (ghosts are exchanged by :meth:`pressure`)."""
+        self.update_mixture()
         ua, va = self.u.f.a, self.v.f.a
-        if self.walls is not None:   # the same velocities (halo'd) with the no-slip ghosts
-            uw, vw = self.walls
+        if self.noslip_copies is not None:   # the same velocities (halo'd) with the no-slip ghosts
+            uw, vw = self.noslip_copies
             uw.a[...] = ua
             vw.a[...] = va
-            g.fill_boundary(uw, vw)
+            self.grid.fill_boundary(uw, vw)
             ua, va = uw.a, vw.a
         self._predict(ua, va, dt, viscous=self.viscous)
-        t2 = time.perf_counter()
-        # 4. C-CUP pressure equation (6) on ρ*
-        its, res, t_assembly, t_solve = self._pressure(self.kinv, self.p.a, dt)
-        t4 = time.perf_counter()
-        # 5. projection and the fixed solid
-        pk.project(self.u.f.a, self.v.f.a, self.p.a, self.rho, self.wx, self.wy, dt, g.dx, g.dy,
-                   self.ub, self.vb)
-        self.grid.halo(self.u.f, self.v.f)
-        # 6. gradient correction from the non-advection change
+
+    def _predict(self, ua, va, dt, viscous):
+        """u** from the velocities ``ua``, ``va`` (ghosts filled) into u, v's owned faces."""
+        g, mix = self.grid, self.mixture
+        gx, gy = self.gravity
+        force_kernels.explicit_forces(ua, va, mix.mu, mix.rho, dt, g.dx, g.dy, gx, gy, viscous,
+                                      self.u_box, self.v_box, self._u_new, self._v_new)
+        self.forcing.apply(self, self._u_new, self._v_new, dt)
+        for cf, new in ((self.u, self._u_new), (self.v, self._v_new)):
+            j0, j1, i0, i1 = cf.box
+            cf.f.a[j0:j1, i0:i1] = new[j0:j1, i0:i1]
+
+    def pressure(self, dt, solid=NO_SOLID):
+        """C-CUP pressure equation (6) on ρ* and the projection (Fig. 3 step 4)."""
+        self._solve_pressure(self.mixture.kinv, self.p.a, dt, solid)
+
+    def _solve_pressure(self, kinv, p_old, dt, solid):
+        """Assemble and solve (6) with compressibility ``kinv`` and the previous pressure
+        ``p_old`` (the solid phase's closed faces and divergence source), then project u, v."""
+        g, mix = self.grid, self.mixture
+        g.halo(self.u.f, self.v.f)
+        wx, wy = solid.face_weights or (self._ones, self._ones)
+        ps = self.pressure_solver
+        ps.assemble(mix.rho, kinv, dt, wx, wy)
+        ps.set_rhs(p_old, kinv, mix.rho, self.u.f.a, self.v.f.a, dt, source=solid.divergence_source)
+        ps.solve(self.p)
+        g.halo(self.p)
+        pressure_kernels.project(self.u.f.a, self.v.f.a, self.p.a, mix.rho, wx, wy, dt, g.dx, g.dy,
+                                 self.u_box, self.v_box)
+        g.halo(self.u.f, self.v.f)
+
+    def finish(self, dt):
+        """Gradient correction from the non-advection change, and the step's diagnostics."""
         correct_gradients(self.u)
         correct_gradients(self.v)
-        self.t += dt
-        self.nstep += 1
-        d = self.diagnose(its, res)
-        t5 = time.perf_counter()
-        tm = self.timers
-        tm["assembly"] += t_assembly
-        tm["solve"] += t_solve
-        tm["rest"] += (t2 - t1) + (t4 - t2 - t_assembly - t_solve) + (t5 - t4)
-        if self.log_every and (self.nstep % self.log_every == 0 or self.nstep == 1):
-            if g.comm.rank == 0:
-                if self.nstep == 1:
-                    self.log(diagnostics.HEADER)
-                self.log(diagnostics.format_line(d))
-        diagnostics.check(d, self.u_limit, self.drift_limit)
-        return d
+        self.last = self._diagnose(dt)
 
-    def diagnose(self, its=0, res=0.0):
-        """t, Δt, CFL, phase volumes and drift, max|∇·u|, KSP figures, kinetic energy."""
-        g, G = self.grid, self.grid.G
+    # ------------------------------------------------------------ diagnostics
+    def _diagnose(self, dt):
+        """CFL, phase volumes and drift, max|∇·u|, KSP figures, kinetic energy (global)."""
+        g, G, mix = self.grid, self.grid.G, self.mixture
         j0, j1, i0, i1 = G, G + g.nyl, G, G + g.nxl
-        cipk.staggered_velocities(self.u.f.a, self.v.f.a, self.uc, self.vc, self.v_at_u, self.u_at_v)
-        um, vm, ke, vl, vs = vk.flow_stats(self.u.f.a, self.v.f.a, self.uc, self.vc, self.rho, self.phi_l,
-                                           self.phi_s.a, g.dx, g.dy, j0, j1, i0, i1)
-        dmax = pk.divergence_max(self.u.f.a, self.v.f.a, g.dx, g.dy, j0, j1, i0, i1)
+        cip_kernels.staggered_velocities(self.u.f.a, self.v.f.a, self.uc, self.vc, self.v_at_u, self.u_at_v)
+        um, vm, ke, vl, vs = force_kernels.flow_stats(self.u.f.a, self.v.f.a, self.uc, self.vc, mix.rho,
+                                                      mix.phi_l, self.phi_s.a, g.dx, g.dy, j0, j1, i0, i1)
+        dmax = pressure_kernels.divergence_max(self.u.f.a, self.v.f.a, g.dx, g.dy, j0, j1, i0, i1)
         um, vm, dmax = g.max(np.array([um, vm, dmax]))
         ke, vl, vs = g.sum(np.array([ke, vl, vs]))
         area = (g.x1 - g.x0) * (g.y1 - g.y0)
-        dt = self.dt or 0.0
-        d = dict(step=self.nstep, t=self.t, dt=dt, cfl=dt * max(um / g.dx, vm / g.dy),
-                 V_liquid=vl, V_gas=area - vl - vs, V_solid=vs,
+        ps = self.pressure_solver
+        d = dict(cfl=dt * max(um / g.dx, vm / g.dy), V_liquid=vl, V_gas=area - vl - vs, V_solid=vs,
                  drift=(vl - self.V0 - self.V_in) / self.V0 if self.V0 else 0.0, max_div=dmax,
-                 V_inflow=self.V_in,
-                 ksp_its=int(its), ksp_res=float(res), KE=ke, umax=max(um, vm),
-                 ls_shift=self.ls.last_shift if self.vof is None else 0.0)
-        self.last = d
+                 V_inflow=self.V_in, ksp_its=int(ps.iterations), ksp_res=float(ps.residual), KE=ke,
+                 umax=max(um, vm))
+        d.update(self.interface.diagnostics())
         return d
 
-    def run(self, t_end, callback=None, max_steps=10 ** 9):
-        """Step to ``t_end`` (the last step is shortened to land on it); ``callback(solver, d)``."""
-        while self.t < t_end - 1e-12 and self.nstep < max_steps:
-            d = self.step(min(self.next_dt(), t_end - self.t))
-            if callback is not None:
-                callback(self, d)
-        return self.last
-
-    # ------------------------------------------- stage protocol (cipedem.simulation)
-    def dt_limit(self):
-        """The driver's view of :meth:`next_dt` (global)."""
-        return self.next_dt()
-
-    def advance(self, dt):
-        """One fluid step of exactly ``dt`` (FluidStop propagates to the driver)."""
-        self.step(dt)
-
-    def output(self):
-        """(fields, particles, names) for an output record: u, v, p and the interface."""
-        self.grid.halo(self.p, self.phi_s)
-        fields = {"u": self.u.f, "v": self.v.f, "p": self.p, "phi_s": self.phi_s}
-        if self.vof is not None:
-            fields["liquid"] = self.vof.C
-        else:
-            fields["levelset"] = self.ls.psi.f
-        return fields, None
-
     def diagnostics(self):
-        keys = ("cfl", "drift", "max_div", "ksp_its", "KE")
+        keys = ("cfl", "V_liquid", "drift", "max_div", "ksp_its", "ksp_res", "KE", "ls_shift")
         return {k: self.last[k] for k in keys if k in self.last}
 
-    def describe(self):
-        L, Gs, S = self.liquid, self.gas, self.solid
-        if self.vof is not None:
-            itf = f"interface THINC/WLIC beta={self.vof.beta}"
+    def check(self):
+        if self.last:
+            diagnostics.check(self.last, self.limits)
+
+    # ------------------------------------------------------------ output, state
+    def output(self):
+        """u, v, p, φ_s and the interface's field (liquid fraction or level set)."""
+        self.grid.halo(self.p, self.phi_s)
+        fields = {"u": self.u.f, "v": self.v.f, "p": self.p, "phi_s": self.phi_s}
+        fields[self.interface.field.name] = self.interface.field
+        return Record(fields=fields)
+
+    def state(self):
+        fields = {}
+        for cf in (self.u, self.v):
+            for f in cf.fields():
+                fields[f.name] = f
+        fields.update({"p": self.p, "phi_s": self.phi_s})
+        ifields, iscalars = self.interface.state()
+        fields.update(ifields)
+        scalars = {"V0": self.V0, "V_in": self.V_in, "dt_prev": -1.0 if self.dt_prev is None else self.dt_prev}
+        scalars.update({f"interface_{k}": v for k, v in iscalars.items()})
+        return State(fields=fields, scalars=scalars)
+
+    def restore(self, scalars):
+        """After a checkpoint was read: the scalars, and what derives from φ_s and the fields."""
+        self.V0, self.V_in = float(scalars["V0"]), float(scalars["V_in"])
+        self.dt_prev = None if scalars["dt_prev"] < 0 else float(scalars["dt_prev"])
+        self.interface.restore({k[len("interface_"):]: v for k, v in scalars.items() if k.startswith("interface_")})
+        if isinstance(self.solid_phase, FixedObstacle):
+            self.solid_phase.refresh()
         else:
-            itf = (f"interface level set eps={self.ls.eps:.3g} m, reinit {self.ls.reinit_iters} sweeps/"
-                   f"{self.ls.reinit_every} steps, mass correction {'on' if self.ls.mass_correction else 'off'}")
-        return (f"FluidSolver (CIP-CUP): liquid rho={L['rho']} mu={L['mu']} C={L['c']}; gas rho={Gs['rho']} "
-                f"mu={Gs['mu']} C={Gs['c']}; solid rho={S['rho']} C={S['c']}; g={self.gravity}; cfl={self.cfl}; "
-                f"{itf}; viscous {'on' if self.viscous else 'off'}; pressure KSP {self.pressure.ksp.getType()}"
-                f"+{self.pressure.ksp.getPC().getType()}")
+            self.update_weight()
+        self.update_mixture()
+
+    def describe(self):
+        m = self.mixture
+        L, Gs, S = m.liquid, m.gas, m.solid
+        ksp = self.pressure_solver.ksp
+        return (f"CIP-CUP: liquid rho={L.rho} mu={L.mu} C={L.c}; gas rho={Gs.rho} mu={Gs.mu} C={Gs.c}; "
+                f"solid rho={S.rho} C={S.c}; g={self.gravity}; cfl={self.time_step.cfl}; "
+                f"{self.interface.describe()}; viscous {'on' if self.viscous else 'off'}; "
+                f"forcing {self.forcing.describe()}; pressure KSP {ksp.getType()}+{ksp.getPC().getType()}")

@@ -265,16 +265,19 @@ def write_checkpoint(path: str, grid: Grid, fields: Dict[str, Field], particles:
 
 
 def read_checkpoint(path: str, grid: Grid, fields: Dict[str, Field],
-                    particles: Optional[ParticleSet] = None, layer: Optional[ParticleLayer] = None):
+                    particles: Optional[ParticleSet] = None, layer: Optional[ParticleLayer] = None,
+                    with_attrs: bool = False):
     """Restore a checkpoint written on any rank count into ``fields`` and ``particles``.
 
     Each rank reads its grid block by hyperslab and an even share of the particle rows, then
-    the particles migrate to their owners.  Halos are filled.  Returns ``(time, step)``.
+    the particles migrate to their owners.  Halos are filled.  Returns ``(time, step)``, and
+    with ``with_attrs`` also the file's other root attributes (the stages' scalar state).
     """
     comm = grid.comm
     f = _open(path, "r", comm)
     try:
         time, step = float(f.attrs["time"]), int(f.attrs["step"])
+        attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items() if k not in ("time", "step")}
         (i0, i1), (j0, j1) = grid.own
         for name, fld in fields.items():
             if name not in f["fields"]:
@@ -307,4 +310,4 @@ def read_checkpoint(path: str, grid: Grid, fields: Dict[str, Field],
         (layer or ParticleLayer.from_grid(grid)).migrate(particles)
     if fields:
         grid.halo(*fields.values())
-    return time, step
+    return (time, step, attrs) if with_attrs else (time, step)

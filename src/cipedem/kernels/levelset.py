@@ -17,6 +17,8 @@ import math
 import numba as nb
 import numpy as np
 
+from .mixture import mixture_at
+
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
 def heaviside(psi, eps):
@@ -85,39 +87,16 @@ def _godunov(p, p0, a, b, c, d, dtau):
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
-def _mixture(j, i, s, c, rho_l, rho_g, rho_s, mu_l, mu_g, mu_s, K_l, K_g, K_s, phi_l, rho, mu, kinv):
-    """Node (j, i) with solid fraction s and liquid fraction c of its fluid part:
-    φ_l = (1 - s) c, φ_g = 1 - s - φ_l;  ρ = Σ φ_I ρ_I,  μ = Σ φ_I μ_I,
-    1/K = Σ φ_I / (ρ_I C_I²)  (Wood's mixture compressibility; K = ρ C² enters eq. 6)."""
-    l = (1.0 - s) * c
-    g = 1.0 - s - l
-    phi_l[j, i] = l
-    rho[j, i] = l * rho_l + g * rho_g + s * rho_s
-    mu[j, i] = l * mu_l + g * mu_g + s * mu_s
-    kinv[j, i] = l / K_l + g / K_g + s / K_s
-
-
-@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def phase_properties(psi, phi_s, eps, rho_l, rho_g, rho_s, mu_l, mu_g, mu_s, K_l, K_g, K_s,
                      phi_l, rho, mu, kinv):
     """Phase functions and mixture properties on every node (ghosts included), the liquid
-    from the level set: φ_l = (1 - φ_s) H_ε(ψ) (DESIGN.md §2.1); mixture as :func:`_mixture`."""
+    from the level set: φ_l = (1 - φ_s) H_ε(ψ) (DESIGN.md §2.1); mixture as
+    :func:`cipedem.kernels.mixture.mixture_at` (ρ_s, K_s per cell)."""
     ny, nx = psi.shape
     for j in range(ny):
         for i in range(nx):
-            _mixture(j, i, phi_s[j, i], heaviside(psi[j, i], eps), rho_l, rho_g, rho_s,
-                     mu_l, mu_g, mu_s, K_l, K_g, K_s, phi_l, rho, mu, kinv)
-
-
-@nb.njit(cache=True, fastmath=True, error_model="numpy")
-def fraction_properties(C, phi_s, rho_l, rho_g, rho_s, mu_l, mu_g, mu_s, K_l, K_g, K_s,
-                        phi_l, rho, mu, kinv):
-    """As :func:`phase_properties`, with the liquid given by a volume fraction C of the fluid part."""
-    ny, nx = C.shape
-    for j in range(ny):
-        for i in range(nx):
-            _mixture(j, i, phi_s[j, i], C[j, i], rho_l, rho_g, rho_s,
-                     mu_l, mu_g, mu_s, K_l, K_g, K_s, phi_l, rho, mu, kinv)
+            mixture_at(j, i, phi_s[j, i], heaviside(psi[j, i], eps), rho_l, rho_g, rho_s[j, i],
+                       mu_l, mu_g, mu_s, K_l, K_g, K_s[j, i], phi_l, rho, mu, kinv)
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")

@@ -76,8 +76,12 @@ def assemble_values(rho, kinv, wx, wy, gidx, G, nyl, nxl, dx, dy, dt, dirichlet,
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
-def rhs_values(p_old, kinv, rho, u, v, gidx, G, nyl, nxl, dx, dy, dt, dirichlet, p_bound, b):
-    """Right-hand side of (6) for the owned rows (same order as the matrix rows)."""
+def rhs_values(p_old, kinv, rho, u, v, source, has_source, gidx, G, nyl, nxl, dx, dy, dt, dirichlet,
+               p_bound, b):
+    """Right-hand side of (6) for the owned rows (same order as the matrix rows).
+
+    With ``has_source`` the divergence the projection is to leave in a cell is ``source``
+    (1/s): ∇·u^{n+1} = S instead of 0 (the coupling's solid dilatation rate)."""
     ax = dy / dx
     ay = dx / dy
     dv = dx * dy
@@ -85,6 +89,8 @@ def rhs_values(p_old, kinv, rho, u, v, gidx, G, nyl, nxl, dx, dy, dt, dirichlet,
     for j in range(G, G + nyl):
         for i in range(G, G + nxl):
             div = (u[j, i + 1] - u[j, i]) / dx + (v[j + 1, i] - v[j, i]) / dy
+            if has_source:
+                div -= source[j, i]
             val = dv * (p_old[j, i] * kinv[j, i] / (dt * dt) - div / dt)
             rp = rho[j, i]
             if gidx[j, i - 1] < 0 and dirichlet[0]:

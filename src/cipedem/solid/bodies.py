@@ -3,7 +3,7 @@
 A :class:`Body` is a group of equal disks of one material: a bonded solid (pore springs are
 created at start between touching neighbours, hexagonal packing only) or a loose granular
 group (no pore springs; hexagonal, square or random packing).  Regions are polygons; the
-helpers build the paper's shapes (rectangle, U-shaped concave body, inclined plate).
+outlines come from :mod:`cipedem.geometry` (rectangle, U-shaped concave body, inclined plate).
 
 Hexagonal packing of diameter d: rows along the body's axis (``angle``) with spacing d,
 alternate rows shifted by d/2, row spacing d sqrt(3)/2; each disk occupies sqrt(3)/2 d^2.
@@ -16,23 +16,9 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from ..geometry import inside_polygon, plate, rectangle, u_shape
 from ..kernels.dem import CLAMPED, FREE, PINNED
 from .materials import Material
-
-
-def _inside(poly: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """Even-odd point-in-polygon test, vectorised over points p (k, 2)."""
-    inside = np.zeros(len(p), dtype=bool)
-    x, y = p[:, 0], p[:, 1]
-    m = len(poly)
-    for a in range(m):  # loop over polygon edges (set-up only)
-        x1, y1 = poly[a]
-        x2, y2 = poly[(a + 1) % m]
-        cross = (y1 > y) != (y2 > y)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            xc = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
-        inside ^= cross & (x < xc)
-    return inside
 
 
 def lattice(polygon, d: float, packing: str = "hexagonal", angle: float = 0.0,
@@ -76,30 +62,9 @@ def lattice(polygon, d: float, packing: str = "hexagonal", angle: float = 0.0,
     pl = np.column_stack((px.ravel(), py.ravel()))
     # keep centres inside; a centre exactly on a left or bottom edge is out, on a right or top edge in
     eps = 1e-9 * d
-    pl = pl[_inside(loc, pl - eps * np.array([1.0, 0.7]))]
+    pl = pl[inside_polygon(loc, pl - eps * np.array([1.0, 0.7]))]
     out = np.column_stack((o[0] + c * pl[:, 0] - s * pl[:, 1], o[1] + s * pl[:, 0] + c * pl[:, 1]))
     return out
-
-
-def rectangle(x0, y0, x1, y1):
-    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=float)
-
-
-def u_shape(x0, y0, width, height, wall, base):
-    """Concave U: outer width x height, side walls ``wall`` thick, base ``base`` thick."""
-    return np.array([[x0, y0], [x0 + width, y0], [x0 + width, y0 + height],
-                     [x0 + width - wall, y0 + height], [x0 + width - wall, y0 + base],
-                     [x0 + wall, y0 + base], [x0 + wall, y0 + height], [x0, y0 + height]],
-                    dtype=float)
-
-
-def plate(centre, length, thickness, angle):
-    """Rectangle of ``length`` x ``thickness`` centred at ``centre``, axis at ``angle`` [rad]."""
-    c, s = math.cos(angle), math.sin(angle)
-    ax = np.array([c, s]) * 0.5 * length
-    nx = np.array([-s, c]) * 0.5 * thickness
-    ctr = np.asarray(centre, dtype=float)
-    return np.array([ctr - ax - nx, ctr + ax - nx, ctr + ax + nx, ctr - ax + nx])
 
 
 class Body:

@@ -14,12 +14,12 @@ import numba as nb
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
-def explicit_forces(u, v, mu, rho, fcx, fcy, dt, dx, dy, gx, gy, viscous, ub, vb, uo, vo):
-    """u** = u* + Δt (∇·τ / ρ_f + g + f/ρ_f) on the u box (ub) and v box (vb)."""
+def explicit_forces(u, v, mu, rho, dt, dx, dy, gx, gy, viscous, ub, vb, uo, vo):
+    """u** = u* + Δt (∇·τ / ρ_f + g) on the u box (ub) and v box (vb)."""
     for j in range(ub[0], ub[1]):
         for i in range(ub[2], ub[3]):
             rf = 0.5 * (rho[j, i] + rho[j, i - 1])
-            acc = gx + 0.5 * (fcx[j, i] + fcx[j, i - 1]) / rf
+            acc = gx
             if viscous:
                 # normal stress at the centres either side of the face
                 dE = (u[j, i + 1] - u[j, i]) / dx + (v[j + 1, i] - v[j, i]) / dy
@@ -36,7 +36,7 @@ def explicit_forces(u, v, mu, rho, fcx, fcy, dt, dx, dy, gx, gy, viscous, ub, vb
     for j in range(vb[0], vb[1]):
         for i in range(vb[2], vb[3]):
             rf = 0.5 * (rho[j, i] + rho[j - 1, i])
-            acc = gy + 0.5 * (fcy[j, i] + fcy[j - 1, i]) / rf
+            acc = gy
             if viscous:
                 dN = (u[j, i + 1] - u[j, i]) / dx + (v[j + 1, i] - v[j, i]) / dy
                 dS = (u[j - 1, i + 1] - u[j - 1, i]) / dx + (v[j, i] - v[j - 1, i]) / dy
@@ -48,6 +48,18 @@ def explicit_forces(u, v, mu, rho, fcx, fcy, dt, dx, dy, gx, gy, viscous, ub, vb
                 sW = mW * ((u[j, i] - u[j - 1, i]) / dy + (v[j, i] - v[j, i - 1]) / dx)
                 acc += ((tN - tS) / dy + (sE - sW) / dx) / rf
             vo[j, i] = v[j, i] + dt * acc
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def add_body_force(uo, vo, rho, fcx, fcy, dt, ub, vb):
+    """u** += Δt f_f / ρ_f for a force density f (N/m³) given at the cell centres, averaged
+    onto the faces."""
+    for j in range(ub[0], ub[1]):
+        for i in range(ub[2], ub[3]):
+            uo[j, i] += dt * 0.5 * (fcx[j, i] + fcx[j, i - 1]) / (0.5 * (rho[j, i] + rho[j, i - 1]))
+    for j in range(vb[0], vb[1]):
+        for i in range(vb[2], vb[3]):
+            vo[j, i] += dt * 0.5 * (fcy[j, i] + fcy[j - 1, i]) / (0.5 * (rho[j, i] + rho[j - 1, i]))
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")

@@ -1,0 +1,123 @@
+"""Sensors: gauges and probes a case declares in one line each, sampled by the driver.
+
+A sensor has a ``name`` (its CSV file ``NAME.csv`` in the output folder and its key in
+``Simulation.series``), ``columns`` (the names of the numbers it returns), an optional
+``interval`` (s; None: every step; the driver shortens a step to land on a sample time), and
+``sample()``, which every rank calls after a step and which returns the same numbers on every
+rank (the reductions are inside).
+
+Fluid gauges read the liquid fraction of the fluid part, c = φ_l / (1 - φ_s), whose ½ level
+is the free surface:
+
+:class:`SurgeFront`     the foremost ½ crossing along a row of cells (a dam-break front)
+:class:`SurfaceHeight`  the topmost ½ crossing up a column of cells, at given x (wave gauges,
+                        like interFoam's ``interfaceHeight``; a dam-break column height)
+:class:`PointProbe`     p, u, v and c interpolated at points
+
+Particle sensors (body position, fluid force, bonds) are in :mod:`cipedem.coupling` and
+:mod:`cipedem.solid` next to what they read.
+"""
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from .kernels.interp import bilinear
+
+
+def liquid_level(fluid) -> np.ndarray:
+    """c - ½ on the local grid (c the liquid fraction of the fluid part): > 0 in liquid."""
+    return fluid.mixture.phi_l / np.maximum(1.0 - fluid.phi_s.a, 1e-12) - 0.5
+
+
+class SurgeFront:
+    """x (m) of the foremost wet-to-dry crossing of c = ½ along the bottom row of cells
+    (linear interpolation between cell centres; the far wall if the row is wet to its end)."""
+
+    columns = ("x_front",)
+
+    def __init__(self, fluid, name="front", interval=None):
+        self.fluid, self.name, self.interval = fluid, name, interval
+
+    def sample(self):
+        g, G = self.fluid.grid, self.fluid.grid.G
+        x_front = -np.inf
+        if g.own[1][0] == 0:
+            row = liquid_level(self.fluid)[G, G:G + g.nxl + 1]
+            wet = np.nonzero(row[:-1] > 0)[0]
+            if wet.size:
+                i = wet[-1]
+                xc = g.xc[G + i]
+                if g.own[0][0] + i == g.nx - 1:
+                    x_front = g.x1
+                elif row[i + 1] <= 0:
+                    x_front = xc + row[i] / (row[i] - row[i + 1]) * g.dx
+        return (g.max(x_front),)
+
+
+class SurfaceHeight:
+    """Height y (m) of the topmost wet-to-dry crossing of c = ½ up the column of cells that
+    holds each x in ``xs`` (the cell centre's height if the column is wet to its top);
+    ``-inf`` for a dry column."""
+
+    def __init__(self, fluid, xs: Sequence[float], name="surface", interval=None):
+        self.fluid, self.name, self.interval = fluid, name, interval
+        g = fluid.grid
+        self.xs = [float(x) for x in xs]
+        for x in self.xs:
+            if not g.x0 <= x <= g.x1:
+                raise ValueError(f"{name}: gauge x = {x} m is outside the domain [{g.x0}, {g.x1}]")
+        self.columns = tuple(f"eta_{k}" for k in range(len(self.xs))) if len(self.xs) > 1 else ("eta",)
+        self._cols = [min(int((x - g.x0) / g.dx), g.nx - 1) for x in self.xs]
+
+    def sample(self):
+        g, G = self.fluid.grid, self.fluid.grid.G
+        level = liquid_level(self.fluid)
+        out = np.full(len(self.xs), -np.inf)
+        (i0, i1), (j0, _) = g.own
+        for k, ic in enumerate(self._cols):
+            if not i0 <= ic < i1:
+                continue
+            col = level[G:G + g.nyl + 1, G + ic - i0]
+            wet = np.nonzero(col[:-1] > 0)[0]
+            if wet.size:
+                j = wet[-1]
+                if col[j + 1] <= 0:
+                    out[k] = g.yc[G + j] + col[j] / (col[j] - col[j + 1]) * g.dy
+                else:
+                    out[k] = g.yc[G + j]
+        return tuple(g.max(out))
+
+
+class PointProbe:
+    """p [Pa], u, v [m/s] and the liquid fraction c at each point of ``points`` (bilinear)."""
+
+    def __init__(self, fluid, points, name="probes", interval=None):
+        self.fluid, self.name, self.interval = fluid, name, interval
+        self.points = np.atleast_2d(np.asarray(points, dtype=float))
+        g = fluid.grid
+        if np.any(self.points[:, 0] < g.x0) or np.any(self.points[:, 0] > g.x1) or \
+                np.any(self.points[:, 1] < g.y0) or np.any(self.points[:, 1] > g.y1):
+            raise ValueError(f"{name}: a probe point lies outside the domain")
+        (x_lo, x_hi), (y_lo, y_hi) = g.subdomain
+        p = self.points
+        self._mine = (p[:, 0] >= x_lo) & (p[:, 1] >= y_lo) & ((p[:, 0] < x_hi) | (x_hi == g.x1)) & \
+                     ((p[:, 1] < y_hi) | (y_hi == g.y1))
+        self.columns = tuple(f"{q}_{k}" for k in range(len(p)) for q in ("p", "u", "v", "c"))
+
+    def sample(self):
+        fl, g = self.fluid, self.fluid.grid
+        g.halo(fl.p)
+        level = liquid_level(fl) + 0.5
+        pts = self.points[self._mine]
+        vals = np.zeros((len(self.points), 4))
+        if len(pts):
+            off = (g.own[0][0] - g.G, g.own[1][0] - g.G)
+            got = []
+            for a, (ox, oy) in ((fl.p.a, (0.5, 0.5)), (fl.u.f.a, (0.0, 0.5)), (fl.v.f.a, (0.5, 0.0)), (level, (0.5, 0.5))):
+                out = np.empty(len(pts))
+                bilinear(a, g.x0 + ox * g.dx, g.y0 + oy * g.dy, g.dx, g.dy, off[0], off[1], pts, out)
+                got.append(out)
+            vals[self._mine] = np.column_stack(got)
+        return tuple(g.sum(vals).ravel())
