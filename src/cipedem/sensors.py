@@ -13,6 +13,7 @@ is the free surface:
 :class:`SurfaceHeight`  the topmost ½ crossing up a column of cells, at given x (wave gauges,
                         like interFoam's ``interfaceHeight``; a dam-break column height)
 :class:`PointProbe`     p, u, v and c interpolated at points
+:class:`MaxSpeed`       the largest |u|, |v| on the grid (the spurious-current measure)
 
 Particle sensors (body position, fluid force, bonds) are in :mod:`cipedem.coupling` and
 :mod:`cipedem.solid` next to what they read.
@@ -121,3 +122,15 @@ class PointProbe:
                 got.append(out)
             vals[self._mine] = np.column_stack(got)
         return tuple(g.sum(vals).ravel())
+
+
+class MaxSpeed:
+    """max(|u|, |v|) over the grid's faces after the step [m/s] (from the fluid's diagnostics)."""
+
+    columns = ("u_max",)
+
+    def __init__(self, fluid, name="speed", interval=None):
+        self.fluid, self.name, self.interval = fluid, name, interval
+
+    def sample(self):
+        return (self.fluid.last.get("umax", 0.0),)

@@ -137,7 +137,7 @@ class Simulation:
         with timed("advection"):
             fluid.advect(dt)                           # (2) CIP advection of u, v (1) and of the liquid (3)
         with timed("coupling"):
-            solid_phase.redefine(fluid)                # (3) φ_s, ρ_s and ū_d from the particles (33)
+            solid_phase.redefine(fluid, dt)            # (3) φ_s, ρ_s and ū_d from the particles (33)
         with timed("forces"):
             fluid.explicit_forces(dt)                  #     viscous stress (7) and gravity: u**
         with timed("coupling"):
@@ -281,7 +281,7 @@ class Simulation:
 
     def summary(self, wall: float, steps: int) -> str:
         total = sum(self.timers.values()) or 1.0
-        parts = ", ".join(f"{k} {100 * v / total:.0f} %" for k, v in self.timers.items() if v > 1e-3 * total)
+        parts = ", ".join(f"{k} {100 * v / total:.0f} %" for k, v in self.timers.items() if v > 5e-3 * total)
         line = f"{steps} steps in {wall:.2f} s of wall time ({parts})"
         if self.shortened:
             line += f"; {self.shortened} steps shortened to land on output, sensor or end times"

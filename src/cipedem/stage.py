@@ -29,7 +29,7 @@ coupling can act between them:
 
 The grid's solid phase (:class:`SolidPhase`: none, a fixed obstacle, or the coupling with the
 EDEM particles) acts on the fluid at three points of the step:
-    ``redefine(fluid)``              (33) φ_s and the solid density on the grid
+    ``redefine(fluid, dt)``          (33) φ_s and the solid density on the grid
     ``correct_momentum(fluid, dt)``  (34)-(35) the solid's share of u**
     ``face_weights``, ``divergence_source``   what the pressure equation (6) needs
     ``exchange(fluid, dt)``          (36) the fluid force handed back to the particles
@@ -111,7 +111,7 @@ class FluidStage(Stage, Protocol):
 class SolidPhase(Protocol):
     """The grid's solid phase: none, a fixed obstacle, or the EDEM particles (the coupling)."""
 
-    def redefine(self, fluid) -> None: ...
+    def redefine(self, fluid, dt: float) -> None: ...
 
     def correct_momentum(self, fluid, dt: float) -> None: ...
 
@@ -184,7 +184,7 @@ class NoSolid:
     face_weights = None
     divergence_source = None
 
-    def redefine(self, fluid):
+    def redefine(self, fluid, dt):
         pass
 
     def correct_momentum(self, fluid, dt):

@@ -16,12 +16,20 @@ from typing import Callable
 
 import numpy as np
 
+from .errors import SimulationStopped
 from .kernels.interp import bilinear
 from .parallel.particles import ParticleLayer, ParticleSet
+from .stage import BaseStage, Record, State
 
 
-class Tracers:
-    """A set of tracers advanced in the velocity fields ``u`` (x faces) and ``v`` (y faces)."""
+class Tracers(BaseStage):
+    """A set of tracers advanced in the velocity fields ``u`` (x faces) and ``v`` (y faces).
+
+    A passive stage of the driver (:mod:`cipedem.stage`).  ``t`` is the time of the
+    prescribed flow ``velocity(t)`` (part of the state: a restart continues the same flow).
+    """
+
+    name = "tracers"
 
     def __init__(self, grid, u, v, particles: ParticleSet, velocity: Callable[[float], None],
                  cfl: float = 0.5):
@@ -72,19 +80,22 @@ class Tracers:
         self.t = t + dt
         self.layer.migrate(self.ps)
 
-    def restarted(self, t: float) -> None:
-        self.t = t
-
     def diagnostics(self) -> dict:
         return {"tracers": self.ps.global_count()}
 
     def check(self) -> None:
-        from .errors import SimulationStopped
-        if self.ps.n and not np.isfinite(self.ps.owned("x")).all():
+        bad = self.grid.max(0 if (not self.ps.n or np.isfinite(self.ps.owned("x")).all()) else 1)
+        if bad:
             raise SimulationStopped("tracers: non-finite tracer position")
 
     def output(self):
-        return {"u": self.u, "v": self.v}, self.ps, ["gid", "x"]
+        return Record(fields={"u": self.u, "v": self.v}, particles=self.ps, particle_fields=("gid", "x"))
+
+    def state(self):
+        return State(particles=self.ps, scalars={"t": self.t})
+
+    def restore(self, scalars):
+        self.t = float(scalars["t"])
 
     def describe(self) -> str:
         return f"tracers: {self.ps.global_count()} passive tracers, midpoint rule, CFL {self.cfl}"

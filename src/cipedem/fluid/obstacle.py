@@ -38,7 +38,7 @@ class FixedObstacle:
     def face_weights(self):
         return self.wx, self.wy
 
-    def redefine(self, fluid):
+    def redefine(self, fluid, dt):
         pass   # a fixed obstacle keeps its φ_s
 
     def correct_momentum(self, fluid, dt):

@@ -46,6 +46,7 @@ class ThincInterface:
         # liquid crosses only open, inflow and outflow sides
         self._open = any(isinstance(side, (boundary.Open, boundary.Inflow, boundary.Outflow))
                          for side in grid.sides.values())
+        self.solid = None   # the solid fraction field once a coupling carries the liquid with it
 
     @property
     def a(self):
@@ -74,6 +75,9 @@ class ThincInterface:
         """One split THINC step with face velocities u ('x') and v ('y'); C halo'd on return.
         Returns the liquid volume that entered through the domain's sides (0 if all are walls)."""
         inflow = self.boundary_inflow(u, v, dt) if self._open else 0.0
+        if self.solid is not None:
+            self._advect_with_solid(u, v, dt)
+            return inflow
         g, G = self.grid, self.grid.G
         box = (G, G + g.nyl, G, G + g.nxl)
         thinc_kernels.indicator(self.C.a, self._cc)
@@ -90,6 +94,51 @@ class ThincInterface:
         self.nstep += 1
         return inflow
 
+    # ---------------------------------------------------- with a moving solid (coupling)
+    def couple(self, phi_s):
+        """Carry the liquid with a solid phase φ_s that the coupling redefines every step
+        (:func:`cipedem.kernels.thinc.sweep_with_solid`): the liquid volume φ_l = (1 - φ_s) C
+        is transported in flux form and C recovered after φ_s was redefined (:meth:`rescale`),
+        so no gas appears where a body leaves water and the liquid volume is kept."""
+        g = self.grid
+        self.solid = phi_s
+        self.L = np.zeros(g.shape_local)
+        self.V = g.field("fluid_fraction", loc="c", kind="scalar")
+        self._L_tmp, self._V_tmp = np.zeros(g.shape_local), np.zeros(g.shape_local)
+        self.clipped = 0.0   # liquid volume removed by clipping C to [0, 1] (m², global)
+
+    def _advect_with_solid(self, u, v, dt):
+        g, G = self.grid, self.grid.G
+        box = (G, G + g.nyl, G, G + g.nxl)
+        self.V.a[...] = 1.0 - self.solid.a
+        self.L[...] = self.V.a * self.C.a
+        thinc_kernels.indicator(self.C.a, self._cc)
+        lost = 0.0
+        order = (0, 1) if self.nstep % 2 == 0 else (1, 0)
+        for axis in order:
+            if axis == 0:
+                thinc_kernels.sweep_with_solid(self.C.a, self.L, self.V.a, u, self._cc, dt, g.dx, g.dy, self.beta,
+                                               *box, self._L_tmp, self._V_tmp)
+            else:
+                j0, j1, i0, i1 = box
+                thinc_kernels.sweep_with_solid(self.C.a.T, self.L.T, self.V.a.T, v.T, self._cc.T, dt, g.dy, g.dx,
+                                               self.beta, i0, i1, j0, j1, self._L_tmp.T, self._V_tmp.T)
+            self.L[g.interior] = self._L_tmp[g.interior]
+            self.V.interior[...] = self._V_tmp[g.interior]
+            lost += thinc_kernels.fraction_of_fluid(self.L, self.V.a, self.C.a, 1e-9, *box)
+            g.halo(self.C, self.V)
+        self.clipped += g.sum(lost) * g.dx * g.dy
+        self.nstep += 1
+
+    def rescale(self, phi_s):
+        """C = φ_l / (1 - φ_s) from the transported liquid volume, once φ_s was redefined (33)."""
+        g, G = self.grid, self.grid.G
+        box = (G, G + g.nyl, G, G + g.nxl)
+        self.V.a[...] = 1.0 - phi_s
+        lost = thinc_kernels.fraction_of_fluid(self.L, self.V.a, self.C.a, 1e-9, *box)
+        self.clipped += g.sum(lost) * g.dx * g.dy
+        g.halo(self.C)
+
     def mixture(self, mix, phi_s):
         L, Gs, S = mix.liquid, mix.gas, mix.solid
         mixture_kernels.fraction_properties(self.C.a, phi_s, L.rho, Gs.rho, mix.rho_s, L.mu, Gs.mu, S.mu,
@@ -97,13 +146,18 @@ class ThincInterface:
                                             mix.phi_l, mix.rho, mix.mu, mix.kinv)
 
     def state(self):
-        return {"liquid": self.C}, {"nstep": self.nstep}
+        scalars = {"nstep": self.nstep}
+        if self.solid is not None:
+            scalars["clipped"] = self.clipped
+        return {"liquid": self.C}, scalars
 
     def restore(self, scalars):
         self.nstep = int(scalars["nstep"])
+        if self.solid is not None:
+            self.clipped = float(scalars.get("clipped", 0.0))
 
     def describe(self):
         return f"interface THINC/WLIC beta={self.beta}"
 
     def diagnostics(self):
-        return {}
+        return {"V_clipped": self.clipped} if self.solid is not None else {}

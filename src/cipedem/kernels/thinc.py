@@ -170,3 +170,66 @@ def boundary_inflow(C, u, v, dt, dx, dy, G, nyl, nxl, sides):
             vf = v[j, i]
             q -= vf * (C[j - 1, i] if vf > 0.0 else C[j, i]) * dt * dx
     return q
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def sweep_with_solid(C, L, V, u, cc, dt, dx, dy, beta, j0, j1, i0, i1, L_out, V_out):
+    """One THINC/WLIC sweep along the last axis of cells that hold a solid (DESIGN.md §2.3).
+
+    The transported quantity is the liquid volume fraction of the cell, L = φ_f C (φ_f the
+    fluid fraction 1 - φ_s), and alongside it the fluid volume fraction V: through each face
+    the fluid moves with the mixture velocity u, the upwind cell giving its fluid fraction
+    (a face whose upwind cell is all solid passes no fluid) and its THINC interface shape:
+
+        L* = L - (F_R - F_L) + C_c V Δt ∂u/∂x,   F = V_up · (THINC/WLIC flux fraction of C),
+        V* = V - (G_R - G_L) +     V Δt ∂u/∂x,   G = V_up · u Δt / Δx,
+
+    the Weymouth–Yue term C_c V Δt ∂u/∂x (C_c = 1 where C > ½ at the start of the step)
+    making the split step conservative for a divergence-free mixture velocity.  For a
+    sweep along y pass the transposed arrays and swap dx, dy.  C (the liquid fraction of the
+    fluid part, for the interface shape) must have its ghosts filled; L_out and V_out get the
+    box."""
+    for j in range(j0, j1):
+        fl = 0.0
+        gl = 0.0
+        for i in range(i0, i1 + 1):
+            uf = u[j, i]
+            c = abs(uf) * dt / dx
+            if uf >= 0.0:
+                w = _wx(C, j, i - 1, dx, dy)
+                fr = V[j, i - 1] * _flux_wlic(C, j, i - 1, j, i - 2, j, i, c, beta, w)
+                gr = V[j, i - 1] * c
+            else:
+                w = _wx(C, j, i, dx, dy)
+                fr = -V[j, i] * _flux_wlic(C, j, i, j, i + 1, j, i - 1, c, beta, w)
+                gr = -V[j, i] * c
+            if i > i0:
+                k = i - 1
+                div = dt * (u[j, i] - u[j, k]) / dx
+                L_out[j, k] = L[j, k] - (fr - fl) + cc[j, k] * V[j, k] * div
+                V_out[j, k] = V[j, k] - (gr - gl) + V[j, k] * div
+            fl = fr
+            gl = gr
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def fraction_of_fluid(L, V, C, tiny, j0, j1, i0, i1):
+    """C = L / V clipped to [0, 1] where the fluid volume V exceeds ``tiny``; elsewhere C keeps
+    its value (a cell all solid keeps the liquid fraction it had, for when it opens again).
+    Returns the liquid volume fraction removed by the clip (per cell volume, summed)."""
+    lost = 0.0
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            v = V[j, i]
+            if v > tiny:
+                c = L[j, i] / v
+                if c > 1.0:
+                    lost += L[j, i] - v
+                    c = 1.0
+                elif c < 0.0:
+                    lost += L[j, i]
+                    c = 0.0
+                C[j, i] = c
+            else:
+                lost += L[j, i]
+    return lost

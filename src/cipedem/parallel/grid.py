@@ -212,14 +212,15 @@ class Grid:
         rank spreads its own particles over its local array, ghosts included; afterwards the
         owned cells hold the sum over ranks and the ghosts are zero (call :meth:`halo` for
         them).  With ``fold`` a contribution that fell outside a physical side is mirrored
-        back into the cell it faces, so nothing deposited near a wall is lost.  Cell-centred
-        fields only.
+        back into the cell it faces, so nothing deposited near a wall is lost (cell-centred
+        fields only; without ``fold``, any location: a contribution to a node outside the
+        domain, e.g. the high boundary face, is dropped).
         """
         G, ym, xm = self.G, self.nyl, self.nxl
         gv, lv = self._gvec, self._lvec
         for f in fields:
-            if f.loc != "c":
-                raise ValueError(f"accumulate: field {f.name!r} is at {f.loc!r}; only cell centres are supported")
+            if fold and f.loc != "c":
+                raise ValueError(f"accumulate: field {f.name!r} is at {f.loc!r}; folding needs cell centres")
             a = f.a
             if fold:
                 if self._touches["left"]:

@@ -54,7 +54,7 @@ FIELDS = {
     "r": F8, "rho": F8, "m": F8, "inertia": F8, "mat": I32, "body": I32,
     "bonded": I8, "fixed": I8, "f_ext": (F8, (2,)),
     "w_state": (I8, (4,)), "w_en": (F8, (4,)), "w_es": (F8, (4,)),
-    "n_bonds": F8,
+    "n_bonds": F8, "f_fluid": (F8, (2,)), "f_pressure": (F8, (2,)),
 }
 PAIR_FIELDS = {"kind": I8, "state": I8, "e_n": F8, "e_s": F8, "L0": F8}
 #: fields a ghost needs (static ones at the build, the dynamic ones also at every refresh)
@@ -192,6 +192,8 @@ class DEMSolver:
         self.time = 0.0
         self.n_rebuilds = 0
         self.n_broken = 0
+        self.coupled = False      # a coupling adds the fluid force f_fluid to every sub-step
+        self.last_substep, self.last_n_d = self.dt, 0
 
     # ------------------------------------------------------------------ state
     def _build_pairs(self) -> int:
@@ -241,8 +243,9 @@ class DEMSolver:
                                P["L0"], self.link, t.kn, t.ks, t.cn, t.cs, t.mu, t.kn_b, t.ks_b, t.cn_b,
                                t.cs_b, t.beta, self.walls, self.box, ps["w_state"],
                                ps["w_en"], ps["w_es"], self._dt_last, self.F, self.M)
+        load = ps["f_ext"] + ps["f_fluid"] if self.coupled else ps["f_ext"]
         d2 = K.integrate(n, ps["x"], ps["v"], ps["theta"], ps["omega"], ps["dx"], ps["dth"],
-                         self.F, self.M, ps["f_ext"], ps["m"], ps["inertia"], ps["fixed"],
+                         self.F, self.M, load, ps["m"], ps["inertia"], ps["fixed"],
                          self.gravity[0], self.gravity[1], self.gamma, self.dt, self.x_build)
         # one reduction decides for every rank: somebody moved beyond half the skin
         # (NaN counts as infinitely far, so a blow-up is caught by the rebuild's check)
@@ -268,6 +271,7 @@ class DEMSolver:
         n_d = max(1, math.ceil(dt_c / self.dt * (1.0 - 1e-12)))
         dt_keep = self.dt
         self.dt = dt_c / n_d
+        self.last_substep, self.last_n_d = self.dt, n_d
         try:
             self.run(n_d)
         finally:
@@ -302,10 +306,31 @@ class DEMSolver:
         writer.write(self.step_count, self.time, particles=particles, particle_fields=names)
 
     # ------------------------------------------- stage protocol (cipedem.simulation)
+    name = "edem"
+    OUTPUT_FIELDS = ("x", "v", "omega", "theta", "r", "n_bonds", "f_fluid")
+
     def output(self):
-        """(fields, particles, names) for the driver's output records."""
+        """The driver's output record: the owned particles."""
+        from ..stage import Record
         self.update_bond_counts()
-        return {}, self.ps, self.OUTPUT_FIELDS
+        return Record(particles=self.ps, particle_fields=self.OUTPUT_FIELDS)
+
+    def dt_limit(self):
+        return math.inf
+
+    def check(self):
+        self.check_state()
+
+    def state(self):
+        from ..stage import State
+        return State(particles=self.ps, scalars={"n_broken": self.n_broken, "n_rebuilds": self.n_rebuilds,
+                                                 "dt_last": self._dt_last, "n_bonds0": self.n_bonds0})
+
+    def restore(self, scalars):
+        self.n_broken, self.n_rebuilds = int(scalars["n_broken"]), int(scalars["n_rebuilds"])
+        self._dt_last, self.n_bonds0 = float(scalars["dt_last"]), int(scalars["n_bonds0"])
+        self._build_ghosts()
+        self._build_pairs()
 
     def diagnostics(self) -> dict:
         nb, nc = self.count()

@@ -1,0 +1,384 @@
+"""The CIP-EDEM coupling (DESIGN.md §2.3–2.4, eqs. 33–37): solids and fluid on one grid.
+
+The grid solves the whole domain, solid included, with the mixture density (so the pressure
+sees the solid's inertia and the added mass of a body comes out of the pressure equation);
+the EDEM particles carry the solid's own dynamics (springs, contacts, supports).  The solid's
+inertia is counted once: the grid's solid share of the velocity is *replaced* by the
+particles' (never integrated on its own), and the particles receive the fluid's force from
+the grid, never a second gravity.  One step (``Simulation.step``, Fig. 3):
+
+1. EDEM, N_d sub-steps (eq. 40) with the fluid force of the previous step, f = m a_f (36),
+   a_f = the pressure and viscous acceleration the grid applied at the particle; gravity m g
+   is the particles' own;
+2. the fluid's advection (the liquid volume moves with the fluid part only,
+   :meth:`cipedem.fluid.thinc.ThincInterface.couple`);
+3. :meth:`Coupling.redefine` (33): from the particles' new positions, the area-weighting
+   deposit of the occupied (lattice) area, mass and momentum: φ_s = min(1, Σ w V_d / ΔV),
+   the solid density ρ_s = Σ w m / (φ_s ΔV) per cell (several densities in one scene), and on
+   the faces the solid mass M_s and the mean particle velocity ū_d; the liquid fraction C is
+   recovered from the transported liquid volume on the new fluid part;
+4. the fluid's explicit forces (viscous stress, gravity) give u**;
+5. :meth:`Coupling.correct_momentum` (34–35): the solid's mass share χ = M_s/(ρ_f ΔV) of u**
+   takes the particles' velocity (without the previous pressure, which the projection
+   applies again in full): u** ← u** + χ (ū'_d - u**).  This is the limit C_D → ∞ of the
+   paper's drag (34): a finite drag would let the grid's solid and the particles keep
+   separate momenta, i.e. two inertias;
+6. the pressure equation (6) on the mixture density; in cells with bonded solid the
+   projection leaves the solid's own area dilatation rate (the particles' least-squares
+   velocity gradient, deposited), so the grid does not make an elastic body incompressible;
+   faces covered by clamped particles are closed (a wall glued to the floor is a wall);
+7. :meth:`Coupling.exchange` (36): each free particle takes the grid's change of the solid's
+   velocity over the non-advection phase, v ← v + Σ W (ũ - ū_d), interpolated with the same
+   weights as the deposit (the transpose), so the exchange is equal and opposite; and the
+   fluid force for the next step's sub-steps.
+
+Option ``exchange="drag"`` is the paper's literal reading instead: the grid's solid cells
+keep their own momentum and only the drag (34) with coefficient ``drag_coefficient`` (C_D,
+relaxed exactly over Δt, stable for any C_D and Δt) ties them to the particles, whose own
+gravity is (ρ_c V_d - m) g ≈ 0 (37).  It counts the solid's inertia twice: measured on the
+tests of tests/coupling (docstrings there): a body in air falls at about g/2.
+
+Parallel: each rank deposits its own particles on its local grid, the reverse halo adds the
+ghost-cell parts to their owners; interpolation reads the halo'd grid.  The deposit's
+footprint (two cells from a particle, plus the distance an owned particle may stray from
+its block between migrations) is checked against the ghost width at start-up.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .errors import SimulationStopped
+from .kernels import coupling as coupling_kernels
+from .kernels import forces as force_kernels
+from .kernels import pressure as pressure_kernels
+from .kernels.dem import CLAMPED, FREE
+from .stage import BaseStage, Record, State
+
+EXCHANGES = ("direct", "drag")
+
+
+class Coupling(BaseStage):
+    """Two-way coupling of a :class:`~cipedem.fluid.solver.FluidSolver` and a DEM stage.
+
+    ``exchange``: ``"direct"`` (default, the consistent C_D → ∞ reading, module docstring)
+    or ``"drag"`` (the paper's finite drag with ``drag_coefficient``).  ``particle_cfl``:
+    a particle moves at most that fraction of a cell in a fluid step (the Δt limit of this
+    stage, eq. 40).  Build it after ``fluid.set_state`` and the DEM: it redefines φ_s from
+    the particles, recomputes the reference liquid volume and the initial pressure with the
+    solid present, and sets the grid's velocity in the solid to the particles'.
+    """
+
+    name = "coupling"
+
+    def __init__(self, fluid, edem, exchange: str = "direct", drag_coefficient: float = 1.0,
+                 particle_cfl: float = 0.5):
+        if exchange not in EXCHANGES:
+            raise ValueError(f"exchange must be one of {EXCHANGES}, got {exchange!r}")
+        if exchange == "drag" and not drag_coefficient > 0:
+            raise ValueError(f"drag_coefficient must be > 0, got {drag_coefficient}")
+        if not 0 < particle_cfl <= 1:
+            raise ValueError(f"particle_cfl must be in (0, 1], got {particle_cfl}")
+        if not hasattr(fluid.interface, "couple"):
+            raise ValueError(f"the coupling carries the liquid as a volume fraction: build the fluid with "
+                             f"interface=Thinc(), not {fluid.interface.name!r}")
+        g = self.grid = fluid.grid
+        self.fluid, self.edem = fluid, edem
+        self.exchange_kind, self.drag_coefficient = exchange, float(drag_coefficient)
+        self.particle_cfl = float(particle_cfl)
+        self._check_footprint()
+        shp = g.shape_local
+        centre = [g.field(n, loc="c", kind="scalar") for n in ("solid_area", "solid_mass", "solid_dilatation")]
+        self.A, self.M, self.D = centre
+        faces = {}
+        for axis, loc in ((0, "x"), (1, "y")):
+            faces[axis] = [g.field(f"{n}_{loc}", loc=loc, kind="scalar")
+                           for n in ("solid_face_mass", "solid_momentum", "solid_momentum_wo",
+                                     "solid_increment", "fluid_pressure_acc", "fluid_viscous_acc")]
+        self.faces = faces
+        self.solid_u = g.field("solid_u", loc="x", kind="scalar")
+        self.solid_v = g.field("solid_v", loc="y", kind="scalar")
+        self.source = np.zeros(shp)
+        self.chi = (np.zeros(shp), np.zeros(shp))
+        self._bonded = bool(g.max(int(np.any(edem.ps["bonded"][: edem.ps.n]))))
+        self._closed_faces()
+        # particle work arrays (rebuilt when the particle count changes)
+        self._work_n = -1
+        edem.coupled = True
+        fluid.solid_phase = self
+        fluid.interface.couple(fluid.phi_s)
+        if exchange == "drag":
+            edem.gravity = np.zeros(2)   # eq. (37): (ρ_c V_d - m) g ≈ 0
+        self.F_total = np.zeros(2)
+        # start: φ_s and the mixture with the solid, the reference liquid volume, p^0 and the
+        # fluid force on the particles in it, the grid's velocity in the solid = the particles'
+        self.redefine(fluid, 0.0)
+        fluid.update_mixture()
+        fluid.V0 = fluid.liquid_volume()
+        self._start_velocity()
+        self._initial_pressure()
+        self._fluid_force(fluid, initial=True)
+
+    # ------------------------------------------------------------ set-up
+    def _check_footprint(self):
+        g, edem = self.grid, self.edem
+        h = min(g.dx, g.dy)
+        stray = 0.5 * edem.skin + edem.r_max if hasattr(edem, "r_max") else 0.5 * edem.skin
+        need = 2.0 * h + stray    # CIC on centres + the face kernel's half cell, + the stray
+        if need > (g.G - 0.5) * h:
+            raise ValueError(f"the coupling's deposit reaches {need:.4g} m from a particle's block, beyond the "
+                             f"grid's ghost width {g.G} cells ({g.G * h:.4g} m): use a smaller DEM skin "
+                             f"(now {edem.skin:.4g} m) or more ghost layers")
+
+    def _closed_faces(self):
+        """Faces covered by clamped particles (a support) are walls for the pressure equation;
+        the faces that carry no unknown (wall, inflow and high boundary nodes, closed faces)
+        are inactive for the exchange."""
+        g, ps, fl = self.grid, self.edem.ps, self.fluid
+        n = ps.n
+        clamped = (ps["fixed"][:n] == CLAMPED)
+        area = self._area()
+        A = g.field("clamped_area", loc="c", kind="scalar")
+        scratch = np.zeros(g.shape_local)
+        i_off, j_off = g.own[0][0] - g.G, g.own[1][0] - g.G
+        coupling_kernels.deposit_centres(n, ps["x"][:n], np.where(clamped, area, 0.0), np.zeros(n), np.zeros(n),
+                                         g.x0, g.y0, g.dx, g.dy, g.nx, g.ny, i_off, j_off, A.a, scratch, scratch)
+        g.accumulate(A, fold=False)
+        g.halo(A)
+        phi_clamp = np.minimum(A.a / (g.dx * g.dy), 1.0)
+        self.wx, self.wy = np.ones(g.shape_local), np.ones(g.shape_local)
+        pressure_kernels.closed_faces(phi_clamp, 0.5, self.wx, self.wy)
+        self.n_closed = int(g.sum(float((self.wx[g.interior] == 0).sum() + (self.wy[g.interior] == 0).sum())))
+        self.active = []
+        for axis, (vel, w) in enumerate(((fl.u.f, self.wx), (fl.v.f, self.wy))):
+            act = w.copy()
+            G = g.G
+            low, high = ("left", "right") if axis == 0 else ("bottom", "top")
+            if g.touches(low) and vel.rules[low].kind in ("odd", "value"):
+                if axis == 0:
+                    act[:, G] = 0.0
+                else:
+                    act[G, :] = 0.0
+            if g.touches(high):   # the high boundary node is outside the DMDA's ownership
+                if axis == 0:
+                    act[:, G + g.nxl] = 0.0
+                else:
+                    act[G + g.nyl, :] = 0.0
+            # outside the domain: never a face of the exchange
+            if g.touches("left"):
+                act[:, :G] = 0.0
+            if g.touches("bottom"):
+                act[:G, :] = 0.0
+            if g.touches("right"):
+                act[:, G + g.nxl + (1 if axis == 0 else 0):] = 0.0
+            if g.touches("top"):
+                act[G + g.nyl + (1 if axis == 1 else 0):, :] = 0.0
+            self.active.append(act)
+
+    def _area(self):
+        """Occupied (lattice) area of each owned particle: m / ρ (the DEM's ``mass='cell'``)."""
+        ps = self.edem.ps
+        n = ps.n
+        if "area" in ps:
+            return ps["area"][:n]
+        return ps["m"][:n] / ps["rho"][:n]
+
+    def _start_velocity(self):
+        """The grid's velocity in the solid = the particles' (the same mixing as eq. 35)."""
+        fl, g = self.fluid, self.grid
+        for axis, vel, box in ((0, fl.u, fl.u_box), (1, fl.v, fl.v_box)):
+            M, P = self.faces[axis][0], self.faces[axis][1]
+            rho = fl.mixture.rho
+            dV = g.dx * g.dy
+            j0, j1, i0, i1 = box
+            visc = np.zeros(g.shape_local)
+            coupling_kernels.face_mixing(axis, vel.f.a, rho, M.a, P.a, dV, j0, j1, i0, i1, visc,
+                                         vel.f.a.copy(), 0.0, 1.0, self.chi[axis])
+        g.halo(fl.u.f, fl.v.f)
+        for cf in (fl.u, fl.v):
+            cf.init_gradients()
+        g.halo(fl.u.fx, fl.u.fy, fl.v.fx, fl.v.fy)
+
+    def _initial_pressure(self):
+        """p^0 with the solid present: the solid's share of u** is the particles' velocity plus
+        what gravity gives them over the solver's start-up step (as in a step, where the
+        EDEM applies it), then the fluid's own start-up solve."""
+        from .fluid.timestep import fluid_dt
+        fl, g = self.fluid, self.grid
+        dt0 = fluid_dt(0.0, 0.0, 0.0, g.dx, g.dy, fl.gravity, cfl=fl.time_step.cfl, dt_max=fl.time_step.dt_max)
+        self._vel_wo[...] = self.edem.ps["v"][: self.edem.ps.n] + dt0 * np.asarray(self.edem.gravity)
+        self._deposit_faces()
+        fl._initial_pressure()
+        self.redefine(fl, 0.0)
+
+    # ---------------------------------------------------- per-step particle data
+    def _particles(self):
+        ps = self.edem.ps
+        n = ps.n
+        if n != self._work_n:
+            self._vel_wo = np.zeros((n, 2))
+            self._gather = np.zeros((n, 2))
+            self._dil = np.zeros(n)
+            self._work_n = n
+        coupled = (ps["fixed"][:n] != CLAMPED).astype(np.int8)
+        return ps, n, coupled
+
+    # ------------------------------------------------ (33) solid -> grid
+    def redefine(self, fluid, dt):
+        """φ_s, ρ_s, the dilatation source and the face masses and momenta from the particles."""
+        g, edem = self.grid, self.edem
+        ps, n, coupled = self._particles()
+        i_off, j_off = g.own[0][0] - g.G, g.own[1][0] - g.G
+        x = ps["x"][:n]
+        area, mass = self._area(), ps["m"][:n]
+        if self._bonded and edem.last_n_d:
+            P = ps.pairs
+            coupling_kernels.dilatation_rate(n, ps["x"], ps["dx"], edem.last_substep, P.ptr, edem.pj,
+                                             P["kind"], P["state"], self._dil)
+        else:
+            self._dil[:] = 0.0
+        for f in (self.A, self.M, self.D):
+            f.a[...] = 0.0
+        coupling_kernels.deposit_centres(n, x, area, mass, self._dil, g.x0, g.y0, g.dx, g.dy, g.nx, g.ny,
+                                         i_off, j_off, self.A.a, self.M.a, self.D.a)
+        g.accumulate(self.A, self.M, self.D, fold=False)
+        g.halo(self.A, self.M, self.D)
+        mix = fluid.mixture
+        coupling_kernels.solid_density(self.A.a, self.M.a, self.D.a, g.dx * g.dy, mix.solid.rho,
+                                       fluid.phi_s.a, mix.rho_s, self.source)
+        mix.K_s[...] = mix.rho_s * mix.solid.c ** 2
+        fluid.update_weight()
+        if dt > 0:   # after an advection: C from the transported liquid volume on the new fluid part
+            fluid.interface.rescale(fluid.phi_s.a)
+        # the particles' velocity without the previous step's pressure, which (6) applies in full
+        self._vel_wo[...] = ps["v"][:n]
+        if dt > 0 and self.exchange_kind == "direct":
+            self._vel_wo -= dt * ps["f_pressure"][:n] / mass[:, None]
+        self._deposit_faces()
+
+    def _deposit_faces(self):
+        g = self.grid
+        ps, n, coupled = self._particles()
+        i_off, j_off = g.own[0][0] - g.G, g.own[1][0] - g.G
+        x, v, mass = ps["x"][:n], ps["v"][:n], ps["m"][:n]
+        for axis in (0, 1):
+            Mf, Pf, Qf = (f for f in self.faces[axis][:3])
+            for f in (Mf, Pf, Qf):
+                f.a[...] = 0.0
+            coupling_kernels.deposit_faces(axis, n, x, self._area(), mass, v, self._vel_wo, coupled, g.x0, g.y0, g.dx, g.dy,
+                                           g.nx, g.ny, i_off, j_off, self.active[axis], Mf.a, Pf.a, Qf.a)
+            g.accumulate(Mf, Pf, Qf, fold=False)
+            g.halo(Mf, Pf, Qf)
+
+    # ------------------------------------------------ (34)-(35) the solid's share of u**
+    def correct_momentum(self, fluid, dt):
+        g = self.grid
+        dV = g.dx * g.dy
+        gx, gy = fluid.gravity
+        for axis, vel, box, gravity in ((0, fluid.u, fluid.u_box, gx), (1, fluid.v, fluid.v_box, gy)):
+            Mf, _, Qf, _, _, visc = self.faces[axis]
+            j0, j1, i0, i1 = box
+            if self.exchange_kind == "direct":
+                coupling_kernels.face_mixing(axis, vel.f.a, fluid.mixture.rho, Mf.a, Qf.a, dV, j0, j1, i0, i1,
+                                             visc.a, vel.star, gravity, dt, self.chi[axis])
+            else:
+                visc.a[j0:j1, i0:i1] = (vel.f.a[j0:j1, i0:i1] - vel.star[j0:j1, i0:i1]) / dt - gravity
+        force_kernels.hold_solid(fluid.u.f.a, fluid.v.f.a, self.wx, self.wy, fluid.u_box, fluid.v_box)
+
+    @property
+    def face_weights(self):
+        return self.wx, self.wy
+
+    @property
+    def divergence_source(self):
+        return self.source if self._bonded else None
+
+    # ------------------------------------------------ (36) grid -> particles
+    def exchange(self, fluid, dt):
+        """Each free particle takes the grid's change of the solid's velocity (direct forcing)
+        or the drag reaction (paper), and the fluid force for the next step's sub-steps."""
+        g = self.grid
+        ps, n, coupled = self._particles()
+        free = ps["fixed"][:n] == FREE
+        if self.exchange_kind == "direct":
+            self._face_quantity(fluid, 3, lambda axis, vel, M, P, box, out: coupling_kernels.face_increment(
+                vel.f.a, M.a, P.a, *box, out))
+            self._interpolate(3)
+            ps["v"][:n][free] += self._gather[free]
+        else:
+            self._drag(fluid, dt, free)
+        self._fluid_force(fluid)
+
+    def _face_quantity(self, fluid, slot, fill):
+        g = self.grid
+        for axis, vel, box in ((0, fluid.u, fluid.u_box), (1, fluid.v, fluid.v_box)):
+            Mf, Pf = self.faces[axis][0], self.faces[axis][1]
+            out = self.faces[axis][slot]
+            out.a[...] = 0.0
+            fill(axis, vel, Mf, Pf, box, out.a)
+        g.halo(self.faces[0][slot], self.faces[1][slot])
+
+    def _interpolate(self, slot):
+        g = self.grid
+        ps, n, coupled = self._particles()
+        i_off, j_off = g.own[0][0] - g.G, g.own[1][0] - g.G
+        for axis in (0, 1):
+            coupling_kernels.gather_faces(axis, n, ps["x"][:n], self._area(), coupled, g.x0, g.y0, g.dx, g.dy, g.nx, g.ny,
+                                          i_off, j_off, self.active[axis], self.faces[axis][slot].a, self._gather)
+        return self._gather
+
+    def _fluid_force(self, fluid, initial=False):
+        """f_pressure = m a_p and f_fluid = m (a_p + a_visc) at each particle, for the next
+        step's EDEM sub-steps (eq. 36); the total is a diagnostic."""
+        g = self.grid
+        ps, n, coupled = self._particles()
+        mass = ps["m"][:n]
+        spacing = (g.dx, g.dy)
+
+        def pressure_acc(axis, vel, M, P, box, out):
+            coupling_kernels.face_pressure_acceleration(axis, fluid.p.a, fluid.mixture.rho, spacing[axis], *box, out)
+
+        self._face_quantity(fluid, 4, pressure_acc)
+        a_p = self._interpolate(4).copy()
+        if initial:
+            a_v = np.zeros_like(a_p)
+        else:
+            g.halo(self.faces[0][5], self.faces[1][5])
+            a_v = self._interpolate(5)
+        ps["f_pressure"][:n] = mass[:, None] * a_p
+        ps["f_fluid"][:n] = mass[:, None] * (a_p + a_v)
+        self.F_total = g.sum(ps["f_fluid"][:n].sum(axis=0))
+
+    def _drag(self, fluid, dt, free):
+        raise NotImplementedError("exchange='drag' is not built yet")
+
+    # ------------------------------------------------------------ stage protocol
+    def dt_limit(self):
+        """A particle moves at most ``particle_cfl`` cells per fluid step (eq. 40's CFL)."""
+        ps = self.edem.ps
+        n = ps.n
+        vmax = float(np.abs(ps["v"][:n]).max()) if n else 0.0
+        vmax = self.grid.max(vmax)
+        if not math.isfinite(vmax):
+            raise SimulationStopped("NaN/Inf in the particle velocities")
+        return math.inf if vmax == 0 else self.particle_cfl * min(self.grid.dx, self.grid.dy) / vmax
+
+    def output(self):
+        g = self.grid
+        for f, axis in ((self.solid_u, 0), (self.solid_v, 1)):
+            M, P = self.faces[axis][0].a, self.faces[axis][1].a
+            f.a[...] = np.where(M > 0, P / np.where(M > 0, M, 1.0), 0.0)
+        g.halo(self.solid_u, self.solid_v)
+        return Record(fields={"solid_u": self.solid_u, "solid_v": self.solid_v})
+
+    def diagnostics(self):
+        return {"F_fluid_x": float(self.F_total[0]), "F_fluid_y": float(self.F_total[1]),
+                "N_d": int(getattr(self.edem, "last_n_d", 0))}
+
+    def describe(self):
+        ex = ("direct forcing (C_D -> inf, one inertia)" if self.exchange_kind == "direct"
+              else f"paper's drag C_D = {self.drag_coefficient}")
+        return (f"CIP-EDEM coupling: exchange {ex}; {self.n_closed} faces closed by clamped particles; "
+                f"dilatation source {'on' if self._bonded else 'off (no bonded body)'}; "
+                f"particle CFL {self.particle_cfl}")

@@ -1,0 +1,282 @@
+"""Kernels of the fluid–solid coupling (DESIGN.md §2.3, eqs. 33–36): particle ↔ grid transfers.
+
+Weights.  A particle occupies a square of its lattice area V_d (side h = √V_d, at most a
+cell) centred on it; it deposits on each node of a lattice (cell centres for φ_s and the
+solid density, x-faces and y-faces for the solid's mass and momentum) the fraction of that
+square inside the node's control volume: area weighting with the particle's own size, so
+φ_s is as sharp as the packing itself (a body's edge smeared over the particle size, not
+over a cell as a cell-sized cloud-in-cell kernel would) and still continuous as a particle
+crosses a face.  The weights are computed from the *global* origin, so they are bitwise the
+same on every rank.  (Measured on the added-mass test: a cell-sized kernel makes a body's
+edge a cell wider, which the mixture's shared velocity there turns into extra added mass.)  A weight that falls on a node
+outside the domain is folded onto its mirror image inside (nothing deposited near a wall is
+lost).  Faces
+that carry no unknown for the coupling (a wall or inflow face, the high boundary node, a face
+closed by a clamped support: ``active`` = 0) are dropped and the particle's remaining face
+weights renormalised to 1, so every particle is coupled fully.  The deposit of a particle
+quantity onto faces and the interpolation of a face quantity to the particles use the same
+weights: the two transfers are exact transposes, which makes the momentum exchange equal and
+opposite to round-off.
+
+Arrays are local grid arrays with ghosts; ``i_off``, ``j_off`` are the global indices of local
+node 0 (own start minus the ghost width); ``nx``, ``ny`` the global cell counts.
+"""
+import math
+
+import numba as nb
+import numpy as np
+
+
+@nb.njit(cache=True, inline="always")
+def _axis_weights(p, h, origin, spacing, n, on_wall, K, W):
+    """Overlap weights along one axis of the particle's occupied interval [p - h/2, p + h/2]
+    (h ≤ spacing) with the control volumes of a lattice whose node k sits at
+    origin + k spacing (its volume is ± spacing/2 about it): at most two nodes.  Nodes
+    beyond the lattice are folded onto their mirror images (``on_wall``: node 0 and n - 1
+    lie on the walls, as the boundary faces do; else the walls are half a spacing beyond
+    them, as for cell centres).  Returns the number of nodes (1 or 2)."""
+    lo = (p - 0.5 * h - origin) / spacing + 0.5
+    k0 = int(math.floor(lo))
+    k1 = int(math.floor(lo + h / spacing))
+    if k1 <= k0:
+        K[0] = k0
+        W[0] = 1.0
+        m = 1
+    else:
+        w0 = (k0 + 1.0 - lo) * spacing / h
+        K[0] = k0
+        W[0] = w0
+        K[1] = k0 + 1
+        W[1] = 1.0 - w0
+        m = 2
+    for q in range(m):
+        k = K[q]
+        if on_wall:
+            if k < 0:
+                k = -k
+            elif k > n - 1:
+                k = 2 * (n - 1) - k
+        else:
+            if k < 0:
+                k = -1 - k
+            elif k > n - 1:
+                k = 2 * n - 1 - k
+        K[q] = k
+    return m
+
+
+@nb.njit(cache=True, inline="always")
+def _weights(lattice, px, py, h, x0, y0, dx, dy, nx, ny, i_off, j_off, active, FI, FJ, FW):
+    """The particle's weights on a lattice: 0 cell centres, 1 x-faces (x0 + I Δx, y_c),
+    2 y-faces (x_c, y0 + J Δy), as local indices (FI, FJ) and weights FW; returns their count.
+
+    On the centres: the overlap of the particle's occupied square (side h) with each cell.
+    On a face: half the centre weights of the two cells it separates, so that a face's solid
+    mass is exactly the mean of its two cells' — the same face mass the mixture density of
+    the pressure equation (6) has (ρ_f = (ρ_P + ρ_W)/2), hence a solid-filled face is
+    exactly the particles' (its mass share χ is 1).  Faces with ``active`` = 0 are dropped
+    and the rest renormalised to 1 (0 nodes if none is active)."""
+    KX = np.empty(2, np.int64)
+    WX = np.empty(2)
+    KY = np.empty(2, np.int64)
+    WY = np.empty(2)
+    mx = _axis_weights(px, h, x0 + 0.5 * dx, dx, nx, False, KX, WX)
+    my = _axis_weights(py, h, y0 + 0.5 * dy, dy, ny, False, KY, WY)
+    m = 0
+    total = 0.0
+    for a in range(my):
+        for b in range(mx):
+            w = WX[b] * WY[a]
+            ci = KX[b] - i_off
+            cj = KY[a] - j_off
+            if lattice == 0:
+                FI[m] = ci
+                FJ[m] = cj
+                FW[m] = w
+                total += w
+                m += 1
+                continue
+            for side in range(2):
+                fi = ci + (side if lattice == 1 else 0)
+                fj = cj + (side if lattice == 2 else 0)
+                if active[fj, fi] == 0.0:
+                    continue
+                # merge with an entry of the same face (two cells share it)
+                found = -1
+                for q in range(m):
+                    if FI[q] == fi and FJ[q] == fj:
+                        found = q
+                if found >= 0:
+                    FW[found] += 0.5 * w
+                else:
+                    FI[m] = fi
+                    FJ[m] = fj
+                    FW[m] = 0.5 * w
+                    m += 1
+                total += 0.5 * w
+    if lattice > 0 and total > 0.0:
+        inv = 1.0 / total
+        for q in range(m):
+            FW[q] *= inv
+    return m
+
+
+@nb.njit(cache=True)
+def deposit_centres(n, x, area, mass, dilatation, x0, y0, dx, dy, nx, ny, i_off, j_off,
+                    A, M, D):
+    """A += Σ w V_d, M += Σ w m, D += Σ w V_d ε̇_v at the cell centres (eq. 33), owned
+    particles ``0:n`` only (the reverse halo adds what fell into ghost cells)."""
+    FI = np.empty(4, np.int64)
+    FJ = np.empty(4, np.int64)
+    FW = np.empty(4)
+    dummy = np.ones((1, 1))
+    for p in range(n):
+        m = _weights(0, x[p, 0], x[p, 1], math.sqrt(area[p]), x0, y0, dx, dy, nx, ny, i_off, j_off,
+                     dummy, FI, FJ, FW)
+        for q in range(m):
+            i = FI[q]
+            j = FJ[q]
+            A[j, i] += FW[q] * area[p]
+            M[j, i] += FW[q] * mass[p]
+            D[j, i] += FW[q] * area[p] * dilatation[p]
+
+
+@nb.njit(cache=True)
+def deposit_faces(axis, n, x, area, mass, vel, vel_wo, coupled, x0, y0, dx, dy, nx, ny, i_off, j_off,
+                  active, Mf, Pf, Qf):
+    """On the faces normal to ``axis``: Mf += Σ W m, Pf += Σ W m v, Qf += Σ W m v' for the
+    coupled owned particles (``coupled[p]`` != 0); v, v' the component ``axis`` of ``vel``
+    (the predicted velocity) and ``vel_wo`` (the same without the previous step's pressure)."""
+    FI = np.empty(16, np.int64)
+    FJ = np.empty(16, np.int64)
+    FW = np.empty(16)
+    for p in range(n):
+        if coupled[p] == 0:
+            continue
+        m = _weights(axis + 1, x[p, 0], x[p, 1], math.sqrt(area[p]), x0, y0, dx, dy, nx, ny, i_off, j_off,
+                     active, FI, FJ, FW)
+        for q in range(m):
+            wm = FW[q] * mass[p]
+            Mf[FJ[q], FI[q]] += wm
+            Pf[FJ[q], FI[q]] += wm * vel[p, axis]
+            Qf[FJ[q], FI[q]] += wm * vel_wo[p, axis]
+
+
+@nb.njit(cache=True)
+def gather_faces(axis, n, x, area, coupled, x0, y0, dx, dy, nx, ny, i_off, j_off, active, qf, out):
+    """out[p, axis] = Σ W q_f over the faces normal to ``axis`` (the transpose of
+    :func:`deposit_faces`); particles with ``coupled[p]`` == 0 get 0."""
+    FI = np.empty(16, np.int64)
+    FJ = np.empty(16, np.int64)
+    FW = np.empty(16)
+    for p in range(n):
+        out[p, axis] = 0.0
+        if coupled[p] == 0:
+            continue
+        m = _weights(axis + 1, x[p, 0], x[p, 1], math.sqrt(area[p]), x0, y0, dx, dy, nx, ny, i_off, j_off,
+                     active, FI, FJ, FW)
+        acc = 0.0
+        for q in range(m):
+            acc += FW[q] * qf[FJ[q], FI[q]]
+        out[p, axis] = acc
+
+
+@nb.njit(cache=True)
+def solid_density(A, M, D, dV, rho_default, phi_s, rho_s, source):
+    """φ_s = min(1, A/ΔV) (eq. 33, clipped), the per-cell solid density ρ_s = M/(φ_s ΔV) (so
+    φ_s ρ_s ΔV is the particles' mass even where φ_s is clipped) and the dilatation source
+    S = D/ΔV (1/s), on every node of the arrays."""
+    ny, nx = A.shape
+    for j in range(ny):
+        for i in range(nx):
+            f = A[j, i] / dV
+            if f > 1.0:
+                f = 1.0
+            phi_s[j, i] = f
+            rho_s[j, i] = M[j, i] / (f * dV) if f > 1e-12 else rho_default
+            source[j, i] = D[j, i] / dV
+
+
+@nb.njit(cache=True)
+def face_mixing(axis, u, rho, Mf, Qf, dV, j0, j1, i0, i1, visc, u_star, g, dt, chi_out):
+    """Direct forcing (the C_D → ∞ limit of eqs. 34–35): on every face of the box with solid,
+    the solid's share χ = M_s,f / (ρ_f ΔV) of u** takes the particles' mean velocity
+    ū'_d = Q_f / M_s,f (their predicted velocity without the previous pressure), the rest keeps
+    the fluid's: u** ← u** + χ (ū'_d - u**).  Also stores the fluid's viscous acceleration of
+    the step, (u** - u*)/Δt - g, into ``visc`` (handed to the particles by the exchange)."""
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            visc[j, i] = (u[j, i] - u_star[j, i]) / dt - g
+            if axis == 0:
+                rf = 0.5 * (rho[j, i] + rho[j, i - 1])
+            else:
+                rf = 0.5 * (rho[j, i] + rho[j - 1, i])
+            m = Mf[j, i]
+            if m <= 0.0:
+                chi_out[j, i] = 0.0
+                continue
+            chi = m / (rf * dV)
+            if chi > 1.0:
+                chi = 1.0
+            chi_out[j, i] = chi
+            u[j, i] += chi * (Qf[j, i] / m - u[j, i])
+
+
+@nb.njit(cache=True)
+def face_pressure_acceleration(axis, p, rho, dx, j0, j1, i0, i1, out):
+    """-∂p/∂n / ρ_f on the faces normal to ``axis`` of the box (the pressure part of the fluid's
+    acceleration, m/s²)."""
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            if axis == 0:
+                out[j, i] = -(p[j, i] - p[j, i - 1]) / dx * 2.0 / (rho[j, i] + rho[j, i - 1])
+            else:
+                out[j, i] = -(p[j, i] - p[j - 1, i]) / dx * 2.0 / (rho[j, i] + rho[j - 1, i])
+
+
+@nb.njit(cache=True)
+def face_increment(u, Mf, Pf, j0, j1, i0, i1, out):
+    """ũ_f - ū_d,f on faces with solid (the grid's change of the solid's velocity over the
+    non-advection phase), 0 elsewhere."""
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            m = Mf[j, i]
+            out[j, i] = u[j, i] - Pf[j, i] / m if m > 0.0 else 0.0
+
+
+@nb.njit(cache=True)
+def dilatation_rate(n, x, dxp, dt, ptr, pj, kind, state, out):
+    """Area dilatation rate ε̇_v = tr(L) of each owned particle from its intact pore springs:
+    the least-squares velocity gradient L = (Σ Δv ⊗ Δx)(Σ Δx ⊗ Δx)⁻¹ over its bonded partners
+    (Δv from the last sub-step's displacements dx / dt).  Rigid motion gives exactly 0; a
+    particle with fewer than two independent bonds (or a loose one) gets 0."""
+    inv_dt = 1.0 / dt
+    for i in range(n):
+        sxx = 0.0
+        sxy = 0.0
+        syy = 0.0
+        bxx = 0.0
+        bxy = 0.0
+        byx = 0.0
+        byy = 0.0
+        for q in range(ptr[i], ptr[i + 1]):
+            if kind[q] != 1 or state[q] != 1:
+                continue
+            j = pj[q]
+            rx = x[j, 0] - x[i, 0]
+            ry = x[j, 1] - x[i, 1]
+            vx = (dxp[j, 0] - dxp[i, 0]) * inv_dt
+            vy = (dxp[j, 1] - dxp[i, 1]) * inv_dt
+            sxx += rx * rx
+            sxy += rx * ry
+            syy += ry * ry
+            bxx += vx * rx
+            bxy += vx * ry
+            byx += vy * rx
+            byy += vy * ry
+        det = sxx * syy - sxy * sxy
+        if det <= 1e-12 * (sxx * syy + 1e-300):
+            out[i] = 0.0
+            continue
+        # L = B S⁻¹, S⁻¹ = [[syy, -sxy], [-sxy, sxx]] / det; trace(L) = L_xx + L_yy
+        out[i] = ((bxx * syy - bxy * sxy) + (-byx * sxy + byy * sxx)) / det
