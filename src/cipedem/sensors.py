@@ -15,8 +15,13 @@ is the free surface:
 :class:`PointProbe`     p, u, v and c interpolated at points
 :class:`MaxSpeed`       the largest |u|, |v| on the grid (the spurious-current measure)
 
-Particle sensors (body position, fluid force, bonds) are in :mod:`cipedem.coupling` and
-:mod:`cipedem.solid` next to what they read.
+Particle sensors read the EDEM stage's particles (owned ones, reduced over ranks):
+
+:class:`BodyMotion`     centroid (mass-weighted) position and velocity of a body, and the
+                        highest and lowest particle (tops and bottoms of floating bodies)
+:class:`ParticleTrack`  position of chosen particles (by global id), e.g. a wall's tip
+:class:`FluidForce`     the total fluid force on a body (eq. 36), N per m depth
+:class:`BondCount`      intact pore springs (and how many broke)
 """
 from __future__ import annotations
 
@@ -134,3 +139,83 @@ class MaxSpeed:
 
     def sample(self):
         return (self.fluid.last.get("umax", 0.0),)
+
+
+def _body_mask(ps, body):
+    n = ps.n
+    return np.ones(n, bool) if body is None else ps["body"][:n] == body
+
+
+class BodyMotion:
+    """Centroid x, y [m] and velocity u, v [m/s] of body ``body`` (index in the DEM's list;
+    None: all particles), and its highest and lowest particle centres y_top, y_bottom [m]."""
+
+    columns = ("x", "y", "u", "v", "y_top", "y_bottom")
+
+    def __init__(self, edem, body=None, name="body", interval=None):
+        self.edem, self.body, self.name, self.interval = edem, body, name, interval
+
+    def sample(self):
+        ps, layer = self.edem.ps, self.edem.layer
+        sel = _body_mask(ps, self.body)
+        m = ps["m"][: ps.n][sel]
+        x = ps["x"][: ps.n][sel]
+        v = ps["v"][: ps.n][sel]
+        s = layer.sum(np.array([m.sum(), (m * x[:, 0]).sum(), (m * x[:, 1]).sum(),
+                                (m * v[:, 0]).sum(), (m * v[:, 1]).sum()]))
+        top = layer.max(float(x[:, 1].max()) if len(x) else -np.inf)
+        bottom = layer.min(float(x[:, 1].min()) if len(x) else np.inf)
+        M = s[0] if s[0] > 0 else np.nan
+        return (s[1] / M, s[2] / M, s[3] / M, s[4] / M, top, bottom)
+
+
+class ParticleTrack:
+    """Positions of the particles with global ids ``gids`` (mean of them if ``mean``)."""
+
+    def __init__(self, edem, gids, name="track", mean=True, interval=None):
+        self.edem, self.name, self.interval, self.mean = edem, name, interval, bool(mean)
+        self.gids = np.asarray(gids, dtype=np.int64)
+        self.columns = ("x", "y") if mean else tuple(f"{q}_{g}" for g in self.gids for q in ("x", "y"))
+
+    def sample(self):
+        ps, layer = self.edem.ps, self.edem.layer
+        gid = ps["gid"][: ps.n]
+        out = np.zeros((len(self.gids), 3))
+        idx = np.searchsorted(self.gids, gid) if len(self.gids) else gid
+        hit = (idx < len(self.gids)) & (self.gids[np.minimum(idx, len(self.gids) - 1)] == gid)
+        out[idx[hit], 0:2] = ps["x"][: ps.n][hit]
+        out[idx[hit], 2] = 1.0
+        out = layer.sum(out)
+        found = out[:, 2] > 0
+        if self.mean:
+            return tuple(out[found, 0:2].mean(axis=0)) if found.any() else (np.nan, np.nan)
+        xy = np.where(found[:, None], out[:, 0:2], np.nan)
+        return tuple(xy.ravel())
+
+
+class FluidForce:
+    """Total fluid force (pressure and viscous stress, eq. 36) on body ``body`` [N/m]: the sum
+    of the particles' ``f_fluid`` (the force they carry into the next step's sub-steps)."""
+
+    columns = ("F_x", "F_y")
+
+    def __init__(self, edem, body=None, name="force", interval=None):
+        self.edem, self.body, self.name, self.interval = edem, body, name, interval
+
+    def sample(self):
+        ps = self.edem.ps
+        sel = _body_mask(ps, self.body)
+        return tuple(self.edem.layer.sum(ps["f_fluid"][: ps.n][sel].sum(axis=0)))
+
+
+class BondCount:
+    """Intact pore springs in the scene and the number broken since the start."""
+
+    columns = ("bonds", "broken")
+
+    def __init__(self, edem, name="bonds", interval=None):
+        self.edem, self.name, self.interval = edem, name, interval
+
+    def sample(self):
+        intact = self.edem.count()[0]
+        return (intact, self.edem.n_bonds0 - intact)

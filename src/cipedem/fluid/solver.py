@@ -282,15 +282,18 @@ class FluidSolver(BaseStage):
         ke, vl, vs = g.sum(np.array([ke, vl, vs]))
         area = (g.x1 - g.x0) * (g.y1 - g.y0)
         ps = self.pressure_solver
+        extra = self.interface.diagnostics()
+        # liquid a moving solid holds in its cells beyond their fluid part counts as liquid
+        held = extra.get("V_held", 0.0)
         d = dict(cfl=dt * max(um / g.dx, vm / g.dy), V_liquid=vl, V_gas=area - vl - vs, V_solid=vs,
-                 drift=(vl - self.V0 - self.V_in) / self.V0 if self.V0 else 0.0, max_div=dmax,
+                 drift=(vl + held - self.V0 - self.V_in) / self.V0 if self.V0 else 0.0, max_div=dmax,
                  V_inflow=self.V_in, ksp_its=int(ps.iterations), ksp_res=float(ps.residual), KE=ke,
                  umax=max(um, vm))
-        d.update(self.interface.diagnostics())
+        d.update(extra)
         return d
 
     def diagnostics(self):
-        keys = ("cfl", "V_liquid", "drift", "max_div", "ksp_its", "ksp_res", "KE", "ls_shift")
+        keys = ("cfl", "V_liquid", "drift", "max_div", "ksp_its", "ksp_res", "KE", "ls_shift", "V_held")
         return {k: self.last[k] for k in keys if k in self.last}
 
     def check(self):

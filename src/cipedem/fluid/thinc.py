@@ -96,48 +96,82 @@ class ThincInterface:
 
     # ---------------------------------------------------- with a moving solid (coupling)
     def couple(self, phi_s):
-        """Carry the liquid with a solid phase φ_s that the coupling redefines every step
-        (:func:`cipedem.kernels.thinc.sweep_with_solid`): the liquid volume φ_l = (1 - φ_s) C
-        is transported in flux form and C recovered after φ_s was redefined (:meth:`rescale`),
-        so no gas appears where a body leaves water and the liquid volume is kept."""
+        """Carry the liquid with a solid phase φ_s that the coupling redefines every step.
+
+        The liquid volume fraction of each cell, L (φ_l = min(L, 1 - φ_s)), is the
+        transported quantity (:func:`cipedem.kernels.thinc.sweep_with_solid`): it moves in
+        flux form with the fluid part only, and C = L / (1 - φ_s) is recovered once φ_s was
+        redefined (:meth:`rescale`), so no gas appears where a body leaves water and no
+        liquid is made or lost by the redefinition.  Where the particles moved into a cell
+        faster than the grid's fluxes moved its liquid out (L > 1 - φ_s; the deposit and the
+        transport differ by the kernels' smoothing), the excess first goes to the neighbours
+        with room; what none can take stays in L, held by the solid's cells until they open
+        again (the body's wake), and is reported (``V_held``): the liquid volume ΣL is
+        conserved to round-off except through the domain's sides."""
         g = self.grid
         self.solid = phi_s
-        self.L = np.zeros(g.shape_local)
+        self.L = g.field("liquid_volume", loc="c", kind="scalar")
         self.V = g.field("fluid_fraction", loc="c", kind="scalar")
         self._L_tmp, self._V_tmp = np.zeros(g.shape_local), np.zeros(g.shape_local)
-        self.clipped = 0.0   # liquid volume removed by clipping C to [0, 1] (m², global)
+        self._accept = g.field("liquid_accept", loc="c", kind="scalar")
+        self._inside = (g.global_index >= 0).astype(float)
+        self._started = False
+        self.held = 0.0   # liquid volume held in cells beyond their fluid part (m², global)
+        self.moved = 0.0  # liquid volume moved to the free surface since the start (m², global)
 
     def _advect_with_solid(self, u, v, dt):
         g, G = self.grid, self.grid.G
         box = (G, G + g.nyl, G, G + g.nxl)
         self.V.a[...] = 1.0 - self.solid.a
-        self.L[...] = self.V.a * self.C.a
+        if not self._started:
+            self.L.a[...] = self.V.a * self.C.a
+            self._started = True
+        g.halo(self.L)
         thinc_kernels.indicator(self.C.a, self._cc)
-        lost = 0.0
         order = (0, 1) if self.nstep % 2 == 0 else (1, 0)
         for axis in order:
             if axis == 0:
-                thinc_kernels.sweep_with_solid(self.C.a, self.L, self.V.a, u, self._cc, dt, g.dx, g.dy, self.beta,
+                thinc_kernels.sweep_with_solid(self.C.a, self.L.a, self.V.a, u, self._cc, dt, g.dx, g.dy, self.beta,
                                                *box, self._L_tmp, self._V_tmp)
             else:
                 j0, j1, i0, i1 = box
-                thinc_kernels.sweep_with_solid(self.C.a.T, self.L.T, self.V.a.T, v.T, self._cc.T, dt, g.dy, g.dx,
+                thinc_kernels.sweep_with_solid(self.C.a.T, self.L.a.T, self.V.a.T, v.T, self._cc.T, dt, g.dy, g.dx,
                                                self.beta, i0, i1, j0, j1, self._L_tmp.T, self._V_tmp.T)
-            self.L[g.interior] = self._L_tmp[g.interior]
+            self.L.interior[...] = self._L_tmp[g.interior]
             self.V.interior[...] = self._V_tmp[g.interior]
-            lost += thinc_kernels.fraction_of_fluid(self.L, self.V.a, self.C.a, 1e-9, *box)
-            g.halo(self.C, self.V)
-        self.clipped += g.sum(lost) * g.dx * g.dy
+            # C of the transported fluid, for the next sweep's interface shape (L is kept)
+            thinc_kernels.fraction_of_fluid(self.L.a, self.V.a, self.C.a, 1e-9, *box)
+            g.halo(self.C, self.V, self.L)
         self.nstep += 1
 
     def rescale(self, phi_s):
-        """C = φ_l / (1 - φ_s) from the transported liquid volume, once φ_s was redefined (33)."""
+        """C = L / (1 - φ_s) on the new fluid part, once φ_s was redefined (33)."""
         g, G = self.grid, self.grid.G
         box = (G, G + g.nyl, G, G + g.nxl)
         self.V.a[...] = 1.0 - phi_s
-        lost = thinc_kernels.fraction_of_fluid(self.L, self.V.a, self.C.a, 1e-9, *box)
-        self.clipped += g.sum(lost) * g.dx * g.dy
-        g.halo(self.C)
+        if not self._started:
+            return
+        # liquid the solid squeezed beyond a cell's fluid volume moves to the neighbours with
+        # room (conservative, two passes); the rest stays held in L
+        V_in = self.V.a * self._inside   # no room nor excess outside the domain
+        for _ in range(2):
+            g.halo(self.L)
+            self.L.a *= self._inside
+            thinc_kernels.offer_excess(self.L.a, V_in, *box, self._accept.a)
+            g.halo(self._accept)
+            thinc_kernels.take_excess(self.L.a, V_in, self._accept.a, *box, self._L_tmp)
+            self.L.interior[...] = self._L_tmp[g.interior]
+        # what no neighbour could take goes to the free surface (global, conservative)
+        excess, room = g.sum(np.array([thinc_kernels.excess_volume(self.L.a, self.V.a, *box),
+                                       thinc_kernels.surface_room(self.L.a, self.V.a, *box)]))
+        self.moved += excess * g.dx * g.dy
+        if excess > 0.0:
+            fraction = min(1.0, excess / room) if room > 0.0 else 0.0
+            if fraction > 0.0:
+                thinc_kernels.move_excess_to_surface(self.L.a, self.V.a, fraction, *box)
+        held = thinc_kernels.fraction_of_fluid(self.L.a, self.V.a, self.C.a, 1e-9, *box)
+        self.held = g.sum(held) * g.dx * g.dy
+        g.halo(self.C, self.L)
 
     def mixture(self, mix, phi_s):
         L, Gs, S = mix.liquid, mix.gas, mix.solid
@@ -146,18 +180,21 @@ class ThincInterface:
                                             mix.phi_l, mix.rho, mix.mu, mix.kinv)
 
     def state(self):
-        scalars = {"nstep": self.nstep}
+        fields, scalars = {"liquid": self.C}, {"nstep": self.nstep}
         if self.solid is not None:
-            scalars["clipped"] = self.clipped
-        return {"liquid": self.C}, scalars
+            fields["liquid_volume"] = self.L
+            scalars["started"] = int(self._started)
+            scalars["moved"] = self.moved
+        return fields, scalars
 
     def restore(self, scalars):
         self.nstep = int(scalars["nstep"])
         if self.solid is not None:
-            self.clipped = float(scalars.get("clipped", 0.0))
+            self._started = bool(scalars.get("started", 0))
+            self.moved = float(scalars.get("moved", 0.0))
 
     def describe(self):
         return f"interface THINC/WLIC beta={self.beta}"
 
     def diagnostics(self):
-        return {"V_clipped": self.clipped} if self.solid is not None else {}
+        return {"V_held": self.held, "V_to_surface": self.moved} if self.solid is not None else {}

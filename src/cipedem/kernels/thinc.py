@@ -196,13 +196,15 @@ def sweep_with_solid(C, L, V, u, cc, dt, dx, dy, beta, j0, j1, i0, i1, L_out, V_
             uf = u[j, i]
             c = abs(uf) * dt / dx
             if uf >= 0.0:
+                vf = V[j, i - 1]
                 w = _wx(C, j, i - 1, dx, dy)
-                fr = V[j, i - 1] * _flux_wlic(C, j, i - 1, j, i - 2, j, i, c, beta, w)
-                gr = V[j, i - 1] * c
+                fr = vf * _flux_wlic(C, j, i - 1, j, i - 2, j, i, c, beta, w)
+                gr = vf * c
             else:
+                vf = V[j, i]
                 w = _wx(C, j, i, dx, dy)
-                fr = -V[j, i] * _flux_wlic(C, j, i, j, i + 1, j, i - 1, c, beta, w)
-                gr = -V[j, i] * c
+                fr = -vf * _flux_wlic(C, j, i, j, i + 1, j, i - 1, c, beta, w)
+                gr = -vf * c
             if i > i0:
                 k = i - 1
                 div = dt * (u[j, i] - u[j, k]) / dx
@@ -233,3 +235,108 @@ def fraction_of_fluid(L, V, C, tiny, j0, j1, i0, i1):
             else:
                 lost += L[j, i]
     return lost
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def _excess_and_room(L, V, j, i):
+    e = L[j, i] - V[j, i]
+    return (e, 0.0) if e > 0.0 else (0.0, -e if L[j, i] >= 0.0 else V[j, i])
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def offer_excess(L, V, j0, j1, i0, i1, accept):
+    """First half of :func:`take_excess`: where the transported liquid volume L exceeds the
+    cell's fluid volume V (a solid moved in faster than the grid's fluxes moved the liquid
+    out), the excess is offered to the four neighbours in proportion to their free room.
+    Writes, for the cells of the box, the fraction ``accept`` of what was offered to each
+    that it can take (≤ 1).  L, V need one ghost layer (two for the room sums)."""
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            e, room = _excess_and_room(L, V, j, i)
+            offered = 0.0
+            for (jj, ii) in ((j - 1, i), (j + 1, i), (j, i - 1), (j, i + 1)):
+                ek, rk = _excess_and_room(L, V, jj, ii)
+                if ek <= 0.0:
+                    continue
+                s = 0.0
+                for (j2, i2) in ((jj - 1, ii), (jj + 1, ii), (jj, ii - 1), (jj, ii + 1)):
+                    s += _excess_and_room(L, V, j2, i2)[1]
+                if s > 0.0:
+                    offered += min(ek, s) * room / s
+            accept[j, i] = min(1.0, room / offered) if offered > 0.0 else 0.0
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def take_excess(L, V, accept, j0, j1, i0, i1, out):
+    """Second half: each cell gives what its neighbours accepted and takes what it accepted,
+    so the liquid volume is conserved to round-off (``accept`` halo'd).  Writes L into out."""
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            e, room = _excess_and_room(L, V, j, i)
+            new = L[j, i]
+            # taken in: the accepted part of every neighbour's offer
+            for (jj, ii) in ((j - 1, i), (j + 1, i), (j, i - 1), (j, i + 1)):
+                ek, rk = _excess_and_room(L, V, jj, ii)
+                if ek <= 0.0:
+                    continue
+                s = 0.0
+                for (j2, i2) in ((jj - 1, ii), (jj + 1, ii), (jj, ii - 1), (jj, ii + 1)):
+                    s += _excess_and_room(L, V, j2, i2)[1]
+                if s > 0.0:
+                    new += min(ek, s) * room / s * accept[j, i]
+            # given out: to each neighbour, its accepted share of this cell's offer
+            if e > 0.0:
+                s = 0.0
+                for (jj, ii) in ((j - 1, i), (j + 1, i), (j, i - 1), (j, i + 1)):
+                    s += _excess_and_room(L, V, jj, ii)[1]
+                if s > 0.0:
+                    send = min(e, s)
+                    for (jj, ii) in ((j - 1, i), (j + 1, i), (j, i - 1), (j, i + 1)):
+                        rk = _excess_and_room(L, V, jj, ii)[1]
+                        new -= send * rk / s * accept[jj, ii]
+            out[j, i] = new
+
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def excess_volume(L, V, j0, j1, i0, i1):
+    """Σ max(0, L - V) over the box: liquid beyond the cells' fluid volume."""
+    e = 0.0
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            d = L[j, i] - V[j, i]
+            if d > 0.0:
+                e += d
+    return e
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def surface_room(L, V, j0, j1, i0, i1):
+    """Σ of the free room V - L of the interface cells (0.01 < L/V < 0.99, V > 0.1)."""
+    r = 0.0
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            v = V[j, i]
+            if v > 0.1:
+                c = L[j, i] / v
+                if 0.01 < c < 0.99:
+                    r += v - L[j, i]
+    return r
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def move_excess_to_surface(L, V, fraction, j0, j1, i0, i1):
+    """Remove every cell's excess L - V > 0 and add to each interface cell ``fraction`` of
+    its free room (``fraction`` = total excess / total room, global), so the liquid volume
+    is conserved: what a solid displaced and the grid's fluxes did not move goes where
+    incompressible liquid displaced by a solid goes, to the free surface."""
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            v = V[j, i]
+            l = L[j, i]
+            if l > v:
+                L[j, i] = v
+            elif v > 0.1:
+                c = l / v
+                if 0.01 < c < 0.99:
+                    L[j, i] = l + fraction * (v - l)

@@ -1,0 +1,195 @@
+"""Coupled scenes of the coupling tests, each chosen so that one way a coupling usually goes
+wrong fails it (DESIGN.md §5), and launched by ``run_mpi`` for the rank comparisons.
+
+Every scene function builds the grid, the fluid, the EDEM bodies and the coupling, runs the
+driver, and returns the measured numbers (arrays, the same on every rank).
+"""
+import math
+
+import numpy as np
+
+from cipedem.coupling import Coupling
+from cipedem.fluid import FluidSolver, Limits, TimeStep
+from cipedem.geometry import Below, Disk
+from cipedem.parallel import boundary
+from cipedem.parallel.grid import Grid
+from cipedem.parallel.particles import ParticleLayer
+from cipedem.sensors import BodyMotion, FluidForce, ParticleTrack, PointProbe
+from cipedem.simulation import Simulation
+from cipedem.solid import Body, DEMSolver, Material
+
+G = 9.81
+RHO_WATER = 1000.0
+
+
+class Volume:
+    """The liquid volume's relative drift and the volume lost to clipping, every step."""
+
+    name, columns, interval = "volume", ("drift", "held"), None
+
+    def __init__(self, fluid):
+        self.fluid = fluid
+
+    def sample(self):
+        d = self.fluid.last
+        return (d.get("drift", 0.0), d.get("V_held", 0.0))
+
+
+def _tank(n, extent, sides=None, level=None, gravity=(0.0, -G), cfl=0.5, drift_limit=0.005):
+    (x0, x1), (y0, y1) = extent
+    ny = int(round(n * (y1 - y0) / (x1 - x0)))
+    grid = Grid(n=(n, ny), extent=extent, sides=sides or {})
+    fluid = FluidSolver(grid, gravity=gravity, time_step=TimeStep(cfl=cfl), limits=Limits(drift_limit=drift_limit))
+    X, Y = grid.cell_centres()
+    fluid.set_state(Below(-1.0 if level is None else level).signed_distance(X, Y))
+    return grid, fluid
+
+
+def _edem(grid, bodies, walls=("left", "right", "bottom", "top"), gravity=(0.0, -G)):
+    (x0, x1), (y0, y1) = (grid.x0, grid.x1), (grid.y0, grid.y1)
+    return DEMSolver(ParticleLayer.from_grid(grid), ((x0, x1), (y0, y1)), bodies, walls=walls,
+                     gravity=gravity, mass="cell")
+
+
+def free_fall(n=40, end=0.15):
+    """A bonded 0.08 m square (ρ_s = 1000, E = 0.1 MPa) released in air in a 0.4 × 0.6 m box
+    open at the top: it must fall at g (1 - ρ_air/ρ_s) less a small drag; a doubled solid
+    inertia gives g/2."""
+    grid, fluid = _tank(n, ((0.0, 0.4), (0.0, 0.6)), sides={"top": boundary.Open()})
+    d = 0.5 * grid.dx
+    mat = Material(E=1e5, nu=0.25, density=1000.0, beta=10.0, damping_ratio=0.1)
+    body = Body.rectangle(0.16, 0.40, 0.24, 0.48, d, mat)
+    edem = _edem(grid, [body], walls=("left", "right", "bottom"))
+    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=Coupling(fluid, edem), end_time=end,
+                     sensors=[BodyMotion(edem)], progress=False)
+    sim.run()
+    tab = sim.sensor_table("body")
+    return {"t": tab["t"], "y": tab["y"], "v": tab["v"], "drift": np.array(fluid.last["drift"])}
+
+
+def cantilever(coupled=True, n=60, end=0.45, V0=0.05):
+    """A bonded beam 0.1 × 0.01 m (E = 1 MPa, ρ_s = 1000, ν = 0.25) clamped at x = 0 in a
+    0.15 × 0.1 m box of air open at the top, no gravity, set vibrating with the velocity
+    V0 (x/L)²; returns the tip's vertical position.  Run ``coupled=False`` for the EDEM beam
+    alone (the same particles)."""
+    Lx, Ly = 0.15, 0.1
+    grid = Grid(n=(n, int(round(n * Ly / Lx))), extent=((0.0, Lx), (0.0, Ly)), sides={"top": boundary.Open()})
+    d = 0.5 * grid.dx
+    mat = Material(E=1e6, nu=0.25, density=1000.0, beta=10.0, damping_ratio=0.05)
+    L, H = 0.1, 0.01
+    body = Body.rectangle(0.0, 0.045, L + 2.5 * d, 0.045 + H, d, mat)
+    body.clamp(lambda x: x[:, 0] < 2.5 * d)
+    free = body.fixed == 0
+    body.v[free, 1] = V0 * ((body.x[free, 0] - 2.5 * d) / L) ** 2
+    tip = np.sort(np.argsort(body.x[:, 0])[-4:])
+    edem = _edem(grid, [body], walls=(), gravity=None)
+    stages = dict(solid=edem)
+    if coupled:
+        fluid = FluidSolver(grid, gravity=(0.0, 0.0), time_step=TimeStep(cfl=0.5))
+        X, Y = grid.cell_centres()
+        fluid.set_state(Below(-1.0).signed_distance(X, Y))
+        stages.update(fluid=fluid, coupling=Coupling(fluid, edem))
+    sim = Simulation(grid, end_time=end, dt=None if coupled else 1e-3, progress=False,
+                     sensors=[ParticleTrack(edem, tip, name="tip")], **stages)
+    sim.run()
+    tab = sim.sensor_table("tip")
+    return {"t": tab["t"], "y": tab["y"]}
+
+
+def first_frequency(t, y):
+    """Frequency [Hz] from the mean spacing of the up-crossings of y about its mean."""
+    ym = y - y.mean()
+    z = np.nonzero((ym[:-1] < 0) & (ym[1:] >= 0))[0]
+    tz = t[z] - ym[z] * (t[z + 1] - t[z]) / (ym[z + 1] - ym[z])
+    return 1.0 / np.diff(tz).mean(), len(tz)
+
+
+def confined_added_mass(a, half_width):
+    """C_a of a circle of radius a in a square box of half-width b, taken as the concentric
+    circle of the box's area (R = 2b/√π): C_a = (R² + a²)/(R² - a²) (potential flow; Chen,
+    Wambsganss & Jendrzejczyk, J. Appl. Mech. 43 (1976) 325; Brennen, NCEL CR 82.010 (1982))."""
+    R = 2.0 * half_width / math.sqrt(math.pi)
+    return (R * R + a * a) / (R * R - a * a)
+
+
+def added_mass(n=160, rho_s=1250.0, end=0.01, L=0.4, a=0.025):
+    """A bonded disk of radius a (E = 1 MPa) released from rest at the centre of a closed
+    L × L box full of water; returns its velocity history (the initial acceleration is
+    g (ρ_s - ρ_l)/(ρ_s + C_a ρ_l))."""
+    grid, fluid = _tank(n, ((0.0, L), (0.0, L)), level=10.0)
+    d = 0.5 * grid.dx
+    mat = Material(E=1e6, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
+    body = Body(Disk((0.5 * L, 0.5 * L), a).polygon(256), d, mat)
+    edem = _edem(grid, [body])
+    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=Coupling(fluid, edem), end_time=end,
+                     sensors=[BodyMotion(edem)], progress=False)
+    sim.run()
+    tab = sim.sensor_table("body")
+    return {"t": tab["t"], "v": tab["v"], "drift": np.array(fluid.last["drift"])}
+
+
+def floating(rho_s=500.0, n=100, end=2.0, width=0.1, height=0.05, depth=0.15, offset=0.0, damping=0.0,
+             drift_limit=0.005):
+    """A bonded rectangle width × height (E = 0.1 MPa) placed ``offset`` (m) above its
+    Archimedes draft ρ_s/ρ_l × height in the still water (depth 0.15 m) of a 0.5 × 0.3 m
+    tank open at the top (``damping``: the EDEM's background damping rate, 1/s, to settle
+    faster; it leaves the equilibrium unchanged); returns the body's centroid and the water
+    level far from it."""
+    grid, fluid = _tank(n, ((0.0, 0.5), (0.0, 0.3)), sides={"top": boundary.Open()}, level=depth,
+                        drift_limit=drift_limit)
+    d = 0.5 * grid.dx
+    mat = Material(E=1e5, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
+    # the body displaces the liquid it is placed in (φ_l = (1 - φ_s) C): the level stays at depth
+    y0 = depth - rho_s / RHO_WATER * height + offset
+    body = Body.rectangle(0.25 - 0.5 * width, y0, 0.25 + 0.5 * width, y0 + height, d, mat)
+    h_lattice = body.x[:, 1].max() - body.x[:, 1].min() + d * math.sqrt(3.0) / 2.0   # rows · √3/2 d
+    edem = _edem(grid, [body], walls=("left", "right", "bottom"))
+    edem.gamma = float(damping)
+    from cipedem.sensors import SurfaceHeight
+    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=Coupling(fluid, edem), end_time=end,
+                     sensors=[BodyMotion(edem), SurfaceHeight(fluid, [0.05, 0.45], name="level"), Volume(fluid)],
+                     progress=False)
+    sim.run()
+    b, lev, vol = sim.sensor_table("body"), sim.sensor_table("level"), sim.sensor_table("volume")
+    return {"t": b["t"], "y": b["y"], "v": b["v"], "level": 0.5 * (lev["eta_0"] + lev["eta_1"]),
+            "drift_t": vol["drift"], "held": vol["held"],
+            "height": np.array(h_lattice), "drift": np.array(fluid.last["drift"])}
+
+
+def wall(n=80, end=1.0, h=0.1, E=1e7):
+    """A bonded wall 0.02 m thick and 0.15 m high, its lowest 0.015 m clamped on the floor at
+    x = 0.1 m of a 0.3 × 0.2 m tank open at the top, holding still water of depth h on its
+    left with air on its right; returns the liquid volume right of the wall and the pressure
+    at the cells either side of it over the water depth."""
+    grid, fluid = _tank(n, ((0.0, 0.3), (0.0, 0.2)), sides={"top": boundary.Open()}, level=None)
+    X, Y = grid.cell_centres()
+    x_w, t_w = 0.1, 0.02
+    fluid.set_state(np.minimum(h - Y, x_w - X))
+    d = 0.5 * grid.dx
+    mat = Material(E=E, nu=0.25, density=1000.0, beta=10.0, damping_ratio=0.2)
+    body = Body.rectangle(x_w, 0.0, x_w + t_w, 0.15, d, mat)
+    body.clamp(lambda x: x[:, 1] < 0.015)
+    edem = _edem(grid, [body], walls=("left", "right", "bottom"))
+    ys = grid.y0 + (np.arange(int(round(h / grid.dy))) + 0.5) * grid.dy
+    probes = PointProbe(fluid, [(x_w - 1.5 * grid.dx, y) for y in ys] + [(x_w + t_w + 1.5 * grid.dx, y) for y in ys],
+                        name="p")
+
+    class LeeVolume:
+        name, columns, interval = "lee", ("V_lee",), None
+
+        def sample(self):
+            G_ = grid.G
+            right = grid.xc[G_:G_ + grid.nxl] > x_w + t_w + grid.dx
+            phi_l = fluid.mixture.phi_l[G_:G_ + grid.nyl, G_:G_ + grid.nxl]
+            return (grid.sum(float(phi_l[:, right].sum()) * grid.dx * grid.dy),)
+
+    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=Coupling(fluid, edem), end_time=end,
+                     sensors=[LeeVolume(), probes, FluidForce(edem)], progress=False)
+    sim.run()
+    lee, p = sim.sensor_table("lee"), sim.sensor_table("p")
+    k = len(ys)
+    p_left = np.array([p[f"p_{j}"] for j in range(k)])
+    p_right = np.array([p[f"p_{k + j}"] for j in range(k)])
+    return {"t": lee["t"], "V_lee": lee["V_lee"], "force": (p_left - p_right).sum(axis=0) * grid.dy,
+            "F_particles": sim.sensor_table("force")["F_x"], "V_held": np.array(h * x_w),
+            "drift": np.array(fluid.last["drift"])}
