@@ -291,7 +291,11 @@ class Simulation:
     def _open_output(self):
         if self.output_dir and self.writer is None:
             path = os.path.join(self.output_dir, f"{self.name}.h5")
-            self.writer = Writer(path, self.grid, vectors=self._vectors)
+            driver = {"t_start": self.t_origin, "end_time": self.end_time, "output_interval": self.output_interval,
+                      "dt": self.dt_fixed, "checkpoint_interval": self.checkpoint_interval,
+                      "max_steps": self.max_steps, "sensors": [s.name for s in self.sensors]}
+            self.writer = Writer(path, self.grid, vectors=self._vectors, name=self.name,
+                                 parameters=self.parameters, driver=driver, stages=self.describe())
 
     def _collect(self) -> Record:
         rec = Record(fields={})
@@ -327,6 +331,8 @@ class Simulation:
         return {c: rows[:, k] for k, c in enumerate(cols)}
 
     def _write_sensors(self) -> None:
+        if self.writer is not None:   # collective: every rank holds the same series
+            self.writer.write_sensors(self.sensors, self.series)
         if not (self.output_dir and self.rank0):
             return
         for s in self.sensors:

@@ -71,17 +71,22 @@ def test_write_then_read_is_exact(tmp_path, nprocs):
         s0 = f["steps/00000000"]
         for k in FIELDS:
             np.testing.assert_array_equal(s0["fields"][k][...], r["field_" + k])
-        np.testing.assert_array_equal(s0["fields/velocity"][..., 0], r["field_u"])
-        # particles are written by rank then gid; compare as a set keyed by gid
-        gid = s0["particles/gid"][...]
-        order = np.argsort(gid)
-        np.testing.assert_array_equal(gid[order], r["p_gid"])
-        np.testing.assert_array_equal(s0["particles/v"][...][order], r["p_v"])
+        vel = s0["fields/velocity"][...]
+        assert vel.shape == (10, 14, 3)   # (u, v, 0): ParaView takes 3-component vectors
+        np.testing.assert_array_equal(vel[..., 0], r["field_u"])
+        np.testing.assert_array_equal(vel[..., 1], r["field_v"])
+        assert not vel[..., 2].any()
+        # particles are written sorted by gid, whatever the rank count
+        np.testing.assert_array_equal(s0["particles/gid"][...], r["p_gid"])
+        v = s0["particles/v"][...]
+        assert v.shape == (37, 3) and not v[:, 2].any()
+        np.testing.assert_array_equal(v[:, :2], r["p_v"])
         s5 = f["steps/00000005"]
         assert s5.attrs["time"] == 0.25
-        order = np.argsort(s5["particles/gid"][...])
-        np.testing.assert_array_equal(s5["particles/x"][...][order], r["p_x"])
+        np.testing.assert_array_equal(s5["particles/gid"][...], r["p_gid"])
+        np.testing.assert_array_equal(s5["particles/x"][...], r["p_x"])
         assert set(s5["particles"].keys()) == {"gid", "x", "v", "omega"}
+        assert f["xdmf/vertex"][...].tolist() == list(range(37))
     _check_xdmf(path.replace(".h5", ".xmf"), nsteps=2)
 
 
@@ -101,10 +106,14 @@ def _check_xdmf(xmf, nsteps):
             topo = g.find("Topology")
             for item in g.iter("DataItem"):
                 dims = tuple(int(d) for d in item.get("Dimensions").split())
+                if item.get("ItemType") == "HyperSlab":
+                    continue
                 if item.get("Format") == "HDF":
                     fname, dset = item.text.strip().split(":")
                     with h5py.File(os.path.join(os.path.dirname(xmf), fname), "r") as f:
-                        assert f[dset].shape == dims, (dset, f[dset].shape, dims)
+                        shape = f[dset].shape
+                        # a cell attribute is declared one layer thick: (1, ny, nx, ...)
+                        assert shape == dims or (1,) + shape == dims, (dset, shape, dims)
                         dt = f[dset].dtype
                     # the reader takes the bytes by NumberType and Precision: they must match
                     kind = {"f": "Float", "i": "Char" if dt.itemsize == 1 else "Int", "u": "UChar"}[dt.kind]
@@ -113,10 +122,11 @@ def _check_xdmf(xmf, nsteps):
                 else:
                     assert len(item.text.split()) == int(np.prod(dims))
             if name == "grid":
-                ny1, nx1 = (int(d) for d in topo.get("Dimensions").split())
+                nz1, ny1, nx1 = (int(d) for d in topo.get("Dimensions").split())
+                assert topo.get("TopologyType") == "3DCoRectMesh" and nz1 == 2
                 for at in g.findall("Attribute"):
                     d = tuple(int(v) for v in at.find("DataItem").get("Dimensions").split())
-                    assert d[:2] == (ny1 - 1, nx1 - 1)
+                    assert d[:3] == (1, ny1 - 1, nx1 - 1)
             else:
                 n = int(topo.get("NumberOfElements"))
                 assert tuple(int(v) for v in g.find("Geometry/DataItem").get("Dimensions").split()) == (n, 2)

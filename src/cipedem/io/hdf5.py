@@ -4,16 +4,22 @@ One file per run, written collectively through h5py's MPI-IO driver (also on one
 without ``mpiexec``; run/env.sh sets ``H5PY_ALWAYS_USE_MPI`` so Debian's h5py loads its MPI
 build).  Every dataset is created by all ranks (metadata calls are collective) and written
 with a collective transfer in which each rank selects its own part: its block of a grid
-field (a hyperslab) or its rows of a particle array (offset from an exclusive scan).  A rank
-with nothing to write still joins the collective write with an empty selection, so a rank
-with zero particles cannot hang the run (Dedalus's lesson; STYLE.md §12).
+field (a hyperslab) or a block of particle rows.  A rank with nothing to write still joins
+the collective write with an empty selection, so a rank with zero particles cannot hang the
+run (Dedalus's lesson; STYLE.md §12).  Particles are written sorted by global id (each rank
+sends its rows to the rank that writes their block), so an output file holds the same
+bytes whatever the rank count; only the root attribute ``ranks`` says how many wrote it.
 
-Layout of an output file::
-
-    /grid            attrs nx, ny, x0, y0, dx, dy
-    /steps/000010    attrs time, step
-        fields/NAME      (ny, nx) cell-centred values (face fields averaged to centres)
-        particles/NAME   (N, ...) owned particles of every rank, ordered by rank then gid
+The layout of an output file, and what each dataset's attributes say, is
+:data:`cipedem.io.meta.README` (stored in the file as the root attribute ``README``).  The
+XDMF index beside it (``.xmf``) is read right by ParaView 5.11's three XDMF readers
+(``XDMFReader``, ``Xdmf3ReaderS``, ``Xdmf3ReaderT``; tests/io/test_paraview.py): the grid is a
+3D co-rectilinear mesh one cell thick ("2 ny+1 nx+1", ORIGIN_DXDYDZ, z from -min(dx, dy) to
+0), so every reader places it in the x-y plane and reads its cell data (a 2DCoRectMesh lands
+in the y-z plane; one point thick, XDMFReader drops every cell array); vectors have three
+components;
+particles are Polyvertex cells with an explicit connectivity (the Xdmf3 readers make no
+cells from a Polyvertex topology without one) taken from ``/xdmf/vertex``.
 
 A checkpoint holds the complete state instead: fields at their own staggered positions
 (without ghosts, so its layout does not depend on the decomposition), every particle field,
@@ -22,6 +28,8 @@ It restarts on any rank count (:func:`read_checkpoint`).
 """
 from __future__ import annotations
 
+import datetime
+import json
 import os
 import xml.etree.ElementTree as ET
 from typing import Dict, Iterable, Optional
@@ -32,6 +40,7 @@ from mpi4py import MPI
 
 from ..parallel.grid import Field, Grid
 from ..parallel.particles import ParticleLayer, ParticleSet
+from . import meta
 
 
 def _open(path: str, mode: str, comm) -> h5py.File:
@@ -107,26 +116,137 @@ def centred(f: Field) -> np.ndarray:
     return a[G:G + ym, G:G + xm].copy()
 
 
+def _with_z(a: np.ndarray) -> np.ndarray:
+    """A 2-vector array (..., 2) as (..., 3) with z = 0 (ParaView's filters want 3 components)."""
+    out = np.zeros(a.shape[:-1] + (3,), dtype=a.dtype)
+    out[..., :2] = a
+    return out
+
+
+def _alltoallv(comm, send: np.ndarray, counts: np.ndarray, rcounts: np.ndarray) -> np.ndarray:
+    """Rows of ``send`` (grouped by destination, ``counts`` per rank) to their ranks."""
+    send = np.ascontiguousarray(send)
+    row = int(np.prod(send.shape[1:], dtype=np.int64)) * send.dtype.itemsize
+    recv = np.empty((int(rcounts.sum()),) + send.shape[1:], dtype=send.dtype)
+    sb = send.view(np.uint8).reshape(-1) if send.size else np.zeros(0, np.uint8)
+    rb = recv.view(np.uint8).reshape(-1) if recv.size else np.zeros(0, np.uint8)
+    sc, rc = counts * row, rcounts * row
+    comm.Alltoallv([sb, (sc, np.cumsum(sc) - sc), MPI.BYTE], [rb, (rc, np.cumsum(rc) - rc), MPI.BYTE])
+    return recv
+
+
+class _GidBlocks:
+    """Where the owned particles go in a file sorted by gid: rank r writes rows
+    [total·r/size, total·(r+1)/size), receiving them from their owners.
+
+    The ranks exchange all gids (O(N) integers per record, once per output record, not per
+    step); ties (a repeated gid) keep rank order, so no two rows collide."""
+
+    def __init__(self, comm, gid: np.ndarray):
+        self.comm, size = comm, comm.size
+        n = len(gid)
+        counts = np.array(comm.allgather(n), dtype=np.int64)
+        self.total = int(counts.sum())
+        self.offset = int(self.total * comm.rank // size)
+        if size == 1:
+            self.order = np.argsort(gid, kind="stable")
+            return
+        all_gid = np.empty(self.total, dtype=np.int64)
+        comm.Allgatherv(np.ascontiguousarray(gid, dtype=np.int64), [all_gid, (counts, np.cumsum(counts) - counts)])
+        rank_of = np.empty(self.total, dtype=np.int64)
+        rank_of[np.argsort(all_gid, kind="stable")] = np.arange(self.total)
+        start = int(counts[: comm.rank].sum())
+        row = rank_of[start:start + n]
+        bounds = self.total * np.arange(size + 1, dtype=np.int64) // size
+        dest = np.searchsorted(bounds, row, side="right") - 1
+        self.send_order = np.argsort(dest, kind="stable")
+        self.scounts = np.bincount(dest, minlength=size).astype(np.int64)
+        self.rcounts = np.zeros(size, dtype=np.int64)
+        comm.Alltoall(self.scounts, self.rcounts)
+        got = _alltoallv(comm, row[self.send_order], self.scounts, self.rcounts)
+        self.recv_order = np.argsort(got, kind="stable")
+
+    def rows(self, a: np.ndarray) -> np.ndarray:
+        """This rank's block of the sorted file rows of the owned array ``a``."""
+        if self.comm.size == 1:
+            return a[self.order]
+        return _alltoallv(self.comm, a[self.send_order], self.scounts, self.rcounts)[self.recv_order]
+
+
+def code_version() -> str:
+    """Git commit of the cipedem source ('-dirty' with local changes), or 'unknown'."""
+    import subprocess
+    src = os.path.dirname(os.path.abspath(__file__))
+    try:
+        run = dict(cwd=src, capture_output=True, text=True, timeout=10)
+        head = subprocess.run(["git", "rev-parse", "HEAD"], **run)
+        if head.returncode != 0:
+            return "unknown"
+        top = subprocess.run(["git", "rev-parse", "--show-toplevel"], **run).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--",
+                                os.path.join(top, "src")], **run).stdout.strip()
+        return head.stdout.strip() + ("-dirty" if dirty else "")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def _json(obj) -> str:
+    return json.dumps(obj, sort_keys=True, default=lambda o: o.item() if hasattr(o, "item") else str(o))
+
+
 class Writer:
-    """Time-series output of grid fields and particles, with an XDMF index beside it.
+    """Time-series output of grid fields, particles and sensors, with an XDMF index beside it.
 
     ``path`` ends in ``.h5``; the index is the same path with ``.xmf``.  ``vectors`` names
-    pairs of fields written also as one 2-component vector, e.g. ``{'velocity': ('u', 'v')}``.
+    pairs of fields written also as one vector (with z = 0), e.g. ``{'velocity': ('u', 'v')}``.
+    ``name``, ``parameters`` (the case's options), ``driver`` (the run controls) and
+    ``stages`` (a description of what runs) go into the root attributes with the code
+    version, the rank count and the creation time (:data:`cipedem.io.meta.README`).
     """
 
-    def __init__(self, path: str, grid: Grid, vectors: Optional[Dict[str, tuple]] = None):
+    def __init__(self, path: str, grid: Grid, vectors: Optional[Dict[str, tuple]] = None, *,
+                 name: Optional[str] = None, parameters: Optional[dict] = None,
+                 driver: Optional[dict] = None, stages: Optional[str] = None):
         self.grid, self.comm = grid, grid.comm
         self.path = os.path.abspath(path)
         self.xmf = os.path.splitext(self.path)[0] + ".xmf"
+        version, created = None, None
         if self.comm.rank == 0:
             os.makedirs(os.path.dirname(self.path), exist_ok=True)
-        self.comm.Barrier()
+            version = code_version()
+            created = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+        # attribute values must be the same on every rank (metadata writes are collective)
+        version, created = self.comm.bcast((version, created), root=0)
         self.vectors = dict(vectors or {})
         self.f = _open(self.path, "w", self.comm)
+        root = self.f.attrs
+        root["case"] = name or os.path.splitext(os.path.basename(self.path))[0]
+        root["parameters"] = _json(parameters or {})
+        root["driver"] = _json(driver or {})
+        root["stages"] = stages or ""
+        root["code_version"] = version
+        root["cipedem_version"] = _package_version()
+        root["ranks"] = int(self.comm.size)
+        root["created"] = created
+        root["layout"] = "cipedem output 1"
+        root["README"] = meta.README
+        # the options again, one attribute each, so `h5dump -H` and HDFView list them by name
+        pg = self.f.create_group("parameters")
+        pg.attrs["long_name"] = "the case's options (as the root attribute 'parameters', one attribute each)"
+        for k, v in sorted((parameters or {}).items()):
+            pg.attrs[k] = "none" if v is None else (v if isinstance(v, (bool, int, float, str)) else _json(v))
         g = self.f.create_group("grid")
         for k in ("nx", "ny", "x0", "y0", "dx", "dy"):
             g.attrs[k] = getattr(grid, k)
+        g.attrs["units"] = "m (x0, y0, dx, dy)"
+        g.attrs["long_name"] = "uniform Cartesian grid: nx x ny cells of dx x dy from (x0, y0)"
+        for axis, n0, d, n in (("x", grid.x0, grid.dx, grid.nx), ("y", grid.y0, grid.dy, grid.ny)):
+            rows = n0 + d * (np.arange(n) + 0.5) if self.comm.rank == 0 else np.zeros(0)
+            ds = _write_rows(g, axis, self.comm, rows, 0, n)
+            ds.attrs.update({"units": "m", "long_name": f"{axis} of the cell centres", "location": "cell centre",
+                             "axes": axis})
         self.f.create_group("steps")
+        self._vertex = None   # /xdmf/vertex, grown to the largest particle count
         self.records = []  # (step, time, {field: shape}, {particle field: shape}, n_particles)
 
     def write(self, step: int, time: float, fields: Optional[Dict[str, Field]] = None,
@@ -134,28 +254,79 @@ class Writer:
         """Write one output time: ``fields`` (name -> Field) and the owned ``particles``."""
         grp = self.f["steps"].create_group(f"{step:08d}")
         grp.attrs["time"], grp.attrs["step"] = float(time), int(step)
+        grp.attrs["time_units"] = "s"
         fmeta, pmeta, npart = {}, {}, 0  # name -> (trailing shape, dtype)
         if fields:
             fg = grp.create_group("fields")
             blocks = {name: centred(f) for name, f in fields.items()}
+            locs = {name: f.loc for name, f in fields.items()}
             for vname, (a, b) in self.vectors.items():
                 if a in blocks and b in blocks:
-                    blocks[vname] = np.stack((blocks[a], blocks[b]), axis=-1)
+                    blocks[vname] = _with_z(np.stack((blocks[a], blocks[b]), axis=-1))
+                    locs[vname] = None if (locs[a], locs[b]) != ("c", "c") else "c"
             for name, blk in blocks.items():
-                _write_block(fg, name, self.grid, blk)
+                ds = _write_block(fg, name, self.grid, blk)
+                ds.attrs.update(meta.field_attrs(name, locs[name], blk.shape[2] if blk.ndim > 2 else 0))
                 fmeta[name] = (blk.shape[2:], blk.dtype)
         if particles is not None:
             pg = grp.create_group("particles")
             names = list(particle_fields) if particle_fields is not None else particles.names
             names = list(dict.fromkeys(["gid", "x", *names]))
-            off, npart = _exscan(self.comm, particles.n)
+            blocks_ = _GidBlocks(self.comm, particles.owned("gid"))
+            npart = blocks_.total
             for name in names:
-                rows = particles.owned(name)
-                _write_rows(pg, name, self.comm, rows, off, npart)
+                rows = blocks_.rows(particles.owned(name))
+                if name != "x" and rows.shape[1:] == (2,):
+                    rows = _with_z(rows)
+                ds = _write_rows(pg, name, self.comm, rows, blocks_.offset, npart)
+                ds.attrs.update(meta.particle_attrs(name, rows.shape[1] if rows.ndim > 1 else 0))
                 pmeta[name] = (rows.shape[1:], rows.dtype)
+            self._grow_vertex(npart)
         self.f.flush()
         self.records.append((step, float(time), fmeta, pmeta, npart))
         self._write_xdmf()
+
+    def _grow_vertex(self, n: int) -> None:
+        """``/xdmf/vertex`` = 0 .. n-1 (at least): the particles' connectivity for the readers."""
+        have = 0 if self._vertex is None else self._vertex.shape[0]
+        if n <= have:
+            return
+        if self._vertex is None:
+            xg = self.f.create_group("xdmf")
+            self._vertex = xg.create_dataset("vertex", (n,), maxshape=(None,), dtype=np.int64,
+                                             chunks=(min(max(n, 1), 1 << 16),))
+            self._vertex.attrs.update({"units": "1", "long_name": "vertex index 0..N-1: the particles' "
+                                       "Polyvertex connectivity for XDMF readers", "location": "particle",
+                                       "axes": "particle"})
+        else:
+            self._vertex.resize((n,))
+        lo = have + (n - have) * self.comm.rank // self.comm.size
+        hi = have + (n - have) * (self.comm.rank + 1) // self.comm.size
+        _collective_write(self._vertex, (lo,), np.arange(lo, hi, dtype=np.int64))
+
+    def write_sensors(self, sensors, series: Dict[str, list]) -> None:
+        """``/sensors/NAME/COLUMN`` for each sensor (its samples ``series[NAME]``: rows of t,
+        step, values), one dataset per column with its units.  Collective: every rank holds
+        the same series; rank 0 writes it."""
+        top = self.f.require_group("sensors")
+        for s in sensors:
+            cols = ("t", "step") + tuple(s.columns)
+            rows = np.array(series[s.name], dtype=float).reshape(-1, len(cols))
+            units = [None, None] + meta.sensor_units(s, tuple(s.columns))
+            if s.name in top:
+                del top[s.name]
+            grp = top.create_group(s.name)
+            grp.attrs["kind"] = type(s).__name__
+            grp.attrs["columns"] = list(cols)
+            grp.attrs["interval"] = "every step" if getattr(s, "interval", None) is None else float(s.interval)
+            where = {k: np.asarray(getattr(s, k)).tolist() for k in ("xs", "points") if hasattr(s, k)}
+            grp.attrs["where"] = _json(where)
+            mine = rows if self.comm.rank == 0 else rows[:0]
+            for k, (c, u) in enumerate(zip(cols, units)):
+                data = mine[:, k].astype(np.int64) if c == "step" else mine[:, k]
+                ds = _write_rows(grp, c, self.comm, data, 0, len(rows))
+                ds.attrs.update(meta.sensor_column_attrs(c, u))
+        self.f.flush()
 
     def close(self):
         if self.f is not None:
@@ -178,29 +349,38 @@ class Writer:
         dom = ET.SubElement(root, "Domain")
         fluid = ET.SubElement(dom, "Grid", Name="grid", GridType="Collection", CollectionType="Temporal")
         parts = ET.SubElement(dom, "Grid", Name="particles", GridType="Collection", CollectionType="Temporal")
+        nvertex = max([r[4] for r in self.records] + [0])
+        dz = min(g.dx, g.dy)   # the thickness of the one-cell slab the readers see
         for step, time, fmeta, pmeta, npart in self.records:
             base = f"/steps/{step:08d}"
             if fmeta:
                 gr = ET.SubElement(fluid, "Grid", Name=f"grid_{step}", GridType="Uniform")
                 ET.SubElement(gr, "Time", Value=repr(time))
-                ET.SubElement(gr, "Topology", TopologyType="2DCoRectMesh", Dimensions=f"{g.ny + 1} {g.nx + 1}")
-                geo = ET.SubElement(gr, "Geometry", GeometryType="ORIGIN_DXDY")
-                _item(geo, f"{g.y0!r} {g.x0!r}", "2", fmt="XML")
-                _item(geo, f"{g.dy!r} {g.dx!r}", "2", fmt="XML")
+                # One cell thick in z, top face at z = 0 (where the particles are): every
+                # reader puts it in the x-y plane and reads its cell data.  One point thick
+                # ("1 ny+1 nx+1") XDMFReader reads no cell array at all (vtkXdmfHeavyData
+                # selects nz - 1 = 0 layers of it); "ny+1 nx+1" (2DCoRectMesh) lands in y-z.
+                ET.SubElement(gr, "Topology", TopologyType="3DCoRectMesh", Dimensions=f"2 {g.ny + 1} {g.nx + 1}")
+                geo = ET.SubElement(gr, "Geometry", GeometryType="ORIGIN_DXDYDZ")
+                _item(geo, f"{-dz!r} {g.y0!r} {g.x0!r}", "3", fmt="XML")
+                _item(geo, f"{dz!r} {g.dy!r} {g.dx!r}", "3", fmt="XML")
                 for name, (tail, dt) in fmeta.items():
                     at = ET.SubElement(gr, "Attribute", Name=name, Center="Cell",
                                        AttributeType="Vector" if tail else "Scalar")
-                    _item(at, f"{h5}:{base}/fields/{name}", " ".join(str(d) for d in (g.ny, g.nx) + tail),
+                    _item(at, f"{h5}:{base}/fields/{name}", " ".join(str(d) for d in (1, g.ny, g.nx) + tail),
                           dtype=_xdmf_type(dt))
-            if pmeta:
+            if pmeta and npart:
                 gr = ET.SubElement(parts, "Grid", Name=f"particles_{step}", GridType="Uniform")
                 ET.SubElement(gr, "Time", Value=repr(time))
-                ET.SubElement(gr, "Topology", TopologyType="Polyvertex", NumberOfElements=str(npart),
-                              NodesPerElement="1")
+                topo = ET.SubElement(gr, "Topology", TopologyType="Polyvertex", NumberOfElements=str(npart),
+                                     NodesPerElement="1")
+                slab = ET.SubElement(topo, "DataItem", ItemType="HyperSlab", Dimensions=str(npart), Type="HyperSlab")
+                _item(slab, f"0 1 {npart}", "3 1", fmt="XML", dtype=("Int", "8"))
+                _item(slab, f"{h5}:/xdmf/vertex", str(nvertex), dtype=("Int", "8"))
                 geo = ET.SubElement(gr, "Geometry", GeometryType="XY")
                 _item(geo, f"{h5}:{base}/particles/x", f"{npart} 2")
                 for name, (tail, dt) in pmeta.items():
-                    if name == "x" or len(tail) > 1 or (tail and tail[0] != 2):
+                    if name == "x" or len(tail) > 1 or (tail and tail[0] != 3):
                         continue
                     at = ET.SubElement(gr, "Attribute", Name=name, Center="Node",
                                        AttributeType="Vector" if tail else "Scalar")
@@ -215,6 +395,11 @@ class Writer:
             fh.write('<?xml version="1.0" ?>\n<!DOCTYPE Xdmf SYSTEM "Xdmf.dtd" []>\n')
             fh.write(ET.tostring(root, encoding="unicode"))
         os.replace(tmp, self.xmf)
+
+
+def _package_version() -> str:
+    from .. import __version__
+    return __version__
 
 
 def _xdmf_type(dtype):
