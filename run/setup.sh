@@ -14,7 +14,11 @@ stamp="$venv/.cipedem-setup"
 want="$(cat "$here/run/setup.sh" "$here/pyproject.toml" | sha1sum | cut -d' ' -f1)"
 
 debs=(python3-petsc4py python3-mpi4py python3-h5py-mpi openmpi-bin libopenmpi-dev
-      python3-venv python3-numpy python3-matplotlib)
+      python3-venv python3-numpy python3-matplotlib
+      # output checks (tests/io): ParaView 5.11's three XDMF readers through pvpython (Debian's
+      # python3-vtk9 has no XDMF reader), h5dump, Pillow for GIF animations; xvfb for the
+      # headless screenshot (run/screenshot.py).  About 80 MB to fetch, 0.7 GB installed, 40 s.
+      paraview python3-paraview hdf5-tools python3-pil xvfb)
 
 missing=()
 for p in "${debs[@]}"; do

@@ -1,15 +1,19 @@
 """Open an XDMF file with one of ParaView's readers and print what it makes of it as JSON.
 
-Run by ParaView's own interpreter (``pvpython tests/io/pv_probe.py READER FILE.xmf``), not by
-the test suite's Python: the readers are ParaView's (5.11 on Debian 12), the ones users open
+Run by ParaView's own interpreter (``pvpython tests/io/pv_probe.py FILE.xmf READER...``), not
+by the test suite's Python: the readers are ParaView's (5.11 on Debian 12), the ones users open
 files with.  For each time step the reader reports, every leaf data set is described by its
-class, point and cell counts, bounds, cell types and arrays (name, components, range).
+class, point and cell counts, bounds, cell types and arrays (name, components, range, and
+the values themselves when the array is small).
 """
 import json
 import sys
 
 from paraview import servermanager as sm
 from paraview import simple
+
+
+MAX_VALUES = 20000
 
 
 def _arrays(data):
@@ -20,8 +24,11 @@ def _arrays(data):
             continue
         comps = a.GetNumberOfComponents()
         rng = [list(a.GetRange(c)) for c in range(comps)]
-        out[a.GetName()] = {"components": comps, "tuples": a.GetNumberOfTuples(), "range": rng,
-                            "type": a.GetDataTypeAsString()}
+        n = a.GetNumberOfTuples()
+        # small arrays in full (the test compares them value by value, in VTK's order)
+        values = [a.GetComponent(t, c) for t in range(n) for c in range(comps)] if n * comps <= MAX_VALUES else None
+        out[a.GetName()] = {"components": comps, "tuples": n, "range": rng,
+                            "type": a.GetDataTypeAsString(), "values": values}
     return out
 
 
@@ -71,4 +78,5 @@ def probe(reader_name, path):
 
 
 if __name__ == "__main__":
-    json.dump(probe(sys.argv[1], sys.argv[2]), sys.stdout)
+    path, readers = sys.argv[1], sys.argv[2:] or ["XDMFReader", "Xdmf3ReaderS", "Xdmf3ReaderT"]
+    json.dump({r: probe(r, path) for r in readers}, sys.stdout)
