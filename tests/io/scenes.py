@@ -43,3 +43,37 @@ def particle_run(path, n=61):
             ps["theta"][: ps.n] += 0.1
             layer.migrate(ps)
     return {"counts": np.array(counts)}
+
+
+#: the still-water tank: W x H, water to DEPTH under air, open to the atmosphere at the top
+TANK_W, TANK_H, DEPTH, G = 0.5, 1.0, 0.6, 9.81
+#: probe points (x, y) in the water, away from the surface, on and off cell centres
+PROBES = ((0.2625, 0.0375), (0.1, 0.2), (0.37, 0.4555), (0.05, 0.5))
+#: wave-gauge positions (x): a cell centre, a cell face, near each wall
+GAUGES = (0.2625, 0.25, 0.01, 0.49)
+
+
+def still_tank(out, n=20, t_end=0.5, interval=0.05, interface="thinc"):
+    """Still water in an open tank run by the driver with a PointProbe and a SurfaceHeight
+    sampled every ``interval`` s; returns the sensor tables and the last pressure field."""
+    from cipedem.fluid import AIR, WATER, FluidSolver, LevelSet, Thinc
+    from cipedem.parallel import boundary
+    from cipedem.parallel.grid import Grid
+    from cipedem.sensors import PointProbe, SurfaceHeight
+    from cipedem.simulation import Simulation
+
+    grid = Grid(n=(n, 2 * n), extent=((0.0, TANK_W), (0.0, TANK_H)), sides={"top": boundary.Open()})
+    fluid = FluidSolver(grid, liquid=WATER, gas=AIR, gravity=(0.0, -G),
+                        interface=Thinc() if interface == "thinc" else LevelSet())
+    X, Y = grid.cell_centres()
+    fluid.set_state(DEPTH - Y)
+    sensors = [PointProbe(fluid, PROBES, name="probes", interval=interval),
+               SurfaceHeight(fluid, GAUGES, name="gauges", interval=interval)]
+    sim = Simulation(grid, fluid=fluid, end_time=t_end, sensors=sensors, output=out, name="tank",
+                     output_interval=0.25, progress=False, parameters={"n": n, "interface": interface})
+    sim.run()
+    res = {f"probes_{k}": v for k, v in sim.sensor_table("probes").items()}
+    res.update({f"gauges_{k}": v for k, v in sim.sensor_table("gauges").items()})
+    res["p"] = grid.gather(fluid.p)
+    res["rho_water"], res["rho_air"] = WATER.rho, AIR.rho
+    return res
