@@ -1,0 +1,166 @@
+"""The ``cipedem`` command: run a case, list the cases, plot a run's output.
+
+    cipedem cases                              the cases and what each one is
+    cipedem run NAME [-n RANKS] [options]      run cases/NAME.py on RANKS MPI ranks
+    cipedem plot DIR [--times T ...] [--vectors] [--pressure] [--animate] [--no-sensors]
+
+``cipedem run`` does what ``run/case`` does after its set-up: it takes the environment from
+``run/env.sh`` (PETSC_DIR, H5PY_ALWAYS_USE_MPI, Open MPI's root and oversubscription
+variables, the venv first on PATH), so it works from a shell that has not sourced it, and
+runs ``mpiexec -n RANKS python cases/NAME.py [options]`` in the checkout; the case's options
+(``--cells 80``, PETSc's ``-pressure_ksp_rtol 1e-10``) pass through.  Run ``run/setup.sh``
+once first (it installs this command).  ``cipedem plot`` is :func:`cipedem.plot.plot_run`.
+
+Installed as a console script (``[project.scripts]`` in pyproject.toml); also
+``python -m cipedem.cli``.  Nothing here imports PETSc, MPI or a case: the cases' one-line
+descriptions are read from their docstrings without importing them.
+"""
+from __future__ import annotations
+
+import argparse
+import ast
+import glob
+import os
+import subprocess
+import sys
+from typing import Dict, List, Optional, Tuple
+
+
+def checkout_root() -> Optional[str]:
+    """The source checkout this package runs from (the folder with cases/ and run/), or the
+    current folder if it is one; None outside a checkout."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    for cand in (os.path.normpath(os.path.join(here, "..", "..")), os.getcwd()):
+        if os.path.isdir(os.path.join(cand, "cases")) and os.path.isfile(os.path.join(cand, "run", "env.sh")):
+            return cand
+    return None
+
+
+def cases(root: Optional[str] = None) -> List[Tuple[str, str]]:
+    """``[(name, first line of its docstring)]`` of ``cases/*.py`` (parsed, not imported)."""
+    root = root or checkout_root()
+    if root is None:
+        return []
+    out = []
+    for path in sorted(glob.glob(os.path.join(root, "cases", "*.py"))):
+        name = os.path.splitext(os.path.basename(path))[0]
+        if name.startswith("_"):
+            continue
+        try:
+            with open(path, encoding="utf-8") as fh:
+                doc = ast.get_docstring(ast.parse(fh.read(), filename=path)) or ""
+        except (OSError, SyntaxError, ValueError):
+            doc = ""
+        out.append((name, doc.strip().splitlines()[0] if doc.strip() else "(no description)"))
+    return out
+
+
+def case_environment(root: str, base: Optional[Dict[str, str]] = None) -> Dict[str, str]:
+    """``base`` (default: this process's environment) after sourcing ``run/env.sh``: the one
+    place that knows the variables, so this cannot drift from run/case."""
+    env_sh = os.path.join(root, "run", "env.sh")
+    proc = subprocess.run(["bash", "-c", 'source "$1" && env -0', "cipedem", env_sh], capture_output=True,
+                          env=dict(os.environ if base is None else base), check=True)
+    pairs = (item.split(b"=", 1) for item in proc.stdout.split(b"\0") if b"=" in item)
+    return {k.decode(): v.decode() for k, v in pairs}
+
+
+def _cases_text(root):
+    rows = cases(root)
+    if not rows:
+        return "cases: none found (cipedem run and cipedem cases need a source checkout)"
+    w = max(len(n) for n, _ in rows)
+    return "cases (cases/NAME.py):\n" + "\n".join(f"  {n.ljust(w)}  {d}" for n, d in rows)
+
+
+def _parser(root):
+    p = argparse.ArgumentParser(
+        prog="cipedem", formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="CIP-EDEM fluid-structure interaction with free surfaces: run a case, list the cases, "
+                    "plot a run's output.",
+        epilog=_cases_text(root) + "\n\nexamples:\n  cipedem run dam_break -n 2 --cells 80\n"
+               "  cipedem plot out/dam_break --times 0.1 0.2 --vectors --animate")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    sub.add_parser("cases", help="list the cases with their one-line descriptions")
+    r = sub.add_parser("run", help="run cases/NAME.py on N MPI ranks (options pass through to the case)",
+                       description="Run a case under mpiexec with run/env.sh's environment.  Options after "
+                                   "NAME that this command does not know go to the case and to PETSc.",
+                       epilog=_cases_text(root), formatter_class=argparse.RawDescriptionHelpFormatter)
+    r.add_argument("name", metavar="NAME", help="case name (cases/NAME.py)")
+    r.add_argument("-n", "--ranks", type=int, default=1, help="MPI ranks (default 1)")
+    g = sub.add_parser("plot", help="PNG frames, sensor plots and an animation of a run's output folder",
+                       description="Turn a run's output folder into PNG frames (at chosen times; default every "
+                                   "record), time-series plots of its sensors and optionally an animation, "
+                                   "without re-running it.")
+    g.add_argument("dir", metavar="DIR", help="the run's output folder (holds NAME.h5 and the sensor CSVs)")
+    g.add_argument("--times", type=float, nargs="+", default=None, help="times (s) of the frames (nearest records)")
+    g.add_argument("--vectors", action="store_true", help="velocity arrows on the frames")
+    g.add_argument("--pressure", action="store_true", help="also frames of the pressure (NAME_p_t*.png)")
+    g.add_argument("--animate", action="store_true",
+                   help="an animation NAME.gif (Pillow) or NAME.mp4 (ffmpeg) of the records")
+    g.add_argument("--no-sensors", action="store_true", help="no time-series plots of the sensor CSVs")
+    return p
+
+
+def _split_run(argv: List[str]):
+    """``run NAME [-n N] ARGS...`` -> (NAME, N, ARGS): everything but ``-n N`` / ``--ranks N``
+    goes to the case untouched (its own ``--help``, PETSc's single-dash options, negative
+    numbers)."""
+    name, rest, ranks, i = argv[1], [], "1", 2
+    while i < len(argv):
+        a = argv[i]
+        if a in ("-n", "--ranks") and i + 1 < len(argv):
+            ranks, i = argv[i + 1], i + 2
+            continue
+        if a.startswith("--ranks="):
+            ranks = a.split("=", 1)[1]
+        else:
+            rest.append(a)
+        i += 1
+    return name, ranks, rest
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    root = checkout_root()
+    parser = _parser(root)
+    if len(argv) >= 2 and argv[0] == "run" and not argv[1].startswith("-"):
+        name, ranks, rest = _split_run(argv)
+        args = parser.parse_args(["run", name, "-n", ranks])
+    else:
+        args, rest = parser.parse_args(argv), []
+    if args.command is None:
+        parser.print_help()
+        return 2
+    if args.command == "cases":
+        print(_cases_text(root))
+        return 0
+    if args.command == "plot":
+        from .plot import plot_run
+        try:
+            written = plot_run(args.dir, times=args.times, vectors=args.vectors, pressure=args.pressure,
+                               animation=args.animate, sensors=not args.no_sensors)
+        except (FileNotFoundError, ValueError, RuntimeError) as err:
+            print(f"cipedem plot: {err}", file=sys.stderr)
+            return 1
+        for path in written:
+            print(path)
+        return 0
+    # run
+    if root is None:
+        print("cipedem run: no source checkout found (cases/ and run/env.sh)", file=sys.stderr)
+        return 2
+    name = args.name[:-3] if args.name.endswith(".py") else args.name
+    script = os.path.join(root, "cases", f"{name}.py")
+    if not os.path.isfile(script):
+        print(f"cipedem run: no case {name!r}\n{_cases_text(root)}", file=sys.stderr)
+        return 2
+    if args.ranks < 1:
+        parser.error(f"-n {args.ranks}: need at least one rank")
+    env = case_environment(root)
+    cmd = ["mpiexec", "-n", str(args.ranks), sys.executable, script, *rest]
+    return subprocess.call(cmd, cwd=root, env=env)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,110 @@
+"""The ``cipedem`` command (issue 13, items 5 and 6): ``cases``, ``--help``, ``run`` from a
+shell that has not sourced run/env.sh, ``plot`` of an output folder, and the console entry
+point in the built wheel."""
+import ast
+import glob
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+
+import h5py
+import pytest
+
+from cipedem import cli, plot
+from cipedem.testing import ROOT, run_mpi
+
+CASES = sorted(glob.glob(os.path.join(ROOT, "cases", "*.py")))
+
+
+def _first_doc_line(path):
+    with open(path) as fh:
+        return ast.get_docstring(ast.parse(fh.read())).strip().splitlines()[0]
+
+
+def _cli(*args, env=None, timeout=300):
+    proc = subprocess.run([sys.executable, "-m", "cipedem.cli", *args], capture_output=True, text=True,
+                          env=env, cwd=ROOT, timeout=timeout)
+    return proc
+
+
+def test_cases_and_help_list_every_case_with_its_description():
+    assert len(CASES) >= 5
+    for args in (("cases",), ("--help",)):
+        proc = _cli(*args)
+        assert proc.returncode == 0, proc.stderr
+        for path in CASES:
+            name = os.path.splitext(os.path.basename(path))[0]
+            line = next(ln for ln in proc.stdout.splitlines() if ln.split()[:1] == [name])
+            assert line.split(None, 1)[1] == _first_doc_line(path), (args, name)
+
+
+def test_case_environment_is_run_env_sh():
+    env = cli.case_environment(ROOT, base={"PATH": "/usr/bin:/bin", "HOME": os.environ.get("HOME", "/")})
+    assert env["PETSC_DIR"] == "/usr/lib/petscdir/petsc3.18/x86_64-linux-gnu-real"
+    assert env["H5PY_ALWAYS_USE_MPI"] == "1"
+    assert env["OMPI_ALLOW_RUN_AS_ROOT"] == env["OMPI_ALLOW_RUN_AS_ROOT_CONFIRM"] == "1"
+    assert env["PATH"].split(":")[0] == os.path.join(ROOT, ".venv", "bin")
+
+
+@pytest.mark.mpi
+def test_run_sets_the_environment_and_passes_options(tmp_path):
+    """From an environment with none of run/env.sh's variables (PETSC_DIR aside: importing
+    cipedem needs it, see the notes) `cipedem run` starts the case on 2 ranks as root, with
+    the case's options and a PETSc option reaching their readers."""
+    out = str(tmp_path / "db")
+    bare = {"HOME": os.environ.get("HOME", "/"), "PATH": "/usr/bin:/bin", "PYTHONPATH": os.path.join(ROOT, "src"),
+            "PETSC_DIR": "/usr/lib/petscdir/petsc3.18/x86_64-linux-gnu-real"}
+    proc = _cli("run", "dam_break", "-n", "2", "--cells", "8", "--end-time", "0.02", "--output", out, "--quiet",
+                "-pressure_ksp_rtol", "1e-9", "-options_view", env=bare)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert "-pressure_ksp_rtol 1e-9" in proc.stdout + proc.stderr
+    with h5py.File(os.path.join(out, "dam_break.h5"), "r", driver=None) as f:
+        assert f.attrs["ranks"] == 2 and f["parameters"].attrs["cells"] == 8
+    assert _cli("run", "no_such_case").returncode == 2
+
+
+def test_plot_turns_an_output_folder_into_frames_sensor_plots_and_an_animation(tmp_path):
+    from PIL import Image
+    out = str(tmp_path / "tank")
+    run_mpi(1, "tests.io.scenes:still_tank", out=out, t_end=0.3)
+    times = plot.record_times(os.path.join(out, "tank.h5"))
+    assert times == [0.0, 0.25, 0.3]
+    proc = _cli("plot", out, "--vectors", "--animate")
+    assert proc.returncode == 0, proc.stderr
+    written = proc.stdout.split()
+    frames = sorted(glob.glob(os.path.join(out, "tank_t*.png")))
+    assert [os.path.basename(p) for p in frames] == [f"tank_t{t:.3f}.png" for t in times]
+    assert sorted(glob.glob(os.path.join(out, "*_series.png"))) == [os.path.join(out, f"{s}_series.png")
+                                                                   for s in ("gauges", "probes")]
+    with Image.open(os.path.join(out, "tank.gif")) as gif:
+        assert gif.n_frames == len(times)
+    assert set(written) == set(frames) | set(glob.glob(os.path.join(out, "*_series.png"))) | {
+        os.path.join(out, "tank.gif")}
+    for p in frames:
+        with Image.open(p) as im:
+            assert im.size[0] > 300 and im.size[1] > 300
+    # chosen times, pressure frames, no sensor plots
+    proc = _cli("plot", out, "--times", "0.25", "--pressure", "--no-sensors")
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(os.path.basename(p) for p in proc.stdout.split()) == ["tank_p_t0.250.png", "tank_t0.250.png"]
+    assert _cli("plot", str(tmp_path / "nothing")).returncode == 1
+
+
+def test_console_entry_point_is_in_the_wheel(tmp_path):
+    """pyproject's [project.scripts] makes `cipedem` a console script (run/setup.sh's
+    editable install creates .venv/bin/cipedem from it); built from a copy of the tree."""
+    src = tmp_path / "src_copy"
+    src.mkdir()
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy(os.path.join(ROOT, name), src / name)
+    shutil.copytree(os.path.join(ROOT, "src"), src / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
+    proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation",
+                           "-w", str(tmp_path / "whl"), str(src)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    (whl,) = glob.glob(str(tmp_path / "whl" / "cipedem-*.whl"))
+    with zipfile.ZipFile(whl) as z:
+        ep = z.read(next(n for n in z.namelist() if n.endswith("entry_points.txt"))).decode()
+        assert "cipedem/cli.py" in z.namelist()
+    assert "[console_scripts]" in ep and "cipedem = cipedem.cli:main" in ep
