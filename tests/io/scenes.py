@@ -6,10 +6,11 @@ import numpy as np
 TIMES = (0.0, 0.1, 0.1 * 3)
 
 
-def particle_run(path, n=61):
+def particle_run(path, n=61, added=0):
     """A grid with fields and ``n`` particles spread over the whole domain (so on 2 ranks both
     own some) with non-contiguous, shuffled gids; three records, the particles moving across
-    the rank boundary between them.  Returns the particle counts per rank at each record."""
+    the rank boundary between them (``added`` more particles appear before the last one).
+    Returns the particle counts per rank at each record."""
     from cipedem.io import Writer
     from cipedem.parallel.grid import Grid
     from cipedem.parallel.particles import ParticleLayer, ParticleSet
@@ -41,6 +42,12 @@ def particle_run(path, n=61):
             x = ps["x"][: ps.n]
             x[:, 0] = np.mod(x[:, 0] + 0.35, 1.1) + 0.05    # across the middle, staying inside
             ps["theta"][: ps.n] += 0.1
+            if added and k == 1 and comm.rank == 0:
+                m = added
+                ps.drop_ghosts()
+                ps.append(gid=1000 + np.arange(m), x=np.column_stack((np.linspace(0.1, 1.1, m), np.full(m, 0.4))),
+                          v=np.zeros((m, 2)), omega=np.zeros(m), theta=np.zeros(m), r=np.full(m, 0.01),
+                          n_bonds=np.zeros(m))
             layer.migrate(ps)
     return {"counts": np.array(counts)}
 

@@ -169,3 +169,17 @@ def test_fluid_output_read_by_paraview_on_1_and_2_ranks(tmp_path):
     for d in (d1, d2):
         got = check_readers(os.path.join(d, "dam_break.xmf"), os.path.join(d, "dam_break.h5"))
         assert got["XDMFReader"]["times"] == [0.0, 0.05, 0.1]
+
+
+def test_particles_added_between_records_are_drawn(tmp_path):
+    """9 particles appear before the last record: the readers draw 61, 61, then 70 (the
+    connectivity /xdmf/vertex grows with the largest count)."""
+    path = str(tmp_path / "grow" / "particles.h5")
+    r = run_mpi(2, "tests.io.scenes:particle_run", path=path, added=9)
+    assert r["counts"].sum(axis=1).tolist() == [61, 61, 70]
+    with h5py.File(path, "r", driver=None) as f:
+        assert f["xdmf/vertex"][...].tolist() == list(range(70))
+    got = check_readers(path.replace(".h5", ".xmf"), path)
+    for reader, d in got.items():
+        counts = [next(b["points"] for b in s["blocks"] if b["class"] == "vtkUnstructuredGrid") for s in d["steps"]]
+        assert counts == [61, 61, 70], reader
