@@ -126,6 +126,13 @@ def test_particle_output_describes_itself(tmp_path):
         "gid": "1", "x": "m", "v": "m/s", "omega": "rad/s", "theta": "rad", "r": "m", "n_bonds": "count"}
     with h5py.File(path, "r", driver=None) as f:
         assert f[last]["particles/x"].attrs["location"] == "particle"
+    # the check itself: one dataset without units is caught
+    bad = str(tmp_path / "bad.h5")
+    shutil.copy(path, bad)
+    with h5py.File(bad, "a", driver=None) as f:
+        del f["grid/x"].attrs["units"]
+    with pytest.raises(AssertionError):
+        check_self_description(bad, {"n": 61})
 
 
 def test_registry_names_and_unknowns():
