@@ -2,11 +2,19 @@
 
 Importing the package initialises PETSc with the command line, so any PETSc option
 (``-pressure_ksp_type gmres``, ``-log_view``...) given to a case script reaches the options
-database before a solver is built.
+database before a solver is built.  Debian's petsc4py lives under its PETSc directory
+(``PETSC_DIR``, DESIGN.md §7); without the variable (the ``cipedem`` command in a shell that
+did not source run/env.sh) its default place is used.
 """
+import os as _os
 import sys as _sys
 
-import petsc4py as _petsc4py
+_PETSC_DIR = _os.environ.setdefault("PETSC_DIR", "/usr/lib/petscdir/petsc3.18/x86_64-linux-gnu-real")
+_site = _os.path.join(_PETSC_DIR, "lib", "python3", "dist-packages")
+if _os.path.isdir(_site) and _site not in _sys.path:
+    _sys.path.append(_site)
+
+import petsc4py as _petsc4py  # noqa: E402
 
 _petsc4py.init(_sys.argv)
 

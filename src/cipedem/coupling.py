@@ -142,7 +142,7 @@ class Coupling(BaseStage):
         A = g.field("clamped_area", loc="c", kind="scalar")
         scratch = np.zeros(g.shape_local)
         i_off, j_off = g.own[0][0] - g.G, g.own[1][0] - g.G
-        coupling_kernels.deposit_centres(n, ps["x"][:n], np.where(clamped, area, 0.0), np.zeros(n), np.zeros(n),
+        coupling_kernels.deposit_centres(n, ps["x"][:n], self._size(), np.where(clamped, area, 0.0), np.zeros(n), np.zeros(n),
                                          g.x0, g.y0, g.dx, g.dy, g.nx, g.ny, i_off, j_off, A.a, scratch, scratch)
         g.accumulate(A, fold=False)
         g.halo(A)
@@ -184,6 +184,19 @@ class Coupling(BaseStage):
             return ps["area"][:n]
         return ps["m"][:n] / ps["rho"][:n]
 
+    def _size(self):
+        """The occupied rectangle of each owned particle (n, 2): its lattice cell, told apart
+        by the area per d² (√3/2 hexagonal: d × √3/2 d; 1 square: d × d; else a square)."""
+        ps = self.edem.ps
+        n = ps.n
+        area, d = self._area(), 2.0 * ps["r"][:n]
+        ratio = area / (d * d)
+        hexagonal = np.abs(ratio - math.sqrt(3.0) / 2.0) < 1e-6
+        size = np.empty((n, 2))
+        size[:, 0] = np.where(hexagonal, d, np.sqrt(area))
+        size[:, 1] = np.where(hexagonal, area / d, np.sqrt(area))
+        return size
+
     def _start_velocity(self):
         """The grid's velocity in the solid = the particles' (the same mixing as eq. 35)."""
         fl, g = self.fluid, self.grid
@@ -221,7 +234,9 @@ class Coupling(BaseStage):
             self._gather = np.zeros((n, 2))
             self._dil = np.zeros(n)
             self._work_n = n
-        coupled = (ps["fixed"][:n] != CLAMPED).astype(np.int8)
+        # every particle deposits its mass and velocity (a clamped one its zero velocity: the
+        # solid's share of a face it covers is held still); only free ones take the exchange
+        coupled = np.ones(n, np.int8)
         return ps, n, coupled
 
     # ------------------------------------------------ (33) solid -> grid
@@ -240,7 +255,7 @@ class Coupling(BaseStage):
             self._dil[:] = 0.0
         for f in (self.A, self.M, self.D):
             f.a[...] = 0.0
-        coupling_kernels.deposit_centres(n, x, area, mass, self._dil, g.x0, g.y0, g.dx, g.dy, g.nx, g.ny,
+        coupling_kernels.deposit_centres(n, x, self._size(), area, mass, self._dil, g.x0, g.y0, g.dx, g.dy, g.nx, g.ny,
                                          i_off, j_off, self.A.a, self.M.a, self.D.a)
         g.accumulate(self.A, self.M, self.D, fold=False)
         g.halo(self.A, self.M, self.D)
@@ -266,7 +281,7 @@ class Coupling(BaseStage):
             Mf, Pf, Qf = (f for f in self.faces[axis][:3])
             for f in (Mf, Pf, Qf):
                 f.a[...] = 0.0
-            coupling_kernels.deposit_faces(axis, n, x, self._area(), mass, v, self._vel_wo, coupled, g.x0, g.y0, g.dx, g.dy,
+            coupling_kernels.deposit_faces(axis, n, x, self._size(), mass, v, self._vel_wo, coupled, g.x0, g.y0, g.dx, g.dy,
                                            g.nx, g.ny, i_off, j_off, self.active[axis], Mf.a, Pf.a, Qf.a)
             g.accumulate(Mf, Pf, Qf, fold=False)
             g.halo(Mf, Pf, Qf)
@@ -324,7 +339,7 @@ class Coupling(BaseStage):
         ps, n, coupled = self._particles()
         i_off, j_off = g.own[0][0] - g.G, g.own[1][0] - g.G
         for axis in (0, 1):
-            coupling_kernels.gather_faces(axis, n, ps["x"][:n], self._area(), coupled, g.x0, g.y0, g.dx, g.dy, g.nx, g.ny,
+            coupling_kernels.gather_faces(axis, n, ps["x"][:n], self._size(), coupled, g.x0, g.y0, g.dx, g.dy, g.nx, g.ny,
                                           i_off, j_off, self.active[axis], self.faces[axis][slot].a, self._gather)
         return self._gather
 

@@ -19,20 +19,21 @@ from cipedem.simulation import Simulation
 from cipedem.solid import Body, DEMSolver, Material
 
 G = 9.81
+LOG = 0
 RHO_WATER = 1000.0
 
 
 class Volume:
     """The liquid volume's relative drift and the volume lost to clipping, every step."""
 
-    name, columns, interval = "volume", ("drift", "held"), None
+    name, columns, interval = "volume", ("drift", "held", "V_liquid"), None
 
     def __init__(self, fluid):
         self.fluid = fluid
 
     def sample(self):
         d = self.fluid.last
-        return (d.get("drift", 0.0), d.get("V_held", 0.0))
+        return (d.get("drift", 0.0), d.get("V_held", 0.0), d.get("V_liquid", self.fluid.V0 or 0.0))
 
 
 def _tank(n, extent, sides=None, level=None, gravity=(0.0, -G), cfl=0.5, drift_limit=0.005):
@@ -129,31 +130,35 @@ def added_mass(n=160, rho_s=1250.0, end=0.01, L=0.4, a=0.025):
 
 
 def floating(rho_s=500.0, n=100, end=2.0, width=0.1, height=0.05, depth=0.15, offset=0.0, damping=0.0,
-             drift_limit=0.005):
+             drift_limit=0.005, submerged=False, tank=0.5):
     """A bonded rectangle width × height (E = 0.1 MPa) placed ``offset`` (m) above its
-    Archimedes draft ρ_s/ρ_l × height in the still water (depth 0.15 m) of a 0.5 × 0.3 m
-    tank open at the top (``damping``: the EDEM's background damping rate, 1/s, to settle
+    Archimedes draft ρ_s/ρ_l × height in the still water (depth 0.15 m) of a
+    tank (``tank`` wide) open at the top (``damping``: the EDEM's background damping rate, 1/s, to settle
     faster; it leaves the equilibrium unchanged); returns the body's centroid and the water
     level far from it."""
-    grid, fluid = _tank(n, ((0.0, 0.5), (0.0, 0.3)), sides={"top": boundary.Open()}, level=depth,
-                        drift_limit=drift_limit)
+    grid, fluid = _tank(n, ((0.0, tank), (0.0, 0.3 if tank >= 0.5 else 0.2)), sides={"top": boundary.Open()},
+                        level=depth, drift_limit=drift_limit)
     d = 0.5 * grid.dx
     mat = Material(E=1e5, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
     # the body displaces the liquid it is placed in (φ_l = (1 - φ_s) C): the level stays at depth
-    y0 = depth - rho_s / RHO_WATER * height + offset
-    body = Body.rectangle(0.25 - 0.5 * width, y0, 0.25 + 0.5 * width, y0 + height, d, mat)
+    y0 = depth - rho_s / RHO_WATER * height + offset if not submerged else 0.5 * (depth - height)
+    body = Body.rectangle(0.5 * (tank - width), y0, 0.5 * (tank + width), y0 + height, d, mat)
     h_lattice = body.x[:, 1].max() - body.x[:, 1].min() + d * math.sqrt(3.0) / 2.0   # rows · √3/2 d
+    # the water-plane width of the occupied area (particle squares of side √(√3/2) d)
+    w_lattice = body.x[:, 0].max() - body.x[:, 0].min() + d * math.sqrt(math.sqrt(3.0) / 2.0)
+    area = body.n * body.cell_area
     edem = _edem(grid, [body], walls=("left", "right", "bottom"))
     edem.gamma = float(damping)
     from cipedem.sensors import SurfaceHeight
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=Coupling(fluid, edem), end_time=end,
-                     sensors=[BodyMotion(edem), SurfaceHeight(fluid, [0.05, 0.45], name="level"), Volume(fluid)],
+                     sensors=[BodyMotion(edem), SurfaceHeight(fluid, [0.1 * tank, 0.9 * tank], name="level"), Volume(fluid)],
                      progress=False)
     sim.run()
     b, lev, vol = sim.sensor_table("body"), sim.sensor_table("level"), sim.sensor_table("volume")
     return {"t": b["t"], "y": b["y"], "v": b["v"], "level": 0.5 * (lev["eta_0"] + lev["eta_1"]),
-            "drift_t": vol["drift"], "held": vol["held"],
-            "height": np.array(h_lattice), "drift": np.array(fluid.last["drift"])}
+            "drift_t": vol["drift"], "held": vol["held"], "V_liquid": vol["V_liquid"],
+            "height": np.array(h_lattice), "width": np.array(w_lattice), "area": np.array(area),
+            "drift": np.array(fluid.last["drift"])}
 
 
 def wall(n=80, end=1.0, h=0.1, E=1e7):
@@ -184,7 +189,7 @@ def wall(n=80, end=1.0, h=0.1, E=1e7):
             return (grid.sum(float(phi_l[:, right].sum()) * grid.dx * grid.dy),)
 
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=Coupling(fluid, edem), end_time=end,
-                     sensors=[LeeVolume(), probes, FluidForce(edem)], progress=False)
+                     sensors=[LeeVolume(), probes, FluidForce(edem)], progress=False, log_every=LOG)
     sim.run()
     lee, p = sim.sensor_table("lee"), sim.sensor_table("p")
     k = len(ys)

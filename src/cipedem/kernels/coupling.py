@@ -1,12 +1,13 @@
 """Kernels of the fluid–solid coupling (DESIGN.md §2.3, eqs. 33–36): particle ↔ grid transfers.
 
-Weights.  A particle occupies a square of its lattice area V_d (side h = √V_d, at most a
-cell) centred on it; it deposits on each node of a lattice (cell centres for φ_s and the
-solid density, x-faces and y-faces for the solid's mass and momentum) the fraction of that
-square inside the node's control volume: area weighting with the particle's own size, so
-φ_s is as sharp as the packing itself (a body's edge smeared over the particle size, not
-over a cell as a cell-sized cloud-in-cell kernel would) and still continuous as a particle
-crosses a face.  The weights are computed from the *global* origin, so they are bitwise the
+Weights.  A particle occupies the rectangle of its lattice cell, centred on it: d × √3/2 d
+in a hexagonal packing (its rows of such bricks tile the body exactly), d × d in a square
+one, 1.1 d × 1.1 d in a random one (at most a grid cell each way).  It deposits on each node
+of a lattice (cell centres for φ_s and the solid density, x-faces and y-faces for the
+solid's mass and momentum) the fraction of that rectangle inside the node's control volume:
+area weighting with the particle's own size, so the inside of a body has φ_s = 1 exactly,
+its edge is smeared over the particle size only (not over a cell as a cell-sized
+cloud-in-cell kernel would), and φ_s is continuous as a particle crosses a face.  The weights are computed from the *global* origin, so they are bitwise the
 same on every rank.  (Measured on the added-mass test: a cell-sized kernel makes a body's
 edge a cell wider, which the mixture's shared velocity there turns into extra added mass.)  A weight that falls on a node
 outside the domain is folded onto its mirror image inside (nothing deposited near a wall is
@@ -66,11 +67,11 @@ def _axis_weights(p, h, origin, spacing, n, on_wall, K, W):
 
 
 @nb.njit(cache=True, inline="always")
-def _weights(lattice, px, py, h, x0, y0, dx, dy, nx, ny, i_off, j_off, active, FI, FJ, FW):
+def _weights(lattice, px, py, hx, hy, x0, y0, dx, dy, nx, ny, i_off, j_off, active, FI, FJ, FW):
     """The particle's weights on a lattice: 0 cell centres, 1 x-faces (x0 + I Δx, y_c),
     2 y-faces (x_c, y0 + J Δy), as local indices (FI, FJ) and weights FW; returns their count.
 
-    On the centres: the overlap of the particle's occupied square (side h) with each cell.
+    On the centres: the overlap of the particle's occupied rectangle (hx × hy) with each cell.
     On a face: half the centre weights of the two cells it separates, so that a face's solid
     mass is exactly the mean of its two cells' — the same face mass the mixture density of
     the pressure equation (6) has (ρ_f = (ρ_P + ρ_W)/2), hence a solid-filled face is
@@ -80,8 +81,8 @@ def _weights(lattice, px, py, h, x0, y0, dx, dy, nx, ny, i_off, j_off, active, F
     WX = np.empty(2)
     KY = np.empty(2, np.int64)
     WY = np.empty(2)
-    mx = _axis_weights(px, h, x0 + 0.5 * dx, dx, nx, False, KX, WX)
-    my = _axis_weights(py, h, y0 + 0.5 * dy, dy, ny, False, KY, WY)
+    mx = _axis_weights(px, hx, x0 + 0.5 * dx, dx, nx, False, KX, WX)
+    my = _axis_weights(py, hy, y0 + 0.5 * dy, dy, ny, False, KY, WY)
     m = 0
     total = 0.0
     for a in range(my):
@@ -122,7 +123,7 @@ def _weights(lattice, px, py, h, x0, y0, dx, dy, nx, ny, i_off, j_off, active, F
 
 
 @nb.njit(cache=True)
-def deposit_centres(n, x, area, mass, dilatation, x0, y0, dx, dy, nx, ny, i_off, j_off,
+def deposit_centres(n, x, size, area, mass, dilatation, x0, y0, dx, dy, nx, ny, i_off, j_off,
                     A, M, D):
     """A += Σ w V_d, M += Σ w m, D += Σ w V_d ε̇_v at the cell centres (eq. 33), owned
     particles ``0:n`` only (the reverse halo adds what fell into ghost cells)."""
@@ -131,7 +132,7 @@ def deposit_centres(n, x, area, mass, dilatation, x0, y0, dx, dy, nx, ny, i_off,
     FW = np.empty(4)
     dummy = np.ones((1, 1))
     for p in range(n):
-        m = _weights(0, x[p, 0], x[p, 1], math.sqrt(area[p]), x0, y0, dx, dy, nx, ny, i_off, j_off,
+        m = _weights(0, x[p, 0], x[p, 1], size[p, 0], size[p, 1], x0, y0, dx, dy, nx, ny, i_off, j_off,
                      dummy, FI, FJ, FW)
         for q in range(m):
             i = FI[q]
@@ -142,7 +143,7 @@ def deposit_centres(n, x, area, mass, dilatation, x0, y0, dx, dy, nx, ny, i_off,
 
 
 @nb.njit(cache=True)
-def deposit_faces(axis, n, x, area, mass, vel, vel_wo, coupled, x0, y0, dx, dy, nx, ny, i_off, j_off,
+def deposit_faces(axis, n, x, size, mass, vel, vel_wo, coupled, x0, y0, dx, dy, nx, ny, i_off, j_off,
                   active, Mf, Pf, Qf):
     """On the faces normal to ``axis``: Mf += Σ W m, Pf += Σ W m v, Qf += Σ W m v' for the
     coupled owned particles (``coupled[p]`` != 0); v, v' the component ``axis`` of ``vel``
@@ -153,7 +154,7 @@ def deposit_faces(axis, n, x, area, mass, vel, vel_wo, coupled, x0, y0, dx, dy, 
     for p in range(n):
         if coupled[p] == 0:
             continue
-        m = _weights(axis + 1, x[p, 0], x[p, 1], math.sqrt(area[p]), x0, y0, dx, dy, nx, ny, i_off, j_off,
+        m = _weights(axis + 1, x[p, 0], x[p, 1], size[p, 0], size[p, 1], x0, y0, dx, dy, nx, ny, i_off, j_off,
                      active, FI, FJ, FW)
         for q in range(m):
             wm = FW[q] * mass[p]
@@ -163,7 +164,7 @@ def deposit_faces(axis, n, x, area, mass, vel, vel_wo, coupled, x0, y0, dx, dy, 
 
 
 @nb.njit(cache=True)
-def gather_faces(axis, n, x, area, coupled, x0, y0, dx, dy, nx, ny, i_off, j_off, active, qf, out):
+def gather_faces(axis, n, x, size, coupled, x0, y0, dx, dy, nx, ny, i_off, j_off, active, qf, out):
     """out[p, axis] = Σ W q_f over the faces normal to ``axis`` (the transpose of
     :func:`deposit_faces`); particles with ``coupled[p]`` == 0 get 0."""
     FI = np.empty(16, np.int64)
@@ -173,7 +174,7 @@ def gather_faces(axis, n, x, area, coupled, x0, y0, dx, dy, nx, ny, i_off, j_off
         out[p, axis] = 0.0
         if coupled[p] == 0:
             continue
-        m = _weights(axis + 1, x[p, 0], x[p, 1], math.sqrt(area[p]), x0, y0, dx, dy, nx, ny, i_off, j_off,
+        m = _weights(axis + 1, x[p, 0], x[p, 1], size[p, 0], size[p, 1], x0, y0, dx, dy, nx, ny, i_off, j_off,
                      active, FI, FJ, FW)
         acc = 0.0
         for q in range(m):
