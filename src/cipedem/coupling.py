@@ -65,7 +65,9 @@ class Coupling(BaseStage):
     ``exchange``: ``"direct"`` (default, the consistent C_D → ∞ reading, module docstring)
     or ``"drag"`` (the paper's finite drag with ``drag_coefficient``).  ``particle_cfl``:
     a particle moves at most that fraction of a cell in a fluid step (the Δt limit of this
-    stage, eq. 40).  Build it after ``fluid.set_state`` and the DEM: it redefines φ_s from
+    stage, eq. 40).  ``bodies``: the DEM's body list, to orient each body's lattice bricks
+    (a lattice turned by 90°, e.g. rows along an upright plate, has its bricks turned too;
+    another angle gets a square of the brick's area).  Build it after ``fluid.set_state`` and the DEM: it redefines φ_s from
     the particles, recomputes the reference liquid volume and the initial pressure with the
     solid present, and sets the grid's velocity in the solid to the particles'.
     """
@@ -73,7 +75,7 @@ class Coupling(BaseStage):
     name = "coupling"
 
     def __init__(self, fluid, edem, exchange: str = "direct", drag_coefficient: float = 1.0,
-                 particle_cfl: float = 0.5):
+                 particle_cfl: float = 0.5, bodies=None):
         if exchange not in EXCHANGES:
             raise ValueError(f"exchange must be one of {EXCHANGES}, got {exchange!r}")
         if exchange == "drag" and not drag_coefficient > 0:
@@ -87,6 +89,7 @@ class Coupling(BaseStage):
         self.fluid, self.edem = fluid, edem
         self.exchange_kind, self.drag_coefficient = exchange, float(drag_coefficient)
         self.particle_cfl = float(particle_cfl)
+        self._angles = np.array([getattr(b, "angle", 0.0) for b in bodies]) if bodies else np.zeros(1)
         self._check_footprint()
         shp = g.shape_local
         centre = [g.field(n, loc="c", kind="scalar") for n in ("solid_area", "solid_mass", "solid_dilatation")]
@@ -192,9 +195,13 @@ class Coupling(BaseStage):
         area, d = self._area(), 2.0 * ps["r"][:n]
         ratio = area / (d * d)
         hexagonal = np.abs(ratio - math.sqrt(3.0) / 2.0) < 1e-6
+        body = np.minimum(ps["body"][:n], len(self._angles) - 1)
+        turn = np.mod(self._angles[body], math.pi)
+        upright = np.abs(turn - 0.5 * math.pi) < 1e-9
+        aligned = (turn < 1e-9) | (np.abs(turn - math.pi) < 1e-9)
         size = np.empty((n, 2))
-        size[:, 0] = np.where(hexagonal, d, np.sqrt(area))
-        size[:, 1] = np.where(hexagonal, area / d, np.sqrt(area))
+        size[:, 0] = np.where(hexagonal & aligned, d, np.where(hexagonal & upright, area / d, np.sqrt(area)))
+        size[:, 1] = np.where(hexagonal & aligned, area / d, np.where(hexagonal & upright, d, np.sqrt(area)))
         return size
 
     def _start_velocity(self):

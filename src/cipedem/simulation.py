@@ -261,7 +261,8 @@ class Simulation:
         """Driver and stage numbers of the last step (collective: every rank calls it)."""
         d = {"step": self.step_count, "t": self.t, "dt": self.last_dt}
         for s in self.stages:
-            d.update(s.diagnostics())
+            for k, v in s.diagnostics().items():
+                d[k if k not in d else f"{s.name}_{k}"] = v   # a key two stages use gets the second's name
         return d
 
     def diagnostics_line(self) -> str:

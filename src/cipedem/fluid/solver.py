@@ -111,8 +111,8 @@ class FluidSolver(BaseStage):
         # residual column 10 % off at 80²).
         slip_u = {s: boundary.Rule("even") for s in ("bottom", "top") if isinstance(g.sides[s], boundary.NoSlip)}
         slip_v = {s: boundary.Rule("even") for s in ("left", "right") if isinstance(g.sides[s], boundary.NoSlip)}
-        self.u = CIPField(g, "u", loc="x", kind="u", rules=slip_u)
-        self.v = CIPField(g, "v", loc="y", kind="v", rules=slip_v)
+        self.u = CIPField(g, "u", loc="x", kind="u", rules=slip_u, bounded=True)
+        self.v = CIPField(g, "v", loc="y", kind="v", rules=slip_v, bounded=True)
         self.noslip_copies = None
         if (slip_u or slip_v) and viscous:
             self.noslip_copies = (g.field("u_wall", loc="x", kind="u"), g.field("v_wall", loc="y", kind="v"))

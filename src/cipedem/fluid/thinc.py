@@ -74,15 +74,18 @@ class ThincInterface:
     def advect(self, u, v, uc, vc, dt, weight=None):
         """One split THINC step with face velocities u ('x') and v ('y'); C halo'd on return.
         Returns the liquid volume that entered through the domain's sides (0 if all are walls)."""
-        inflow = self.boundary_inflow(u, v, dt) if self._open else 0.0
         if self.solid is not None:
+            inflow = self.boundary_inflow(u, v, dt) if self._open else 0.0
             self._advect_with_solid(u, v, dt)
             return inflow
         g, G = self.grid, self.grid.G
         box = (G, G + g.nyl, G, G + g.nxl)
         thinc_kernels.indicator(self.C.a, self._cc)
         order = (0, 1) if self.nstep % 2 == 0 else (1, 0)
+        inflow = 0.0
         for axis in order:
+            if self._open:   # what crosses the domain's sides in this sweep, as the sweep moves it
+                inflow += self._boundary_flux(axis, u, v, dt, box)
             if axis == 0:
                 thinc_kernels.sweep_x(self.C.a, u, self._cc, dt, g.dx, g.dy, self.beta, *box, self._tmp)
             else:
@@ -92,7 +95,16 @@ class ThincInterface:
         thinc_kernels.clip01(self.C.a, *box)
         g.halo(self.C)
         self.nstep += 1
-        return inflow
+        return g.sum(inflow) * g.dx * g.dy if self._open else 0.0
+
+    def _boundary_flux(self, axis, u, v, dt, box):
+        g = self.grid
+        j0, j1, i0, i1 = box
+        if axis == 0:
+            return thinc_kernels.boundary_flux(self.C.a, u, dt, g.dx, g.dy, self.beta, j0, j1, i0, i1,
+                                               g.touches("left"), g.touches("right"))
+        return thinc_kernels.boundary_flux(self.C.a.T, v.T, dt, g.dy, g.dx, self.beta, i0, i1, j0, j1,
+                                           g.touches("bottom"), g.touches("top"))
 
     # ---------------------------------------------------- with a moving solid (coupling)
     def couple(self, phi_s):
@@ -113,7 +125,6 @@ class ThincInterface:
         self.L = g.field("liquid_volume", loc="c", kind="scalar")
         self.V = g.field("fluid_fraction", loc="c", kind="scalar")
         self._L_tmp, self._V_tmp = np.zeros(g.shape_local), np.zeros(g.shape_local)
-        self._accept = g.field("liquid_accept", loc="c", kind="scalar")
         self._inside = (g.global_index >= 0).astype(float)
         self._started = False
         self.held = 0.0   # liquid volume held in cells beyond their fluid part (m², global)
@@ -145,30 +156,35 @@ class ThincInterface:
         self.nstep += 1
 
     def rescale(self, phi_s):
-        """C = L / (1 - φ_s) on the new fluid part, once φ_s was redefined (33)."""
+        """C = L / (1 - φ_s) on the new fluid part, once φ_s was redefined (33).
+
+        The deposit and the grid's transport of the fluid part differ at O(Δx) in the mixed
+        cells: where the solid left a cell faster than the fluid came in, the gap is filled
+        with the neighbours' fluid (:func:`~cipedem.kernels.thinc.fill_opened`: a body's wake
+        in water is water, not gas); where it came in faster than the liquid went out, the
+        excess leaves the cell.  The balance of the two goes to (or comes from) the free
+        surface's cells, so ΣL, the liquid volume, is conserved to round-off."""
         g, G = self.grid, self.grid.G
         box = (G, G + g.nyl, G, G + g.nxl)
+        self._V_tmp[...] = self.V.a          # the fluid volume the sweeps transported
         self.V.a[...] = 1.0 - phi_s
         if not self._started:
             return
-        # liquid the solid squeezed beyond a cell's fluid volume moves to the neighbours with
-        # room (conservative, two passes); the rest stays held in L
-        V_in = self.V.a * self._inside   # no room nor excess outside the domain
-        for _ in range(2):
-            g.halo(self.L)
-            self.L.a *= self._inside
-            thinc_kernels.offer_excess(self.L.a, V_in, *box, self._accept.a)
-            g.halo(self._accept)
-            thinc_kernels.take_excess(self.L.a, V_in, self._accept.a, *box, self._L_tmp)
-            self.L.interior[...] = self._L_tmp[g.interior]
-        # what no neighbour could take goes to the free surface (global, conservative)
-        excess, room = g.sum(np.array([thinc_kernels.excess_volume(self.L.a, self.V.a, *box),
-                                       thinc_kernels.surface_room(self.L.a, self.V.a, *box)]))
-        self.moved += excess * g.dx * g.dy
-        if excess > 0.0:
-            fraction = min(1.0, excess / room) if room > 0.0 else 0.0
-            if fraction > 0.0:
-                thinc_kernels.move_excess_to_surface(self.L.a, self.V.a, fraction, *box)
+        g.halo(self.C)
+        V_new = self.V.a * self._inside      # no room outside the domain
+        added = thinc_kernels.fill_opened(self.L.a, V_new, self._V_tmp, self.C.a, *box)
+        excess = thinc_kernels.excess_volume(self.L.a, self.V.a, *box)
+        totals = g.sum(np.array([added, excess, thinc_kernels.surface_room(self.L.a, self.V.a, *box),
+                                 thinc_kernels.surface_liquid(self.L.a, self.V.a, *box)]))
+        added, excess, room, liquid = totals
+        net = excess - added                 # > 0: the surface takes it; < 0: it gives
+        self.moved += net * g.dx * g.dy
+        if net > 0.0 and room > 0.0:
+            thinc_kernels.move_excess_to_surface(self.L.a, self.V.a, min(1.0, net / room), *box)
+        else:
+            if net < 0.0 and liquid > 0.0:
+                thinc_kernels.take_from_surface(self.L.a, self.V.a, min(1.0, -net / liquid), *box)
+            thinc_kernels.move_excess_to_surface(self.L.a, self.V.a, 0.0, *box)   # clear the excess
         held = thinc_kernels.fraction_of_fluid(self.L.a, self.V.a, self.C.a, 1e-9, *box)
         self.held = g.sum(held) * g.dx * g.dy
         g.halo(self.C, self.L)

@@ -238,67 +238,6 @@ def fraction_of_fluid(L, V, C, tiny, j0, j1, i0, i1):
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
-def _excess_and_room(L, V, j, i):
-    e = L[j, i] - V[j, i]
-    return (e, 0.0) if e > 0.0 else (0.0, -e if L[j, i] >= 0.0 else V[j, i])
-
-
-@nb.njit(cache=True, fastmath=True, error_model="numpy")
-def offer_excess(L, V, j0, j1, i0, i1, accept):
-    """First half of :func:`take_excess`: where the transported liquid volume L exceeds the
-    cell's fluid volume V (a solid moved in faster than the grid's fluxes moved the liquid
-    out), the excess is offered to the four neighbours in proportion to their free room.
-    Writes, for the cells of the box, the fraction ``accept`` of what was offered to each
-    that it can take (≤ 1).  L, V need one ghost layer (two for the room sums)."""
-    for j in range(j0, j1):
-        for i in range(i0, i1):
-            e, room = _excess_and_room(L, V, j, i)
-            offered = 0.0
-            for (jj, ii) in ((j - 1, i), (j + 1, i), (j, i - 1), (j, i + 1)):
-                ek, rk = _excess_and_room(L, V, jj, ii)
-                if ek <= 0.0:
-                    continue
-                s = 0.0
-                for (j2, i2) in ((jj - 1, ii), (jj + 1, ii), (jj, ii - 1), (jj, ii + 1)):
-                    s += _excess_and_room(L, V, j2, i2)[1]
-                if s > 0.0:
-                    offered += min(ek, s) * room / s
-            accept[j, i] = min(1.0, room / offered) if offered > 0.0 else 0.0
-
-
-@nb.njit(cache=True, fastmath=True, error_model="numpy")
-def take_excess(L, V, accept, j0, j1, i0, i1, out):
-    """Second half: each cell gives what its neighbours accepted and takes what it accepted,
-    so the liquid volume is conserved to round-off (``accept`` halo'd).  Writes L into out."""
-    for j in range(j0, j1):
-        for i in range(i0, i1):
-            e, room = _excess_and_room(L, V, j, i)
-            new = L[j, i]
-            # taken in: the accepted part of every neighbour's offer
-            for (jj, ii) in ((j - 1, i), (j + 1, i), (j, i - 1), (j, i + 1)):
-                ek, rk = _excess_and_room(L, V, jj, ii)
-                if ek <= 0.0:
-                    continue
-                s = 0.0
-                for (j2, i2) in ((jj - 1, ii), (jj + 1, ii), (jj, ii - 1), (jj, ii + 1)):
-                    s += _excess_and_room(L, V, j2, i2)[1]
-                if s > 0.0:
-                    new += min(ek, s) * room / s * accept[j, i]
-            # given out: to each neighbour, its accepted share of this cell's offer
-            if e > 0.0:
-                s = 0.0
-                for (jj, ii) in ((j - 1, i), (j + 1, i), (j, i - 1), (j, i + 1)):
-                    s += _excess_and_room(L, V, jj, ii)[1]
-                if s > 0.0:
-                    send = min(e, s)
-                    for (jj, ii) in ((j - 1, i), (j + 1, i), (j, i - 1), (j, i + 1)):
-                        rk = _excess_and_room(L, V, jj, ii)[1]
-                        new -= send * rk / s * accept[jj, ii]
-            out[j, i] = new
-
-
-
-@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def excess_volume(L, V, j0, j1, i0, i1):
     """Σ max(0, L - V) over the box: liquid beyond the cells' fluid volume."""
     e = 0.0
@@ -340,3 +279,80 @@ def move_excess_to_surface(L, V, fraction, j0, j1, i0, i1):
                 c = l / v
                 if 0.01 < c < 0.99:
                     L[j, i] = l + fraction * (v - l)
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def fill_opened(L, V_new, V_trans, C, j0, j1, i0, i1):
+    """Where the redefined fluid volume exceeds the one the grid's fluxes brought
+    (V_new > V_trans: the solid left the cell faster than the fluid came in), fill the
+    difference with the neighbours' fluid: L += (V_new - V_trans) c̄, c̄ the neighbours' liquid
+    fraction weighted by their fluid volume.  Returns the liquid volume added (per cell
+    volume, summed); C and V_new need one ghost layer."""
+    added = 0.0
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            gap = V_new[j, i] - V_trans[j, i]
+            if gap <= 1e-12:
+                continue
+            w = 0.0
+            c = 0.0
+            for (jj, ii) in ((j - 1, i), (j + 1, i), (j, i - 1), (j, i + 1)):
+                v = V_new[jj, ii]
+                w += v
+                c += v * C[jj, ii]
+            if w > 0.0:
+                d = gap * c / w
+                L[j, i] += d
+                added += d
+    return added
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def surface_liquid(L, V, j0, j1, i0, i1):
+    """Σ L of the interface cells (0.01 < L/V < 0.99, V > 0.1)."""
+    s = 0.0
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            v = V[j, i]
+            if v > 0.1:
+                c = L[j, i] / v
+                if 0.01 < c < 0.99:
+                    s += L[j, i]
+    return s
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def take_from_surface(L, V, fraction, j0, j1, i0, i1):
+    """Remove ``fraction`` of the liquid of every interface cell (the liquid a solid's wake
+    took, given back by the free surface)."""
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            v = V[j, i]
+            if v > 0.1:
+                c = L[j, i] / v
+                if 0.01 < c < 0.99:
+                    L[j, i] -= fraction * L[j, i]
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def boundary_flux(C, u, dt, dx, dy, beta, j0, j1, i0, i1, low, high):
+    """Liquid volume (per cell volume, positive into the domain) crossing the faces i0 (when
+    ``low``) and i1 (when ``high``) of the rows j0..j1 in one sweep along the last axis: the
+    same WLIC fluxes :func:`sweep_x` uses there, so the count matches the transport exactly.
+    For a sweep along y pass the transposed arrays and swap dx, dy."""
+    q = 0.0
+    for j in range(j0, j1):
+        for side in range(2):
+            if (side == 0 and not low) or (side == 1 and not high):
+                continue
+            i = i0 if side == 0 else i1
+            uf = u[j, i]
+            c = abs(uf) * dt / dx
+            if uf >= 0.0:
+                w = _wx(C, j, i - 1, dx, dy)
+                f = _flux_wlic(C, j, i - 1, j, i - 2, j, i, c, beta, w)
+            else:
+                w = _wx(C, j, i, dx, dy)
+                f = -_flux_wlic(C, j, i, j, i + 1, j, i - 1, c, beta, w)
+            q += f if side == 0 else -f
+    return q

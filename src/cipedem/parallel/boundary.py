@@ -88,7 +88,8 @@ class Open(Side):
 
     The normal velocity on the boundary face is an unknown (the pressure equation sets it),
     so its rule is ``keep``; the tangential velocity and scalars are extrapolated, so gas (or
-    whatever sits at the boundary) keeps flowing in or out.
+    whatever sits at the boundary) keeps flowing in or out; the liquid fraction outside is 0
+    (the atmosphere is gas: liquid may leave, only gas comes in).
     """
 
     def __init__(self, pressure: float = 0.0):
@@ -97,6 +98,10 @@ class Open(Side):
     def rule(self, kind, normal):
         if kind == "p":
             return Rule("odd", self.pressure)
+        if kind == "liquid":
+            # what enters from the atmosphere is gas: a copied fraction would let liquid that
+            # once touched the side pour back in with the inflowing air
+            return Rule("value", 0.0)
         return Rule("keep") if normal else Rule("copy")
 
     def __repr__(self):

@@ -83,7 +83,7 @@ class Body:
         material.check_packing(packing, bonded)
         self.polygon = np.asarray(polygon, dtype=float)
         self.d, self.material, self.bonded, self.packing = float(d), material, bool(bonded), packing
-        self.name = name
+        self.name, self.angle = name, float(angle)
         self.x = lattice(self.polygon, d, packing, angle, origin, seed)
         if len(self.x) == 0:
             raise ValueError(f"polygon of body {name!r} holds no particle of diameter d = {d}")
