@@ -17,7 +17,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ..geometry import inside_polygon, plate, rectangle, u_shape
-from ..kernels.dem import CLAMPED, FREE, PINNED
+from ..kernels.edem_integration import CLAMPED, FREE, HINGED, PINNED
 from .materials import Material
 
 
@@ -72,9 +72,10 @@ class Body:
 
     ``bonded``: pore springs between touching neighbours at start (hexagonal only).
     ``velocity``: initial (vx, vy) of every particle (:meth:`spin` adds a rigid rotation).
-    Supports: :meth:`clamp` (no
-    translation nor rotation, e.g. a supported base) and :meth:`pin` (the particle nearest
-    a point keeps its place but rotates).
+    Supports (DESIGN.md §2.2, §3): :meth:`clamp` (no translation nor rotation, e.g. a wall
+    glued to the floor), :meth:`pin` (the particle nearest a point keeps its place but
+    rotates) and :meth:`hinge` (a group of particles turns as one rigid piece about a fixed
+    point: a plate held about a hinge).  A particle has one support at most.
     """
 
     def __init__(self, polygon, d: float, material: Material, bonded: bool = True,
@@ -92,6 +93,7 @@ class Body:
         self.omega = np.zeros(len(self.x))
         self.fixed = np.full(len(self.x), FREE, dtype=np.int8)
         self.f_ext = np.zeros((len(self.x), 2))
+        self.hinges = []   # (particle indices, point) of each rigid hinge group
 
     def spin(self, omega: float, centre=None) -> "Body":
         """Add a rigid rotation at ``omega`` [rad/s] about ``centre`` (default: the centroid)."""
@@ -111,18 +113,72 @@ class Body:
         a = {"hexagonal": math.sqrt(3.0) / 2.0, "square": 1.0, "random": 1.21}[self.packing]
         return a * self.d * self.d
 
-    def clamp(self, mask) -> "Body":
-        """Clamp the particles where ``mask`` (bool array, or callable of x (n, 2)) holds."""
+    @property
+    def area(self) -> np.ndarray:
+        """Area each disk occupies in its packing (m^2 per m depth), per particle: the volume
+        the coupling deposits as phi_s (DESIGN.md §2.3)."""
+        return np.full(self.n, self.cell_area)
+
+    def _select(self, mask, what: str) -> np.ndarray:
         m = mask(self.x) if callable(mask) else np.asarray(mask, dtype=bool)
+        if m.shape != (self.n,):
+            raise ValueError(f"{what}: mask must select among the {self.n} particles of body "
+                             f"{self.name!r}, got shape {m.shape}")
+        if not m.any():
+            raise ValueError(f"{what}: the mask holds no particle of body {self.name!r}")
+        taken = m & (self.fixed != FREE)
+        if taken.any():
+            raise ValueError(f"{what}: {int(taken.sum())} particles of body {self.name!r} are "
+                             "already clamped, pinned or hinged")
+        return m
+
+    def clamp(self, mask) -> "Body":
+        """Clamp the particles where ``mask`` (bool array, or callable of x (n, 2)) holds:
+        no translation (beyond a prescribed velocity set in ``v``) and no rotation."""
+        m = self._select(mask, "clamp")
         self.fixed[m] = CLAMPED
         self.v[m] = 0.0
         return self
 
     def pin(self, point) -> "Body":
-        """Pin the particle nearest ``point``: fixed position, free rotation."""
-        k = int(np.argmin(np.sum((self.x - np.asarray(point, dtype=float)) ** 2, axis=1)))
+        """Pin the particle nearest ``point``: fixed position, free rotation.  The point
+        must lie within a diameter of that particle's centre."""
+        p = np.asarray(point, dtype=float)
+        dist = np.sqrt(np.sum((self.x - p) ** 2, axis=1))
+        k = int(np.argmin(dist))
+        if dist[k] > self.d:
+            raise ValueError(f"pin: point {tuple(p)} is {dist[k]:.4g} m from the nearest particle of "
+                             f"body {self.name!r} (more than its diameter {self.d:.4g} m): it holds no particle")
+        mask = np.zeros(self.n, dtype=bool)
+        mask[k] = True
+        self._select(mask, "pin")
         self.fixed[k] = PINNED
         self.v[k] = 0.0
+        return self
+
+    def hinge(self, mask, point) -> "Body":
+        """Hold the particles where ``mask`` holds as one rigid group turning about the fixed
+        ``point`` (m): the group's angular acceleration is the torque of all forces on it
+        about the point over its moment of inertia about the point (its particles' m |x - p|^2
+        plus their own I), and its particles move with v = omega x (x - point).  The rest of
+        the body is carried by its pore springs to the group (a plate held about a hinge,
+        DESIGN.md §3, scene 3.5).  The same on any rank count (``kernels.edem_integration``)."""
+        m = self._select(mask, "hinge")
+        p = np.asarray(point, dtype=float).reshape(2)
+        if not np.all(np.isfinite(p)):
+            raise ValueError(f"hinge: point must be finite, got {tuple(p)}")
+        idx = np.nonzero(m)[0]
+        if np.max(np.sum((self.x[idx] - p) ** 2, axis=1)) == 0.0:
+            raise ValueError("hinge: a group of one particle centred on its point has no moment "
+                             "of arm; pin it instead")
+        self.fixed[m] = HINGED
+        rel = self.x[m] - p
+        # start in rigid rotation about the point with the group's mean angular velocity
+        w = float(np.mean((rel[:, 0] * self.v[m, 1] - rel[:, 1] * self.v[m, 0]) /
+                          np.maximum(np.sum(rel ** 2, axis=1), 1e-300)))
+        self.v[m] = w * np.column_stack((-rel[:, 1], rel[:, 0]))
+        self.omega[m] = w
+        self.hinges.append((idx, p))
         return self
 
     @classmethod
@@ -139,6 +195,7 @@ class Body:
         b.omega = np.zeros(len(x))
         b.fixed = np.full(len(x), FREE, dtype=np.int8)
         b.f_ext = np.zeros((len(x), 2))
+        b.hinges = []
         return b
 
     @classmethod

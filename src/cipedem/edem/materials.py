@@ -34,6 +34,8 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from ..kernels.edem_forces import PairTable
+
 SQRT3 = math.sqrt(3.0)
 PACKINGS = ("hexagonal", "square", "random")
 
@@ -118,6 +120,8 @@ class Material:
             if self.k_s < 0.0:
                 raise ValueError(f"k_s must be >= 0, got {self.k_s}")
             self.E, self.nu = lattice_moduli(self.k_n, self.k_s, self.thickness)
+        if not (self.thickness > 0.0):
+            raise ValueError(f"thickness must be > 0, got {self.thickness}")
         if not (self.density > 0.0):
             raise ValueError(f"density must be > 0, got {self.density}")
         if not (self.beta >= 1.0):
@@ -136,38 +140,33 @@ class Material:
                              "hexagonal packing; a bonded body must be packed hexagonally")
 
 
-class MaterialTable:
-    """Pair tables [a, b] of the kernels: stiffness, damping coefficients, friction, beta.
+def pair_table(materials: Sequence[Material]) -> PairTable:
+    """The kernels' material pair table (:class:`cipedem.kernels.edem_forces.PairTable`):
+    2-D arrays [a, b] over the indices of ``materials``.
 
     Unlike pairs use the harmonic mean of the stiffnesses (springs of the two halves in
     series, times 2) and the arithmetic mean of zeta, mu and beta; each table is exactly
     symmetric, so both sides of a pair compute bitwise the same force.
-    ``c = 2 zeta sqrt(k)``: the kernels form eta = c sqrt(m_eff).
+    ``c = 2 zeta sqrt(k)``: the kernels form the dashpot eta = c sqrt(m_eff) (eqs. 14, 17).
+    The pore springs (``*_bond``) use the same springs as the element springs (module
+    docstring).
     """
+    kn = np.array([mt.k_n for mt in materials])
+    ks = np.array([mt.k_s for mt in materials])
+    z = np.array([mt.damping_ratio for mt in materials])
+    mu = np.array([mt.friction for mt in materials])
+    beta = np.array([mt.beta for mt in materials])
 
-    def __init__(self, materials: Sequence[Material]):
-        self.materials = list(materials)
-        kn = np.array([mt.k_n for mt in materials])
-        ks = np.array([mt.k_s for mt in materials])
-        z = np.array([mt.damping_ratio for mt in materials])
-        mu = np.array([mt.friction for mt in materials])
-        beta = np.array([mt.beta for mt in materials])
+    def harmonic(k):
+        s = k[:, None] + k[None, :]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            h = np.where(s > 0, 2.0 * (k[:, None] * k[None, :]) / np.where(s > 0, s, 1.0), 0.0)
+        return np.ascontiguousarray(h)
 
-        def harm(k):
-            s = k[:, None] + k[None, :]
-            with np.errstate(invalid="ignore", divide="ignore"):
-                h = np.where(s > 0, 2.0 * (k[:, None] * k[None, :]) / np.where(s > 0, s, 1.0), 0.0)
-            return np.ascontiguousarray(h)
+    def mean(a):
+        return np.ascontiguousarray(0.5 * (a[:, None] + a[None, :]))
 
-        def mean(a):
-            return np.ascontiguousarray(0.5 * (a[:, None] + a[None, :]))
-
-        self.kn = harm(kn)
-        self.ks = harm(ks)
-        zz = mean(z)
-        self.cn = 2.0 * zz * np.sqrt(self.kn)
-        self.cs = 2.0 * zz * np.sqrt(self.ks)
-        self.mu = mean(mu)
-        self.beta = mean(beta)
-        # the same springs for bonds (see module docstring)
-        self.kn_b, self.ks_b, self.cn_b, self.cs_b = self.kn, self.ks, self.cn, self.cs
+    k_n, k_s, zeta = harmonic(kn), harmonic(ks), mean(z)
+    c_n, c_s = 2.0 * zeta * np.sqrt(k_n), 2.0 * zeta * np.sqrt(k_s)
+    return PairTable(k_n=k_n, k_s=k_s, c_n=c_n, c_s=c_s, mu=mean(mu), beta=mean(beta),
+                     k_n_bond=k_n, k_s_bond=k_s, c_n_bond=c_n, c_s_bond=c_s)

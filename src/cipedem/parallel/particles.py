@@ -194,16 +194,41 @@ class ParticleSet:
 
 
 class GhostPlan:
-    """What :meth:`ParticleLayer.build_ghosts` sent, so :meth:`refresh_ghosts` can resend it."""
+    """What :meth:`ParticleLayer.build_ghosts` sent, so :meth:`refresh_ghosts` can resend it.
+
+    ``buffers`` keeps, per tuple of refreshed fields, the preallocated send and receive
+    buffers and their MPI counts and displacements, so a refresh allocates nothing.
+    """
 
     def __init__(self, send_idx, send_counts, recv_counts, recv_perm, width):
         self.send_idx, self.send_counts = send_idx, send_counts
         self.recv_counts, self.recv_perm = recv_counts, recv_perm
         self.width = width
+        self.in_order = bool(np.array_equal(recv_perm, np.arange(len(recv_perm))))
+        self.buffers = {}
 
     @property
     def n_ghost(self) -> int:
         return int(self.recv_counts.sum())
+
+    def refresh_buffers(self, ps: "ParticleSet", fields: Tuple[str, ...]):
+        """(send, recv, columns, MPI send spec, MPI receive spec) for refreshing ``fields``,
+        all float64: one float64 row per ghost, each field in its own columns."""
+        got = self.buffers.get(fields)
+        if got is None:
+            from mpi4py import MPI
+            cols, c = [], 0
+            for k in fields:
+                w = int(np.prod(ps.data[k].shape[1:], dtype=np.int64))
+                cols.append((k, c, c + w))
+                c += w
+            send = np.empty((len(self.send_idx), c))
+            recv = np.empty((self.n_ghost, c))
+            sc, rc = self.send_counts * c, self.recv_counts * c
+            got = (send, recv, cols, [send, (sc, _starts(sc)), MPI.DOUBLE],
+                   [recv, (rc, _starts(rc)), MPI.DOUBLE])
+            self.buffers[fields] = got
+        return got
 
 
 class ParticleLayer:
@@ -226,6 +251,7 @@ class ParticleLayer:
         self._boxes = [((self.edges_x[q % self.px], self.edges_x[q % self.px + 1]),
                         (self.edges_y[q // self.px], self.edges_y[q // self.px + 1]))
                        for q in range(self.comm.size)]
+        self._one_in, self._one_out = np.zeros(1), np.zeros(1)
 
     @classmethod
     def from_grid(cls, grid) -> "ParticleLayer":
@@ -244,50 +270,86 @@ class ParticleLayer:
         iy = np.searchsorted(self.edges_y[1:-1], x[:, 1], side="right")
         return (ix + self.px * iy).astype(np.int64)
 
+    def set_edges(self, edges_x: Sequence[float], edges_y: Optional[Sequence[float]] = None) -> None:
+        """Move the block breakpoints (load balancing of a particle-only scene; a scene with a
+        grid keeps the grid's blocks).  The next :meth:`migrate` sends particles to their new
+        owners."""
+        ex = np.asarray(edges_x, dtype=float)
+        ey = self.edges_y if edges_y is None else np.asarray(edges_y, dtype=float)
+        if len(ex) != self.px + 1 or len(ey) != self.py + 1 or np.any(np.diff(ex) <= 0) or np.any(np.diff(ey) <= 0):
+            raise ValueError("set_edges: need increasing breakpoints for the same block layout")
+        self.edges_x, self.edges_y = ex, ey
+        r = self.comm.rank
+        ix, iy = r % self.px, r // self.px
+        self.box = ((ex[ix], ex[ix + 1]), (ey[iy], ey[iy + 1]))
+        self._boxes = [((ex[q % self.px], ex[q % self.px + 1]), (ey[q // self.px], ey[q // self.px + 1]))
+                       for q in range(self.comm.size)]
+
     # ------------------------------------------------------------ migration
     def migrate(self, ps: ParticleSet) -> None:
         """Send every owned particle to the rank whose block holds its centre (in place).
 
-        Ghosts are dropped.  All fields and the particle's pair-list rows travel with it.  On
-        return the owned particles are sorted by global id.
+        Ghosts are dropped.  All fields and the particle's pair-list rows travel with it, in
+        two messages (the particles' rows of every field packed side by side, and their pair
+        rows); particles that stay are not sent.  On return the owned particles are sorted by
+        global id.
         """
         ps.drop_ghosts()
         size = self.comm.size
         if size == 1:
-            order = np.argsort(ps.data["gid"][: ps.n], kind="stable")
-            if np.any(order != np.arange(ps.n)):
-                ps.reorder(order)
+            gid = ps.data["gid"][: ps.n]
+            if ps.n > 1 and np.any(gid[1:] < gid[:-1]):
+                ps.reorder(np.argsort(gid, kind="stable"))
             return
         dest = self.owner_of(ps.data["x"][: ps.n])
-        order = np.argsort(dest, kind="stable")
-        counts = np.bincount(dest, minlength=size).astype(np.int64)
+        leave = np.nonzero(dest != self.comm.rank)[0]
+        order = leave[np.argsort(dest[leave], kind="stable")]
+        counts = np.bincount(dest[leave], minlength=size).astype(np.int64)
         rcounts = self._alltoall_counts(counts)
-        new = {k: self._exchange(v[order], counts, rcounts) for k, v in ps.data.items()}
-        pcount = ps.pairs.counts()[order]
-        rows = ps.pairs.rows_of(order)
-        pair_send = np.bincount(dest, weights=ps.pairs.counts(), minlength=size).astype(np.int64)
+        names = list(ps.data)
+        pcount = ps.pairs.counts()
+        got = self._exchange(_pack([ps.data[k][order] for k in names] + [pcount[order]]), counts, rcounts)
+        parts = _unpack(got, [ps.data[k] for k in names] + [pcount])
+        rpcount = parts.pop()
+        pair_send = np.bincount(dest[order], weights=pcount[order], minlength=size).astype(np.int64)
         pair_recv = self._alltoall_counts(pair_send)
-        rpcount = self._exchange(pcount, counts, rcounts)
-        pcols = {k: self._exchange(v[rows], pair_send, pair_recv) for k, v in ps.pairs.cols.items()}
-        n_new = int(rcounts.sum())
-        ps.data, ps.n = new, n_new
-        ps.pairs.ptr = np.concatenate(([0], np.cumsum(rpcount))).astype(np.int64)
-        ps.pairs.cols = pcols
-        order = np.argsort(ps.data["gid"], kind="stable")
-        ps.reorder(order)
+        pnames = list(ps.pairs.cols)
+        rows = ps.pairs.rows_of(order)
+        pgot = self._exchange(_pack([ps.pairs.cols[k][rows] for k in pnames]), pair_send, pair_recv)
+        pparts = _unpack(pgot, [ps.pairs.cols[k] for k in pnames])
+        if len(order) or len(rpcount):
+            self._keep_and_append(ps, dest, names, parts, rpcount, pnames, pparts, pcount)
+        gid = ps.data["gid"][: ps.n]
+        if ps.n > 1 and np.any(gid[1:] < gid[:-1]):
+            ps.reorder(np.argsort(gid, kind="stable"))
+
+    def _keep_and_append(self, ps, dest, names, parts, rpcount, pnames, pparts, pcount):
+        """The particles that stay, then the ones received, with their pair rows."""
+        stay = np.nonzero(dest == self.comm.rank)[0]
+        srows = ps.pairs.rows_of(stay)
+        data = {k: np.concatenate((ps.data[k][stay], v)) for k, v in zip(names, parts)}
+        cols = {k: np.concatenate((ps.pairs.cols[k][srows], v)) for k, v in zip(pnames, pparts)}
+        cnt = np.concatenate((pcount[stay], rpcount))
+        ps.data, ps.n = data, len(cnt)
+        ps.pairs.ptr = np.concatenate(([0], np.cumsum(cnt))).astype(np.int64)
+        ps.pairs.cols = cols
 
     # ---------------------------------------------------------------- ghosts
     def build_ghosts(self, ps: ParticleSet, width: float, fields: Optional[Iterable[str]] = None) -> GhostPlan:
         """Append as ghosts the other ranks' particles within ``width`` (m) of this block.
 
-        ``fields`` (default: all) are copied; the others are zero on ghosts.  Previous ghosts
-        are dropped first.  Returns the plan for :meth:`refresh_ghosts`.
+        ``fields`` (default: all) are copied, in one message; the others are zero on ghosts.
+        Previous ghosts are dropped first.  Ghosts are sorted by global id.  Returns the plan
+        for :meth:`refresh_ghosts`.
         """
         if width < 0:
             raise ValueError(f"ghost width must be >= 0, got {width}")
         ps.drop_ghosts()
         names = list(ps.data) if fields is None else list(dict.fromkeys(["gid", "x", *fields]))
         size, me = self.comm.size, self.comm.rank
+        if size == 1:
+            return GhostPlan(np.zeros(0, np.int64), np.zeros(1, np.int64), np.zeros(1, np.int64),
+                             np.zeros(0, np.int64), width)
         x = ps.data["x"][: ps.n]
         idx, counts = [], np.zeros(size, dtype=np.int64)
         for q in range(size):  # loop over ranks, vectorised over particles
@@ -300,16 +362,15 @@ class ParticleLayer:
             idx.append(sel)
             counts[q] = len(sel)
         send_idx = np.concatenate(idx).astype(np.int64) if idx else np.zeros(0, np.int64)
-        rcounts = self._alltoall_counts(counts) if size > 1 else np.zeros(size, np.int64)
-        gid = self._exchange(ps.data["gid"][send_idx], counts, rcounts) if size > 1 else np.zeros(0, np.int64)
-        perm = np.argsort(gid, kind="stable")
+        rcounts = self._alltoall_counts(counts)
+        got = _unpack(self._exchange(_pack([ps.data[k][send_idx] for k in names]), counts, rcounts),
+                      [ps.data[k] for k in names])
+        recv = dict(zip(names, got))
+        perm = np.argsort(recv["gid"], kind="stable")
         plan = GhostPlan(send_idx, counts, rcounts, perm, width)
         ng = plan.n_ghost
         for k, v in ps.data.items():
-            if k in names and size > 1:
-                g = self._exchange(v[send_idx], counts, rcounts)[perm]
-            else:
-                g = np.zeros((ng,) + v.shape[1:], dtype=v.dtype)
+            g = recv[k][perm] if k in recv else np.zeros((ng,) + v.shape[1:], dtype=v.dtype)
             ps.data[k] = np.concatenate((v, g))
         ps.n_ghost = ng
         return plan
@@ -317,25 +378,33 @@ class ParticleLayer:
     def refresh_ghosts(self, ps: ParticleSet, plan: GhostPlan, fields: Iterable[str]) -> None:
         """Resend ``fields`` of the ghosts of ``plan`` (same particles, new values).
 
-        All fields travel in one message: each particle's rows are packed side by side as
-        raw bytes, exchanged with one Alltoallv and unpacked (the DEM refreshes three fields
-        every sub-step, so the latency of one message per field would dominate on 2+ ranks).
+        All fields travel in one message.  Float64 fields (the DEM's x, dx, dth every
+        sub-step) go through buffers preallocated in the plan, without a temporary array;
+        other dtypes are packed as raw bytes.
         """
         if self.comm.size == 1:
             return
-        n, idx = ps.n, plan.send_idx
-        names = list(fields)
-        widths = [ps.data[k].dtype.itemsize * int(np.prod(ps.data[k].shape[1:], dtype=np.int64)) for k in names]
-        parts = [np.ascontiguousarray(ps.data[k][idx]).view(np.uint8).reshape(len(idx), w)
-                 for k, w in zip(names, widths)]
-        packed = np.concatenate(parts, axis=1) if parts else np.zeros((len(idx), 0), np.uint8)
-        got = self._exchange(packed, plan.send_counts, plan.recv_counts)[plan.recv_perm]
-        col = 0
-        for k, w in zip(names, widths):
-            v = ps.data[k]
-            block = np.ascontiguousarray(got[:, col:col + w]).view(v.dtype).reshape((plan.n_ghost,) + v.shape[1:])
-            v[n:n + plan.n_ghost] = block
-            col += w
+        names = tuple(fields)
+        n, ng = ps.n, plan.n_ghost
+        if all(ps.data[k].dtype == np.float64 for k in names):
+            send, recv, cols, sspec, rspec = plan.refresh_buffers(ps, names)
+            idx = plan.send_idx
+            for k, c0, c1 in cols:
+                a = ps.data[k]
+                np.take(a.reshape(a.shape[0], c1 - c0), idx, axis=0, out=send[:, c0:c1])
+            self.comm.Alltoallv(sspec, rspec)
+            for k, c0, c1 in cols:
+                a = ps.data[k]
+                dst = a[n:n + ng].reshape(ng, c1 - c0)
+                if plan.in_order:
+                    dst[...] = recv[:, c0:c1]
+                else:
+                    np.take(recv[:, c0:c1], plan.recv_perm, axis=0, out=dst)
+            return
+        got = _unpack(self._exchange(_pack([ps.data[k][plan.send_idx] for k in names]),
+                                     plan.send_counts, plan.recv_counts), [ps.data[k] for k in names])
+        for k, v in zip(names, got):
+            ps.data[k][n:n + ng] = v[plan.recv_perm]
 
     # ------------------------------------------------------------ reductions
     def sum(self, x):
@@ -348,6 +417,25 @@ class ParticleLayer:
     def min(self, x):
         return _allreduce(self.comm, x, "min")
 
+    def max_float(self, x: float) -> float:
+        """Global maximum of one float, through preallocated one-element buffers (no pickling:
+        the DEM's rebuild decision, every sub-step)."""
+        if self.comm.size == 1:
+            return float(x)
+        from mpi4py import MPI
+        self._one_in[0] = x
+        self.comm.Allreduce(self._one_in, self._one_out, op=MPI.MAX)
+        return float(self._one_out[0])
+
+    def sum_slots(self, buf: np.ndarray) -> np.ndarray:
+        """In-place global sum of ``buf`` where each entry is nonzero on one rank at most
+        (slots of particles, filled by their owner): the result is exact, so it is the same
+        on any rank count."""
+        if self.comm.size > 1:
+            from mpi4py import MPI
+            self.comm.Allreduce(MPI.IN_PLACE, buf, op=MPI.SUM)
+        return buf
+
     def gather(self, ps: ParticleSet, names: Iterable[str]) -> Dict[str, np.ndarray]:
         """All owned particles of every rank, sorted by global id (tests and diagnostics)."""
         out = {}
@@ -356,6 +444,13 @@ class ParticleLayer:
         out["gid"] = gid[order]
         for k in names:
             out[k] = np.concatenate(self.comm.allgather(ps.data[k][: ps.n]))[order]
+        return out
+
+    def allgather_row(self, row: np.ndarray) -> np.ndarray:
+        """(size, len(row)) float array of every rank's ``row`` (buffer-based)."""
+        row = np.ascontiguousarray(row, dtype=np.float64)
+        out = np.empty((self.comm.size, len(row)))
+        self.comm.Allgather(row, out)
         return out
 
     # ------------------------------------------------------------- plumbing
@@ -374,6 +469,28 @@ class ParticleLayer:
         sc, rc = counts * row, rcounts * row
         self.comm.Alltoallv([sb, (sc, _starts(sc)), MPI.BYTE], [rb, (rc, _starts(rc)), MPI.BYTE])
         return recv
+
+
+def _row_bytes(a: np.ndarray) -> int:
+    return a.dtype.itemsize * int(np.prod(a.shape[1:], dtype=np.int64))
+
+
+def _pack(arrays) -> np.ndarray:
+    """Rows of several arrays (same length, any dtypes) side by side as one (k, bytes) array."""
+    k = len(arrays[0]) if arrays else 0
+    parts = [np.ascontiguousarray(a).view(np.uint8).reshape(k, _row_bytes(a)) for a in arrays]
+    return np.concatenate(parts, axis=1) if parts else np.zeros((k, 0), np.uint8)
+
+
+def _unpack(packed: np.ndarray, like) -> list:
+    """Inverse of :func:`_pack`: arrays with the dtypes and trailing shapes of ``like``."""
+    out, col, k = [], 0, packed.shape[0]
+    for a in like:
+        w = _row_bytes(a)
+        block = np.ascontiguousarray(packed[:, col:col + w])
+        out.append(block.view(a.dtype).reshape((k,) + a.shape[1:]))
+        col += w
+    return out
 
 
 def _starts(counts: np.ndarray) -> np.ndarray:

@@ -1,0 +1,409 @@
+"""The EDEM stage: bonded and loose disks, sub-stepping inside a fluid step.
+
+One sub-step of length Δt_d (DESIGN.md §2.2, §2.4; paper eqs. 12-30):
+
+1. forces: pore springs (bonds) and element springs (contacts) of every owned particle
+   against owned and ghost partners, and the domain walls (:mod:`cipedem.edem.forces`);
+2. explicit update: velocity, then displacement and rotation, supports and hinge groups
+   (:mod:`cipedem.edem.integration`);
+3. neighbours: either refresh the ghosts' x, dx, dth (LAMMPS "forward"), or - when some
+   particle has moved more than half the skin since the last build, or left the box through
+   an open side - remove the leavers, migrate, rebuild the ghost layer and the pair lists
+   (:mod:`cipedem.edem.neighbours`).
+
+:meth:`DEMSolver.advance` runs N_d = ceil(Δt/Δt_d) equal sub-steps of a fluid step Δt
+(eq. 40); the sub-step is passed to the kernels, never kept.  On one rank the sub-steps run
+inside one numba call until a rebuild is due (no message is needed between them); on several
+ranks each sub-step sends one ghost message and one one-element reduction (the rebuild
+decision, which all ranks take together).  Δt_d comes from the rules of
+:mod:`cipedem.edem.timestep`, per body.
+
+Rank independence: every pair is evaluated on both sides, each side keeping its own copy of
+the pair history, and each owned particle sums over a row sorted by partner gid, so a
+DEM-only run gives bitwise the same positions and velocities on any number of ranks
+(:mod:`cipedem.kernels.edem_forces`); the hinge groups' sums run in gid order too.
+
+For the coupling (issue 9): the fluid force on each particle goes into the field ``f_fluid``
+(N per m depth, (n, 2)), which every sub-step adds to the spring forces, the user load
+``f_ext`` and gravity; ``area`` is the lattice area each disk occupies (for phi_s, eq. 33);
+``dx`` is the last sub-step's displacement.
+"""
+from __future__ import annotations
+
+import math
+from typing import Dict, Iterable, Optional, Sequence
+
+import numpy as np
+
+from ..errors import SimulationStopped
+from ..kernels.edem_integration import kinetic_energy, run_substeps, substep_forces, substep_motion, worst_motion
+from ..kernels.edem_neighbours import worst_overlap
+from ..parallel.particles import ParticleLayer, ParticleSet
+from ..stage import BaseStage, Record, State
+from .bodies import Body
+from .forces import SIDES, SpringForces
+from .integration import Integrator, hinge_groups
+from .neighbours import NeighbourList
+from .timestep import body_limits
+
+F8, I8, I32, I64 = np.float64, np.int8, np.int32, np.int64
+
+FIELDS = {
+    "v": (F8, (2,)), "dx": (F8, (2,)), "theta": F8, "omega": F8, "dth": F8,
+    "r": F8, "rho": F8, "m": F8, "inertia": F8, "area": F8, "mat": I32, "body": I32,
+    "bonded": I8, "fixed": I8, "f_ext": (F8, (2,)), "f_fluid": (F8, (2,)),
+    "w_state": (I8, (4,)), "w_en": (F8, (4,)), "w_es": (F8, (4,)),
+    "n_bonds": F8, "x_build": (F8, (2,)), "hinge": I32, "hinge_slot": I64,
+}
+PAIR_FIELDS = {"kind": I8, "state": I8, "e_n": F8, "e_s": F8, "L0": F8}
+#: a disk may overlap a wall (or a disk of another body) at start by this fraction of its
+#: radius (a settled packing pressed on the floor); more is refused
+START_OVERLAP = 0.1
+
+
+class DEMSolver(BaseStage):
+    """Explicit EDEM of the particles of ``bodies`` in the box ``box`` = ((x0, x1), (y0, y1)).
+
+    Parameters
+    ----------
+    layer : ParticleLayer (migration, ghosts, reductions); its blocks cover ``box``
+    box : domain extent (m)
+    bodies : list of :class:`~cipedem.edem.bodies.Body` (global ids in this order)
+    walls : the sides of the box that are contact walls; on the other sides particles whose
+        centre leaves the box are removed (open and outflow sides of a coupled scene)
+    gravity : (gx, gy) m/s^2, or None for no gravity
+    dt_d : sub-step Δt_d (s); default the smallest of the bodies' rules
+        (:mod:`cipedem.edem.timestep`); above the smallest limit is an error
+    skin : neighbour-list skin (m); default half the smallest diameter
+    ghost_width : ghost-layer width (m); default the smallest that is safe
+    damping : background (mass-proportional) damping rate gamma (1/s), 0 by default
+    bond_tolerance : pore springs join neighbours with L <= (r_i + r_j)(1 + tol) at start
+    safety : sub-step of a bonded body as a fraction of its lattice bound
+    mass : 'disk' (m = rho pi r^2, default) or 'cell' (m = rho times the area a disk occupies
+        in its packing, sqrt(3)/2 d^2 hexagonal: a body then has the mass rho times its area,
+        which the coupling's phi_s = 1 in a full cell implies, DESIGN.md §2.3)
+
+    Attributes: ``ps`` the ParticleSet (owned, then ghosts; fields ``FIELDS``, pair columns
+    ``PAIR_FIELDS``), ``layer``, ``neighbours`` (pair lists: ``partner``, ``link``),
+    ``forces`` (``F``, ``M`` of the last sub-step), ``integrator``, ``limits`` (the sub-step
+    rule of every body), ``dt_d``, ``dt_d_limit``, counters ``n_substeps``,
+    ``last_substeps``, ``n_broken`` and, on ``neighbours``, ``n_rebuilds``, ``n_removed``.
+    """
+
+    name = "edem"
+    #: particle fields written to the output records
+    OUTPUT_FIELDS = ("x", "v", "omega", "theta", "r", "body", "n_bonds", "f_fluid")
+
+    def __init__(self, layer: ParticleLayer, box, bodies: Sequence[Body],
+                 walls: Iterable[str] = ("left", "right", "bottom"),
+                 gravity=(0.0, -9.81), dt_d: Optional[float] = None, skin: Optional[float] = None,
+                 ghost_width: Optional[float] = None, damping: float = 0.0,
+                 bond_tolerance: float = 0.01, safety: float = 0.5, mass: str = "disk"):
+        self.layer = layer
+        (x0, x1), (y0, y1) = box
+        self.box = np.array([x0, x1, y0, y1], dtype=float)
+        walls = tuple(walls)
+        if not bodies:
+            raise ValueError("bodies: at least one body is needed")
+        mats = []
+        for b in bodies:
+            if all(b.material is not m for m in mats):
+                mats.append(b.material)
+        self.forces = SpringForces(mats, walls, self.box)
+        open_sides = 1 - self.forces.active
+        self._check_bodies(bodies, box)
+        if not (bond_tolerance >= 0):
+            raise ValueError(f"bond_tolerance must be >= 0, got {bond_tolerance}")
+        if not (0 < safety <= 1):
+            raise ValueError(f"safety must be in (0, 1], got {safety}")
+        if mass not in ("disk", "cell"):
+            raise ValueError(f"mass must be 'disk' or 'cell', got {mass!r}")
+        offsets = np.concatenate(([0], np.cumsum([b.n for b in bodies]))).astype(np.int64)
+        hinges, hinge_gids = hinge_groups(bodies, offsets[:-1])
+        self.integrator = Integrator(layer, gravity, damping, hinges, open_sides)
+
+        r_all = np.concatenate([b.r for b in bodies])
+        rho_all = np.concatenate([np.full(b.n, b.material.density) for b in bodies])
+        area_all = np.concatenate([b.area for b in bodies])
+        if mass == "disk":                               # the disk's own area per unit depth
+            m_all = rho_all * math.pi * r_all ** 2
+        else:                                            # the area the disk occupies in its packing
+            m_all = rho_all * area_all
+        r_max, r_min = float(r_all.max()), float(r_all.min())
+
+        # --- sub-step: the rule of every body and pair of bodies (timestep.py)
+        mat_index = [mats.index(b.material) for b in bodies]
+        self.limits = body_limits(bodies, [m_all[offsets[k]:offsets[k + 1]] for k in range(len(bodies))],
+                                  self.forces.table, mat_index, safety)
+        binding = min(self.limits, key=lambda lim: lim.limit)
+        self.dt_d_limit = binding.limit
+        if dt_d is None:
+            dt_d = min(lim.default for lim in self.limits)
+        if not (0 < dt_d <= self.dt_d_limit):
+            raise ValueError(f"dt_d = {dt_d:.6g} s must be > 0 and not above the limit "
+                             f"{self.dt_d_limit:.6g} s of {binding.describe()}")
+        self.dt_d = float(dt_d)
+        # --- neighbour skin and ghost width
+        skin = float(skin) if skin is not None else r_min
+        if not (skin > 0):
+            raise ValueError(f"skin must be > 0, got {skin}")
+        beta_max = max((b.material.beta for b in bodies if b.bonded), default=1.0)
+        self.bond_tolerance = float(bond_tolerance)
+        reach = max(2.0 * r_max, beta_max * (1.0 + bond_tolerance) * 2.0 * r_max)
+        self.ghost_needed = reach + skin
+        if ghost_width is None:
+            ghost_width = self.ghost_needed
+        if ghost_width < self.ghost_needed:
+            raise ValueError(f"ghost_width = {ghost_width:.6g} m is thinner than the longest "
+                             f"interaction (the longest unbroken pore spring, beta_max = {beta_max:g}) "
+                             f"plus the skin, {self.ghost_needed:.6g} m")
+        if layer.comm.size > 1 and ghost_width > layer.min_block:
+            raise ValueError(f"ghost_width = {ghost_width:.6g} m exceeds the narrowest rank block "
+                             f"{layer.min_block:.6g} m: use fewer ranks or smaller particles")
+        self.neighbours = NeighbourList(layer, skin, ghost_width, self.box, open_sides)
+
+        # --- particles: rank 0 creates them, migration distributes them
+        ps = ParticleSet.empty(layer.comm, fields=FIELDS, pair_fields=PAIR_FIELDS)
+        if layer.comm.rank == 0:
+            x = np.concatenate([b.x for b in bodies])
+            n = len(x)
+            hinge, slot = np.full(n, -1, np.int32), np.full(n, -1, np.int64)
+            for h, g in enumerate(hinge_gids):
+                hinge[g] = h
+                slot[g] = hinges.offsets[h] + np.arange(len(g))
+            ps.append(gid=np.arange(n, dtype=np.int64), x=x,
+                      v=np.concatenate([b.v for b in bodies]),
+                      omega=np.concatenate([b.omega for b in bodies]), r=r_all, rho=rho_all, m=m_all,
+                      inertia=0.5 * m_all * r_all ** 2, area=area_all,
+                      mat=np.concatenate([np.full(b.n, a) for b, a in zip(bodies, mat_index)]),
+                      body=np.concatenate([np.full(b.n, k) for k, b in enumerate(bodies)]),
+                      bonded=np.concatenate([np.full(b.n, b.bonded) for b in bodies]),
+                      fixed=np.concatenate([b.fixed for b in bodies]),
+                      f_ext=np.concatenate([b.f_ext for b in bodies]), x_build=x,
+                      hinge=hinge, hinge_slot=slot)
+        self.ps = ps
+        self.bodies = [(b.name, b.n, "bonded" if b.bonded else "loose") for b in bodies]
+        self.n_global = int(offsets[-1])
+        layer.migrate(ps)
+        self.neighbours.build_ghosts(ps)
+        self.neighbours.create_bonds(ps, self.bond_tolerance)   # eqs. 31-32 at start
+        self.neighbours.build_pairs(ps)
+        self._ready()
+        self.n_bonds0 = self.count()[0]
+        self.n_substeps = 0
+        self.last_substeps = 0
+        self.n_broken = 0
+        # the dashpots divide the last sub-step's displacement by that sub-step's length
+        # (eqs. 14, 17); at the start dx = 0, so its value does not matter
+        self.dt_prev = self.dt_d
+
+    # ---------------------------------------------------------------- checks
+    def _check_bodies(self, bodies, box):
+        """Every body inside the box (a disk may overlap a wall by START_OVERLAP of its
+        radius), no two bodies overlapping, before any work."""
+        (x0, x1), (y0, y1) = box
+        for b in bodies:
+            lo = (b.x - (1.0 - START_OVERLAP) * b.r[:, None]).min(axis=0)
+            hi = (b.x + (1.0 - START_OVERLAP) * b.r[:, None]).max(axis=0)
+            for side, bad in zip(SIDES, (lo[0] < x0, hi[0] > x1, lo[1] < y0, hi[1] > y1)):
+                if bad:
+                    what = "overlaps the wall" if self.forces.active[SIDES.index(side)] else "crosses the open side"
+                    raise ValueError(f"bodies: body {b.name!r} (x in [{lo[0]:.6g}, {hi[0]:.6g}], y in "
+                                     f"[{lo[1]:.6g}, {hi[1]:.6g}] to {1 - START_OVERLAP:g} r) {what} "
+                                     f"{side} of the domain {box} at start")
+        if len(bodies) > 1:
+            x = np.concatenate([b.x for b in bodies])
+            r = np.concatenate([b.r for b in bodies])
+            body = np.concatenate([np.full(b.n, k, np.int64) for k, b in enumerate(bodies)])
+            count, i, j, depth = worst_overlap(len(x), x, r, body, START_OVERLAP)
+            if count:
+                raise ValueError(f"bodies: {count} disk pairs of bodies {bodies[body[i]].name!r} and "
+                                 f"{bodies[body[j]].name!r} overlap at start (deepest {depth:.3g} m at "
+                                 f"({x[i, 0]:.4g}, {x[i, 1]:.4g}) m, more than {START_OVERLAP:g} r)")
+
+    def _motion_check(self, when: str) -> None:
+        """Stop cleanly (SimulationStopped on every rank) on a non-finite particle state or a
+        runaway particle (one that moved more than its radius in a sub-step: contacts would
+        be missed).  Collective; the message names the particle."""
+        ps = self.ps
+        k, worst = worst_motion(ps.n, ps["x"], ps["v"], ps["dx"], ps["r"])
+        if self.layer.max_float(worst) <= 1.0:
+            return
+        row = np.array([worst, -1.0, np.nan, np.nan, np.nan])
+        if k >= 0:
+            row[1:] = (ps["gid"][k], ps["x"][k, 0], ps["x"][k, 1], math.hypot(*ps["v"][k]))
+        rows = self.layer.allgather_row(row)
+        rows = rows[rows[:, 1] >= 0]
+        best = rows[np.lexsort((rows[:, 1], -rows[:, 0]))[0]]
+        worst, gid, px, py, speed = best
+        where = f"EDEM stopped {when}: particle gid {int(gid)} at ({px:.6g}, {py:.6g}) m"
+        if math.isinf(worst):
+            raise SimulationStopped(f"{where} has a non-finite position or velocity (|v| = {speed:.3g} m/s)")
+        raise SimulationStopped(f"{where} moved {worst:.3g} radii in one sub-step (|v| = {speed:.3g} m/s): "
+                                f"runaway velocity; is dt_d = {self.dt_d:.3e} s too large?")
+
+    def check(self) -> None:
+        self._motion_check(f"after {self.n_substeps} sub-steps")
+
+    # ------------------------------------------------------------ neighbours
+    def _ready(self) -> None:
+        """Work arrays and kernel bundles after a rebuild (the arrays were replaced)."""
+        ps = self.ps
+        self.forces.resize(ps.n)
+        self._particles = self.integrator.particles(ps)
+        self._pairs = self.neighbours.pairs(ps)
+        self._walls = self.forces.walls(ps)
+
+    def rebuild(self) -> None:
+        """Check, remove leavers, migrate, rebuild the ghost layer and the pair lists."""
+        self._motion_check(f"at sub-step {self.n_substeps}")
+        self.neighbours.rebuild(self.ps)
+        self._ready()
+
+    # ------------------------------------------------------------------ steps
+    def advance(self, dt: float) -> None:
+        """Advance by a fluid step Δt in N_d = ceil(Δt/Δt_d) equal sub-steps (eq. 40)."""
+        n_d = max(1, math.ceil(dt / self.dt_d * (1.0 - 1e-12)))
+        self.substeps(n_d, dt / n_d)
+        self.last_substeps = n_d
+
+    def substeps(self, n: int, dt_d: Optional[float] = None) -> None:
+        """``n`` sub-steps of length ``dt_d`` (default the solver's Δt_d)."""
+        h = self.dt_d if dt_d is None else float(dt_d)
+        if self.layer.comm.size == 1:
+            self._substeps_alone(int(n), h)
+        else:
+            self._substeps_exchanging(int(n), h)
+
+    def _substeps_alone(self, n: int, h: float) -> None:
+        """One rank: numba runs the sub-steps until a neighbour rebuild is due."""
+        ps, fc, ig = self.ps, self.forces, self.integrator
+        gx, gy = ig.gravity
+        done = 0
+        while done < n:
+            k, broken, due = run_substeps(n - done, ps.n, ps["x"], ps["r"], ps["mat"], self._particles,
+                                          self._pairs, fc.table, self._walls, h, self.dt_prev, fc.F, fc.M,
+                                          gx, gy, ig.gamma, ig.hinges, ig.open_sides, self.neighbours.reach2)
+            done += k
+            self.n_substeps += k
+            self.n_broken += broken
+            self.dt_prev = h
+            if due:
+                self.rebuild()
+
+    def _substeps_exchanging(self, n: int, h: float) -> None:
+        """Several ranks: per sub-step, the forces, the hinges' sums, the update, then one
+        reduction (the rebuild decision) and the ghost refresh or the rebuild."""
+        ps, fc, ig, nb = self.ps, self.forces, self.integrator, self.neighbours
+        gx, gy = ig.gravity
+        for _ in range(n):
+            self.n_broken += substep_forces(ps.n, ps["x"], ps["r"], ps["mat"], self._particles, self._pairs,
+                                            fc.table, self._walls, self.dt_prev, fc.F, fc.M, gx, gy, ig.hinges)
+            ig.sum_hinge_contributions()
+            d2 = substep_motion(ps.n, self._particles, fc.F, fc.M, gx, gy, ig.gamma, h, ig.hinges,
+                                self.box, ig.open_sides)
+            self.dt_prev = h
+            self.n_substeps += 1
+            # one reduction decides for every rank (NaN counts as infinitely far)
+            if not d2 <= nb.reach2:
+                d2 = math.inf
+            if self.layer.max_float(d2) > nb.reach2:
+                self.rebuild()
+            else:
+                nb.refresh(ps)
+
+    # ------------------------------------------------------------ diagnostics
+    @property
+    def partner(self) -> np.ndarray:
+        """Local index of the partner of each pair entry (valid until the next rebuild)."""
+        return self.neighbours.partner
+
+    @property
+    def F(self) -> np.ndarray:
+        return self.forces.F
+
+    @property
+    def M(self) -> np.ndarray:
+        return self.forces.M
+
+    @property
+    def gamma(self) -> float:
+        return self.integrator.gamma
+
+    @gamma.setter
+    def gamma(self, value: float) -> None:
+        if not (value >= 0):
+            raise ValueError(f"damping must be >= 0, got {value}")
+        self.integrator.gamma = float(value)
+
+    def kinetic_energy(self) -> float:
+        ps = self.ps
+        return float(self.layer.sum(kinetic_energy(ps.n, ps["v"], ps["omega"], ps["m"], ps["inertia"])))
+
+    def count(self):
+        """Global (intact bonds, touching contacts), each pair counted once."""
+        nb, nc = self.forces.count(self.ps)
+        both = self.layer.sum(np.array([nb, nc], dtype=np.int64))
+        return int(both[0]) // 2, int(both[1]) // 2
+
+    def gather(self, names=("x", "v")):
+        """All particles sorted by gid (every rank gets the same arrays)."""
+        return self.layer.gather(self.ps, names)
+
+    # ------------------------------------------------------- stage protocol
+    def dt_limit(self) -> float:
+        """No limit on the fluid step: the EDEM sub-steps inside it (eq. 40)."""
+        return math.inf
+
+    def output(self) -> Record:
+        self.forces.bond_counts(self.ps)
+        return Record(particles=self.ps, particle_fields=self.OUTPUT_FIELDS)
+
+    def diagnostics(self) -> Dict[str, float]:
+        nb, nc = self.count()
+        return {"KE_edem": self.kinetic_energy(), "bonds": nb, "contacts": nc,
+                "rebuilds": self.neighbours.n_rebuilds, "N_d": self.last_substeps,
+                "removed": self.neighbours.n_removed}
+
+    def describe(self) -> str:
+        walls = [s for s, a in zip(SIDES, self.forces.active) if a]
+        lines = [f"EDEM: {self.n_global} disks in {len(self.bodies)} bodies, sub-step dt_d = {self.dt_d:.4g} s "
+                 f"(limit {self.dt_d_limit:.4g} s), {self.n_bonds0} pore springs at start, ghost width "
+                 f"{self.neighbours.ghost_width:.4g} m, skin {self.neighbours.skin:.4g} m, walls "
+                 f"{', '.join(walls) or 'none'}, {self.integrator.n_hinges} hinge groups"]
+        for lim in self.limits:
+            lines.append(f"    sub-step rule of {lim.describe()}")
+        return "\n".join(lines)
+
+    def state(self) -> State:
+        ig, nb = self.integrator, self.neighbours
+        scalars = {"n_substeps": self.n_substeps, "last_substeps": self.last_substeps,
+                   "n_broken": self.n_broken, "n_bonds0": self.n_bonds0, "dt_prev": self.dt_prev,
+                   "n_rebuilds": nb.n_rebuilds, "n_removed": nb.n_removed, "damping": ig.gamma}
+        for h in range(ig.n_hinges):
+            scalars[f"hinge{h}_omega"] = float(ig.hinges.omega[h])
+            scalars[f"hinge{h}_phi"] = float(ig.hinges.phi[h])
+            scalars[f"hinge{h}_dphi"] = float(ig.hinges.dphi[h])
+        return State(particles=self.ps, scalars=scalars)
+
+    def restore(self, scalars) -> None:
+        """After the checkpoint's particles (with their pair rows) were read: counters, the
+        dashpots' previous sub-step, the hinges' motion, then migration, ghosts and pair lists.
+        The reference positions of the rebuild decision (``x_build``) are the checkpoint's,
+        so the restarted run rebuilds on the same sub-steps: bit for bit on the same ranks."""
+        ig, nb = self.integrator, self.neighbours
+        self.n_substeps = int(scalars["n_substeps"])
+        self.last_substeps = int(scalars["last_substeps"])
+        self.n_broken = int(scalars["n_broken"])
+        self.n_bonds0 = int(scalars["n_bonds0"])
+        self.dt_prev = float(scalars["dt_prev"])
+        nb.n_rebuilds, nb.n_removed = int(scalars["n_rebuilds"]), int(scalars["n_removed"])
+        ig.gamma = float(scalars["damping"])
+        for h in range(ig.n_hinges):
+            ig.hinges.omega[h] = float(scalars[f"hinge{h}_omega"])
+            ig.hinges.phi[h] = float(scalars[f"hinge{h}_phi"])
+            ig.hinges.dphi[h] = float(scalars[f"hinge{h}_dphi"])
+        self.layer.migrate(self.ps)
+        nb.build_ghosts(self.ps)
+        nb.build_pairs(self.ps)
+        self._ready()

@@ -1,0 +1,119 @@
+"""EDEM sub-step Δt_d: limits chosen for what is in the scene, per body (DESIGN.md §2.4).
+
+The explicit update with the dashpot on the previous sub-step's displacement (eqs. 14, 25-30)
+is, in a mode of frequency omega and damping ratio xi, the recursion
+x^{n+1} - 2x^n + x^{n-1} = -W^2 x^n - 2 xi W (x^n - x^{n-1}), W = omega Δt, which is stable for
+W < 2 (sqrt(1 + xi^2) - xi) (Jury's test).  The dashpots eta = 2 zeta sqrt(m_eff k) are
+stiffness-proportional, so a mode of frequency omega has xi = zeta omega / omega_pair with
+omega_pair = sqrt(2 k_n / m) (two equal disks, m_eff = m/2).  The highest frequency of z
+springs on a particle of mass m is bounded by Gershgorin's theorem,
+omega_max^2 <= 2 z k / m, with z = 6, the most neighbours an equal disk can have in 2D.
+
+Bonded body (pore springs: a lattice that pulls and shears in every mode)
+    Δt_lattice = 2/omega_max (sqrt(1 + xi^2) - xi) with omega_max^2 = 2 z (k_n + 2 k_s)/m_min
+    (the 2 on k_s covers the rotation, I = m r^2/2), its largest stable sub-step: a bonded
+    lattice is stable at Δt_lattice and unstable at about 1.3-1.5 Δt_lattice without damping
+    (tests/edem/test_errors.py).  Default sub-step: ``safety`` x Δt_lattice.
+Loose body (element springs only: contacts that cannot pull, shear bounded by friction)
+    default sub-step: a tenth of the undamped binary contact duration,
+    t_c/10 = π/10 sqrt(m_eff/k_n), m_eff = m_min/2, the usual choice (the restitution error is
+    first order in Δt: e = 0.46 for a target 0.5 at t_c/10).  Largest accepted sub-step: the
+    stability bound of the normal springs of a dense packing, Δt_normal = 2/omega_N
+    (sqrt(1 + xi_N^2) - xi_N) with omega_N^2 = 2 z k_n/m_min, xi_N = zeta sqrt(z):
+    omega_N t_c/10 = 0.77 stays below it for zeta <= 0.4 (restitution >= 0.25), so t_c/10 is
+    stable there.  The tangential springs are not in that bound: a sticking contact's shear
+    force is capped at mu f_n, so a shear mode cannot run away (on the peer's scene, k_t = k_n,
+    Δt = 2.4e-5 s = 1.03 t_c/10, the pile comes to rest like LIGGGHTS's: run/bench_dem.py).
+Contacts between two bodies
+    the same two numbers for the pair's stiffness (harmonic mean, ``materials.pair_table``)
+    and m_eff = m_a m_b/(m_a + m_b) of the two bodies' lightest disks.
+
+The sub-step of a fluid step is the smallest default over the bodies and pairs present
+(eq. 40: N_d = ceil(Δt/Δt_d)); a sub-step above the smallest limit is refused.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import List, Sequence
+
+import numpy as np
+
+from .materials import Material
+
+#: partners of a disk in the densest 2D packing (hexagonal): Gershgorin's row length
+Z_MAX = 6
+
+
+@dataclass
+class StepLimit:
+    """The sub-step rule of one body or pair of bodies: ``limit`` the largest sub-step
+    accepted (s), ``default`` the one used unless a sub-step is given (s), ``rule`` which."""
+    name: str
+    kind: str
+    limit: float
+    default: float
+    rule: str
+
+    def describe(self) -> str:
+        return f"{self.name} ({self.kind}): {self.rule}"
+
+
+def damped_bound(omega: float, xi: float) -> float:
+    """Largest stable Δt of the explicit update in a mode omega with damping ratio xi."""
+    return 2.0 / omega * (math.sqrt(1.0 + xi * xi) - xi)
+
+
+def lattice_bound(material: Material, m_min: float) -> float:
+    """Δt_lattice of a bonded body (module docstring): the stiffest spring, the smallest mass."""
+    k_eff = material.k_n + 2.0 * material.k_s
+    omega_max = math.sqrt(2.0 * Z_MAX * k_eff / m_min)
+    omega_pair = math.sqrt(2.0 * material.k_n / m_min)
+    xi = material.damping_ratio * omega_max / omega_pair
+    return damped_bound(omega_max, xi)
+
+
+def contact_duration_tenth(k_n: float, m_eff: float) -> float:
+    """t_c/10 = π/10 sqrt(m_eff/k_n), the undamped binary contact duration over ten."""
+    return 0.1 * math.pi * math.sqrt(m_eff / k_n)
+
+
+def normal_network_bound(k_n: float, zeta: float, m_min: float) -> float:
+    """Δt_normal of loose contacts (module docstring)."""
+    omega_n = math.sqrt(2.0 * Z_MAX * k_n / m_min)
+    return damped_bound(omega_n, zeta * math.sqrt(Z_MAX))
+
+
+def body_limits(bodies: Sequence, masses: Sequence[np.ndarray], table, material_index,
+                safety: float) -> List[StepLimit]:
+    """The rule of every body, then of every pair of bodies that may touch (their contacts).
+
+    ``masses[k]``: the particle masses of body k; ``table``: the kernels' pair table;
+    ``material_index[k]``: the table index of body k's material.
+    """
+    out = []
+    m_min = [float(np.min(m)) for m in masses]
+    for b, m, a in zip(bodies, m_min, material_index):
+        mt = b.material
+        if b.bonded:
+            lim = lattice_bound(mt, m)
+            out.append(StepLimit(b.name, "bonded", lim, safety * lim,
+                                 f"lattice bound {lim:.4g} s (Gershgorin, z = 6, k_n + 2 k_s, zeta "
+                                 f"{mt.damping_ratio:.3g}), sub-step {safety:g} x that = {safety * lim:.4g} s"))
+        else:
+            lim = normal_network_bound(mt.k_n, mt.damping_ratio, m)
+            tc = contact_duration_tenth(mt.k_n, 0.5 * m)
+            out.append(StepLimit(b.name, "loose", lim, min(tc, lim),
+                                 f"contact t_c/10 = {tc:.4g} s, accepted up to the normal-spring "
+                                 f"bound {lim:.4g} s"))
+    for i in range(len(bodies)):
+        for j in range(i + 1, len(bodies)):
+            a, b = material_index[i], material_index[j]
+            k_n = float(table.k_n[a, b])
+            zeta = 0.5 * (bodies[i].material.damping_ratio + bodies[j].material.damping_ratio)
+            m_eff = m_min[i] * m_min[j] / (m_min[i] + m_min[j])
+            lim = normal_network_bound(k_n, zeta, min(m_min[i], m_min[j]))
+            tc = contact_duration_tenth(k_n, m_eff)
+            out.append(StepLimit(f"{bodies[i].name}-{bodies[j].name}", "contacts", lim, min(tc, lim),
+                                 f"contact t_c/10 = {tc:.4g} s, accepted up to {lim:.4g} s"))
+    return out
