@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from cipedem.solid import Body, DEMSolver, Material
-from cipedem.solid.bodies import u_shape
+from cipedem.edem import Body, DEMSolver, Material
+from cipedem.edem.bodies import u_shape
 
 from .scenes import SQRT3, layer_for
 
@@ -81,14 +81,14 @@ def test_pinned_plate_swings_about_its_pin_and_clamped_base_holds():
     pin = int(np.nonzero(plate.fixed == 2)[0][0])
     base = np.nonzero(wall.fixed == 1)[0] + plate.n
     t = 0.05
-    s.run(int(t / s.dt))
+    s.substeps(int(t / s.dt_d))
     g = s.gather(("x", "theta"))
     L = plate.x[:, 0].max() - plate.x[pin, 0]
     sel = np.abs(plate.x[:, 1] - plate.x[pin, 1]) < 1e-9          # the pin's row
     far = np.argmax(np.where(sel, plate.x[:, 0], -1.0))
     rel = g["x"][far] - g["x"][pin]
     theta_plate = math.atan2(rel[1], rel[0])
-    theta_rigid = -3.0 * 9.81 * s.time ** 2 / (4.0 * (L + 0.5 * D))
+    theta_rigid = -3.0 * 9.81 * (s.n_substeps * s.dt_d) ** 2 / (4.0 * (L + 0.5 * D))
     print(f"pin moved {np.abs(g['x'][pin] - plate.x[pin]).max():.2e} m; pin particle turned "
           f"{g['theta'][pin]:.4f} rad, plate {theta_plate:.4f} rad, rigid rod {theta_rigid:.4f} rad")
     assert s.count()[0] == n_bonds

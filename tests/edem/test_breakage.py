@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from cipedem.solid import Body, DEMSolver, Material
+from cipedem.edem import Body, DEMSolver, Material
 
 from .scenes import SQRT3, layer_for
 
@@ -19,7 +19,7 @@ def bar(rows=4, cols=40):
     left = body.x[:, 0] < 2.5 * D
     right = body.x[:, 0] > cols * D - 2.5 * D
     body.clamp(left | right)
-    box = ((0.0, cols * D + 0.2), (0.0, 0.2))
+    box = ((-0.2, cols * D + 0.2), (-0.2, 0.4))   # no walls: open sides far from the pieces
     return body, left, right, box
 
 
@@ -44,7 +44,7 @@ def test_tensile_bar_breaks_at_the_strain_beta_implies():
     xc = 0.5 * (body.x[:, 0].min() + body.x[:, 0].max())
     yc = 0.5 * (body.x[:, 1].min() + body.x[:, 1].max())
     s0 = DEMSolver(layer_for(box), box, [body], walls=(), gravity=None)
-    eps_dot = (BETA - 1.0) / (2000 * s0.dt)
+    eps_dot = (BETA - 1.0) / (2000 * s0.dt_d)
     body.v[:, 0] = eps_dot * (body.x[:, 0] - xc)
     body.v[:, 1] = -nu * eps_dot * (body.x[:, 1] - yc)
     s = DEMSolver(layer_for(box), box, [body], walls=(), gravity=None)
@@ -58,8 +58,8 @@ def test_tensile_bar_breaks_at_the_strain_beta_implies():
     while s.count()[0] == n0:
         # the forces of a step see the positions at its start: x (breaking), x_prev (not)
         x_prev, x = x, s.gather(("x",))["x"]
-        s.step()
-        assert s.step_count < 4000
+        s.substeps(1)
+        assert s.n_substeps < 4000
     eps_before = (x_prev[gb, 0].mean() - x_prev[ga, 0].mean()) / gauge0 - 1.0
     eps_at = (x[gb, 0].mean() - x[ga, 0].mean()) / gauge0 - 1.0
     print(f"bonds broke between gauge strain {eps_before:.6f} and {eps_at:.6f}; "
@@ -86,14 +86,14 @@ def test_broken_bond_never_acts_again():
     pairs = intact_pairs(s)
     history = [n0]
     while s.count()[0] == n0:
-        s.step()
+        s.substeps(1)
         history.append(s.count()[0])
-        assert s.time < 5 * (BETA - 1.0) * body.x[:, 0].max() / v_pull
+        assert (s.n_substeps * s.dt_d) < 5 * (BETA - 1.0) * body.x[:, 0].max() / v_pull
 
     def run(steps):
         nonlocal pairs
         for _ in range(steps):
-            s.step()
+            s.substeps(1)
             history.append(s.count()[0])
         now = intact_pairs(s)
         assert now <= pairs, "a broken bond came back"
@@ -126,7 +126,7 @@ def test_broken_bond_never_acts_again():
     def set_right_velocity(v):
         s.ps["v"][: s.ps.n][rclamp, 0] = v
 
-    steps_gap = int(2 * D / v_pull / s.dt)
+    steps_gap = int(2 * D / v_pull / s.dt_d)
     run(steps_gap)                      # pull on: the pieces separate
     label = pieces()
     n_pieces = len(np.unique(label))
@@ -162,7 +162,7 @@ def test_spinning_bonded_body_does_not_drift():
     body = Body(disk_poly, D, mat, origin=c - np.array([0.5 * D, 0.5 * D]))
     box = ((0.0, 1.0), (0.0, 1.0))
     s0 = DEMSolver(layer_for(box), box, [body], walls=(), gravity=None)
-    omega = 0.005 / s0.dt
+    omega = 0.005 / s0.dt_d
     body.spin(omega)
     s = DEMSolver(layer_for(box), box, [body], walls=(), gravity=None)
     n0 = s.count()[0]
@@ -174,11 +174,11 @@ def test_spinning_bonded_body_does_not_drift():
         return m * np.sum(rel[:, 0] * g["v"][:, 1] - rel[:, 1] * g["v"][:, 0]) \
             + 0.5 * m * (0.5 * D) ** 2 * g["omega"].sum()
     H0 = angular_momentum()
-    s.run(int(20 * 2 * math.pi / (omega * s.dt)))
+    s.substeps(int(20 * 2 * math.pi / (omega * s.dt_d)))
     P = s.ps.pairs
     row = np.repeat(np.arange(s.ps.n), np.diff(P.ptr))
     b = P["kind"] == 1
-    L = np.linalg.norm(s.ps["x"][s.pj[b]] - s.ps["x"][row[b]], axis=1)
+    L = np.linalg.norm(s.ps["x"][s.partner[b]] - s.ps["x"][row[b]], axis=1)
     strain = np.abs(L / P["L0"][b] - 1.0).max()
     H = angular_momentum()
     print(f"{body.n} particles, {n0} bonds -> {s.count()[0]}, max bond strain {strain:.2e}, "

@@ -1,4 +1,6 @@
-"""The case scripts run on 1 and 2 ranks, write HDF5 + XDMF, and agree bitwise (slow)."""
+"""The DEM case scripts through their command line: 1 and 2 ranks bitwise the same, and a
+checkpoint written mid-run restarts bit for bit (slow)."""
+import json
 import os
 
 import h5py
@@ -9,6 +11,16 @@ from cipedem.testing import run_script
 
 pytestmark = [pytest.mark.slow, pytest.mark.mpi]
 
+#: short runs of each case (the cantilever has fixed durations of its own)
+SHORT = {"cantilever": [], "granular_collapse": ["--end-time", "0.2"], "block_impact": ["--end-time", "0.03"]}
+#: a checkpoint interval that leaves one checkpoint mid-run, the file, and the longer run
+RESTART = {"cantilever": (["--checkpoint-interval", "3.9"], "cantilever_checkpoint.h5", []),
+           "granular_collapse": (["--end-time", "0.15", "--checkpoint-interval", "0.1"],
+                                 "granular_collapse_checkpoint.h5", ["--end-time", "0.3"]),
+           "block_impact": (["--end-time", "0.025", "--checkpoint-interval", "0.015"], "block_impact_checkpoint.h5",
+                            ["--end-time", "0.04"])}
+FIELDS = ("x", "v", "omega", "theta", "n_bonds")
+
 
 def final_particles(out, name):
     path = os.path.join(out, f"{name}.h5")
@@ -17,7 +29,14 @@ def final_particles(out, name):
         last = sorted(f["steps"])[-1]
         g = f["steps"][last]["particles"]
         order = np.argsort(g["gid"][...])
-        return {k: g[k][...][order] for k in ("x", "v")}
+        out = {k: g[k][...][order] for k in FIELDS}
+        out["time"] = f["steps"][last].attrs["time"]
+        return out
+
+
+def results(out, name):
+    with open(os.path.join(out, f"{name}_results.json")) as fh:
+        return json.load(fh)
 
 
 @pytest.mark.parametrize("case", ["cantilever", "granular_collapse", "block_impact"])
@@ -25,7 +44,29 @@ def test_case_runs_on_1_and_2_ranks(case, tmp_path):
     out = []
     for n in (1, 2):
         d = str(tmp_path / f"n{n}")
-        run_script(n, f"cases/{case}.py", "--output", d, "--quiet")
+        run_script(n, f"cases/{case}.py", "--output", d, "--quiet", *SHORT[case])
         out.append(final_particles(d, case))
-    for k in ("x", "v"):
+        print(case, n, "ranks:", results(d, case))
+    for k in FIELDS:
         assert out[0][k].tobytes() == out[1][k].tobytes(), f"{case}: {k} differs on 1 and 2 ranks"
+
+
+@pytest.mark.parametrize("case, ranks", [("cantilever", 1), ("granular_collapse", 1), ("granular_collapse", 2),
+                                         ("block_impact", 2)])
+def test_case_restarts_bit_for_bit(case, ranks, tmp_path):
+    """Run with a checkpoint mid-run; restart from it (same rank count) and run to the end of
+    an uninterrupted run: the end states agree bit for bit."""
+    first, ck, longer = RESTART[case]
+    a, b = str(tmp_path / "whole"), str(tmp_path / "restarted")
+    run_script(ranks, f"cases/{case}.py", "--output", a, "--quiet", *first)
+    ckpt = os.path.join(a, ck)
+    with h5py.File(ckpt, "r") as f:
+        t_ck = float(f.attrs["time"])
+    run_script(ranks, f"cases/{case}.py", "--output", b, "--quiet", "--restart", ckpt, *longer)
+    c = str(tmp_path / "uninterrupted")
+    run_script(ranks, f"cases/{case}.py", "--output", c, "--quiet", *longer)
+    r, u = final_particles(b, case), final_particles(c, case)
+    print(f"{case} on {ranks} ranks: checkpoint at t = {t_ck:.6g} s, both end at t = {u['time']:.6g} s")
+    assert r["time"] == u["time"] and t_ck < u["time"]
+    for k in FIELDS:
+        assert r[k].tobytes() == u[k].tobytes(), f"{case}: {k} differs after the restart"

@@ -4,9 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from cipedem.solid import Body, DEMSolver, Material, restitution
-from cipedem.solid.bodies import rectangle
-from cipedem.solid.materials import damping_ratio_for_restitution, restitution_overlap
+from cipedem.edem import Body, DEMSolver, Material, restitution
+from cipedem.edem.bodies import rectangle
+from cipedem.edem.materials import damping_ratio_for_restitution, restitution_overlap
 
 from .scenes import layer_for
 
@@ -24,8 +24,8 @@ def impact(zeta, steps_per_contact=100):
     bodies = [disk(0.10, 0.05, mat, (1.0, 0.0)), disk(0.13, 0.05, mat, (-1.0, 0.0))]
     m = bodies[0].material.density * math.pi * (0.5 * D) ** 2
     t_c = math.pi / math.sqrt(mat.k_n / (0.5 * m))   # undamped contact duration
-    s = DEMSolver(layer_for(box), box, bodies, walls=(), gravity=None, dt=t_c / steps_per_contact)
-    s.run(int(0.03 / s.dt))
+    s = DEMSolver(layer_for(box), box, bodies, walls=(), gravity=None, dt_d=t_c / steps_per_contact)
+    s.substeps(int(0.03 / s.dt_d))
     g = s.gather(("x", "v"))
     assert s.count()[1] == 0, "the disks must have separated"
     return (g["v"][1, 0] - g["v"][0, 0]) / 2.0
@@ -68,8 +68,8 @@ def test_wall_bounce_and_friction_roll():
     b = disk(0.05, 0.0051, mat, (0.0, -1.0))
     m = mat.density * math.pi * (0.5 * D) ** 2
     t_c = math.pi / math.sqrt(mat.k_n / m)
-    s = DEMSolver(layer_for(box), box, [b], walls=("bottom",), gravity=None, dt=t_c / 50)
-    s.run(int(3 * t_c / s.dt))
+    s = DEMSolver(layer_for(box), box, [b], walls=("bottom",), gravity=None, dt_d=t_c / 50)
+    s.substeps(int(3 * t_c / s.dt_d))
     v = s.gather(("v",))["v"][0]
     assert abs(v[1] / restitution(zeta) - 1.0) < 0.02
     assert v[0] == 0.0
@@ -82,7 +82,7 @@ def test_sliding_disk_rolls_at_two_thirds():
     box = ((0.0, 1.0), (0.0, 0.1))
     b = disk(0.05, 0.5 * D - 1e-5, mat, (1.0, 0.0))
     s = DEMSolver(layer_for(box), box, [b], walls=("bottom",))
-    s.run(int(3 * 1.0 / (3 * 0.5 * 9.81) / s.dt))          # three times the sliding time
+    s.substeps(int(3 * 1.0 / (3 * 0.5 * 9.81) / s.dt_d))          # three times the sliding time
     g = s.gather(("v", "omega"))
     v, w = g["v"][0, 0], g["omega"][0]
     print(f"v = {v:.8f} m/s, -omega r = {-w * 0.5 * D:.8f} m/s")
@@ -98,10 +98,13 @@ def test_restitution_with_varying_substeps():
     bodies = [disk(0.10, 0.05, mat, (1.0, 0.0)), disk(0.13, 0.05, mat, (-1.0, 0.0))]
     m = mat.density * math.pi * (0.5 * D) ** 2
     t_c = math.pi / math.sqrt(mat.k_n / (0.5 * m))
-    s = DEMSolver(layer_for(box), box, bodies, walls=(), gravity=None, dt=t_c / 100)
+    s = DEMSolver(layer_for(box), box, bodies, walls=(), gravity=None, dt_d=t_c / 100)
     rng = np.random.default_rng(3)
-    while s.time < 0.03:
-        s.advance(rng.uniform(0.3, 3.0) * t_c / 100)
+    t = 0.0
+    while t < 0.03:
+        dt = rng.uniform(0.3, 3.0) * t_c / 100
+        s.advance(dt)
+        t += dt
     g = s.gather(("v",))
     e = (g["v"][1, 0] - g["v"][0, 0]) / 2.0
     print(f"e = {e:.5f} with varying sub-steps, theory {restitution(zeta):.5f}")

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from cipedem.solid import Body, DEMSolver, Material
+from cipedem.edem import Body, DEMSolver, Material
 
 from .scenes import layer_for
 
@@ -39,25 +39,25 @@ def test_ghost_layer_too_thin():
 def test_dt_above_stability_limit():
     s = DEMSolver(layer_for(BOX), BOX, [block()])
     with pytest.raises(ValueError, match="dt"):
-        DEMSolver(layer_for(BOX), BOX, [block()], dt=1.01 * s.dt_crit)
+        DEMSolver(layer_for(BOX), BOX, [block()], dt_d=1.01 * s.dt_d_limit)
 
 
 def test_blow_up_stops_cleanly():
-    """dt forced to 3 dt_crit after the checks: the run must stop with a clear error."""
+    """dt forced to 3 dt_d_limit after the checks: the run must stop with a clear error."""
     b = block()
     b.v[:] = np.random.default_rng(0).normal(size=b.v.shape) * 0.01
     s = DEMSolver(layer_for(BOX), BOX, [b], gravity=None, walls=())
-    s.dt = 3.0 * s.dt_crit
+    s.dt_d = 3.0 * s.dt_d_limit
     with pytest.raises(RuntimeError, match="EDEM stopped"):
-        s.run(5000)
+        s.substeps(5000)
 
 
 def test_time_step_limit_is_tight():
-    """The same block is stable at dt_crit (kinetic energy does not grow), so the limit
+    """The same block is stable at dt_d_limit (kinetic energy does not grow), so the limit
     is a real bound, not an arbitrary fraction."""
     b = block()
     b.v[:] = np.random.default_rng(0).normal(size=b.v.shape) * 0.01
     s = DEMSolver(layer_for(BOX), BOX, [b], gravity=None, walls=(), safety=1.0)
     ke0 = s.kinetic_energy()
-    s.run(3000)
+    s.substeps(3000)
     assert s.kinetic_energy() <= ke0

@@ -15,7 +15,7 @@ def test_granular_column_collapse_comes_to_rest():
     d = 0.002
     ke, front = [], []
     for _ in range(40):
-        s.run(500)
+        s.substeps(500)
         ke.append(s.kinetic_energy())
         front.append(s.gather(("x",))["x"][:, 0].max())
     x = s.gather(("x",))["x"]
@@ -27,7 +27,7 @@ def test_granular_column_collapse_comes_to_rest():
     assert np.all((x[:, 0] > x0) & (x[:, 0] < x1) & (x[:, 1] > y0) & (x[:, 1] < y1))
     P = s.ps.pairs
     row = np.repeat(np.arange(s.ps.n), np.diff(P.ptr))
-    L = np.linalg.norm(s.ps["x"][s.pj] - s.ps["x"][row], axis=1)
+    L = np.linalg.norm(s.ps["x"][s.partner] - s.ps["x"][row], axis=1)
     assert (d - L).max() < 0.02 * d
     assert ke[-1] < 1e-8 * ke.max()
     assert abs(front[-1] - front[-10]) < 1e-6

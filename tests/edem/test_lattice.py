@@ -4,64 +4,53 @@ The E, nu -> k_n, k_s mapping is tested mechanically: a clamped cantilever's sta
 deflection and first natural frequency against Euler-Bernoulli, and the P-wave speed of a
 wide bonded block against the lattice's long-wave value.
 """
+import json
 import math
 
 import numpy as np
 import pytest
 
-from cipedem.solid import Body, DEMSolver, Material
+from cipedem.edem import Body, DEMSolver, Material
+from cipedem.testing import run_script
 
-from .scenes import SQRT3, Cantilever, layer_for
+from .scenes import SQRT3, layer_for
 
 
 @pytest.fixture(scope="module")
-def cantilever():
-    """Static deflection by dynamic relaxation, then the free vibration after unloading.
-
-    12 rows (H = 12 sqrt(3)/2 d), L/H = 10, E = 1 MPa, nu = 0.25, zeta = 0.05 on the bonds;
-    background damping 2 omega_1 (critical for mode 1, zero at rest) for the static part.
+def cantilever(tmp_path_factory):
+    """cases/cantilever.py through its command line: dynamic relaxation for the fixed 4 T_1,
+    then the free vibration after unloading (12 rows, L/H = 10, E = 1 MPa, nu = 0.25).
     The remaining deviation is the lattice's surface effect: the outer rows lack half their
-    diagonal bonds, which softens bending by O(d/H) (about 0.5/rows for nu = 0.25).
-    """
-    c = Cantilever(rows=12, ratio=10.0, nu=0.25)
-    s = c.solver(damping=2.0 * c.omega1, safety=0.9)
-    T1 = 2.0 * math.pi / c.omega1
-    chunk = int(T1 / s.dt) // 4
-    prev = 0.0
-    for _ in range(40):
-        s.run(chunk)
-        delta = c.tip_deflection(s)
-        if abs(delta - prev) < 1e-5 * abs(delta):
-            break
-        prev = delta
-    static = -delta
-    # free vibration about the unloaded state
-    s.ps["f_ext"][:] = 0.0
-    s.gamma = 0.0
-    y, t = [], []
-    for _ in range(int(3.3 * T1 / s.dt) // 10):
-        s.run(10)
-        y.append(c.tip_deflection(s))
-        t.append(s.time)
-    y, t = np.array(y), np.array(t)
-    z = np.nonzero((y[:-1] < 0.0) & (y[1:] >= 0.0))[0]
-    tz = t[z] - y[z] * (t[z + 1] - t[z]) / (y[z + 1] - y[z])
-    return c, static, float(np.diff(tz).mean())
+    diagonal bonds, which softens bending by O(d/H) (about 0.5/rows for nu = 0.25)."""
+    out = str(tmp_path_factory.mktemp("cantilever"))
+    run_script(1, "cases/cantilever.py", "--output", out, "--quiet")
+    with open(f"{out}/cantilever_results.json") as fh:
+        return json.load(fh)
+
+
+def test_cantilever_relaxation_converged(cantilever):
+    """The fixed relaxation time leaves the deflection unchanged over its last T_1/4."""
+    print(f"relative change of the tip deflection over the last T_1/4: {cantilever['relaxation_change']:.3e}")
+    assert cantilever["relaxation_change"] < 1e-6
 
 
 def test_cantilever_static_tip_deflection(cantilever):
-    c, static, _ = cantilever
-    print(f"tip deflection {static:.6e} m, Euler-Bernoulli {c.delta_eb:.6e} m "
-          f"({100 * (static / c.delta_eb - 1):+.2f} %), Timoshenko {c.delta_timoshenko:.6e} m "
-          f"({100 * (static / c.delta_timoshenko - 1):+.2f} %)")
-    assert abs(static / c.delta_eb - 1.0) < 0.05
+    """Within 5 % of Euler-Bernoulli (DESIGN.md §6); measured +3.74 %, and a change of the
+    lattice mechanics beyond 0.1 % of the deflection fails too."""
+    err = cantilever["deflection_error"]
+    print(f"tip deflection {cantilever['static_deflection']:.6e} m, Euler-Bernoulli "
+          f"{cantilever['deflection_eb']:.6e} m ({100 * err:+.2f} %)")
+    assert abs(err) < 0.05
+    assert abs(err - 0.0374) < 1e-3
 
 
 def test_cantilever_first_natural_frequency(cantilever):
-    c, _, T = cantilever
-    f, f_eb = 1.0 / T, c.omega1 / (2.0 * math.pi)
-    print(f"first frequency {f:.5f} Hz, Euler-Bernoulli {f_eb:.5f} Hz ({100 * (f / f_eb - 1):+.2f} %)")
-    assert abs(f / f_eb - 1.0) < 0.05
+    """Within 5 % of Euler-Bernoulli; measured -3.04 % (regression band 0.1 %)."""
+    err = cantilever["frequency_error"]
+    print(f"first frequency {cantilever['frequency']:.5f} Hz, Euler-Bernoulli {cantilever['frequency_eb']:.5f} Hz "
+          f"({100 * err:+.2f} %)")
+    assert abs(err) < 0.05
+    assert abs(err + 0.0304) < 1e-3
 
 
 def p_wave(nu=0.25, rows=100, cols=90, d=0.01, E=1.0e6, rho=1000.0):
@@ -96,15 +85,15 @@ def p_wave(nu=0.25, rows=100, cols=90, d=0.01, E=1.0e6, rho=1000.0):
     arrival = [None, None]
     prev = [0.0, 0.0]
     while arrival[1] is None:
-        t_prev = s.time
-        s.step()
+        t_prev = (s.n_substeps * s.dt_d)
+        s.substeps(1)
         v = s.gather(("v",))["v"]
         for k in range(2):
             vk = v[sel[k], 0].mean()
             if arrival[k] is None and vk >= v_half:
-                arrival[k] = t_prev + (v_half - prev[k]) / (vk - prev[k]) * s.dt
+                arrival[k] = t_prev + (v_half - prev[k]) / (vk - prev[k]) * s.dt_d
             prev[k] = vk
-        assert s.time < 5 * stations[1] / c_p
+        assert (s.n_substeps * s.dt_d) < 5 * stations[1] / c_p
     return (xpos[1] - xpos[0]) / (arrival[1] - arrival[0]), c_p
 
 

@@ -20,21 +20,21 @@ def compare(target, nprocs=2, **kw):
 def test_granular_collapse_bitwise_1_vs_n_ranks(nprocs):
     """A rank boundary cuts the column in the middle (with 3 ranks, a second one 2 d further,
     so a block is narrower than two ghost layers), so grains migrate and touch across it."""
-    compare("tests.solid.scenes:granular_run", nprocs=nprocs, steps=1000, split=0.5)
+    compare("tests.edem.scenes:granular_run", nprocs=nprocs, steps=1000, split=0.5)
 
 
 @pytest.mark.parametrize("nprocs", [2, 3])
 def test_bonded_block_crossing_ranks_bitwise(nprocs):
     """A bonded block flies across the rank boundary, hits the floor and loses bonds."""
-    r1, r2 = compare("tests.solid.scenes:block_run", nprocs=nprocs, steps=1000)
+    r1, r2 = compare("tests.edem.scenes:block_run", nprocs=nprocs, steps=1000)
     assert np.array_equal(r1["bonds"], r2["bonds"])
     assert r1["bonds"][0] < 500          # bonds broke (the block starts with 537)
 
 
 def test_rank_without_particles():
     """The column lies in rank 0's half: rank 1 owns nothing and still joins every step."""
-    r1 = run_mpi(1, "tests.solid.scenes:granular_run", steps=300)
-    r2 = run_mpi(2, "tests.solid.scenes:granular_run", steps=300)
+    r1 = run_mpi(1, "tests.edem.scenes:granular_run", steps=300)
+    r2 = run_mpi(2, "tests.edem.scenes:granular_run", steps=300)
     assert list(r2["n_local"]) == [450, 0]
     for k in ("x", "v", "omega"):
         assert r1[k].tobytes() == r2[k].tobytes()

@@ -87,7 +87,7 @@ class DEMSolver(BaseStage):
     ``PAIR_FIELDS``), ``layer``, ``neighbours`` (pair lists: ``partner``, ``link``),
     ``forces`` (``F``, ``M`` of the last sub-step), ``integrator``, ``limits`` (the sub-step
     rule of every body), ``dt_d``, ``dt_d_limit``, counters ``n_substeps``,
-    ``last_substeps``, ``n_broken`` and, on ``neighbours``, ``n_rebuilds``, ``n_removed``.
+    ``last_n_d``, ``last_substep``, ``n_broken`` and, on ``neighbours``, ``n_rebuilds``, ``n_removed``.
     """
 
     name = "edem"
@@ -130,6 +130,7 @@ class DEMSolver(BaseStage):
         else:                                            # the area the disk occupies in its packing
             m_all = rho_all * area_all
         r_max, r_min = float(r_all.max()), float(r_all.min())
+        self.r_max = r_max
 
         # --- sub-step: the rule of every body and pair of bodies (timestep.py)
         mat_index = [mats.index(b.material) for b in bodies]
@@ -191,7 +192,8 @@ class DEMSolver(BaseStage):
         self._ready()
         self.n_bonds0 = self.count()[0]
         self.n_substeps = 0
-        self.last_substeps = 0
+        self.last_n_d = 0            # N_d of the last advance(dt), and its sub-step (s)
+        self.last_substep = 0.0
         self.n_broken = 0
         # the dashpots divide the last sub-step's displacement by that sub-step's length
         # (eqs. 14, 17); at the start dx = 0, so its value does not matter
@@ -265,7 +267,7 @@ class DEMSolver(BaseStage):
         """Advance by a fluid step Δt in N_d = ceil(Δt/Δt_d) equal sub-steps (eq. 40)."""
         n_d = max(1, math.ceil(dt / self.dt_d * (1.0 - 1e-12)))
         self.substeps(n_d, dt / n_d)
-        self.last_substeps = n_d
+        self.last_n_d, self.last_substep = n_d, dt / n_d
 
     def substeps(self, n: int, dt_d: Optional[float] = None) -> None:
         """``n`` sub-steps of length ``dt_d`` (default the solver's Δt_d)."""
@@ -327,6 +329,26 @@ class DEMSolver(BaseStage):
         return self.forces.M
 
     @property
+    def skin(self) -> float:
+        return self.neighbours.skin
+
+    @property
+    def gravity(self) -> np.ndarray:
+        """(gx, gy) acting on the particles (m/s^2); a coupling that hands the particles the
+        grid's gravity sets it to zero (eq. 37)."""
+        return self.integrator.gravity
+
+    @gravity.setter
+    def gravity(self, value) -> None:
+        self.integrator.gravity = np.zeros(2) if value is None else np.asarray(value, dtype=float).reshape(2)
+
+    def add_particle_field(self, name: str, dtype=np.float64, shape=()) -> None:
+        """A per-particle field of another stage (e.g. the coupling's pressure force), zero
+        at first, migrated and checkpointed with the particles (declare it before a restart)."""
+        self.ps.add_field(name, dtype, shape)
+        self._ready()
+
+    @property
     def gamma(self) -> float:
         return self.integrator.gamma
 
@@ -362,7 +384,7 @@ class DEMSolver(BaseStage):
     def diagnostics(self) -> Dict[str, float]:
         nb, nc = self.count()
         return {"KE_edem": self.kinetic_energy(), "bonds": nb, "contacts": nc,
-                "rebuilds": self.neighbours.n_rebuilds, "N_d": self.last_substeps,
+                "rebuilds": self.neighbours.n_rebuilds, "N_d": self.last_n_d,
                 "removed": self.neighbours.n_removed}
 
     def describe(self) -> str:
@@ -377,7 +399,7 @@ class DEMSolver(BaseStage):
 
     def state(self) -> State:
         ig, nb = self.integrator, self.neighbours
-        scalars = {"n_substeps": self.n_substeps, "last_substeps": self.last_substeps,
+        scalars = {"n_substeps": self.n_substeps, "last_n_d": self.last_n_d, "last_substep": self.last_substep,
                    "n_broken": self.n_broken, "n_bonds0": self.n_bonds0, "dt_prev": self.dt_prev,
                    "n_rebuilds": nb.n_rebuilds, "n_removed": nb.n_removed, "damping": ig.gamma}
         for h in range(ig.n_hinges):
@@ -393,7 +415,7 @@ class DEMSolver(BaseStage):
         so the restarted run rebuilds on the same sub-steps: bit for bit on the same ranks."""
         ig, nb = self.integrator, self.neighbours
         self.n_substeps = int(scalars["n_substeps"])
-        self.last_substeps = int(scalars["last_substeps"])
+        self.last_n_d, self.last_substep = int(scalars["last_n_d"]), float(scalars["last_substep"])
         self.n_broken = int(scalars["n_broken"])
         self.n_bonds0 = int(scalars["n_bonds0"])
         self.dt_prev = float(scalars["dt_prev"])

@@ -123,6 +123,15 @@ class ParticleSet:
     def __contains__(self, name):
         return name in self.data
 
+    def add_field(self, name: str, dtype=np.float64, shape=()) -> None:
+        """Declare a further field (zero for every particle, owned and ghost); it travels with
+        its particle on migration and is written to checkpoints like the others."""
+        if name in self.spec:
+            raise ValueError(f"particle field {name!r} exists already")
+        (dt, shp), = _spec({name: (dtype, shape)}).values()
+        self.spec[name] = (dt, shp)
+        self.data[name] = np.zeros((self.n + self.n_ghost,) + shp, dtype=dt)
+
     @property
     def names(self):
         return list(self.data)
