@@ -73,3 +73,43 @@ def block_run(steps=1000):
     out["bonds"] = np.array(s.count())
     out["n_local"] = np.array(comm.allgather(s.ps.n))
     return out
+
+
+def hinged_plate(group="end", periods=2.0, theta0=0.05, E=1.0e8, samples=400):
+    """A bonded plate (0.2 m x 3 rows, d = 1 cm) hanging from a hinge at its top end, let go
+    at ``theta0`` from the vertical under gravity.  ``group``: 'end' holds the particles within
+    1.5 d of the top end as the rigid hinge group (the rest hangs on its pore springs), 'all'
+    makes the whole plate the group.  The hinge point is the top end's centre, x = 0.5, on the
+    rank boundary of two ranks.  Returns the angle of the centre of mass from the vertical
+    every T/``samples``, the physical-pendulum period 2 pi sqrt(I_p/(M g l)) of the discrete
+    plate, and the final particles."""
+    d, length = 0.01, 0.2
+    mat = Material(E=E, nu=0.25, density=1000.0, beta=10.0, damping_ratio=0.1)
+    point = np.array([0.5, 0.5])
+    axis = np.array([math.sin(theta0), -math.cos(theta0)])   # down the plate, theta0 off the vertical
+    centre = point + 0.5 * length * axis
+    body = Body.inclined_plate(tuple(centre), length, 2 * d * SQRT3 / 2 + 0.5 * d, math.atan2(axis[1], axis[0]),
+                               d, mat, name="plate")
+    along = (body.x - point) @ axis
+    mask = along < 1.5 * d if group == "end" else np.ones(body.n, bool)
+    body.hinge(mask, point)
+    box = ((0.0, 1.0), (0.0, 1.0))
+    s = DEMSolver(layer_for(box), box, [body], walls=(), gravity=(0.0, -9.81))
+    m = s.gather(("m",))["m"]
+    rel = body.x - point
+    inertia_p = float(np.sum(m * np.sum(rel ** 2, axis=1)) + np.sum(0.5 * m * (0.5 * d) ** 2))
+    M = float(m.sum())
+    l_cm = float(np.linalg.norm((m[:, None] * rel).sum(axis=0) / M))
+    T = 2.0 * math.pi * math.sqrt(inertia_p / (M * 9.81 * l_cm))
+    chunk = max(1, int(T / samples / s.dt_d))
+    angle, t = [], []
+    for _ in range(int(periods * T / (chunk * s.dt_d))):
+        s.substeps(chunk)
+        g = s.gather(("x",))["x"]
+        c = (m[:, None] * g).sum(axis=0) / M - point
+        angle.append(math.atan2(c[0], -c[1]))
+        t.append(s.n_substeps * s.dt_d)
+    out = s.gather(("x", "v", "omega"))
+    out.update(t=np.array(t), angle=np.array(angle), T=np.array(T), n_local=np.array(MPI.COMM_WORLD.allgather(s.ps.n)),
+               bonds=np.array(s.count()[0]), bonds0=np.array(s.n_bonds0), n_group=np.array(int(mask.sum())))
+    return out
