@@ -113,3 +113,46 @@ def hinged_plate(group="end", periods=2.0, theta0=0.05, E=1.0e8, samples=400):
     out.update(t=np.array(t), angle=np.array(angle), T=np.array(T), n_local=np.array(MPI.COMM_WORLD.allgather(s.ps.n)),
                bonds=np.array(s.count()[0]), bonds0=np.array(s.n_bonds0), n_group=np.array(int(mask.sum())))
     return out
+
+
+def leaving_run(duration=0.12):
+    """A bonded bar and a few loose grains drift to the right (no gravity) through the open
+    right side of the box (walls left, bottom, top); the rank boundary is at x = 0.5."""
+    d = 0.01
+    mat = Material(E=2.0e5, nu=0.25, density=1000.0, beta=1.5, damping_ratio=0.1, friction=0.5)
+    box = ((0.0, 1.0), (0.0, 0.5))
+    bar = Body.rectangle(0.60, 0.10, 0.90, 0.13, d, mat, velocity=(2.0, 0.0), name="bar")
+    grains = Body.granular(0.70, 0.30, 0.90, 0.32, d, granular_material(d, k_n=2.0e5), packing="square",
+                           velocity=(2.0, 0.0), name="grains")
+    s = DEMSolver(layer_for(box), box, [bar, grains], walls=("left", "bottom", "top"), gravity=None)
+    history = []
+    for _ in range(10):
+        s.substeps(int(duration / s.dt_d) // 10)
+        history.append(s.diagnostics()["removed"])
+    out = s.gather(("x", "v"))
+    P = s.ps.pairs
+    row = np.repeat(s.ps["gid"][: s.ps.n], np.diff(P.ptr))
+    live = (P["kind"] == 1) & (P["state"] == 1)
+    pairs = np.concatenate(MPI.COMM_WORLD.allgather(np.column_stack((row[live], P["gid"][live]))))
+    out.update(removed=np.array(history), n_created=np.array(s.n_global), bonds=np.array(s.count()[0]),
+               bond_pairs=pairs[np.lexsort(pairs.T[::-1])], n_local=np.array(MPI.COMM_WORLD.allgather(s.ps.n)))
+    return out
+
+
+def fluid_force_run(steps=2000):
+    """A loose grain and a bonded block pushed by a constant f_fluid (no gravity, no walls
+    touched) across the rank boundary x = 0.5; f_ext stays zero."""
+    d = 0.01
+    mat = Material(E=2.0e5, nu=0.25, density=1000.0, beta=1.5, damping_ratio=0.1)
+    box = ((0.0, 1.0), (0.0, 0.5))
+    block = Body.rectangle(0.40, 0.20, 0.46, 0.26, d, mat, name="block")
+    grain = Body.granular(0.40, 0.05, 0.41, 0.06, d, granular_material(d, k_n=2.0e5), packing="square", name="grain")
+    s = DEMSolver(layer_for(box), box, [block, grain], walls=("left", "right", "bottom", "top"), gravity=None)
+    ps = s.ps
+    assert np.all(ps["f_fluid"] == 0.0)
+    a = np.array([3.0, 1.0])                        # m/s^2 on every particle
+    ps["f_fluid"][: ps.n] = ps["m"][: ps.n, None] * a
+    s.substeps(steps)
+    out = s.gather(("x", "v", "f_fluid", "f_ext", "m"))
+    out.update(t=np.array(steps * s.dt_d), a=a, n_local=np.array(MPI.COMM_WORLD.allgather(s.ps.n)))
+    return out
