@@ -28,7 +28,7 @@ from cipedem.parallel import boundary
 from cipedem.parallel.grid import Grid
 from cipedem.parallel.particles import ParticleLayer
 from cipedem.sensors import ParticleTrack
-from cipedem.solid import Body, DEMSolver, Material
+from cipedem.edem import Body, DEMSolver, Material
 from cipedem.validation import elastic_plate
 
 # ---------------------------------------------------------------- parameters

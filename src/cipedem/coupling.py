@@ -53,7 +53,7 @@ from .errors import SimulationStopped
 from .kernels import coupling as coupling_kernels
 from .kernels import forces as force_kernels
 from .kernels import pressure as pressure_kernels
-from .kernels.dem import CLAMPED, FREE
+from .kernels.edem_integration import CLAMPED, FREE
 from .stage import BaseStage, Record, State
 
 EXCHANGES = ("direct", "drag")
@@ -108,7 +108,8 @@ class Coupling(BaseStage):
         self._closed_faces()
         # particle work arrays (rebuilt when the particle count changes)
         self._work_n = -1
-        edem.coupled = True
+        if "f_pressure" not in edem.ps.names:
+            edem.add_particle_field("f_pressure", np.float64, (2,))
         fluid.solid_phase = self
         fluid.interface.couple(fluid.phi_s)
         if exchange == "drag":
@@ -256,8 +257,8 @@ class Coupling(BaseStage):
         area, mass = self._area(), ps["m"][:n]
         if self._bonded and edem.last_n_d:
             P = ps.pairs
-            coupling_kernels.dilatation_rate(n, ps["x"], ps["dx"], edem.last_substep, P.ptr, edem.pj,
-                                             P["kind"], P["state"], self._dil)
+            coupling_kernels.dilatation_rate(n, ps["x"], ps["dx"], edem.last_substep, P.ptr,
+                                             edem.neighbours.partner, P["kind"], P["state"], self._dil)
         else:
             self._dil[:] = 0.0
         for f in (self.A, self.M, self.D):

@@ -16,7 +16,7 @@ from cipedem.parallel.grid import Grid
 from cipedem.parallel.particles import ParticleLayer
 from cipedem.sensors import BodyMotion, FluidForce, ParticleTrack, PointProbe
 from cipedem.simulation import Simulation
-from cipedem.solid import Body, DEMSolver, Material
+from cipedem.edem import Body, DEMSolver, Material
 
 G = 9.81
 LOG = 0

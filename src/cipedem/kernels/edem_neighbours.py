@@ -1,0 +1,321 @@
+"""EDEM neighbour search: cell lists, the pair lists of the owned particles, pore springs at start.
+
+Pure numba functions on local arrays (owned particles ``0:n`` first, ghosts ``n:n_total``
+after) and scalars; no MPI, no objects (DESIGN.md §4.1).  Equation numbers are the seed
+paper's (DESIGN.md §2.2).
+
+Pair row layout (CSR over the owned particles, :class:`cipedem.parallel.particles.PairList`):
+``kind`` 1 = pore spring (bond), 0 = element spring (contact); ``state`` 1 = bond intact /
+contact touching; ``e_n``, ``e_s`` the elastic parts of the spring forces; ``L0`` the natural
+length of a bond (0 for contacts); ``gid`` the partner's global id.  Each row holds the
+particle's bonds first, sorted by partner gid, then its contact candidates, sorted by
+partner gid: every owned particle sums its forces in that order, which does not depend on
+how particles are numbered locally or distributed over ranks (``kernels.edem_forces``).
+Derived per row (rebuilt with the list, not migrated): ``partner`` the partner's local index,
+``link`` for a contact entry the entry of the same partner's bond (-1 if none).
+"""
+import math
+
+import numpy as np
+from numba import njit
+
+@njit(cache=True)
+def cell_list(x, n_total, h):
+    """Counting sort of particles ``0:n_total`` into square cells of side >= ``h``.
+
+    The number of cells is capped near 4 n_total (cells grow instead), so a particle far
+    away cannot make the grid huge.  Returns (x_lo, y_lo, ncx, ncy, h, start, order): the
+    particles of cell c are ``order[start[c]:start[c+1]]`` in increasing local index.
+    """
+    x_lo = x[0, 0]
+    x_hi = x[0, 0]
+    y_lo = x[0, 1]
+    y_hi = x[0, 1]
+    for p in range(1, n_total):
+        x_lo = min(x_lo, x[p, 0])
+        x_hi = max(x_hi, x[p, 0])
+        y_lo = min(y_lo, x[p, 1])
+        y_hi = max(y_hi, x[p, 1])
+    cap = 4.0 * n_total + 16.0
+    if ((x_hi - x_lo) / h + 1.0) * ((y_hi - y_lo) / h + 1.0) > cap:
+        h = max(h, math.sqrt((x_hi - x_lo) * (y_hi - y_lo) / cap),
+                (x_hi - x_lo) / cap, (y_hi - y_lo) / cap)
+    ncx = int((x_hi - x_lo) / h) + 1
+    ncy = int((y_hi - y_lo) / h) + 1
+    cell = np.empty(n_total, np.int64)
+    start = np.zeros(ncx * ncy + 1, np.int64)
+    for p in range(n_total):
+        cx = min(int((x[p, 0] - x_lo) / h), ncx - 1)
+        cy = min(int((x[p, 1] - y_lo) / h), ncy - 1)
+        c = cy * ncx + cx
+        cell[p] = c
+        start[c + 1] += 1
+    for c in range(ncx * ncy):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    order = np.empty(n_total, np.int64)
+    for p in range(n_total):
+        c = cell[p]
+        order[fill[c]] = p
+        fill[c] += 1
+    return x_lo, y_lo, ncx, ncy, h, start, order
+
+
+@njit(cache=True)
+def _sort_by_key(keys, vals, m):
+    """Insertion sort of the first m entries of keys (with vals) - rows are short."""
+    for a in range(1, m):
+        k = keys[a]
+        v = vals[a]
+        b = a - 1
+        while b >= 0 and keys[b] > k:
+            keys[b + 1] = keys[b]
+            vals[b + 1] = vals[b]
+            b -= 1
+        keys[b + 1] = k
+        vals[b + 1] = v
+
+
+@njit(cache=True)
+def _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, keys, vals):
+    """Partners j != i with |x_j - x_i| < r_i + r_j + skin; returns their count."""
+    cx = min(int((x[i, 0] - x_lo) / h), ncx - 1)
+    cy = min(int((x[i, 1] - y_lo) / h), ncy - 1)
+    m = 0
+    for jy in range(max(cy - 1, 0), min(cy + 2, ncy)):
+        for jx in range(max(cx - 1, 0), min(cx + 2, ncx)):
+            c = jy * ncx + jx
+            for q in range(start[c], start[c + 1]):
+                j = order[q]
+                if gid[j] == gid[i]:
+                    continue
+                ddx = x[j, 0] - x[i, 0]
+                ddy = x[j, 1] - x[i, 1]
+                cut = r[i] + r[j] + skin
+                if ddx * ddx + ddy * ddy < cut * cut:
+                    if m < keys.shape[0]:
+                        keys[m] = gid[j]
+                        vals[m] = j
+                    m += 1
+    return m
+
+
+@njit(cache=True)
+def _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, keys, vals):
+    """Candidates of particle i sorted by partner gid; the buffers grow when they are short.
+    Returns (m, keys, vals) with the (possibly new) buffers."""
+    m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, keys, vals)
+    if m > keys.shape[0]:
+        keys = np.empty(2 * m, np.int64)
+        vals = np.empty(2 * m, np.int64)
+        m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, keys, vals)
+    _sort_by_key(keys, vals, m)
+    return m, keys, vals
+
+
+@njit(cache=True)
+def build_pairs(n, n_total, x, r, gid, skin,
+                ptr, pgid, kind, state, e_n, e_s, L0):
+    """Rebuild the pair rows of the owned particles from a cell list.
+
+    Bonds (kind 1) of the old rows are kept while intact and their partner is present
+    locally (a partner beyond the ghost layer is farther than any unbroken bond, checked at
+    start-up, so its bond is broken: it is dropped and never revived).  Contacts (kind 0)
+    are all partners within r_i + r_j + skin; their history (e_n, e_s, state) is carried
+    over from the old row by partner gid (sorted merge).  ``link`` gives, for a contact
+    entry, the entry of the same partner's bond in the row (-1 if none): the element spring
+    of a bonded pair is off while that bond is intact, so a breaking bond needs no rebuild.
+
+    Returns (ptr, pgid, pj, kind, state, e_n, e_s, L0, link, n_dropped_bonds).
+    """
+    if n_total == 0:
+        return (np.zeros(n + 1, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64),
+                np.zeros(0, np.int8), np.zeros(0, np.int8), np.zeros(0),
+                np.zeros(0), np.zeros(0), np.zeros(0, np.int64), 0)
+    rmax = 0.0
+    for p in range(n_total):
+        rmax = max(rmax, r[p])
+    h = 2.0 * rmax + skin
+    x_lo, y_lo, ncx, ncy, h, start, order = cell_list(x, n_total, h)
+    # global id -> local index (dense map over the local id range)
+    g_lo = gid[0]
+    g_hi = gid[0]
+    for p in range(n_total):
+        g_lo = min(g_lo, gid[p])
+        g_hi = max(g_hi, gid[p])
+    lmap = np.full(g_hi - g_lo + 1, -1, np.int64)
+    for p in range(n_total):
+        lmap[gid[p] - g_lo] = p
+
+    # candidates of all owned particles, gathered once, each row sorted by gid
+    cap = max(8 * n + 64, ptr[n] + 64)
+    cg = np.empty(cap, np.int64)
+    cj = np.empty(cap, np.int64)
+    cptr = np.zeros(n + 1, np.int64)
+    keys = np.empty(64, np.int64)
+    vals = np.empty(64, np.int64)
+    m_tot = 0
+    for i in range(n):
+        m, keys, vals = _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start,
+                                           order, keys, vals)
+        if m_tot + m > cap:
+            cap = 2 * (m_tot + m)
+            cg2 = np.empty(cap, np.int64)
+            cj2 = np.empty(cap, np.int64)
+            cg2[:m_tot] = cg[:m_tot]
+            cj2[:m_tot] = cj[:m_tot]
+            cg = cg2
+            cj = cj2
+        cg[m_tot:m_tot + m] = keys[:m]
+        cj[m_tot:m_tot + m] = vals[:m]
+        m_tot += m
+        cptr[i + 1] = m_tot
+    nb_old = 0
+    for q in range(ptr[n]):
+        if kind[q] == 1:
+            nb_old += 1
+    size = m_tot + nb_old
+    n_ptr = np.zeros(n + 1, np.int64)
+    n_pgid = np.empty(size, np.int64)
+    n_pj = np.empty(size, np.int64)
+    n_kind = np.empty(size, np.int8)
+    n_state = np.empty(size, np.int8)
+    n_en = np.empty(size)
+    n_es = np.empty(size)
+    n_L0 = np.empty(size)
+    n_link = np.full(size, -1, np.int64)
+    dropped = 0
+    w = 0
+    for i in range(n):
+        # bonds: old rows hold them first, sorted by gid
+        b0 = w
+        q = ptr[i]
+        while q < ptr[i + 1] and kind[q] == 1:
+            if state[q] == 1:
+                g = pgid[q] - g_lo
+                j = lmap[g] if 0 <= g < lmap.shape[0] else -1
+                if j >= 0:
+                    n_pgid[w] = pgid[q]
+                    n_pj[w] = j
+                    n_kind[w] = 1
+                    n_state[w] = 1
+                    n_en[w] = e_n[q]
+                    n_es[w] = e_s[q]
+                    n_L0[w] = L0[q]
+                    w += 1
+                else:
+                    dropped += 1
+            q += 1
+        b1 = w
+        # contacts: candidates merged with the old contacts (q .. ptr[i+1], sorted by gid)
+        bq = b0
+        for a in range(cptr[i], cptr[i + 1]):
+            g = cg[a]
+            while bq < b1 and n_pgid[bq] < g:
+                bq += 1
+            # a bonded partner gets a contact entry too, linked to its bond: the element
+            # spring is off while the pore spring holds and takes over once it breaks
+            n_link[w] = bq if (bq < b1 and n_pgid[bq] == g) else -1
+            while q < ptr[i + 1] and pgid[q] < g:
+                q += 1
+            n_pgid[w] = g
+            n_pj[w] = cj[a]
+            n_kind[w] = 0
+            n_L0[w] = 0.0
+            if q < ptr[i + 1] and pgid[q] == g:
+                n_state[w] = state[q]
+                n_en[w] = e_n[q]
+                n_es[w] = e_s[q]
+            else:
+                n_state[w] = 0
+                n_en[w] = 0.0
+                n_es[w] = 0.0
+            w += 1
+        n_ptr[i + 1] = w
+    return (n_ptr, n_pgid[:w].copy(), n_pj[:w].copy(), n_kind[:w].copy(),
+            n_state[:w].copy(), n_en[:w].copy(), n_es[:w].copy(), n_L0[:w].copy(),
+            n_link[:w].copy(), dropped)
+
+
+@njit(cache=True)
+def create_bonds(n, n_total, x, r, gid, body, bonded, tol):
+    """Pore springs at start: partners of the same bonded body with L <= (r_i+r_j)(1+tol).
+
+    Returns (ptr, pgid, L0) with rows sorted by partner gid; L0 = initial distance (the
+    natural length, DESIGN.md §2.2).  The distance test is symmetric, so both ends of a
+    pair create the bond.
+    """
+    if n_total == 0:
+        return np.zeros(n + 1, np.int64), np.zeros(0, np.int64), np.zeros(0)
+    rmax = 0.0
+    for p in range(n_total):
+        rmax = max(rmax, r[p])
+    skin = 2.0 * rmax * tol
+    h = 2.0 * rmax + skin
+    x_lo, y_lo, ncx, ncy, h, start, order = cell_list(x, n_total, h)
+    keys = np.empty(64, np.int64)
+    vals = np.empty(64, np.int64)
+    ptr = np.zeros(n + 1, np.int64)
+    out_g = np.empty(16 * n + 16, np.int64)
+    out_L = np.empty(16 * n + 16)
+    w = 0
+    for i in range(n):
+        if bonded[i]:
+            m, keys, vals = _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start,
+                                               order, keys, vals)
+            for a in range(m):
+                j = vals[a]
+                if body[j] != body[i] or not bonded[j]:
+                    continue
+                ddx = x[j, 0] - x[i, 0]
+                ddy = x[j, 1] - x[i, 1]
+                L = math.sqrt(ddx * ddx + ddy * ddy)
+                if L <= (r[i] + r[j]) * (1.0 + tol):
+                    if w >= out_g.shape[0]:
+                        out_g = np.concatenate((out_g, np.empty(out_g.shape[0], np.int64)))
+                        out_L = np.concatenate((out_L, np.empty(out_L.shape[0])))
+                    out_g[w] = keys[a]
+                    out_L[w] = L
+                    w += 1
+        ptr[i + 1] = w
+    return ptr, out_g[:w].copy(), out_L[:w].copy()
+
+
+@njit(cache=True)
+def worst_overlap(n, x, r, body, fraction):
+    """The deepest overlap between disks of *different* bodies (start-up check).
+
+    Returns (count, i, j, depth): the number of pairs of different bodies overlapping by
+    more than ``fraction`` times the smaller radius, and the deepest of them (i = j = -1 if
+    none).  Disks of one body may overlap a little (a settled packing read back).
+    """
+    if n == 0:
+        return 0, -1, -1, 0.0
+    rmax = 0.0
+    for p in range(n):
+        rmax = max(rmax, r[p])
+    x_lo, y_lo, ncx, ncy, h, start, order = cell_list(x, n, 2.0 * rmax)
+    count = 0
+    wi = -1
+    wj = -1
+    worst = 0.0
+    for i in range(n):
+        cx = min(int((x[i, 0] - x_lo) / h), ncx - 1)
+        cy = min(int((x[i, 1] - y_lo) / h), ncy - 1)
+        for jy in range(max(cy - 1, 0), min(cy + 2, ncy)):
+            for jx in range(max(cx - 1, 0), min(cx + 2, ncx)):
+                c = jy * ncx + jx
+                for q in range(start[c], start[c + 1]):
+                    j = order[q]
+                    if j <= i or body[j] == body[i]:
+                        continue
+                    ddx = x[j, 0] - x[i, 0]
+                    ddy = x[j, 1] - x[i, 1]
+                    depth = r[i] + r[j] - math.sqrt(ddx * ddx + ddy * ddy)
+                    if depth > fraction * min(r[i], r[j]):
+                        count += 1
+                        if depth > worst:
+                            worst = depth
+                            wi = i
+                            wj = j
+    return count, wi, wj, worst
