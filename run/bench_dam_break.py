@@ -1,125 +1,162 @@
-"""Benchmark: dam break (a = 0.146 m, column a x 2a, tank 4a x 4a, water + air) to t = 0.4 s.
+"""Benchmark: the dam break (a = 0.146 m, column a x 2a, tank 4a x 4a, water + air) to t = 0.4 s,
+cipedem's ``cases/dam_break.py`` and, with ``--peer``, OpenFOAM's interFoam on the same scene,
+run back to back in this one invocation (machines here differ 2x from day to day: a ratio
+holds only within one invocation; no peer time is stored anywhere).
 
-Runs 40², 80², 160² on 1 and 2 ranks (each in its own ``mpiexec``) and prints one table:
-steps, wall time split into start-up (imports, numba cache load, grid, solver and initial
-pressure), JIT (first step beyond a typical step), stepping; time per step split into
-advection / pressure assembly / pressure solve / rest; front error vs Martin & Moyce
-Table 2 with the gate shift ΔT = 0.175 and without; RMS difference of the front Z(T) from
-the finest run; liquid volume drift.  Reference (DESIGN.md §6): interFoam 16.9 s at 80²
-(1 core), 178 s at 160² (1 core), 103 s (2 cores), front RMS 4.1–4.2 % with the shift.
+    python run/bench_dam_break.py [--sizes 80,160] [--ranks 1,2] [--peer] [--no-cold] [-- PETSc options]
 
-    python run/bench_dam_break.py [--sizes 40,80,160] [--ranks 1,2] [-- PETSc options]
+For each grid N x N and rank count R: cipedem (``mpiexec -n R python cases/dam_break.py
+--cells N --end-time 0.4 --quiet``, through ``run/dam_break_run.py``, which runs the case
+unchanged and reports its timers), then interFoam (``run/peers/openfoam``: the damBreak
+tutorial's settings, maxCo = maxAlphaCo = 0.5, no-slip walls, open top, no surface tension,
+N x N x 1 cells, ``decomposePar`` + ``mpirun -np R interFoam -parallel``; its mesh and initial
+field are prepared before the clock starts).  The table gives:
+
+- ``wall``: cipedem's whole ``mpiexec`` process (imports, numba cache load, set-up, run, HDF5
+  output every 0.05 s, the results, and the four PNG frames the case renders at its end);
+  ``w/o png``: the same up to its result lines (everything but the frames);
+- ``iF wall``: interFoam's solver process (it writes its fields every 0.05 s and the floor's
+  alpha.water every 0.01 s); ``ratio`` = wall / iF wall, ``ratio'`` = w/o png / iF wall;
+- ``cpu``: CPU seconds of all ranks of each run (getrusage of the children): on a shared
+  machine the wall times carry other jobs' load, the CPU times much less;
+- front errors: relative RMS of the surge front against Martin & Moyce Table 2 with the gate
+  shift dT = 0.175 and without (:func:`cipedem.validation.martin_moyce.front_error`; interFoam's
+  front from its floor row every 0.01 s, found as cipedem's SurgeFront finds it);
+- ``ms/step`` and its pressure part, mean CG iterations, steps of each code.
+
+Before the table, unless ``--no-cold``: the numba compile time of a first run, measured as a
+run with an empty numba cache (a new user's first command) minus the same run again with the
+cache it left (both reported).  Needs ``bash run/setup_peers.sh`` for ``--peer``.
 """
 from __future__ import annotations
 
+import argparse
 import json
 import os
+import resource
+import shutil
 import subprocess
 import sys
+import tempfile
 import time
 
-T_START = time.perf_counter()
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
-INTERFOAM = {(80, 1): 16.9, (160, 1): 178.0, (160, 2): 103.0}
+sys.path.insert(0, os.path.join(ROOT, "src"))
+sys.path.insert(0, os.path.join(ROOT, "run", "peers", "openfoam"))
+
+A = 0.146
+END = 0.4
 
 
-def worker(n, t_end, extra):
-    sys.path.insert(0, os.path.join(ROOT, "src"))
-    sys.path.insert(0, os.path.join(ROOT, "cases"))
-    import numpy as np
-    import dam_break as db
-    t_imp = time.perf_counter() - T_START
-    t0 = time.perf_counter()
-    grid, fs = db.build(n)
-    t_build = time.perf_counter() - t0
-    hist = {"t": [0.0], "front": [db.A], "drift": [0.0]}
-    t1 = time.perf_counter()
-    d = fs.step()
-    t_first = time.perf_counter() - t1
-    timers0 = dict(fs.timers)
+def _children_cpu():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
-    def record(s, d):
-        xf, _ = db.front_and_height(s)
-        hist["t"].append(s.t)
-        hist["front"].append(xf)
-        hist["drift"].append(d["drift"])
 
-    record(fs, d)
-    t2 = time.perf_counter()
-    fs.run(t_end, callback=record)
-    t_run = time.perf_counter() - t2
-    nrest = fs.nstep - 1
-    per = {k: (fs.timers[k] - timers0[k]) / max(nrest, 1) for k in fs.timers}
-    t_typ = t_run / max(nrest, 1)
-    e_s, _ = db.front_errors(hist["t"], hist["front"], db.SHIFT_T)
-    e_n, _ = db.front_errors(hist["t"], hist["front"], 0.0)
-    out = dict(n=n, ranks=grid.comm.size, steps=fs.nstep, startup=t_imp + t_build, jit=max(t_first - t_typ, 0.0),
-               stepping=t_first + t_run, per_step=per, err_shift=e_s, err_noshift=e_n,
-               drift=float(np.abs(hist["drift"]).max()), t=hist["t"], front=hist["front"],
-               its=fs.pressure.total_iterations / max(fs.pressure.nsolves, 1))
-    if grid.comm.rank == 0:
-        print("RESULT " + json.dumps(out), flush=True)
+def run_cipedem(n, ranks, out, petsc=(), env=None, end=END):
+    """One cipedem run; returns the runner's BENCH record plus wall, cpu and the results json."""
+    cmd = ["mpiexec", "-n", str(ranks), sys.executable, os.path.join(ROOT, "run", "dam_break_run.py"),
+           "--cells", str(n), "--end-time", str(end), "--output", out, "--quiet"] + list(petsc)
+    c0, t0 = _children_cpu(), time.perf_counter()
+    p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, env=env)
+    wall, cpu = time.perf_counter() - t0, _children_cpu() - c0
+    line = [ln for ln in p.stdout.splitlines() if ln.startswith("BENCH ")]
+    if p.returncode != 0 or not line:
+        raise RuntimeError(f"cipedem n={n} ranks={ranks} failed (exit {p.returncode}):\n{p.stdout[-2000:]}\n{p.stderr[-3000:]}")
+    rec = json.loads(line[0][6:])
+    with open(os.path.join(out, "dam_break_results.json")) as fh:
+        rec["results"] = json.load(fh)
+    rec.update(wall=wall, cpu_total=cpu)
+    return rec
+
+
+def run_interfoam(n, ranks, work, end=END):
+    import numpy as np  # noqa: F401
+    import interfoam
+    from cipedem.fluid.phases import AIR, WATER
+    from cipedem.validation import martin_moyce as mm
+    case = os.path.join(work, f"interFoam_{n}_{ranks}")
+    prep = interfoam.build(case, n, ranks, A, end, WATER, AIR, mm.G)
+    c0 = _children_cpu()
+    wall = interfoam.run(case, ranks)
+    cpu = _children_cpu() - c0
+    t, x = interfoam.front(case, n, A)
+    e_s, _ = mm.front_error(t, x, A, mm.SHIFT_T)
+    e_n, _ = mm.front_error(t, x, A, 0.0)
+    return dict(wall=wall, cpu_total=cpu, prep=prep, steps=interfoam.steps(case), err_shift=e_s, err_noshift=e_n,
+                samples=len(t))
 
 
 def main():
-    import numpy as np
-    args = sys.argv[1:]
+    argv = sys.argv[1:]
     petsc = []
-    if "--" in args:
-        k = args.index("--")
-        args, petsc = args[:k], args[k + 1:]
-    sizes, ranks = [40, 80, 160], [1, 2]
-    for a, b in zip(args[::2], args[1::2]):
-        if a == "--sizes":
-            sizes = [int(x) for x in b.split(",")]
-        elif a == "--ranks":
-            ranks = [int(x) for x in b.split(",")]
-    results = []
+    if "--" in argv:
+        k = argv.index("--")
+        argv, petsc = argv[:k], argv[k + 1:]
+    ap = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+    ap.add_argument("--sizes", default="80,160", help="grid sizes N (N x N), comma separated")
+    ap.add_argument("--ranks", default="1,2", help="rank counts, comma separated")
+    ap.add_argument("--peer", action="store_true", help="run interFoam on each case too (run/setup_peers.sh)")
+    ap.add_argument("--no-cold", action="store_true", help="skip the first-run (empty numba cache) measurement")
+    ap.add_argument("--work", default=None, help="folder for the runs' output (default: a temporary one)")
+    args = ap.parse_args(argv)
+    sizes = [int(s) for s in args.sizes.split(",")]
+    ranks = [int(r) for r in args.ranks.split(",")]
+    if args.peer:
+        import interfoam
+        if interfoam.bashrc() is None:
+            raise SystemExit("bench_dam_break.py: --peer needs OpenFOAM: run `bash run/setup_peers.sh` first")
+    work = args.work or tempfile.mkdtemp(prefix="bench_dam_break_")
+    os.makedirs(work, exist_ok=True)
+    print(f"dam break to t = {END} s; work folder {work}; PETSc options: {' '.join(petsc) or '(defaults)'}", flush=True)
+
+    if not args.no_cold:
+        cache = tempfile.mkdtemp(prefix="numba_cache_")
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        n0 = min(sizes)
+        cold = run_cipedem(n0, 1, os.path.join(work, "cold"), petsc, env=env)
+        warm = run_cipedem(n0, 1, os.path.join(work, "warm"), petsc, env=env)
+        shutil.rmtree(cache, ignore_errors=True)
+        print(f"numba compile (first run, {n0}², 1 rank): {cold['wall'] - warm['wall']:.1f} s = "
+              f"{cold['wall']:.2f} s with an empty cache - {warm['wall']:.2f} s with the cache it left", flush=True)
+
+    rows = []
     for n in sizes:
         for r in ranks:
-            cmd = ["mpiexec", "--oversubscribe", "-n", str(r), sys.executable, os.path.abspath(__file__),
-                   "--worker", str(n)] + petsc
-            t0 = time.perf_counter()
-            p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
-            wall = time.perf_counter() - t0
-            line = [l for l in p.stdout.splitlines() if l.startswith("RESULT ")]
-            if p.returncode != 0 or not line:
-                print(f"n={n} ranks={r} FAILED:\n{p.stdout[-2000:]}\n{p.stderr[-2000:]}")
-                continue
-            res = json.loads(line[0][7:])
-            res["wall"] = wall
-            results.append(res)
-            print(f"  done n={n} ranks={r}: {wall:.1f} s", flush=True)
-    A = 0.146
-    fine = max(results, key=lambda q: (q["n"], -q["ranks"])) if results else None
-    scale = np.sqrt(2 * 9.81 / A)
-    hdr = (f"{'grid':>5} {'rk':>2} {'steps':>5} {'wall':>7} {'start':>6} {'JIT':>5} {'step':>7} "
-           f"{'ms/step':>7} {'adv':>5} {'asm':>5} {'solve':>6} {'rest':>5} {'front%':>6} {'noshf%':>6} "
-           f"{'dZfine':>6} {'drift%':>8} {'its':>4} {'vs iF':>6}")
+            c = run_cipedem(n, r, os.path.join(work, f"cipedem_{n}_{r}"), petsc)
+            print(f"  cipedem   {n}² on {r}: {c['wall']:.2f} s", flush=True)
+            f = None
+            if args.peer:
+                f = run_interfoam(n, r, work)
+                print(f"  interFoam {n}² on {r}: {f['wall']:.2f} s ({f['steps']} steps)", flush=True)
+            rows.append((n, r, c, f))
+
+    print()
+    hdr = (f"{'cells':>7} {'rk':>2} | {'wall':>6} {'w/o png':>7} {'cpu':>6} {'ms/step':>7} {'press':>5} {'its':>4} "
+           f"{'steps':>5} {'front%':>6} {'noshf%':>6} | {'iF wall':>7} {'cpu':>6} {'steps':>5} {'front%':>6} "
+           f"{'noshf%':>6} | {'ratio':>5} {'ratio' + chr(39):>6}")
     print(hdr)
-    for q in results:
-        ps = q["per_step"]
-        ms = 1e3 * sum(ps.values())
-        Tq = np.array(q["t"]) * scale
-        Tf = np.array(fine["t"]) * scale
-        Tc = np.linspace(0, min(Tq[-1], Tf[-1], 3.3), 200)
-        dz = np.sqrt(np.mean((np.interp(Tc, Tq, np.array(q["front"]) / A)
-                              - np.interp(Tc, Tf, np.array(fine["front"]) / A)) ** 2))
-        ref = INTERFOAM.get((q["n"], q["ranks"]))
-        ratio = f"{q['wall'] / ref:6.2f}" if ref else f"{'-':>6}"
-        print(f"{q['n']:>4}² {q['ranks']:>2} {q['steps']:>5} {q['wall']:>7.2f} {q['startup']:>6.2f} "
-              f"{q['jit']:>5.2f} {q['stepping']:>7.2f} {ms:>7.2f} {1e3 * ps['advection']:>5.2f} "
-              f"{1e3 * ps['assembly']:>5.2f} {1e3 * ps['solve']:>6.2f} {1e3 * ps['rest']:>5.2f} "
-              f"{100 * q['err_shift']:>6.2f} {100 * q['err_noshift']:>6.2f} {dz:>6.3f} "
-              f"{100 * q['drift']:>8.1e} {q['its']:>4.1f} {ratio}")
-    print("wall = whole mpiexec run; start = imports + numba cache load + grid/solver/initial pressure;\n"
-          "front% = relative RMS vs Martin & Moyce Table 2 with dT = 0.175, noshf% without; dZfine = RMS of\n"
-          f"Z(T) - Z_finest(T) over T <= 3.3 (finest: {fine['n']}² on {fine['ranks']} rank(s)); "
-          "its = mean CG iterations per step;\nvs iF = wall / interFoam wall (target <= 0.33).")
+    print("-" * len(hdr))
+    for n, r, c, f in rows:
+        t, st = c["timers"], c["steps"]
+        res = c["results"]
+        line = (f"{n:>6}² {r:>2} | {c['wall']:>6.2f} {c['to_results'] + 0.0:>7.2f} {c['cpu_total']:>6.1f} "
+                f"{1e3 * sum(t.values()) / st:>7.2f} {1e3 * t.get('pressure', 0) / st:>5.2f} {c['its']:>4.1f} "
+                f"{st:>5} {100 * res['front_rms_shifted']:>6.2f} {100 * res['front_rms_unshifted']:>6.2f} | ")
+        if f:
+            line += (f"{f['wall']:>7.2f} {f['cpu_total']:>6.1f} {f['steps']:>5} {100 * f['err_shift']:>6.2f} "
+                     f"{100 * f['err_noshift']:>6.2f} | {c['wall'] / f['wall']:>5.3f} {c['to_results'] / f['wall']:>6.3f}")
+        else:
+            line += f"{'-':>7} {'-':>6} {'-':>5} {'-':>6} {'-':>6} | {'-':>5} {'-':>6}"
+        print(line)
+    print("wall: cipedem's whole mpiexec process; w/o png: up to its result lines (without the four PNG frames\n"
+          "the case renders at its end; mpiexec start-up ~0.1 s not included); cpu: all ranks' CPU seconds;\n"
+          "ms/step, press: cipedem's step and its pressure part (driver timers); its: mean CG iterations;\n"
+          "front%/noshf%: RMS vs Martin & Moyce Table 2 with dT = 0.175 / without; iF wall: interFoam's solver\n"
+          "process (mesh and setFields before the clock); ratio = wall / iF wall, ratio' = w/o png / iF wall.")
+    with open(os.path.join(work, "bench_dam_break.json"), "w") as fh:
+        json.dump([dict(n=n, ranks=r, cipedem=c, interfoam=f) for n, r, c, f in rows], fh, indent=1)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) > 2 and sys.argv[1] == "--worker":
-        worker(int(sys.argv[2]), 0.4, {})
-    else:
-        main()
+    main()

@@ -2,19 +2,20 @@
 
 -∇·(β ∇p) = f on the unit square, p = 0 on the boundary faces (open sides: Dirichlet),
 β = 1/ρ = 2 + sin(2πx) cos(2πy), p = sin(πx) sin(πy).  Solved by the production assembly
-(face density ρ_f = ½(ρ_P + ρ_N)) with CG + BoomerAMG; the max-norm error must fall at
-second order.
+(face density ρ_f = ½(ρ_P + ρ_N)) with CG and each preconditioner the solver offers by name
+(geometric multigrid, the default, and BoomerAMG); the max-norm error must fall at second
+order, and both must give the same solution to the solver tolerance.
 """
 import numpy as np
 import pytest
 from cipedem.parallel.grid import Grid
 from cipedem.parallel import boundary as bc
-from cipedem.fluid.pressure import PressureSolver
+from cipedem.fluid.pressure import PressureSettings, PressureSolver
 
 pi = np.pi
 
 
-def _solve(n):
+def _solve(n, pc_type):
     g = Grid(None, n=(n, n), extent=((0, 1), (0, 1)), sides={s: bc.Open() for s in bc.SIDES})
     X, Y = g.cell_centres()
     beta = 2 + np.sin(2 * pi * X) * np.cos(2 * pi * Y)
@@ -23,19 +24,30 @@ def _solve(n):
     p_ex = np.sin(pi * X) * np.sin(pi * Y)
     px, py = pi * np.cos(pi * X) * np.sin(pi * Y), pi * np.sin(pi * X) * np.cos(pi * Y)
     f = -(bx * px + by * py - 2 * pi ** 2 * beta * p_ex)
-    ps = PressureSolver(g, rtol=1e-12, atol=1e-14)
+    ps = PressureSolver(g, settings=PressureSettings(rtol=1e-12, atol=1e-14, pc_type=pc_type))
     ps.assemble(1.0 / beta, np.zeros(g.shape_local), 1.0)
     ps.set_rhs_array(g.dx * g.dy * f[g.interior])
     p = g.field("p", kind="p")
     ps.solve(p)
     err = np.abs(p.a - p_ex)[g.interior].max()
-    return g.grid_max(err) if hasattr(g, "grid_max") else g.max(err)
+    return g.max(err), p.a[g.interior].copy(), ps
 
 
-def test_manufactured_poisson_second_order():
+@pytest.mark.parametrize("pc_type", ["mg", "hypre"])
+def test_manufactured_poisson_second_order(pc_type):
     ns = [16, 32, 64]
-    errs = [_solve(n) for n in ns]
+    errs = [_solve(n, pc_type)[0] for n in ns]
     slope = -np.polyfit(np.log(ns), np.log(errs), 1)[0]
-    print("max errors", errs, "order", slope)
+    print(pc_type, "max errors", errs, "order", slope)
     assert errs[-1] < 2e-3
     assert slope > 1.9
+
+
+def test_multigrid_levels_and_agreement():
+    """64² halves down to 2² (6 levels); its solution is BoomerAMG's to the tolerance."""
+    _, p_mg, ps = _solve(64, "mg")
+    _, p_amg, _ = _solve(64, "hypre")
+    assert ps.levels == [(64, 64), (32, 32), (16, 16), (8, 8), (4, 4), (2, 2)]
+    assert ps.ksp.getPC().getType() == "mg"
+    assert np.abs(p_mg - p_amg).max() < 1e-9 * np.abs(p_amg).max()
+    assert ps.iterations <= 12   # a multigrid rate: about 0.1 per CG iteration

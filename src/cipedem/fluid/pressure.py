@@ -2,8 +2,12 @@
 
 The matrix values come from :mod:`cipedem.kernels.pressure` (numba) and reach PETSc in one
 ``setValuesCSR`` call per step; the sparsity pattern is fixed at start-up.  The Krylov
-solver has the options prefix ``pressure_``: CG preconditioned by hypre BoomerAMG unless the
-options database says otherwise (``-pressure_ksp_type gmres -pressure_pc_type gamg`` ...).
+solver has the options prefix ``pressure_``: CG preconditioned by geometric multigrid on the
+grid (PCMG: the grid halved per level, cell-centred bilinear prolongation, Galerkin coarse
+operators, one SSOR sweep per level each way) unless the options database says otherwise:
+``-pressure_pc_type hypre`` is BoomerAMG (the default before issue 11), and any
+``-pressure_ksp_*``, ``-pressure_pc_*``, ``-pressure_mg_*`` option reaches PETSc.
+Measured choices: ``notes/issue-11-fluid-performance.md``.
 """
 from __future__ import annotations
 
@@ -21,18 +25,36 @@ SIDE_ORDER = ("left", "right", "bottom", "top")
 @dataclass(frozen=True)
 class PressureSettings:
     """Krylov tolerances of the pressure solve (relative ``rtol``, absolute ``atol``,
-    ``max_it`` iterations) and ``pc_lag``: rebuild the AMG hierarchy every that many steps.
-    Any ``-pressure_ksp_*`` / ``-pressure_pc_*`` PETSc option overrides them."""
+    ``max_it`` iterations), the preconditioner ``pc_type`` ('hypre': BoomerAMG, 'mg':
+    geometric multigrid on the grid with Galerkin coarse operators, at most ``mg_levels``
+    levels, 0 = as many as the grid halves into; or any PETSc PC type), and when to rebuild
+    it: every ``pc_lag`` assemblies at most, and at once after a solve that took more than
+    ``rebuild_its`` iterations (0: by the lag alone).  ``extrapolate``: start CG from the
+    pressure extrapolated linearly in time from the last two solves instead of the last one
+    (fewer iterations; off by default because the previous pressure is not in the fluid's
+    checkpoint, so a restarted run would differ from a continuous one within the tolerance).
+    The options ``-pressure_pc_type``, ``-pressure_pc_lag``, ``-pressure_pc_rebuild_its``, ``-pressure_initial_guess_extrapolate``,
+    ``-pressure_mg_max_levels`` and any other ``-pressure_ksp_*`` / ``-pressure_pc_*`` /
+    ``-pressure_mg_*`` PETSc option override them."""
     rtol: float = 1e-8
     atol: float = 1e-12
     max_it: int = 500
+    pc_type: str = "mg"
+    mg_levels: int = 0
     pc_lag: int = 1
+    rebuild_its: int = 0
+    extrapolate: bool = False
 
     def __post_init__(self):
         if not (self.rtol > 0 and self.atol >= 0):
             raise ValueError(f"PressureSettings: rtol must be > 0 and atol >= 0, got {self.rtol}, {self.atol}")
         if not (self.max_it >= 1 and self.pc_lag >= 1):
             raise ValueError(f"PressureSettings: max_it and pc_lag must be >= 1, got {self.max_it}, {self.pc_lag}")
+        if not (self.mg_levels >= 0 and self.rebuild_its >= 0):
+            raise ValueError(f"PressureSettings: mg_levels and rebuild_its must be >= 0, "
+                             f"got {self.mg_levels}, {self.rebuild_its}")
+        if not (isinstance(self.pc_type, str) and self.pc_type):
+            raise ValueError(f"PressureSettings: pc_type must be a PETSc PC type name, got {self.pc_type!r}")
 
 
 class PressureSolver:
@@ -68,26 +90,34 @@ class PressureSolver:
         self.ksp = PETSc.KSP().create(comm=grid.petsc_comm)
         self.ksp.setOptionsPrefix(prefix)
         self.ksp.setType("cg")
-        self.ksp.getPC().setType("hypre")
-        opts = PETSc.Options()
-        if not opts.hasName(prefix + "pc_hypre_type"):
-            opts.setValue(prefix + "pc_hypre_type", "boomeramg")
-        # l1-scaled Jacobi smoothing: a convergent, symmetric smoother whatever the density
-        # contrast and the rank layout; 9 % faster than hypre's hybrid SGS on the dam break
-        # for the same iteration counts.
-        if not opts.hasName(prefix + "pc_hypre_boomeramg_relax_type_all"):
-            opts.setValue(prefix + "pc_hypre_boomeramg_relax_type_all", "l1scaled-Jacobi")
-        # HMIS coarsening: the parallel one, and 14 % less solve time than Falgout on the dam
-        # break (80², A/B twice) for 20 % more V-cycles; the same results.
-        if not opts.hasName(prefix + "pc_hypre_boomeramg_coarsen_type"):
-            opts.setValue(prefix + "pc_hypre_boomeramg_coarsen_type", "HMIS")
         self.ksp.setTolerances(rtol=rtol, atol=atol, max_it=max_it)
         self.ksp.setInitialGuessNonzero(True)
         self.ksp.setOperators(self.A)
+        opts = PETSc.Options()
+        if opts.getString(prefix + "ksp_type", "cg") == "cg":
+            # rtol on the true residual |b - A x| / |b|, the same whatever the preconditioner
+            # (CG's default, the preconditioned norm, left BoomerAMG's solutions with a true
+            # residual 100x above the stated tolerance in the still tank: the notes)
+            self._default(opts, prefix + "ksp_norm_type", "unpreconditioned")
+        pc = self.ksp.getPC()
+        pc_type = opts.getString(prefix + "pc_type", settings.pc_type)
+        self.levels = []
+        if pc_type == "mg":
+            self._geometric_multigrid(pc, prefix, opts, settings.mg_levels)
+        else:
+            pc.setType(pc_type)
+            if pc_type == "hypre":
+                self._boomeramg_defaults(prefix, opts)
         self.ksp.setFromOptions()
-        # Rebuild the AMG hierarchy every ``pc_lag`` assemblies only: ρ* changes little per step
-        # and the stale hierarchy stays an SPD preconditioner for CG (a few more iterations).
+        # Rebuild the preconditioner every ``pc_lag`` assemblies at most, and at once when the
+        # last solve took more than ``rebuild_its`` iterations (0: lag only).  A stale
+        # hierarchy stays an SPD preconditioner for CG, it only costs iterations.
         self.pc_lag = max(1, int(opts.getInt(prefix + "pc_lag", pc_lag)))
+        self.rebuild_its = max(0, int(opts.getInt(prefix + "pc_rebuild_its", settings.rebuild_its)))
+        self.nsetups = 0
+        self._since_setup = 0
+        self.extrapolate = bool(opts.getBool(prefix + "initial_guess_extrapolate", settings.extrapolate))
+        self._p_last, self._dt_last, self._dt = None, None, None
         self.nassembly = 0
         self._no_source = np.zeros((1, 1))
         self.iterations = 0
@@ -101,6 +131,7 @@ class PressureSolver:
         ``wx``, ``wy``: optional face weights (0 = face closed by a fixed obstacle).
         """
         g = self.grid
+        self._dt = dt
         if wx is None:
             if not hasattr(self, "_ones"):
                 self._ones = np.ones(g.shape_local)
@@ -109,8 +140,108 @@ class PressureSolver:
                            self.dirichlet, self.vals)
         self.A.setValuesCSR(self.indptr, self.cols, self.vals)
         self.A.assemble()
-        self.ksp.getPC().setReusePreconditioner(self.nassembly % self.pc_lag != 0)
+        rebuild = (self.nsetups == 0 or self._since_setup >= self.pc_lag
+                   or (self.rebuild_its and self.iterations > self.rebuild_its))
+        self.ksp.getPC().setReusePreconditioner(not rebuild)
+        if rebuild:
+            self.nsetups += 1
+            self._since_setup = 0
+        self._since_setup += 1
         self.nassembly += 1
+
+    # ------------------------------------------------------------ preconditioners
+    @staticmethod
+    def _default(opts, name, value):
+        if not opts.hasName(name):
+            opts.setValue(name, value)
+
+    def _boomeramg_defaults(self, prefix, opts):
+        self._default(opts, prefix + "pc_hypre_type", "boomeramg")
+        # l1-scaled Jacobi smoothing: a convergent, symmetric smoother whatever the density
+        # contrast and the rank layout; 9 % faster than hypre's hybrid SGS on the dam break
+        # for the same iteration counts.
+        self._default(opts, prefix + "pc_hypre_boomeramg_relax_type_all", "l1scaled-Jacobi")
+        # HMIS coarsening: the parallel one, and 14 % less solve time than Falgout on the dam
+        # break (80², A/B twice) for 20 % more V-cycles; the same results.
+        self._default(opts, prefix + "pc_hypre_boomeramg_coarsen_type", "HMIS")
+
+    def _geometric_multigrid(self, pc, prefix, opts, mg_levels):
+        """PCMG on the grid halved in x and y per level (cell-centred bilinear prolongation,
+        Galerkin coarse operators RAP, so density jumps and Dirichlet sides carry down
+        consistently).  Levels stop where a global size turns odd, a rank would own no
+        coarse cell, or at ``mg_levels`` (``-pressure_mg_max_levels``)."""
+        g = self.grid
+        max_levels = int(opts.getInt(prefix + "mg_max_levels", mg_levels)) or 64
+        px, py = g.proc_sizes
+        sizes = [(g.nx, g.ny)]
+        while len(sizes) < max_levels:
+            nx, ny = sizes[-1]
+            if nx % 2 or ny % 2 or nx // 2 < max(2, px) or ny // 2 < max(2, py):
+                break
+            sizes.append((nx // 2, ny // 2))
+        fine_da, fine_own = g.da, g.own
+        prolongations = []
+        for nxc, nyc in sizes[1:]:
+            BT = PETSc.DM.BoundaryType
+            btype = tuple(BT.PERIODIC if p else BT.GHOSTED for p in g.periodic)
+            cda = PETSc.DMDA().create(dim=2, sizes=(nxc, nyc), dof=1, stencil_width=1,
+                                      stencil_type=PETSc.DMDA.StencilType.BOX, boundary_type=btype,
+                                      proc_sizes=(px, py), comm=g.petsc_comm)
+            prolongations.append(self._prolongation(fine_own, fine_da, cda, (nxc, nyc)))
+            (xs, ys), (xm, ym) = cda.getCorners()
+            fine_da, fine_own = cda, ((xs, xs + xm), (ys, ys + ym))
+        self.levels = sizes
+        pc.setType("mg")
+        pc.setMGLevels(len(sizes))
+        for k, P in enumerate(prolongations):          # PCMG numbers levels from the coarsest
+            pc.setMGInterpolation(len(sizes) - 1 - k, P)
+        self._prolongations = prolongations
+        self._default(opts, prefix + "pc_mg_galerkin", "both")
+        # One symmetric Gauss-Seidel sweep (rank-local SSOR) before and after the correction on
+        # every level: symmetric, as CG needs, and no eigenvalue estimate to redo at each
+        # set-up (Chebyshev/Jacobi took the same V-cycles for 30 % more time; the notes).
+        self._default(opts, prefix + "mg_levels_ksp_type", "richardson")
+        self._default(opts, prefix + "mg_levels_pc_type", "sor")
+        self._default(opts, prefix + "mg_levels_ksp_max_it", "1")
+
+    def _prolongation(self, fine_own, fine_da, coarse_da, coarse_n):
+        """The prolongation from ``coarse_da`` to the fine level (a PETSc AIJ matrix).
+
+        Fine cell (J, I) lies in coarse cell (J//2, I//2) and takes 9/16 of it, 3/16 of its
+        coarse neighbours on its own side in x and in y, and 1/16 of the diagonal one; a
+        neighbour outside the domain is the cell itself (constant extrapolation), a periodic
+        one wraps.  Built once, with numpy (start-up only)."""
+        g = self.grid
+        (I0, I1), (J0, J1) = fine_own
+        ncx, ncy = coarse_n
+        J, I = np.meshgrid(np.arange(J0, J1), np.arange(I0, I1), indexing="ij")
+        J, I = J.ravel(), I.ravel()
+        jc, ic = J // 2, I // 2
+        sx = np.where(I % 2 == 0, -1, 1)
+        sy = np.where(J % 2 == 0, -1, 1)
+
+        def wrap(k, n, periodic):
+            return k % n if periodic else np.clip(k, 0, n - 1)
+
+        ix, jy = wrap(ic + sx, ncx, g.periodic[0]), wrap(jc + sy, ncy, g.periodic[1])
+        nat = np.stack([jc * ncx + ic, jc * ncx + ix, jy * ncx + ic, jy * ncx + ix], axis=1)
+        w = np.broadcast_to(np.array([9.0, 3.0, 3.0, 1.0]) / 16.0, nat.shape)
+        cols = coarse_da.getAO().app2petsc(nat.ravel().astype(PETSc.IntType)).reshape(nat.shape)
+        rows = np.repeat(np.arange(len(J)), 4)
+        order = np.lexsort((cols.ravel(), rows))
+        r, c, v = rows[order], cols.ravel()[order], w.ravel()[order]
+        first = np.ones(len(r), dtype=bool)
+        first[1:] = (r[1:] != r[:-1]) | (c[1:] != c[:-1])
+        start = np.nonzero(first)[0]
+        r, c, v = r[start], c[start], np.add.reduceat(v, start)
+        indptr = np.concatenate(([0], np.cumsum(np.bincount(r, minlength=len(J))))).astype(PETSc.IntType)
+        nf, Nf = len(J), fine_da.getSizes()[0] * fine_da.getSizes()[1]
+        (_, _), (xm, ym) = coarse_da.getCorners()
+        P = PETSc.Mat().createAIJ(size=((nf, Nf), (xm * ym, ncx * ncy)), comm=g.petsc_comm)
+        P.setPreallocationCSR((indptr, c.astype(PETSc.IntType)))
+        P.setValuesCSR(indptr, c.astype(PETSc.IntType), v)
+        P.assemble()
+        return P
 
     def set_rhs(self, p_old, kinv, rho, u, v, dt, source=None):
         """Right-hand side of (6); ``source``: the divergence to leave per cell (or None)."""
@@ -128,7 +259,15 @@ class PressureSolver:
     def solve(self, p):
         """Solve with p's owned values as the initial guess; writes the solution into p."""
         g = self.grid
-        self.x.getArray()[:] = p.a[g.interior].ravel()
+        x = self.x.getArray()
+        x[:] = p.a[g.interior].ravel()
+        if self.extrapolate:
+            # p^n + (Δt/Δt_prev)(p^n - p^{n-1}): a guess one step ahead (fewer iterations);
+            # from the third solve on (the first two start from the initial pressure).
+            if self._p_last is not None and self.nsolves >= 2 and self._dt_last:
+                x += (self._dt / self._dt_last) * (x - self._p_last)
+            self._p_last = p.a[g.interior].ravel().copy()
+            self._dt_last = self._dt
         self.ksp.solve(self.b, self.x)
         reason = self.ksp.getConvergedReason()
         self.iterations = self.ksp.getIterationNumber()
