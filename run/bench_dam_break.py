@@ -40,6 +40,9 @@ import sys
 import tempfile
 import time
 
+# The environment before anything initialises MPI in this process: importing cipedem starts
+# PETSc (an MPI singleton), whose variables would make the children's mpiexec fail silently.
+BASE_ENV = dict(os.environ)
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 sys.path.insert(0, os.path.join(ROOT, "run", "peers", "openfoam"))
@@ -58,7 +61,7 @@ def run_cipedem(n, ranks, out, petsc=(), env=None, end=END):
     cmd = ["mpiexec", "-n", str(ranks), sys.executable, os.path.join(ROOT, "run", "dam_break_run.py"),
            "--cells", str(n), "--end-time", str(end), "--output", out, "--quiet"] + list(petsc)
     c0, t0 = _children_cpu(), time.perf_counter()
-    p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, env=env)
+    p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, env=env or BASE_ENV)
     wall, cpu = time.perf_counter() - t0, _children_cpu() - c0
     line = [ln for ln in p.stdout.splitlines() if ln.startswith("BENCH ")]
     if p.returncode != 0 or not line:
@@ -73,6 +76,7 @@ def run_cipedem(n, ranks, out, petsc=(), env=None, end=END):
 def run_interfoam(n, ranks, work, end=END):
     import numpy as np  # noqa: F401
     import interfoam
+    interfoam.ENV = BASE_ENV
     from cipedem.fluid.phases import AIR, WATER
     from cipedem.validation import martin_moyce as mm
     case = os.path.join(work, f"interFoam_{n}_{ranks}")
@@ -112,7 +116,7 @@ def main():
 
     if not args.no_cold:
         cache = tempfile.mkdtemp(prefix="numba_cache_")
-        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        env = dict(BASE_ENV, NUMBA_CACHE_DIR=cache)
         n0 = min(sizes)
         cold = run_cipedem(n0, 1, os.path.join(work, "cold"), petsc, env=env)
         warm = run_cipedem(n0, 1, os.path.join(work, "warm"), petsc, env=env)

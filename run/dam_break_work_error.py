@@ -26,6 +26,7 @@ import subprocess
 import sys
 import time
 
+BASE_ENV = dict(os.environ)   # before cipedem (PETSc, an MPI singleton) is imported here
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 A = 0.146
@@ -35,7 +36,7 @@ def run(n, ranks, out, petsc):
     cmd = ["mpiexec", "-n", str(ranks), sys.executable, os.path.join(ROOT, "run", "dam_break_run.py"),
            "--cells", str(n), "--end-time", "0.4", "--output", out, "--quiet"] + petsc
     t0 = time.perf_counter()
-    p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, env=BASE_ENV)
     wall = time.perf_counter() - t0
     line = [ln for ln in p.stdout.splitlines() if ln.startswith("BENCH ")]
     if p.returncode != 0 or not line:

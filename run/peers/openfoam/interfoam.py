@@ -27,6 +27,9 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 TEMPLATE = os.path.join(HERE, "damBreak")
+#: the environment for OpenFOAM's processes (None: this process's); a caller that has
+#: initialised MPI itself passes the environment from before that
+ENV = None
 BASHRC_CANDIDATES = ("/usr/share/openfoam/etc/bashrc",) + tuple(sorted(glob.glob("/usr/lib/openfoam/openfoam*/etc/bashrc")))
 
 
@@ -43,7 +46,7 @@ def _sh(case, command, log):
     rc = bashrc()
     if rc is None:
         raise RuntimeError("OpenFOAM is not installed: run `bash run/setup_peers.sh`")
-    env = dict(os.environ)
+    env = dict(ENV if ENV is not None else os.environ)
     env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
     env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
     # OpenFOAM's bashrc returns non-zero for optional parts it does not find: ignore that.
