@@ -102,17 +102,24 @@ def main():
     ap.add_argument("--ranks", default="1,2", help="rank counts, comma separated")
     ap.add_argument("--peer", action="store_true", help="run interFoam on each case too (run/setup_peers.sh)")
     ap.add_argument("--no-cold", action="store_true", help="skip the first-run (empty numba cache) measurement")
+    ap.add_argument("--yield-when-idle", action="store_true",
+                    help="both codes' MPI ranks yield the core while they wait (Open MPI's mpi_yield_when_idle; "
+                         "kinder to a shared machine, a little slower on a quiet one)")
     ap.add_argument("--work", default=None, help="folder for the runs' output (default: a temporary one)")
     args = ap.parse_args(argv)
     sizes = [int(s) for s in args.sizes.split(",")]
     ranks = [int(r) for r in args.ranks.split(",")]
+    if args.yield_when_idle:
+        BASE_ENV["OMPI_MCA_mpi_yield_when_idle"] = "1"
     if args.peer:
         import interfoam
         if interfoam.bashrc() is None:
             raise SystemExit("bench_dam_break.py: --peer needs OpenFOAM: run `bash run/setup_peers.sh` first")
     work = args.work or tempfile.mkdtemp(prefix="bench_dam_break_")
     os.makedirs(work, exist_ok=True)
-    print(f"dam break to t = {END} s; work folder {work}; PETSc options: {' '.join(petsc) or '(defaults)'}", flush=True)
+    print(f"dam break to t = {END} s; work folder {work}; PETSc options: {' '.join(petsc) or '(defaults)'}"
+          f"{'; MPI ranks yield when idle' if args.yield_when_idle else ''}", flush=True)
+    print(os.popen("uptime").read().strip(), flush=True)
 
     if not args.no_cold:
         cache = tempfile.mkdtemp(prefix="numba_cache_")
@@ -158,6 +165,7 @@ def main():
           "ms/step, press: cipedem's step and its pressure part (driver timers); its: mean CG iterations;\n"
           "front%/noshf%: RMS vs Martin & Moyce Table 2 with dT = 0.175 / without; iF wall: interFoam's solver\n"
           "process (mesh and setFields before the clock); ratio = wall / iF wall, ratio' = w/o png / iF wall.")
+    print(os.popen("uptime").read().strip(), flush=True)
     with open(os.path.join(work, "bench_dam_break.json"), "w") as fh:
         json.dump([dict(n=n, ranks=r, cipedem=c, interfoam=f) for n, r, c, f in rows], fh, indent=1)
 

@@ -19,26 +19,30 @@ import sys
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 
+EVERY = ["-pressure_pc_lag", "1", "-pressure_pc_rebuild_its", "0"]      # a set-up every step
+OLD_NORM = ["-pressure_ksp_norm_type", "preconditioned"]
+HYPRE = ["-pressure_pc_type", "hypre"]
+# every row spells out what it changes from the default, so the table does not depend on it
 OPTIONS = [
-    ("default: CG + geometric MG (Galerkin, SSOR), true-residual rtol", []),
-    ("MG, Chebyshev/Jacobi smoothing (2 sweeps)",
-     ["-pressure_mg_levels_ksp_type", "chebyshev", "-pressure_mg_levels_pc_type", "jacobi",
-      "-pressure_mg_levels_ksp_max_it", "2"]),
-    ("MG, 3 levels", ["-pressure_mg_max_levels", "3"]),
-    ("MG, rebuilt only when its > 6", ["-pressure_pc_lag", "1000", "-pressure_pc_rebuild_its", "6"]),
-    ("MG, extrapolated initial guess", ["-pressure_initial_guess_extrapolate"]),
-    ("MG, preconditioned-norm rtol", ["-pressure_ksp_norm_type", "preconditioned"]),
-    ("BoomerAMG (HMIS, l1-Jacobi), preconditioned-norm rtol: the old default",
-     ["-pressure_pc_type", "hypre", "-pressure_ksp_norm_type", "preconditioned"]),
-    ("BoomerAMG, true-residual rtol", ["-pressure_pc_type", "hypre"]),
-    ("BoomerAMG, set up every 2nd step", ["-pressure_pc_type", "hypre", "-pressure_pc_lag", "2"]),
-    ("BoomerAMG, rebuilt only when its > 8",
-     ["-pressure_pc_type", "hypre", "-pressure_pc_lag", "1000", "-pressure_pc_rebuild_its", "8"]),
-    ("BoomerAMG, ext+i interpolation", ["-pressure_pc_type", "hypre", "-pressure_pc_hypre_boomeramg_interp_type",
-                                        "ext+i"]),
-    ("GAMG (smoothed aggregation), Richardson/Jacobi",
-     ["-pressure_pc_type", "gamg", "-pressure_mg_levels_ksp_type", "richardson", "-pressure_mg_levels_pc_type",
-      "jacobi", "-pressure_mg_levels_ksp_richardson_scale", "0.6"]),
+    ("default: CG + geometric MG (Galerkin, SSOR), true-residual rtol, rebuilt when its > 6 (at most every 25)", []),
+    ("MG, set up every step", EVERY),
+    ("MG, set up every step, Chebyshev/Jacobi smoothing (2 sweeps)",
+     EVERY + ["-pressure_mg_levels_ksp_type", "chebyshev", "-pressure_mg_levels_pc_type", "jacobi",
+              "-pressure_mg_levels_ksp_max_it", "2"]),
+    ("MG, set up every step, 3 levels", EVERY + ["-pressure_mg_max_levels", "3"]),
+    ("MG, set up every step, preconditioned-norm rtol", EVERY + OLD_NORM),
+    ("MG, rebuilt when its > 6, extrapolated initial guess", ["-pressure_initial_guess_extrapolate"]),
+    ("MG, rebuilt when its > 8 (at most every 100)", ["-pressure_pc_rebuild_its", "8", "-pressure_pc_lag", "100"]),
+    ("BoomerAMG (HMIS, l1-Jacobi), set up every step, preconditioned-norm rtol: the old default",
+     HYPRE + EVERY + OLD_NORM),
+    ("BoomerAMG, set up every step, true-residual rtol", HYPRE + EVERY),
+    ("BoomerAMG, set up every 2nd step", HYPRE + OLD_NORM + ["-pressure_pc_lag", "2", "-pressure_pc_rebuild_its", "0"]),
+    ("BoomerAMG, rebuilt when its > 8 (at most every 25)", HYPRE + OLD_NORM + ["-pressure_pc_rebuild_its", "8"]),
+    ("BoomerAMG, set up every step, ext+i interpolation",
+     HYPRE + EVERY + OLD_NORM + ["-pressure_pc_hypre_boomeramg_interp_type", "ext+i"]),
+    ("GAMG (smoothed aggregation), Richardson/Jacobi, set up every step",
+     EVERY + ["-pressure_pc_type", "gamg", "-pressure_mg_levels_ksp_type", "richardson", "-pressure_mg_levels_pc_type",
+              "jacobi", "-pressure_mg_levels_ksp_richardson_scale", "0.6"]),
 ]
 
 

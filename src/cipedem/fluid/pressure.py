@@ -29,7 +29,12 @@ class PressureSettings:
     geometric multigrid on the grid with Galerkin coarse operators, at most ``mg_levels``
     levels, 0 = as many as the grid halves into; or any PETSc PC type), and when to rebuild
     it: every ``pc_lag`` assemblies at most, and at once after a solve that took more than
-    ``rebuild_its`` iterations (0: by the lag alone).  ``extrapolate``: start CG from the
+    ``rebuild_its`` iterations (0: by the lag alone; ``pc_lag=1``: every step).  By default
+    the multigrid hierarchy is kept while CG needs at most 6 iterations, for 25 steps at most
+    (the dam break: a set-up every 6th step on average, 18 % less CPU per step, the same
+    front and drift; the notes).  A checkpoint (:meth:`PressureSolver.refresh`) makes the next
+    step rebuild in the continuing and in the restarted run alike, so restarts stay exact.
+    ``extrapolate``: start CG from the
     pressure extrapolated linearly in time from the last two solves instead of the last one
     (fewer iterations; off by default because the previous pressure is not in the fluid's
     checkpoint, so a restarted run would differ from a continuous one within the tolerance).
@@ -41,8 +46,8 @@ class PressureSettings:
     max_it: int = 500
     pc_type: str = "mg"
     mg_levels: int = 0
-    pc_lag: int = 1
-    rebuild_its: int = 0
+    pc_lag: int = 25
+    rebuild_its: int = 6
     extrapolate: bool = False
 
     def __post_init__(self):
@@ -148,6 +153,11 @@ class PressureSolver:
             self._since_setup = 0
         self._since_setup += 1
         self.nassembly += 1
+
+    def refresh(self):
+        """Rebuild the preconditioner at the next assembly (called when a checkpoint is taken,
+        so a run restarted from it, which must build one, takes the same steps as this one)."""
+        self._since_setup = self.pc_lag
 
     # ------------------------------------------------------------ preconditioners
     @staticmethod

@@ -306,6 +306,8 @@ class FluidSolver(BaseStage):
         return Record(fields=fields)
 
     def state(self):
+        # the pressure preconditioner is rebuilt at the next step, as a restart must (exact restarts)
+        self.pressure_solver.refresh()
         fields = {}
         for cf in (self.u, self.v):
             for f in cf.fields():
