@@ -31,14 +31,15 @@ class PressureSettings:
     it: every ``pc_lag`` assemblies at most, and at once after a solve that took more than
     ``rebuild_its`` iterations (0: by the lag alone; ``pc_lag=1``: every step).  By default
     the multigrid hierarchy is kept while CG needs at most 6 iterations, for 25 steps at most
-    (the dam break: a set-up every 6th step on average, 18 % less CPU per step, the same
+    (the dam break: a set-up every 5th to 6th step, 5-10 % less CPU per step, the same
     front and drift; the notes).  A checkpoint (:meth:`PressureSolver.refresh`) makes the next
-    step rebuild in the continuing and in the restarted run alike, so restarts stay exact.
-    ``extrapolate``: start CG from the
-    pressure extrapolated linearly in time from the last two solves instead of the last one
-    (fewer iterations; off by default because the previous pressure is not in the fluid's
-    checkpoint, so a restarted run would differ from a continuous one within the tolerance).
-    The options ``-pressure_pc_type``, ``-pressure_pc_lag``, ``-pressure_pc_rebuild_its``, ``-pressure_initial_guess_extrapolate``,
+    step rebuild in the continuing and in the restarted run alike (the solver then takes the
+    same steps in both).
+    ``extrapolate``: start CG from the pressure extrapolated linearly in time from the last
+    two solves instead of the last one (7 % fewer iterations on the dam break); a checkpoint
+    restarts the extrapolation too, as a restart must.
+    The options ``-pressure_pc_type``, ``-pressure_pc_lag``, ``-pressure_pc_rebuild_its``,
+    ``-pressure_initial_guess_extrapolate``,
     ``-pressure_mg_max_levels`` and any other ``-pressure_ksp_*`` / ``-pressure_pc_*`` /
     ``-pressure_mg_*`` PETSc option override them."""
     rtol: float = 1e-8
@@ -48,7 +49,7 @@ class PressureSettings:
     mg_levels: int = 0
     pc_lag: int = 25
     rebuild_its: int = 6
-    extrapolate: bool = False
+    extrapolate: bool = True
 
     def __post_init__(self):
         if not (self.rtol > 0 and self.atol >= 0):
@@ -158,6 +159,7 @@ class PressureSolver:
         """Rebuild the preconditioner at the next assembly (called when a checkpoint is taken,
         so a run restarted from it, which must build one, takes the same steps as this one)."""
         self._since_setup = self.pc_lag
+        self._p_last = None          # and the extrapolation starts afresh, as after a restart
 
     # ------------------------------------------------------------ preconditioners
     @staticmethod
