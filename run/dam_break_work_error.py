@@ -6,7 +6,8 @@ Runs ``cases/dam_break.py --cells N --end-time 0.4`` (through ``run/dam_break_ru
 grid on the given rank count, one after the other, and writes to ``--out``:
 
 - ``work_error.md`` / ``work_error.csv``: per grid the wall time (whole ``mpiexec`` process and
-  the simulation loop alone), steps, the surge front's relative RMS error against Martin &
+  the simulation loop alone), the CPU seconds of all ranks (on a shared machine the wall time
+  carries other jobs' load), steps, the surge front's relative RMS error against Martin &
   Moyce Table 2 with the gate shift dT = 0.175 and without, the RMS distance of the front Z(T)
   from the finest grid's (T <= 3.3, :func:`cipedem.validation.martin_moyce.front_distance`),
   and the liquid volume drift;
@@ -75,6 +76,7 @@ def main():
         loop = sum(r["timers"].values())
         d = mm.front_distance(r["t"], r["x_front"], fine["t"], fine["x_front"], A) if r is not fine else 0.0
         rows.append(dict(cells=n, ranks=args.ranks, wall_s=round(r["wall"], 2), loop_s=round(loop, 2),
+                         cpu_s=round(sum(r["cpu"]), 2),
                          steps=r["steps"], front_shift_pct=round(100 * r["results"]["front_rms_shifted"], 2),
                          front_noshift_pct=round(100 * r["results"]["front_rms_unshifted"], 2),
                          dZ_finest=round(d, 4), drift_pct=float(f"{100 * r['results']['drift']:.2e}")))
@@ -82,11 +84,12 @@ def main():
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    head = ("| cells | ranks | wall (s) | loop (s) | steps | front vs M&M, dT=0.175 (%) | without shift (%) "
+    head = ("| cells | ranks | wall (s) | loop (s) | CPU, all ranks (s) | steps | front vs M&M, dT=0.175 (%) | without shift (%) "
             f"| RMS Z - Z_{sizes[-1]} | drift (%) |")
-    lines = [head, "|" + "---|" * 9]
+    lines = [head, "|" + "---|" * 10]
     for q in rows:
-        lines.append(f"| {q['cells']}² | {q['ranks']} | {q['wall_s']:.2f} | {q['loop_s']:.2f} | {q['steps']} | "
+        lines.append(f"| {q['cells']}² | {q['ranks']} | {q['wall_s']:.2f} | {q['loop_s']:.2f} | {q['cpu_s']:.1f} | "
+                     f"{q['steps']} | "
                      f"{q['front_shift_pct']:.2f} | {q['front_noshift_pct']:.2f} | "
                      f"{q['dZ_finest']:.4f} | {q['drift_pct']:.1e} |")
     text = "\n".join(lines)
