@@ -18,8 +18,10 @@ import math
 import os
 import sys
 
+import numpy as np
+
 SHARED = ("cells", "end_time", "output_interval", "output", "dt", "checkpoint", "checkpoint_interval",
-          "restart", "log_every", "max_steps", "quiet")
+          "restart", "log_every", "max_steps", "quiet", "animate")
 
 #: exit status of a run stopped by one of its limits (NaN, runaway, volume, solver)
 EXIT_STOPPED = 3
@@ -67,12 +69,14 @@ def options(doc: str, argv=None, extra=None, use=SHARED, **defaults) -> argparse
         p.add_argument("--max-steps", type=int, default=None, help="stop after this many steps")
     if "quiet" in use:
         p.add_argument("--quiet", action="store_true", help="no progress line")
+    if "animate" in use:
+        p.add_argument("--animate", action="store_true", help="also write an animation (GIF) of the records")
     if extra is not None:
         extra(p)
     args, rest = p.parse_known_args(sys.argv[1:] if argv is None else argv)
     for key in SHARED:  # the ones not offered keep the scene's default (or None)
         if not hasattr(args, key):
-            setattr(args, key, defaults.get(key, False if key in ("checkpoint", "quiet") else None))
+            setattr(args, key, defaults.get(key, False if key in ("checkpoint", "quiet", "animate") else None))
     bad = [a for a in rest if a.startswith("--")]
     if bad:
         p.error(f"unknown option(s) {bad}; PETSc options take a single dash")
@@ -132,3 +136,32 @@ def report(sim, **results):
         with open(os.path.join(sim.output_dir, f"{sim.name}_results.json"), "w") as fh:
             json.dump(clean, fh, indent=1)
     return clean
+
+
+def scene_report(sim, monitor="monitor", **results):
+    """:func:`report` with what every coupled scene prints (issue 10): the largest liquid
+    volume drift over the run, the EDEM sub-steps per fluid step (mean and largest), the peak
+    pore-spring strain and the particles removed through open sides (a
+    :class:`~cipedem.sensors.SceneMonitor` named ``monitor``), and the stages that ran."""
+    tab = sim.sensor_table(monitor)
+    drift = tab["drift"]
+    summary = dict(drift_max=float(drift[np.argmax(np.abs(drift))]) if len(drift) else 0.0,
+                   drift_end=float(drift[-1]) if len(drift) else 0.0,
+                   substeps_mean=float(tab["N_d"][1:].mean()) if len(drift) > 1 else 0.0,
+                   substeps_max=int(tab["N_d"].max()) if len(drift) else 0,
+                   peak_strain=float(tab["strain"].max()) if len(drift) else 0.0,
+                   particles_removed=int(tab["removed"][-1]) if len(drift) else 0,
+                   stages=" + ".join(s.name for s in sim.stages), steps=sim.step_count)
+    summary.update(results)
+    return report(sim, **summary)
+
+
+def pictures(sim, args, times, title=None):
+    """PNG frames of the run at ``times`` (the nearest records) and, with ``--animate``, a GIF
+    of all records; rank 0, after the run (the same code as ``cipedem plot``)."""
+    if not (sim.rank0 and args.output):
+        return
+    from . import plot
+    plot.frames(args.output, sim.name, [t for t in times if t <= sim.t + 1e-9], title=title)
+    if getattr(args, "animate", False):
+        plot.animate(args.output, sim.name)

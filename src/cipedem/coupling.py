@@ -24,8 +24,11 @@ the grid, never a second gravity.  One step (``Simulation.step``, Fig. 3):
    paper's drag (34): a finite drag would let the grid's solid and the particles keep
    separate momenta, i.e. two inertias;
 6. the pressure equation (6) on the mixture density; in cells with bonded solid the
-   projection leaves the solid's own area dilatation rate (the particles' least-squares
-   velocity gradient, deposited), so the grid does not make an elastic body incompressible;
+   projection leaves the solid's own divergence, φ_s ∇·ū_d (the particles' deposited
+   velocity), so the grid does not make an elastic body incompressible (measured: the dry
+   frequency of a clamped beam in air 5.5 % low without it) and adds none (a divergence
+   taken from the particles' own least-squares strain rates instead, larger than the
+   grid's view of it, fed back through the exchange and made a soft body in air run away);
    faces covered by clamped particles are closed (a wall glued to the floor is a wall);
 7. :meth:`Coupling.exchange` (36): each free particle takes the grid's change of the solid's
    velocity over the non-advection phase, v ← v + Σ W (ũ - ū_d), interpolated with the same
@@ -112,6 +115,8 @@ class Coupling(BaseStage):
             edem.add_particle_field("f_pressure", np.float64, (2,))
         fluid.solid_phase = self
         fluid.interface.couple(fluid.phi_s)
+        if self._bonded:
+            fluid.interface.source = self.source
         if exchange == "drag":
             edem.gravity = np.zeros(2)   # eq. (37): (ρ_c V_d - m) g ≈ 0
         self.F_total = np.zeros(2)
@@ -126,14 +131,21 @@ class Coupling(BaseStage):
 
     # ------------------------------------------------------------ set-up
     def _check_footprint(self):
+        """An owned particle lies at most half the DEM skin outside its rank's block (the DEM
+        migrates beyond that); its occupied rectangle (at most 1.1 d wide) reaches
+        ceil((skin/2 + 0.55 d)/h) cells further, and a face kernel one node more: all of it
+        must fall in the ghost layers, or the reverse halo would miss part of a deposit."""
         g, edem = self.grid, self.edem
         h = min(g.dx, g.dy)
-        stray = 0.5 * edem.skin + edem.r_max if hasattr(edem, "r_max") else 0.5 * edem.skin
-        need = 2.0 * h + stray    # CIC on centres + the face kernel's half cell, + the stray
-        if need > (g.G - 0.5) * h:
-            raise ValueError(f"the coupling's deposit reaches {need:.4g} m from a particle's block, beyond the "
-                             f"grid's ghost width {g.G} cells ({g.G * h:.4g} m): use a smaller DEM skin "
-                             f"(now {edem.skin:.4g} m) or more ghost layers")
+        r_max = float(getattr(edem, "r_max", 0.0))
+        cells = math.ceil((0.5 * edem.skin + 1.1 * r_max) / h) + 1
+        if cells > g.G:
+            raise ValueError(f"the coupling's deposit reaches {cells} cells beyond a rank's block (DEM skin "
+                             f"{edem.skin:.4g} m, particle radius {r_max:.4g} m, cells {h:.4g} m), more than the "
+                             f"grid's {g.G} ghost layers: use a smaller skin or more ghost layers")
+        if 2.2 * r_max > h * (1 + 1e-9):
+            raise ValueError(f"particles of diameter {2 * r_max:.4g} m are larger than the cells ({h:.4g} m): the "
+                             f"coupling's area weighting needs d <= Δx (the paper fills a cell with 4-6 particles)")
 
     def _closed_faces(self):
         """Faces covered by clamped particles (a support) are walls for the pressure equation;
@@ -255,12 +267,7 @@ class Coupling(BaseStage):
         i_off, j_off = g.own[0][0] - g.G, g.own[1][0] - g.G
         x = ps["x"][:n]
         area, mass = self._area(), ps["m"][:n]
-        if self._bonded and edem.last_n_d:
-            P = ps.pairs
-            coupling_kernels.dilatation_rate(n, ps["x"], ps["dx"], edem.last_substep, P.ptr,
-                                             edem.neighbours.partner, P["kind"], P["state"], self._dil)
-        else:
-            self._dil[:] = 0.0
+        self._dil[:] = 0.0
         for f in (self.A, self.M, self.D):
             f.a[...] = 0.0
         coupling_kernels.deposit_centres(n, x, self._size(), area, mass, self._dil, g.x0, g.y0, g.dx, g.dy, g.nx, g.ny,
@@ -308,6 +315,11 @@ class Coupling(BaseStage):
             else:
                 visc.a[j0:j1, i0:i1] = (vel.f.a[j0:j1, i0:i1] - vel.star[j0:j1, i0:i1]) / dt - gravity
         force_kernels.hold_solid(fluid.u.f.a, fluid.v.f.a, self.wx, self.wy, fluid.u_box, fluid.v_box)
+        if self._bonded:
+            G = g.G
+            coupling_kernels.solid_divergence(fluid.u.f.a, fluid.v.f.a, self.faces[0][0].a, self.faces[0][2].a,
+                                              self.faces[1][0].a, self.faces[1][2].a, fluid.phi_s.a, g.dx, g.dy,
+                                              G, G + g.nyl, G, G + g.nxl, self.source)
 
     @property
     def face_weights(self):

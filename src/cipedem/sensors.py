@@ -22,6 +22,12 @@ Particle sensors read the EDEM stage's particles (owned ones, reduced over ranks
 :class:`ParticleTrack`  position of chosen particles (by global id), e.g. a wall's tip
 :class:`FluidForce`     the total fluid force on a body (eq. 36), N per m depth
 :class:`BondCount`      intact pore springs (and how many broke)
+:class:`BondStrain`     the largest strain |L/L0 - 1| of an intact pore spring
+
+Scene measurements: :class:`Overturning` (columns with liquid above gas above liquid),
+:class:`LiquidTop` (the highest liquid in an x-window: run-up on a wall), :class:`LiquidIn`
+(the liquid volume in a window, fixed or following a body), and the end-of-run analyses
+:func:`fragments` (pieces of the intact bond graph) and :func:`dominant_frequency`.
 """
 from __future__ import annotations
 
@@ -29,6 +35,7 @@ from typing import Sequence
 
 import numpy as np
 
+from .kernels import analysis as analysis_kernels
 from .kernels.interp import bilinear
 
 
@@ -219,3 +226,156 @@ class BondCount:
     def sample(self):
         intact = self.edem.count()[0]
         return (intact, self.edem.n_bonds0 - intact)
+
+
+
+class BondStrain:
+    """The largest strain |L/L0 - 1| over the intact pore springs [1] (a body's peak strain:
+    the maximum of this series over the run)."""
+
+    columns = ("strain",)
+
+    def __init__(self, edem, name="strain", interval=None):
+        self.edem, self.name, self.interval = edem, name, interval
+
+    def sample(self):
+        ps, P = self.edem.ps, self.edem.ps.pairs
+        local = analysis_kernels.max_bond_strain(ps.n, ps["x"], P.ptr, self.edem.neighbours.partner,
+                                                 P["kind"], P["state"], P["L0"])
+        return (self.edem.layer.max(float(local)),)
+
+
+class Overturning:
+    """How many columns of cells hold liquid above gas above liquid (gas at least ``gap``
+    cells, the upper liquid at least ``thick`` cells): > 0 when the free surface overturns."""
+
+    columns = ("overturned",)
+
+    def __init__(self, fluid, name="overturning", interval=None, gap=2, thick=2, x_range=None):
+        self.fluid, self.name, self.interval, self.gap, self.thick = fluid, name, interval, int(gap), int(thick)
+        self.x_range = x_range
+
+    def sample(self):
+        g = self.fluid.grid
+        c = g.gather(liquid_level(self.fluid) + 0.5)
+        if self.x_range is not None:
+            xc = g.x0 + (np.arange(g.nx) + 0.5) * g.dx
+            c = np.ascontiguousarray(c[:, (xc >= self.x_range[0]) & (xc <= self.x_range[1])])
+        return (analysis_kernels.overturned_columns(c, self.gap, self.thick),)
+
+
+class LiquidTop:
+    """Height [m] of the highest cell centre with liquid (c > ½) among the columns in
+    x0 ≤ x ≤ x1 (run-up on a wall's face); -inf if none."""
+
+    columns = ("y_top",)
+
+    def __init__(self, fluid, x0, x1, name="runup", interval=None):
+        self.fluid, self.name, self.interval = fluid, name, interval
+        g = fluid.grid
+        G = g.G
+        xc = g.xc[G:G + g.nxl]
+        self._cols = np.nonzero((xc >= x0) & (xc <= x1))[0]
+
+    def sample(self):
+        g, G = self.fluid.grid, self.fluid.grid.G
+        top = -np.inf
+        if len(self._cols):
+            lev = liquid_level(self.fluid)[G:G + g.nyl, G:G + g.nxl][:, self._cols]
+            rows = np.nonzero((lev > 0).any(axis=1))[0]
+            if rows.size:
+                top = float(g.yc[G + rows[-1]])
+        return (g.max(top),)
+
+
+class LiquidIn:
+    """Liquid volume [m² per m depth] and the mean liquid fraction of the fluid part in a
+    window: fixed ``box`` = (x0, x1, y0, y1), or ``box`` a callable returning it (collective;
+    e.g. a body's concavity from its particles) evaluated at each sample."""
+
+    columns = ("V_liquid", "c_mean")
+
+    def __init__(self, fluid, box, name="window", interval=None):
+        self.fluid, self.box, self.name, self.interval = fluid, box, name, interval
+
+    def sample(self):
+        fl, g = self.fluid, self.fluid.grid
+        G = g.G
+        x0, x1, y0, y1 = self.box() if callable(self.box) else self.box
+        xc, yc = g.xc[G:G + g.nxl], g.yc[G:G + g.nyl]
+        sel = np.ix_((yc >= y0) & (yc <= y1), (xc >= x0) & (xc <= x1))
+        phi_l = fl.mixture.phi_l[G:G + g.nyl, G:G + g.nxl][sel]
+        phi_f = 1.0 - fl.phi_s.a[G:G + g.nyl, G:G + g.nxl][sel]
+        vl, vf = g.sum(np.array([phi_l.sum(), phi_f.sum()])) * g.dx * g.dy
+        return (vl, vl / vf if vf > 0 else np.nan)
+
+
+def body_box(edem, body=None):
+    """(x_min, x_max, y_min, y_max) of a body's particle centres (collective)."""
+    ps = edem.ps
+    sel = _body_mask(ps, body)
+    x = ps["x"][: ps.n][sel]
+    lo = edem.layer.min(np.array([x[:, 0].min(), x[:, 1].min()]) if len(x) else np.array([np.inf, np.inf]))
+    hi = edem.layer.max(np.array([x[:, 0].max(), x[:, 1].max()]) if len(x) else np.array([-np.inf, -np.inf]))
+    return float(lo[0]), float(hi[0]), float(lo[1]), float(hi[1])
+
+
+def fragments(edem, min_size=1):
+    """The pieces of the bonded bodies: connected components of the intact pore springs.
+
+    Returns ``{"gid", "label", "size", "x", "body"}`` on every rank: each particle's global id
+    and the label of its piece (the smallest gid in it), each piece's particle count, its
+    centroid and its body index (pieces smaller than ``min_size`` particles are not listed in
+    size/x/body; loose particles are pieces of one)."""
+    ps, P = edem.ps, edem.ps.pairs
+    n = ps.n
+    row = np.repeat(np.arange(n), np.diff(P.ptr[: n + 1]))
+    live = (P["kind"] == 1) & (P["state"] == 1)
+    gid = ps["gid"][:n]
+    pairs = np.column_stack((gid[row[live]], P["gid"][live])).astype(np.int64)
+    pairs = pairs[pairs[:, 0] < pairs[:, 1]]
+    layer = edem.layer
+    all_pairs = layer.allgather_rows(pairs.reshape(-1, 2))
+    g = layer.gather(ps, ["x", "body"])
+    order = g["gid"]
+    index = np.searchsorted(order, all_pairs)
+    label = analysis_kernels.components(len(order), index.reshape(-1, 2).astype(np.int64))
+    labels, inverse, size = np.unique(label, return_inverse=True, return_counts=True)
+    keep = size >= min_size
+    cx = np.bincount(inverse, weights=g["x"][:, 0]) / size
+    cy = np.bincount(inverse, weights=g["x"][:, 1]) / size
+    body = np.zeros(len(labels), np.int64)
+    body[inverse] = g["body"]
+    return {"gid": order, "label": order[label], "size": size[keep],
+            "x": np.column_stack((cx, cy))[keep], "body": body[keep]}
+
+
+def dominant_frequency(t, y):
+    """Frequency [Hz] of the largest peak of the spectrum of y(t) - mean (resampled evenly)."""
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    if len(t) < 8 or t[-1] <= t[0]:
+        return float("nan")
+    tt = np.linspace(t[0], t[-1], 4 * len(t))
+    yy = np.interp(tt, t, y)
+    yy -= yy.mean()
+    spec = np.abs(np.fft.rfft(yy * np.hanning(len(yy))))
+    f = np.fft.rfftfreq(len(yy), tt[1] - tt[0])
+    k = 1 + int(np.argmax(spec[1:]))
+    return float(f[k])
+
+
+class SceneMonitor:
+    """What every coupled scene reports (issue 10): the liquid volume's drift [1], the EDEM
+    sub-steps of the fluid step, the peak pore-spring strain [1] and the particles removed
+    through open sides, every step."""
+
+    columns = ("drift", "N_d", "strain", "removed")
+
+    def __init__(self, fluid, edem, name="monitor", interval=None):
+        self.fluid, self.edem, self.name, self.interval = fluid, edem, name, interval
+        self._strain = BondStrain(edem)
+
+    def sample(self):
+        removed = getattr(getattr(self.edem, "neighbours", None), "n_removed", 0)
+        return (self.fluid.last.get("drift", 0.0), getattr(self.edem, "last_n_d", 0),
+                self._strain.sample()[0], removed)

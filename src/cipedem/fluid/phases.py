@@ -51,10 +51,3 @@ class Mixture:
         self.phi_l, self.rho, self.mu, self.kinv = (np.zeros(shp) for _ in range(4))
         self.rho_s = np.full(shp, solid.rho)
         self.K_s = np.full(shp, solid.bulk_modulus)
-
-    def nu_max(self) -> float:
-        """Largest μ / smallest ρ over the phases: μ and ρ are averaged separately onto faces and
-        corners, so a face of light gas next to a viscous phase sees max μ / min ρ (the
-        explicit viscous limit must use that)."""
-        phases = (self.liquid, self.gas, self.solid)
-        return max(p.mu for p in phases) / min(p.rho for p in phases)

@@ -27,6 +27,7 @@ halos.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,15 +50,21 @@ from .timestep import fluid_dt
 @dataclass(frozen=True)
 class TimeStep:
     """Δt_c from the CFL number ``cfl`` (of the fastest face velocity), at most ``dt_max`` [s]
-    (:func:`cipedem.fluid.timestep.fluid_dt`)."""
+    (:func:`cipedem.fluid.timestep.fluid_dt`).  The explicit viscous stress (7) may take up
+    to ``viscous_substeps`` sub-steps of its own within a fluid step, so that on millimetre
+    cells (Δt_visc = 0.2 h²/ν, 0.24 ms at 1 mm where water meets air) the viscous limit does
+    not set Δt_c; 1 makes it bind as a limit of Δt_c."""
     cfl: float = 0.25
     dt_max: float = 1e-2
+    viscous_substeps: int = 16
 
     def __post_init__(self):
         if not 0 < self.cfl <= 1:
             raise ValueError(f"TimeStep: cfl must be in (0, 1], got {self.cfl}")
         if not self.dt_max > 0:
             raise ValueError(f"TimeStep: dt_max must be > 0, got {self.dt_max}")
+        if not (isinstance(self.viscous_substeps, int) and self.viscous_substeps >= 1):
+            raise ValueError(f"TimeStep: viscous_substeps must be an integer >= 1, got {self.viscous_substeps}")
 
 
 @dataclass(frozen=True)
@@ -131,6 +138,7 @@ class FluidSolver(BaseStage):
         self.dt_prev = None              # the last Δt this stage proposed (growth limit)
         self._proposed = None
         self.last = {}
+        self.last_viscous_substeps = 1
 
     # ------------------------------------------------------------------ set-up
     def set_state(self, psi, u=None, v=None, phi_s=None, fraction=None):
@@ -200,9 +208,12 @@ class FluidSolver(BaseStage):
         """Δt_c for the coming step (eq. 40: CFL, viscous and gravity limits; global)."""
         g = self.grid
         um, vm = self._velocity_max()
-        nu = self.mixture.nu_max() if self.viscous else 0.0
-        self._proposed = fluid_dt(um, vm, nu, g.dx, g.dy, self.gravity, cfl=self.time_step.cfl,
-                                  dt_max=self.time_step.dt_max, dt_prev=self.dt_prev)
+        nu = 0.0
+        if self.viscous:   # the stencil's own largest μ/ρ_f (the mixture of the last step)
+            G, mix = g.G, self.mixture
+            nu = g.max(float(force_kernels.viscous_nu_max(mix.mu, mix.rho, G, G + g.nyl, G, G + g.nxl)))
+        self._proposed = fluid_dt(um, vm, nu / self.time_step.viscous_substeps, g.dx, g.dy, self.gravity,
+                                  cfl=self.time_step.cfl, dt_max=self.time_step.dt_max, dt_prev=self.dt_prev)
         return self._proposed
 
     # ------------------------------------------------ the split steps (Fig. 3)
@@ -222,16 +233,32 @@ class FluidSolver(BaseStage):
 
     def explicit_forces(self, dt):
         """The mixture on the advected interface and φ_s, then u** = u* + Δt (viscous stress (7)
-        + gravity + external force) on the owned faces (ghosts are exchanged by :meth:`pressure`)."""
+        + gravity + external force) on the owned faces (ghosts are exchanged by :meth:`pressure`),
+        in as many equal sub-steps as the explicit viscous limit asks (module TimeStep)."""
         self.update_mixture()
-        ua, va = self.u.f.a, self.v.f.a
-        if self.noslip_copies is not None:   # the same velocities (halo'd) with the no-slip ghosts
-            uw, vw = self.noslip_copies
-            uw.a[...] = ua
-            vw.a[...] = va
-            self.grid.fill_boundary(uw, vw)
-            ua, va = uw.a, vw.a
-        self._predict(ua, va, dt, viscous=self.viscous)
+        n = self._viscous_substeps(dt)
+        for k in range(n):
+            if k:
+                self.grid.halo(self.u.f, self.v.f)
+            ua, va = self.u.f.a, self.v.f.a
+            if self.noslip_copies is not None:   # the same velocities (halo'd) with the no-slip ghosts
+                uw, vw = self.noslip_copies
+                uw.a[...] = ua
+                vw.a[...] = va
+                self.grid.fill_boundary(uw, vw)
+                ua, va = uw.a, vw.a
+            self._predict(ua, va, dt / n, viscous=self.viscous)
+        self.last_viscous_substeps = n
+
+    def _viscous_substeps(self, dt):
+        if not self.viscous or self.time_step.viscous_substeps == 1:
+            return 1
+        g, G, mix = self.grid, self.grid.G, self.mixture
+        nu = g.max(float(force_kernels.viscous_nu_max(mix.mu, mix.rho, G, G + g.nyl, G, G + g.nxl)))
+        if not nu > 0:
+            return 1
+        h = min(g.dx, g.dy)
+        return max(1, math.ceil(dt / (0.2 * h * h / nu) * (1.0 - 1e-12)))
 
     def _predict(self, ua, va, dt, viscous):
         """u** from the velocities ``ua``, ``va`` (ghosts filled) into u, v's owned faces."""
@@ -290,10 +317,12 @@ class FluidSolver(BaseStage):
                  V_inflow=self.V_in, ksp_its=int(ps.iterations), ksp_res=float(ps.residual), KE=ke,
                  umax=max(um, vm))
         d.update(extra)
+        d["visc_substeps"] = self.last_viscous_substeps
         return d
 
     def diagnostics(self):
-        keys = ("cfl", "V_liquid", "drift", "max_div", "ksp_its", "ksp_res", "KE", "ls_shift", "V_held")
+        keys = ("cfl", "V_liquid", "drift", "max_div", "ksp_its", "ksp_res", "KE", "ls_shift", "V_held",
+                "visc_substeps")
         return {k: self.last[k] for k in keys if k in self.last}
 
     def check(self):

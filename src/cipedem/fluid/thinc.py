@@ -127,6 +127,8 @@ class ThincInterface:
         self._L_tmp, self._V_tmp = np.zeros(g.shape_local), np.zeros(g.shape_local)
         self._inside = (g.global_index >= 0).astype(float)
         self._started = False
+        self.source = None                  # the coupling's divergence source (array) when it has one
+        self._s_half = np.zeros(g.shape_local)
         self.held = 0.0   # liquid volume held in cells beyond their fluid part (m², global)
         self.moved = 0.0  # liquid volume moved to the free surface since the start (m², global)
 
@@ -137,17 +139,21 @@ class ThincInterface:
         if not self._started:
             self.L.a[...] = self.V.a * self.C.a
             self._started = True
+        # the divergence the last projection left in the solid's cells, half per sweep
+        if self.source is not None:
+            np.multiply(self.source, 0.5, out=self._s_half)
         g.halo(self.L)
         thinc_kernels.indicator(self.C.a, self._cc)
         order = (0, 1) if self.nstep % 2 == 0 else (1, 0)
         for axis in order:
             if axis == 0:
-                thinc_kernels.sweep_with_solid(self.C.a, self.L.a, self.V.a, u, self._cc, dt, g.dx, g.dy, self.beta,
-                                               *box, self._L_tmp, self._V_tmp)
+                thinc_kernels.sweep_with_solid(self.C.a, self.L.a, self.V.a, u, self._cc, self._s_half, dt,
+                                               g.dx, g.dy, self.beta, *box, self._L_tmp, self._V_tmp)
             else:
                 j0, j1, i0, i1 = box
-                thinc_kernels.sweep_with_solid(self.C.a.T, self.L.a.T, self.V.a.T, v.T, self._cc.T, dt, g.dy, g.dx,
-                                               self.beta, i0, i1, j0, j1, self._L_tmp.T, self._V_tmp.T)
+                thinc_kernels.sweep_with_solid(self.C.a.T, self.L.a.T, self.V.a.T, v.T, self._cc.T, self._s_half.T,
+                                               dt, g.dy, g.dx, self.beta, i0, i1, j0, j1, self._L_tmp.T,
+                                               self._V_tmp.T)
             self.L.interior[...] = self._L_tmp[g.interior]
             self.V.interior[...] = self._V_tmp[g.interior]
             # C of the transported fluid, for the next sweep's interface shape (L is kept)

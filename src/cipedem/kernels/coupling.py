@@ -281,3 +281,24 @@ def dilatation_rate(n, x, dxp, dt, ptr, pj, kind, state, out):
             continue
         # L = B S⁻¹, S⁻¹ = [[syy, -sxy], [-sxy, sxx]] / det; trace(L) = L_xx + L_yy
         out[i] = ((bxx * syy - bxy * sxy) + (-byx * sxy + byy * sxx)) / det
+
+
+@nb.njit(cache=True)
+def solid_divergence(u, v, Mx, Qx, My, Qy, phi_s, dx, dy, j0, j1, i0, i1, out):
+    """The divergence the projection leaves in each cell of the box: φ_s ∇·w, w the solid's
+    own velocity on the faces (Q/M, the particles' deposited velocity; where a face carries
+    no solid, the face's u**).  A fully solid cell keeps the divergence its particles' motion
+    has (an elastic body changes its area: the grid must not make it incompressible); the
+    fluid part stays incompressible.  Never more than what the particles' velocity has, so
+    the exchange cannot feed divergence back into them."""
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            f = phi_s[j, i]
+            if f <= 0.0:
+                out[j, i] = 0.0
+                continue
+            wl = Qx[j, i] / Mx[j, i] if Mx[j, i] > 0.0 else u[j, i]
+            wr = Qx[j, i + 1] / Mx[j, i + 1] if Mx[j, i + 1] > 0.0 else u[j, i + 1]
+            wb = Qy[j, i] / My[j, i] if My[j, i] > 0.0 else v[j, i]
+            wt = Qy[j + 1, i] / My[j + 1, i] if My[j + 1, i] > 0.0 else v[j + 1, i]
+            out[j, i] = f * ((wr - wl) / dx + (wt - wb) / dy)

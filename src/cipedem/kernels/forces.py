@@ -94,3 +94,30 @@ def flow_stats(u, v, uc, vc, rho, phi_l, phi_s, dx, dy, j0, j1, i0, i1):
             vl += phi_l[j, i] * dv
             vs += phi_s[j, i] * dv
     return um, vm, ke, vl, vs
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def viscous_nu_max(mu, rho, j0, j1, i0, i1):
+    """The largest kinematic viscosity the viscous stencil of :func:`explicit_forces` applies
+    on a face of the box: the largest μ it reads there (the two cells' and the two corners')
+    over the face's ρ_f.  For the explicit limit Δt ≤ 0.2 h²/ν: the phases' max μ / min ρ
+    is far too strict where water meets air (a face of air next to water sees a corner μ of
+    at most (μ_w + 3 μ_a)/4, not μ_w)."""
+    m = 0.0
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            # x-face (j, i): cells (j, i-1), (j, i); corners above and below
+            rf = 0.5 * (rho[j, i] + rho[j, i - 1])
+            mN = 0.25 * (mu[j, i] + mu[j, i - 1] + mu[j + 1, i] + mu[j + 1, i - 1])
+            mS = 0.25 * (mu[j, i] + mu[j, i - 1] + mu[j - 1, i] + mu[j - 1, i - 1])
+            mm = max(max(mu[j, i], mu[j, i - 1]), max(mN, mS))
+            if mm / rf > m:
+                m = mm / rf
+            # y-face (j, i): cells (j-1, i), (j, i); corners right and left
+            rf = 0.5 * (rho[j, i] + rho[j - 1, i])
+            mE = 0.25 * (mu[j, i] + mu[j - 1, i] + mu[j, i + 1] + mu[j - 1, i + 1])
+            mW = 0.25 * (mu[j, i] + mu[j - 1, i] + mu[j, i - 1] + mu[j - 1, i - 1])
+            mm = max(max(mu[j, i], mu[j - 1, i]), max(mE, mW))
+            if mm / rf > m:
+                m = mm / rf
+    return m

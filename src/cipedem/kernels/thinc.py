@@ -173,7 +173,7 @@ def boundary_inflow(C, u, v, dt, dx, dy, G, nyl, nxl, sides):
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
-def sweep_with_solid(C, L, V, u, cc, dt, dx, dy, beta, j0, j1, i0, i1, L_out, V_out):
+def sweep_with_solid(C, L, V, u, cc, s_half, dt, dx, dy, beta, j0, j1, i0, i1, L_out, V_out):
     """One THINC/WLIC sweep along the last axis of cells that hold a solid (DESIGN.md §2.3).
 
     The transported quantity is the liquid volume fraction of the cell, L = φ_f C (φ_f the
@@ -185,8 +185,11 @@ def sweep_with_solid(C, L, V, u, cc, dt, dx, dy, beta, j0, j1, i0, i1, L_out, V_
         V* = V - (G_R - G_L) +     V Δt ∂u/∂x,   G = V_up · u Δt / Δx,
 
     the Weymouth–Yue term C_c V Δt ∂u/∂x (C_c = 1 where C > ½ at the start of the step)
-    making the split step conservative for a divergence-free mixture velocity.  For a
-    sweep along y pass the transposed arrays and swap dx, dy.  C (the liquid fraction of the
+    making the split step conservative for a divergence-free mixture velocity; where a
+    deforming solid leaves the velocity the divergence S (the coupling's source), each of the
+    two sweeps takes S/2 (``s_half``) off ∂u/∂x, so the two compensate exactly what the
+    fluid's fluxes do not balance and the liquid volume is conserved.  For a sweep along y
+    pass the transposed arrays and swap dx, dy.  C (the liquid fraction of the
     fluid part, for the interface shape) must have its ghosts filled; L_out and V_out get the
     box."""
     for j in range(j0, j1):
@@ -207,7 +210,7 @@ def sweep_with_solid(C, L, V, u, cc, dt, dx, dy, beta, j0, j1, i0, i1, L_out, V_
                 gr = -vf * c
             if i > i0:
                 k = i - 1
-                div = dt * (u[j, i] - u[j, k]) / dx
+                div = dt * ((u[j, i] - u[j, k]) / dx - s_half[j, k])
                 L_out[j, k] = L[j, k] - (fr - fl) + cc[j, k] * V[j, k] * div
                 V_out[j, k] = V[j, k] - (gr - gl) + V[j, k] * div
             fl = fr

@@ -455,6 +455,11 @@ class ParticleLayer:
             out[k] = np.concatenate(self.comm.allgather(ps.data[k][: ps.n]))[order]
         return out
 
+    def allgather_rows(self, rows: np.ndarray) -> np.ndarray:
+        """Every rank's ``rows`` (any length, same trailing shape and dtype) concatenated in
+        rank order, on every rank (end-of-run analyses, e.g. the bonds of a broken body)."""
+        return np.concatenate(self.comm.allgather(np.ascontiguousarray(rows)))
+
     def allgather_row(self, row: np.ndarray) -> np.ndarray:
         """(size, len(row)) float array of every rank's ``row`` (buffer-based)."""
         row = np.ascontiguousarray(row, dtype=np.float64)
