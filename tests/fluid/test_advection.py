@@ -1,38 +1,89 @@
-"""CIP advection (DESIGN.md §2.1 step 1): convergence order on a smooth periodic profile.
+"""CIP advection (DESIGN.md §2.1 step 1): convergence order on a smooth periodic profile, and
+the bounded CIP of the fluid's velocities (:func:`cipedem.kernels.cip.advect_cip_bounded`).
 
 f = sin(2πx) sin(2πy) carried by the uniform velocity (1, 1) once round the periodic unit
 square (t = 1) at a fixed Courant number 0.4.  The unsplit CIP with its advected gradient is
-third order in space; with Δt ∝ Δx the global error must fall with a fitted slope ≥ 2.7.
+third order in space.  Measured max errors on 16², 32², 64², 128²:
+plain   1.80e-2, 2.37e-3, 3.00e-4, 3.76e-5, fitted order 2.97;
+bounded (the velocities' scheme) 7.11e-2, 2.14e-2, 6.68e-3, 2.12e-3, fitted order 1.69: the
+limiter clips the cubic at every extremum of the profile, and the max-norm error there
+falls at less than second order (the price of the bound, 56 times the plain error on 128²).
+A step profile carried by the bounded scheme stays inside [0, 1] to round-off (the plain
+cubic overshoots by about 10 %).
 """
 import numpy as np
-from cipedem.parallel.grid import Grid
-from cipedem.parallel import boundary as bc
+import pytest
+
 from cipedem.fluid.advection import CIPField, advect
+from cipedem.parallel import boundary as bc
+from cipedem.parallel.grid import Grid
 
 
-def _error(n, courant=0.4):
+def _carry(n, f0, fx0, fy0, bounded, courant=0.4, turns=1.0):
     sides = {s: bc.Periodic() for s in bc.SIDES}
-    g = Grid(None, n=(n, n), extent=((0, 1), (0, 1)), sides=sides)
-    cf = CIPField(g, "f")
+    g = Grid(n=(n, n), extent=((0, 1), (0, 1)), sides=sides)
+    cf = CIPField(g, "f", bounded=bounded)
     X, Y = g.cell_centres()
-    k = 2 * np.pi
-    cf.f.a[...] = np.sin(k * X) * np.sin(k * Y)
-    cf.fx.a[...] = k * np.cos(k * X) * np.sin(k * Y)
-    cf.fy.a[...] = k * np.sin(k * X) * np.cos(k * Y)
-    f0 = cf.f.a[g.interior].copy()
+    cf.f.a[...], cf.fx.a[...], cf.fy.a[...] = f0(X, Y), fx0(X, Y), fy0(X, Y)
+    start = cf.f.a[g.interior].copy()
     u = np.ones(g.shape_local)
-    nsteps = int(round(1.0 / (courant * g.dx)))
-    dt = 1.0 / nsteps
+    nsteps = int(round(turns / (courant * g.dx)))
+    dt = turns / nsteps
     for _ in range(nsteps):
         g.halo(*cf.fields())
         advect(cf, u, u, dt)
-    return g.max(float(np.abs(cf.f.a[g.interior] - f0).max()))
+    return g, start, cf.f.a[g.interior].copy()
+
+
+K = 2 * np.pi
+
+
+def _smooth_error(n, bounded):
+    g, start, end = _carry(n, lambda X, Y: np.sin(K * X) * np.sin(K * Y),
+                           lambda X, Y: K * np.cos(K * X) * np.sin(K * Y),
+                           lambda X, Y: K * np.sin(K * X) * np.cos(K * Y), bounded)
+    return g.max(float(np.abs(end - start).max()))
+
+
+NS = [16, 32, 64, 128]
 
 
 def test_cip_smooth_convergence_order():
-    ns = [16, 32, 64, 128]
-    errs = [_error(n) for n in ns]
-    slope = -np.polyfit(np.log(ns), np.log(errs), 1)[0]
-    print("CIP max errors", errs, "fitted order", slope)
-    assert errs[-1] < 1e-4
-    assert slope >= 2.7
+    """Plain CIP: measured 3.76e-5 on 128², fitted order 2.97."""
+    errs = [_smooth_error(n, bounded=False) for n in NS]
+    slope = -np.polyfit(np.log(NS), np.log(errs), 1)[0]
+    print(f"plain CIP max errors {errs}, fitted order {slope:.3f}")
+    assert errs[-1] < 3.9e-5, f"128^2 error {errs[-1]:.3e} (measured 3.76e-5)"
+    assert 2.92 < slope < 3.02, f"fitted order {slope:.3f} (measured 2.97)"
+
+
+def test_bounded_cip_smooth_convergence_order():
+    """Bounded CIP (the fluid's velocities): measured errors and order in BOUNDED_SMOOTH."""
+    errs = [_smooth_error(n, bounded=True) for n in NS]
+    slope = -np.polyfit(np.log(NS), np.log(errs), 1)[0]
+    print(f"bounded CIP max errors {errs}, fitted order {slope:.3f}")
+    err128, order = BOUNDED_SMOOTH
+    assert errs[-1] < 1.05 * err128, f"128^2 error {errs[-1]:.3e} (measured {err128:.3e})"
+    assert abs(slope - order) < 0.05, f"fitted order {slope:.3f} (measured {order:.2f})"
+
+
+#: bounded CIP on the smooth profile: 128² max error and fitted order as measured
+#: (7.11e-2, 2.14e-2, 6.68e-3, 2.12e-3 on 16²..128²: the limiter flattens every extremum)
+BOUNDED_SMOOTH = (2.124e-3, 1.69)
+
+
+@pytest.mark.parametrize("bounded", [False, True])
+def test_step_profile_bounds(bounded):
+    """A square pulse (0/1) carried round once on 64²: the bounded scheme keeps [0, 1] to
+    round-off (measured overshoot 0); the plain cubic overshoots (measured in the message)."""
+    def pulse(X, Y):
+        return ((np.abs(X - 0.5) < 0.2) & (np.abs(Y - 0.5) < 0.2)).astype(float)
+
+    zero = lambda X, Y: np.zeros_like(X)   # noqa: E731
+    g, start, end = _carry(64, pulse, zero, zero, bounded)
+    over = max(g.max(float(end.max())) - 1.0, -g.min(float(end.min())))
+    print(f"{'bounded' if bounded else 'plain'} CIP, square pulse: overshoot {over:.3e}")
+    if bounded:
+        assert over <= 1e-14, f"overshoot {over:.3e}"
+    else:
+        assert over > 0.05, f"overshoot {over:.3e}: the plain cubic should overshoot"

@@ -3,19 +3,19 @@
 -∇·(β ∇p) = f on the unit square, p = 0 on the boundary faces (open sides: Dirichlet),
 β = 1/ρ = 2 + sin(2πx) cos(2πy), p = sin(πx) sin(πy).  Solved by the production assembly
 (face density ρ_f = ½(ρ_P + ρ_N)) with CG + BoomerAMG; the max-norm error must fall at
-second order.
+second order (measured max errors 9.03e-3, 2.34e-3, 5.95e-4 on 16², 32², 64²; order 1.96).
 """
 import numpy as np
 import pytest
 from cipedem.parallel.grid import Grid
 from cipedem.parallel import boundary as bc
-from cipedem.fluid.pressure import PressureSolver
+from cipedem.fluid.pressure import PressureSettings, PressureSolver
 
 pi = np.pi
 
 
 def _solve(n):
-    g = Grid(None, n=(n, n), extent=((0, 1), (0, 1)), sides={s: bc.Open() for s in bc.SIDES})
+    g = Grid(n=(n, n), extent=((0, 1), (0, 1)), sides={s: bc.Open() for s in bc.SIDES})
     X, Y = g.cell_centres()
     beta = 2 + np.sin(2 * pi * X) * np.cos(2 * pi * Y)
     bx = 2 * pi * np.cos(2 * pi * X) * np.cos(2 * pi * Y)
@@ -23,13 +23,13 @@ def _solve(n):
     p_ex = np.sin(pi * X) * np.sin(pi * Y)
     px, py = pi * np.cos(pi * X) * np.sin(pi * Y), pi * np.sin(pi * X) * np.cos(pi * Y)
     f = -(bx * px + by * py - 2 * pi ** 2 * beta * p_ex)
-    ps = PressureSolver(g, rtol=1e-12, atol=1e-14)
+    ps = PressureSolver(g, settings=PressureSettings(rtol=1e-12, atol=1e-14))
     ps.assemble(1.0 / beta, np.zeros(g.shape_local), 1.0)
     ps.set_rhs_array(g.dx * g.dy * f[g.interior])
     p = g.field("p", kind="p")
     ps.solve(p)
     err = np.abs(p.a - p_ex)[g.interior].max()
-    return g.grid_max(err) if hasattr(g, "grid_max") else g.max(err)
+    return g.max(err)
 
 
 def test_manufactured_poisson_second_order():
@@ -37,5 +37,5 @@ def test_manufactured_poisson_second_order():
     errs = [_solve(n) for n in ns]
     slope = -np.polyfit(np.log(ns), np.log(errs), 1)[0]
     print("max errors", errs, "order", slope)
-    assert errs[-1] < 2e-3
-    assert slope > 1.9
+    assert errs[-1] < 6.2e-4, f"64^2 max error {errs[-1]:.3e} (measured 5.95e-4)"
+    assert 1.93 < slope < 2.02, f"fitted order {slope:.3f} (measured 1.96)"
