@@ -21,5 +21,5 @@ def check(d, limits):
     if d["umax"] > limits.u_limit:
         raise FluidStop(f"runaway velocity |u| = {d['umax']:.3g} m/s > u_limit = {limits.u_limit} m/s")
     if abs(d["drift"]) > limits.drift_limit:
-        raise FluidStop(f"liquid volume drift {100 * d['drift']:.3f} % exceeds drift_limit = "
-                        f"{100 * limits.drift_limit:.2f} %")
+        raise FluidStop(f"liquid volume drift {100 * d['drift']:.3g} % exceeds drift_limit = "
+                        f"{100 * limits.drift_limit:.3g} %")
