@@ -47,18 +47,23 @@ def sensors(out, name):
         return {s: {c: f["sensors"][s][c][...] for c in f["sensors"][s]} for s in f.get("sensors", {})}
 
 
-def relative_difference(a, b):
-    """max |a - b| / max |a| (0 if both are zero)."""
+def relative_difference(a, b, floor=0.0):
+    """max |a - b| / max(max |a|, floor) (the plain max difference if both are zero)."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    scale = np.abs(a).max()
-    d = np.abs(a - b).max()
-    return float(d / scale) if scale > 0 else float(d)
+    assert a.shape == b.shape, (a.shape, b.shape)
+    scale = max(float(np.abs(a).max()), floor)
+    d = float(np.abs(a - b).max())
+    return d / scale if scale > 0 else d
 
 
-def field_differences(rec_a, rec_b):
-    """``{field: relative max difference}`` of two records' fields (same names required)."""
+def field_differences(rec_a, rec_b, scales=None):
+    """``{field: relative max difference}`` of two records' fields (same names required);
+    ``scales``: denominator floors by field (a vector field takes its components')."""
     assert sorted(rec_a["fields"]) == sorted(rec_b["fields"]), (sorted(rec_a["fields"]), sorted(rec_b["fields"]))
-    return {k: relative_difference(rec_a["fields"][k], rec_b["fields"][k]) for k in rec_a["fields"]}
+    scales = dict(scales or {})
+    if "u" in scales:
+        scales.setdefault("velocity", scales["u"])
+    return {k: relative_difference(rec_a["fields"][k], rec_b["fields"][k], scales.get(k, 0.0)) for k in rec_a["fields"]}
 
 
 def bitwise_equal(a, b):
@@ -66,7 +71,7 @@ def bitwise_equal(a, b):
     return a.shape == b.shape and a.dtype == b.dtype and np.array_equal(a.view(np.uint8), b.view(np.uint8))
 
 
-def records_identical(rec_a, rec_b):
+def bitwise_differences(rec_a, rec_b):
     """Names of the fields and particle fields that differ bitwise (empty: identical)."""
     bad = [f"fields/{k}" for k in set(rec_a["fields"]) | set(rec_b["fields"])
            if not bitwise_equal(rec_a["fields"].get(k, np.zeros(0)), rec_b["fields"].get(k, np.zeros(0)))]

@@ -1,0 +1,76 @@
+"""The case scripts every test of tests/cases runs: one entry per scene variant.
+
+Each entry says how to run the case briefly through its command line and what agreement
+to expect.  ``tests/cases/test_ranks.py`` runs every entry on 1 and 2 ranks and compares the
+last output record; ``tests/cases/test_restart.py`` checkpoints every entry mid-run,
+restarts it and compares the end with the uninterrupted run.
+
+To add a scene (the DEM cases ``cantilever``, ``granular_collapse``, ``block_impact`` and the
+coupled ``elastic_plate``, once they run on the driver with the shared options ``--output``,
+``--max-steps``, ``--checkpoint-interval``, ``--restart``), append a :class:`Case` to
+:data:`CASES` (or to :data:`SLOW_CASES` if it takes more than a few seconds), with the
+tolerances measured for it.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Dict, Tuple
+
+#: the pressure solver's tolerance for the rank comparisons (PETSc option)
+TIGHT = ("-pressure_ksp_rtol", "1e-12", "-pressure_ksp_atol", "1e-30")
+STILL = {"u": 1.0, "v": 1.0}
+
+
+@dataclass(frozen=True)
+class Case:
+    """A brief run of ``cases/SCRIPT.py``.
+
+    ``args``: its options for a short run (coarse ``--cells``, ``--max-steps``; the output
+    interval so that the run writes a few records).  ``stem``: the files' name (default the
+    script's).  ``ranks_rtol``: bound on the relative max difference of each field of the last
+    record between 1 and 2 ranks (with :data:`TIGHT`; 0 means bitwise); particles are always
+    compared bitwise.  ``checkpoint_interval``: simulated time between checkpoints for the
+    restart test (a checkpoint must fall mid-run); ``restart_rtol``: bound on the relative
+    difference of a restart on 1 rank from a checkpoint written on 2 (0: bitwise).
+    ``scales``: a floor for the denominator of the relative difference of a field whose
+    values are round-off (the still tank's velocities: 1 m/s, where √(g h) is 2.4 m/s).
+    """
+    id: str
+    script: str
+    args: Tuple[str, ...]
+    checkpoint_interval: float
+    ranks_rtol: float = 0.0
+    ranks_rtol_fields: Dict[str, float] = field(default_factory=dict)
+    restart_rtol: float = 0.0
+    stem: str = ""
+    uses_pressure: bool = True
+    scales: Dict[str, float] = field(default_factory=dict)
+
+    @property
+    def name(self):
+        return self.stem or self.script
+
+    def ranks_bound(self, name):
+        return self.ranks_rtol_fields.get(name, self.ranks_rtol)
+
+
+CASES = [
+    Case("dam_break-thinc", "dam_break", ("--cells", "40", "--max-steps", "40", "--output-interval", "0.05"),
+         checkpoint_interval=0.05, ranks_rtol=5e-11, restart_rtol=1e-9),
+    Case("dam_break-levelset", "dam_break",
+         ("--cells", "40", "--max-steps", "40", "--output-interval", "0.05", "--interface", "levelset"),
+         checkpoint_interval=0.05, ranks_rtol=5e-11, restart_rtol=1e-9),
+    Case("hydrostatic_tank", "hydrostatic_tank", ("--cells", "12", "--max-steps", "40", "--output-interval", "0.1"),
+         checkpoint_interval=0.1, ranks_rtol=5e-11, ranks_rtol_fields={"p": 2e-9}, restart_rtol=1e-9, scales=STILL),
+    Case("hydrostatic_tank-open", "hydrostatic_tank",
+         ("--cells", "12", "--max-steps", "40", "--output-interval", "0.1", "--open-top"),
+         checkpoint_interval=0.1, ranks_rtol=5e-11, restart_rtol=1e-9, scales=STILL),
+    Case("tracer_swirl", "tracer_swirl", ("--cells", "32", "--max-steps", "40", "--output-interval", "0.1"),
+         checkpoint_interval=0.2, uses_pressure=False),
+    # DEM cases (cantilever, granular_collapse, block_impact): add here once on the driver
+]
+
+#: cases too slow for the default suite (run with -m slow)
+SLOW_CASES = [
+    # coupled: elastic_plate (min 60 cells) once its brief run is measured
+]
