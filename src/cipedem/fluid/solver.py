@@ -130,6 +130,7 @@ class FluidSolver(BaseStage):
         self.V0, self.V_in = None, 0.0   # reference liquid volume, net volume in through the sides
         self.dt_prev = None              # the last Δt this stage proposed (growth limit)
         self._proposed = None
+        self._kept = None                # the open sides' boundary faces for a checkpoint
         self.last = {}
 
     # ------------------------------------------------------------------ set-up
@@ -308,11 +309,37 @@ class FluidSolver(BaseStage):
         fields[self.interface.field.name] = self.interface.field
         return Record(fields=fields)
 
+    def _boundary_faces(self):
+        """The face nodes on an open right or top side that are unknowns of their own (the
+        grid's 'keep' rule: u at x1, v at y1, with their CIP gradients).  They lie beyond the
+        owned cells, so a checkpoint of the owned values misses them; each is carried in a
+        cell-centred companion field whose last owned column (row) holds it.  Returns
+        ``[(field, companion, side)]``, the same on every rank."""
+        if self._kept is None:
+            g = self.grid
+            self._kept = []
+            for cf in (self.u, self.v):
+                side = "right" if cf.f.loc == "x" else "top"
+                if cf.f.rules[side].kind != "keep":
+                    continue
+                for f in cf.fields():
+                    self._kept.append((f, g.field(f"{f.name}_{side}_face", loc="c", kind="scalar"), side))
+        return self._kept
+
     def state(self):
+        g, G = self.grid, self.grid.G
         fields = {}
         for cf in (self.u, self.v):
             for f in cf.fields():
                 fields[f.name] = f
+        for f, comp, side in self._boundary_faces():
+            comp.a[...] = 0.0
+            if g.touches(side):
+                if side == "right":
+                    comp.a[G:G + g.nyl, G + g.nxl - 1] = f.a[G:G + g.nyl, G + g.nxl]
+                else:
+                    comp.a[G + g.nyl - 1, G:G + g.nxl] = f.a[G + g.nyl, G:G + g.nxl]
+            fields[comp.name] = comp
         fields.update({"p": self.p, "phi_s": self.phi_s})
         ifields, iscalars = self.interface.state()
         fields.update(ifields)
@@ -321,7 +348,18 @@ class FluidSolver(BaseStage):
         return State(fields=fields, scalars=scalars)
 
     def restore(self, scalars):
-        """After a checkpoint was read: the scalars, and what derives from φ_s and the fields."""
+        """After a checkpoint was read: the scalars, the open sides' boundary faces, and what
+        derives from φ_s and the fields."""
+        g, G = self.grid, self.grid.G
+        kept = self._boundary_faces()
+        for f, comp, side in kept:
+            if g.touches(side):
+                if side == "right":
+                    f.a[G:G + g.nyl, G + g.nxl] = comp.a[G:G + g.nyl, G + g.nxl - 1]
+                else:
+                    f.a[G + g.nyl, G:G + g.nxl] = comp.a[G + g.nyl - 1, G:G + g.nxl]
+        if kept:
+            g.halo(*[f for f, _, _ in kept])
         self.V0, self.V_in = float(scalars["V0"]), float(scalars["V_in"])
         self.dt_prev = None if scalars["dt_prev"] < 0 else float(scalars["dt_prev"])
         self.interface.restore({k[len("interface_"):]: v for k, v in scalars.items() if k.startswith("interface_")})

@@ -1,0 +1,68 @@
+"""The fluid stage's checkpoint holds its complete state (issue 8 item 2): a run checkpointed
+after 12 steps and restarted in a freshly built solver ends its 24 steps bit for bit like
+the uninterrupted run, for each interface and each kind of side that carries state of its
+own: THINC (its alternating sweep order), the level set (its target volume, gradients and
+last shift), a fixed obstacle (its closed faces), an open top and an open right side (the
+normal velocity on the boundary face is an unknown there, a node beyond the owned cells),
+an inflow/outflow channel (the inflow volume).  Every field of the stage's state is
+compared bitwise, with the step count, t and the next Δt.
+"""
+import numpy as np
+import pytest
+
+from cipedem.fluid import FluidSolver, LevelSet, Thinc, TimeStep
+from cipedem.geometry import Rectangle
+from cipedem.parallel import boundary as bc
+from cipedem.parallel.grid import Grid
+from cipedem.simulation import Simulation
+
+A = 0.146
+
+
+def _scene(kind):
+    sides = {"top": bc.Open()}
+    if kind == "open-right":
+        sides["right"] = bc.Open()
+    if kind == "channel":
+        sides = {"left": bc.Inflow(velocity=0.5, depth=0.2), "right": bc.Outflow(), "top": bc.Open()}
+    g = Grid(n=(16, 16), extent=((0, 4 * A), (0, 4 * A)), sides=sides)
+    fs = FluidSolver(g, interface=LevelSet(reinit_iters=2) if kind == "levelset" else Thinc(),
+                     time_step=TimeStep(cfl=0.5))
+    X, Y = g.cell_centres()
+    psi = Rectangle(-np.inf, -np.inf, A, 2 * A).signed_distance(X, Y)
+    if kind == "channel":
+        fs.set_state(0.2 - Y, u=np.full(g.shape_local, 0.5))
+    elif kind == "obstacle":
+        fs.set_state(psi, phi_s=((X > 0.3) & (X < 0.36) & (Y < 0.06)).astype(float))
+    else:
+        fs.set_state(psi)
+    return g, fs
+
+
+def _state(g, fs):
+    out = {}
+    for name, f in fs.state().fields.items():
+        g.halo(f)
+        a = f.a.copy()
+        out[name] = a[g.G:-g.G + 1 or None, g.G:-g.G + 1 or None]   # owned nodes and the high-side faces
+    return out
+
+
+@pytest.mark.parametrize("kind", ["thinc", "levelset", "obstacle", "open-right", "channel"])
+def test_fluid_restart_is_bit_identical(kind, tmp_path):
+    g, fs = _scene(kind)
+    whole = Simulation(g, fluid=fs, end_time=10.0, max_steps=24, progress=False).run()
+    g2, fs2 = _scene(kind)
+    Simulation(g2, fluid=fs2, end_time=10.0, max_steps=12, progress=False).run().write_checkpoint(
+        str(tmp_path / "ck.h5"))
+    g3, fs3 = _scene(kind)
+    again = Simulation(g3, fluid=fs3, end_time=10.0, max_steps=24, progress=False).restart(str(tmp_path / "ck.h5"))
+    again.run()
+    a, b = _state(g, fs), _state(g3, fs3)
+    bad = [k for k in a if not np.array_equal(a[k].view(np.uint8), b[k].view(np.uint8))]
+    print(f"{kind}: t {whole.t!r} / {again.t!r}; fields that differ: {bad}; "
+          + ", ".join(f"{k} {np.abs(a[k] - b[k]).max():.1e}" for k in bad))
+    assert again.step_count == whole.step_count == 24
+    assert again.t == whole.t and fs3.dt_limit() == fs.dt_limit()
+    assert not bad
+    assert fs3.last["drift"] == fs.last["drift"] and fs3.V_in == fs.V_in
