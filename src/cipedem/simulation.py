@@ -107,6 +107,7 @@ class Simulation:
         self._vectors = vectors
         self.writer = None
         self.series = {s.name: [] for s in self.sensors}   # rows (t, step, values...) per sensor
+        self._series_restored = False
         self.t_origin = self.t
         self._schedules()
         if dt is not None:
@@ -199,7 +200,8 @@ class Simulation:
         try:
             if self.step_count == 0:
                 self._record()
-            self._sample()
+            if self.step_count == 0 or not self._series_restored:
+                self._sample()   # a restart's series already holds its checkpoint's sample
             while not (self.t >= self.end_time or _close_to(self.t, self.end_time)):
                 if self.max_steps is not None and self.step_count >= self.max_steps:
                     break
@@ -370,7 +372,7 @@ class Simulation:
         return os.path.join(self.output_dir or ".", f"{self.name}_checkpoint.h5")
 
     def write_checkpoint(self, path: Optional[str] = None) -> str:
-        """Write every stage's complete state, the clock and the sensors' schedules; the file
+        """Write every stage's complete state, the clock and the sensors' samples; the file
         is written beside the target and renamed, so a kill mid-write keeps the old one."""
         path = path or self.checkpoint_path()
         fields, particles, scalars = self._flatten(self._states())
@@ -379,12 +381,42 @@ class Simulation:
         tmp = path + ".tmp"
         write_checkpoint(tmp, self.grid, fields, particles, self.t, self.step_count, extra=scalars)
         if self.rank0:
+            self._write_series(tmp)
             os.replace(tmp, path)
         self.grid.comm.Barrier()
         return path
 
+    def _write_series(self, path: str) -> None:
+        """The sensors' samples so far into the checkpoint (``/sensors/NAME``: rows of t, step
+        and the values), so that a restarted run's gauges, and the results a case derives
+        from them, cover the whole run.  Rank 0 appends them (every rank holds the same)."""
+        if not self.sensors:
+            return
+        import h5py
+        import numpy as np
+        with h5py.File(path, "a", driver=None) as f:
+            grp = f.create_group("sensors")
+            for s in self.sensors:
+                cols = ("t", "step") + tuple(s.columns)
+                ds = grp.create_dataset(s.name, data=np.array(self.series[s.name], dtype=float).reshape(-1, len(cols)))
+                ds.attrs["columns"] = list(cols)
+
+    def _read_series(self, path: str) -> bool:
+        """The sensors' samples from a checkpoint (every rank reads them); False if it has none."""
+        import h5py
+        with h5py.File(path, "r", driver=None) as f:
+            if "sensors" not in f:
+                return False
+            grp = f["sensors"]
+            for s in self.sensors:
+                if s.name not in grp:
+                    raise ValueError(f"checkpoint {path} has no samples of the sensor {s.name!r}")
+                self.series[s.name] = [tuple(row) for row in grp[s.name][...]]
+        return True
+
     def restart(self, path: str) -> "Simulation":
-        """Restore every stage's state, the time and the step count from a checkpoint."""
+        """Restore every stage's state, the time, the step count and the sensors' samples
+        from a checkpoint."""
         states = self._states()
         fields, particles, _ = self._flatten(states)
         self.t, self.step_count, scalars = read_checkpoint(path, self.grid, fields, particles, with_attrs=True)
@@ -394,5 +426,6 @@ class Simulation:
         self.shortened = int(scalars.get("driver/shortened", 0))
         self.last_dt = float(scalars.get("driver/last_dt", 0.0))
         self.t_origin = float(scalars.get("driver/t_origin", 0.0))
+        self._series_restored = self._read_series(path) if self.sensors else True
         self._schedules()
         return self

@@ -56,15 +56,15 @@ class Case:
 
 CASES = [
     Case("dam_break-thinc", "dam_break", ("--cells", "40", "--max-steps", "40", "--output-interval", "0.05"),
-         checkpoint_interval=0.05, ranks_rtol=5e-11, restart_rtol=1e-9),
+         checkpoint_interval=0.05, ranks_rtol=5e-11, restart_rtol=5e-11),
     Case("dam_break-levelset", "dam_break",
          ("--cells", "40", "--max-steps", "40", "--output-interval", "0.05", "--interface", "levelset"),
-         checkpoint_interval=0.05, ranks_rtol=5e-11, restart_rtol=1e-9),
+         checkpoint_interval=0.05, ranks_rtol=5e-11, restart_rtol=5e-11),
     Case("hydrostatic_tank", "hydrostatic_tank", ("--cells", "12", "--max-steps", "40", "--output-interval", "0.1"),
-         checkpoint_interval=0.1, ranks_rtol=5e-11, ranks_rtol_fields={"p": 2e-9}, restart_rtol=1e-9, scales=STILL),
+         checkpoint_interval=0.1, ranks_rtol=5e-11, ranks_rtol_fields={"p": 2e-9}, restart_rtol=5e-11, scales=STILL),
     Case("hydrostatic_tank-open", "hydrostatic_tank",
          ("--cells", "12", "--max-steps", "40", "--output-interval", "0.1", "--open-top"),
-         checkpoint_interval=0.1, ranks_rtol=5e-11, restart_rtol=1e-9, scales=STILL),
+         checkpoint_interval=0.1, ranks_rtol=5e-11, restart_rtol=5e-11, scales=STILL),
     Case("tracer_swirl", "tracer_swirl", ("--cells", "32", "--max-steps", "40", "--output-interval", "0.1"),
          checkpoint_interval=0.2, uses_pressure=False),
     # DEM cases (cantilever, granular_collapse, block_impact): add here once on the driver
