@@ -66,3 +66,18 @@ def test_fluid_restart_is_bit_identical(kind, tmp_path):
     assert again.t == whole.t and fs3.dt_limit() == fs.dt_limit()
     assert not bad
     assert fs3.last["drift"] == fs.last["drift"] and fs3.V_in == fs.V_in
+
+
+def test_restart_with_no_steps_left_keeps_the_diagnostics(tmp_path):
+    """A checkpoint written at the end and restarted with nothing left to run: the stage's
+    last diagnostics (which a case reports, e.g. the drift) and the diagnostics line are the
+    finished run's."""
+    g, fs = _scene("thinc")
+    whole = Simulation(g, fluid=fs, end_time=10.0, max_steps=6, progress=False).run()
+    whole.write_checkpoint(str(tmp_path / "ck.h5"))
+    g2, fs2 = _scene("thinc")
+    again = Simulation(g2, fluid=fs2, end_time=10.0, max_steps=6, progress=False).restart(str(tmp_path / "ck.h5"))
+    again.run()
+    print(whole.diagnostics_line())
+    assert again.step_count == 6 and fs2.last == fs.last
+    assert again.diagnostics_line() == whole.diagnostics_line()

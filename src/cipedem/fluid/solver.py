@@ -345,6 +345,9 @@ class FluidSolver(BaseStage):
         fields.update(ifields)
         scalars = {"V0": self.V0, "V_in": self.V_in, "dt_prev": -1.0 if self.dt_prev is None else self.dt_prev}
         scalars.update({f"interface_{k}": v for k, v in iscalars.items()})
+        # the last step's diagnostics: what a case reports and the log prints after a
+        # restart with no step left to run
+        scalars.update({f"last_{k}": v for k, v in self.last.items()})
         return State(fields=fields, scalars=scalars)
 
     def restore(self, scalars):
@@ -363,6 +366,7 @@ class FluidSolver(BaseStage):
         self.V0, self.V_in = float(scalars["V0"]), float(scalars["V_in"])
         self.dt_prev = None if scalars["dt_prev"] < 0 else float(scalars["dt_prev"])
         self.interface.restore({k[len("interface_"):]: v for k, v in scalars.items() if k.startswith("interface_")})
+        self.last = {k[len("last_"):]: v for k, v in scalars.items() if k.startswith("last_")}
         if isinstance(self.solid_phase, FixedObstacle):
             self.solid_phase.refresh()
         else:
