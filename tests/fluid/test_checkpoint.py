@@ -81,3 +81,40 @@ def test_restart_with_no_steps_left_keeps_the_diagnostics(tmp_path):
     print(whole.diagnostics_line())
     assert again.step_count == 6 and fs2.last == fs.last
     assert again.diagnostics_line() == whole.diagnostics_line()
+
+
+def test_restart_with_a_lagged_preconditioner(tmp_path):
+    """With ``pc_lag`` 4 (the AMG hierarchy rebuilt every 4th assembly) a restart rebuilds it
+    on its first step, from the restored matrix, and keeps the lag's schedule; the hierarchy
+    the uninterrupted run reuses there was built from an earlier matrix, so the two agree to
+    the solver's tolerance, not bitwise (rtol 1e-12: measured 5.3e-12 relative difference in
+    u, v, p, C at step 30, restarted at step 17).
+    Before the fix the restarted solve reused the hierarchy of the start-up solve (the t = 0
+    density, the incompressible limit) and CG diverged."""
+    from cipedem.fluid import PressureSettings
+
+    def scene():
+        g = Grid(n=(24, 24), extent=((0, 4 * A), (0, 4 * A)), sides={"top": bc.Open()})
+        fs = FluidSolver(g, time_step=TimeStep(cfl=0.5), pressure=PressureSettings(rtol=1e-12, atol=1e-30, pc_lag=4))
+        X, Y = g.cell_centres()
+        fs.set_state(Rectangle(-np.inf, -np.inf, A, 2 * A).signed_distance(X, Y))
+        return g, fs
+
+    g, fs = scene()
+    whole = Simulation(g, fluid=fs, end_time=10.0, max_steps=30, progress=False).run()
+    g2, fs2 = scene()
+    Simulation(g2, fluid=fs2, end_time=10.0, max_steps=17, progress=False).run().write_checkpoint(
+        str(tmp_path / "ck.h5"))
+    g3, fs3 = scene()
+    again = Simulation(g3, fluid=fs3, end_time=10.0, max_steps=30, progress=False).restart(str(tmp_path / "ck.h5"))
+    again.run()
+    a, b = _state(g, fs), _state(g3, fs3)
+    rel = max(np.abs(a[k] - b[k]).max() / np.abs(a[k]).max() for k in ("u", "v", "p", "liquid"))
+    print(f"pc_lag 4: restart at step 17, relative difference at step 30 {rel:.2e}, "
+          f"t {abs(again.t - whole.t) / whole.t:.1e}; assemblies {fs.pressure_solver.nassembly} / "
+          f"{fs3.pressure_solver.nassembly}")
+    assert fs3.pressure_solver.nassembly == fs.pressure_solver.nassembly
+    assert rel < LAGGED, f"relative difference {rel:.2e}"
+
+
+LAGGED = 5e-11   # measured 5.3e-12 (t: 2.7e-14)

@@ -89,6 +89,7 @@ class PressureSolver:
         # and the stale hierarchy stays an SPD preconditioner for CG (a few more iterations).
         self.pc_lag = max(1, int(opts.getInt(prefix + "pc_lag", pc_lag)))
         self.nassembly = 0
+        self._rebuild = False
         self._no_source = np.zeros((1, 1))
         self.iterations = 0
         self.total_iterations = 0
@@ -109,8 +110,14 @@ class PressureSolver:
                            self.dirichlet, self.vals)
         self.A.setValuesCSR(self.indptr, self.cols, self.vals)
         self.A.assemble()
-        self.ksp.getPC().setReusePreconditioner(self.nassembly % self.pc_lag != 0)
+        self.ksp.getPC().setReusePreconditioner(self.nassembly % self.pc_lag != 0 and not self._rebuild)
+        self._rebuild = False
         self.nassembly += 1
+
+    def rebuild_next(self):
+        """Build the AMG hierarchy afresh at the next assembly whatever the lag (after a
+        restart: the one in hand was built from another matrix)."""
+        self._rebuild = True
 
     def set_rhs(self, p_old, kinv, rho, u, v, dt, source=None):
         """Right-hand side of (6); ``source``: the divergence to leave per cell (or None)."""

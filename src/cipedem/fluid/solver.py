@@ -343,7 +343,8 @@ class FluidSolver(BaseStage):
         fields.update({"p": self.p, "phi_s": self.phi_s})
         ifields, iscalars = self.interface.state()
         fields.update(ifields)
-        scalars = {"V0": self.V0, "V_in": self.V_in, "dt_prev": -1.0 if self.dt_prev is None else self.dt_prev}
+        scalars = {"V0": self.V0, "V_in": self.V_in, "dt_prev": -1.0 if self.dt_prev is None else self.dt_prev,
+                   "pressure_assemblies": self.pressure_solver.nassembly}
         scalars.update({f"interface_{k}": v for k, v in iscalars.items()})
         # the last step's diagnostics: what a case reports and the log prints after a
         # restart with no step left to run
@@ -367,6 +368,10 @@ class FluidSolver(BaseStage):
         self.dt_prev = None if scalars["dt_prev"] < 0 else float(scalars["dt_prev"])
         self.interface.restore({k[len("interface_"):]: v for k, v in scalars.items() if k.startswith("interface_")})
         self.last = {k[len("last_"):]: v for k, v in scalars.items() if k.startswith("last_")}
+        # the AMG hierarchy's rebuild schedule (pc_lag) goes on; the one in hand is the start-up
+        # solve's, so the next assembly builds it afresh
+        self.pressure_solver.nassembly = int(scalars.get("pressure_assemblies", 0))
+        self.pressure_solver.rebuild_next()
         if isinstance(self.solid_phase, FixedObstacle):
             self.solid_phase.refresh()
         else:
