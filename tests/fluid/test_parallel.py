@@ -1,45 +1,73 @@
-"""Rank agreement (DESIGN.md §5): the dam break after 50 steps on 1 and 2 ranks.
+"""Rank agreement of the dam break across x (DESIGN.md §5 Parallel), and the driver's step.
 
-With a tight Krylov tolerance (rtol 1e-12) the gathered u, v, p and the liquid phase
-function agree to 1e-8 relative (max-norm difference over max-norm of the field), for the
-THINC interface and for the level set (whose volume correction uses global sums).
+``cases/dam_break.py --cells 40 --max-steps 50 --proc-sizes 2 1`` (two ranks side by side, so
+the open top's boundary-face row, an unknown of its own, crosses the rank boundary) against
+one rank, with ``-pressure_ksp_rtol 1e-12``: the last record's u, v, p and the interface
+field agree to 5e-11 relative (measured in the table; the 1 x 2 cut is in
+tests/cases/test_ranks.py).
+
+    interface   u        v        p        liquid / levelset   t
+    THINC       1.5e-12  2.4e-12  1.8e-12  1.2e-12             0
+    level set   2.3e-12  2.3e-12  1.7e-12  3.4e-13             1.6e-14
+
+The driver's step is Fig. 3's split steps and nothing else: 15 steps through
+:class:`~cipedem.simulation.Simulation` and 15 steps of ``dt_limit, advect,
+explicit_forces, pressure, finish`` by hand end bitwise equal.
 """
 import numpy as np
 import pytest
-from cipedem.testing import run_mpi
+
+from tests.cases.helpers import field_differences, last_record, run_case
+from tests.cases.registry import TIGHT
+
+#: bound on the relative max differences 1 vs 2 ranks (measured at most 2.4e-12)
+BOUND = 5e-11
 
 
-@pytest.mark.parametrize("interface,proc_sizes", [("thinc", (1, 2)), ("levelset", (1, 2)), ("thinc", (2, 1))])
-def test_dam_break_one_vs_two_ranks(interface, proc_sizes):
-    """Both cuts: across y (ranks stacked) and across x (the open top's kept face row then
-    crosses the rank boundary)."""
-    kw = dict(n=40, steps=50, ksp_rtol=1e-12, interface=interface)
-    r1 = run_mpi(1, "cases.dam_break:rank_fields", **kw)
-    r2 = run_mpi(2, "cases.dam_break:rank_fields", proc_sizes=proc_sizes, **kw)
-    assert abs(float(r1["t"]) - float(r2["t"])) < 1e-12 * float(r1["t"])
-    for k in ("u", "v", "p", "phi_l"):
-        rel = np.abs(r1[k] - r2[k]).max() / np.abs(r1[k]).max()
-        print(f"{k}: max relative difference 1 vs 2 ranks {rel:.2e}")
-        assert rel < 1e-8
+@pytest.mark.mpi
+@pytest.mark.parametrize("interface", ["thinc", "levelset"])
+def test_dam_break_one_vs_two_ranks_across_x(interface, tmp_path):
+    args = ("--cells", 40, "--max-steps", 50, "--interface", interface, *TIGHT)
+    run_case(1, "dam_break", tmp_path / "1", *args)
+    run_case(2, "dam_break", tmp_path / "2", *args, "--proc-sizes", 2, 1)
+    one, two = last_record(tmp_path / "1", "dam_break"), last_record(tmp_path / "2", "dam_break")
+    assert one["step"] == two["step"] == 50
+    diffs = field_differences(one, two)
+    dt = abs(one["time"] - two["time"]) / one["time"]
+    print(f"{interface}, 2 x 1 ranks: t {dt:.1e}, " + ", ".join(f"{k} {v:.2e}" for k, v in sorted(diffs.items())))
+    assert dt < BOUND
+    for k, v in diffs.items():
+        assert v < BOUND, f"{k} differs by {v:.3e}"
 
 
-def test_driver_runs_the_fluid_stage_like_its_own_loop(tmp_path):
-    """Through cipedem.simulation (Δt from dt_limit, output records) the dam break takes the
-    same steps as FluidSolver.step and ends with identical fields."""
-    import h5py
+def _dam_break(n=24):
+    from cipedem.fluid import FluidSolver, PressureSettings, TimeStep
+    from cipedem.geometry import Rectangle
+    from cipedem.parallel import boundary as bc
+    from cipedem.parallel.grid import Grid
+    a = 0.146
+    g = Grid(n=(n, n), extent=((0, 4 * a), (0, 4 * a)), sides={"top": bc.Open()})
+    fs = FluidSolver(g, time_step=TimeStep(cfl=0.5), pressure=PressureSettings(rtol=1e-6))
+    X, Y = g.cell_centres()
+    fs.set_state(Rectangle(-np.inf, -np.inf, a, 2 * a).signed_distance(X, Y))
+    return g, fs
 
-    from cases import dam_break
+
+def test_driver_step_is_the_split_steps(tmp_path):
     from cipedem.simulation import Simulation
-    g1, own = dam_break.build(n=24)
+    from cipedem.stage import NO_SOLID
+    g1, own = _dam_break()
+    t = 0.0
     for _ in range(15):
-        own.step()
-    g2, fs = dam_break.build(n=24)
-    sim = Simulation(g2, [fs], end_time=1.0, max_steps=15, progress=False,
-                     output=str(tmp_path / "db.h5"), output_interval=10.0)
-    sim.run()
-    assert fs.nstep == own.nstep == 15 and fs.t == own.t
-    for a, b in ((own.u.f, fs.u.f), (own.v.f, fs.v.f), (own.p, fs.p)):
-        assert np.array_equal(g1.gather(a), g2.gather(b))
-    with h5py.File(tmp_path / "db.h5", "r") as f:
-        rec = f["steps"][sorted(f["steps"])[-1]]
-        assert rec.attrs["step"] == 15 and rec["fields/liquid"].shape == (24, 24)
+        dt = own.dt_limit()
+        own.advect(dt)
+        own.explicit_forces(dt)
+        own.pressure(dt, NO_SOLID)
+        own.finish(dt)
+        t += dt
+    g2, fs = _dam_break()
+    sim = Simulation(g2, fluid=fs, end_time=1.0, max_steps=15, progress=False).run()
+    print(f"t = {t!r} by hand, {sim.t!r} by the driver")
+    assert sim.step_count == 15 and sim.t == t
+    for a, b in ((own.u.f, fs.u.f), (own.v.f, fs.v.f), (own.p, fs.p), (own.interface.field, fs.interface.field)):
+        assert np.array_equal(g1.gather(a), g2.gather(b)), a.name
