@@ -29,11 +29,14 @@ class Case:
     interval so that the run writes a few records).  ``stem``: the files' name (default the
     script's).  ``ranks_rtol``: bound on the relative max difference of each field of the last
     record between 1 and 2 ranks (with :data:`TIGHT`; 0 means bitwise); particles are always
-    compared bitwise.  ``checkpoint_interval``: simulated time between checkpoints for the
+    compared bitwise; ``ranks_rtol_fields``: a field's own bound where it differs (the closed
+    tank's p, whose level only the compressibility pins).  ``checkpoint_interval``: simulated time between checkpoints for the
     restart test (a checkpoint must fall mid-run); ``restart_rtol``: bound on the relative
     difference of a restart on 1 rank from a checkpoint written on 2 (0: bitwise).
     ``scales``: a floor for the denominator of the relative difference of a field whose
     values are round-off (the still tank's velocities: 1 m/s, where √(g h) is 2.4 m/s).
+    ``uses_pressure``: whether the run solves the pressure (then :data:`TIGHT` is passed).
+    The measured differences are in the docstrings of test_ranks.py and test_restart.py.
     """
     id: str
     script: str
@@ -70,7 +73,16 @@ CASES = [
     # DEM cases (cantilever, granular_collapse, block_impact): add here once on the driver
 ]
 
-#: cases too slow for the default suite (run with -m slow)
+#: cases too slow for the default suite (marked slow: run with -m slow)
 SLOW_CASES = [
-    # coupled: elastic_plate (min 60 cells) once its brief run is measured
+    # coupled: elastic_plate ("--cells", "60", "--max-steps", "20" takes 2.5 s on 1 rank and
+    # restarts bit for bit 1 -> 1 from step 18; the water reaches the plate only near
+    # t = 0.15 s, step ~40) once its rank and restart tolerances are measured
 ]
+
+
+def params():
+    """The cases as pytest parameters (the slow ones marked)."""
+    import pytest
+    return [pytest.param(c, id=c.id) for c in CASES] + \
+        [pytest.param(c, id=c.id, marks=pytest.mark.slow) for c in SLOW_CASES]

@@ -18,11 +18,11 @@ relative differences (1 vs 2 ranks, 1 x 2 layout):
 import pytest
 
 from tests.cases.helpers import field_differences, last_record, bitwise_differences
-from tests.cases.registry import CASES
+from tests.cases.registry import params
 
 
 @pytest.mark.mpi
-@pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
+@pytest.mark.parametrize("case", params())
 def test_case_on_one_and_two_ranks(case, case_runs):
     recs = {n: last_record(case_runs.uninterrupted(case, n)[0], case.name) for n in (1, 2)}
     one, two = recs[1], recs[2]

@@ -32,10 +32,7 @@ import pytest
 
 from tests.cases.helpers import (bitwise_differences, field_differences, last_record, results, run_case,
                                  sensors)
-from tests.cases.registry import CASES
-
-IDS = [c.id for c in CASES]
-
+from tests.cases.registry import params
 
 def _checkpoint(out, case):
     path = out / f"{case.name}_checkpoint.h5"
@@ -69,7 +66,7 @@ def _sensor_differences(a, b):
 
 @pytest.mark.mpi
 @pytest.mark.parametrize("nprocs", [1, 2])
-@pytest.mark.parametrize("case", CASES, ids=IDS)
+@pytest.mark.parametrize("case", params())
 def test_restart_is_bit_identical(case, nprocs, case_runs, tmp_path):
     first, whole, again = _restart(case, case_runs, nprocs, nprocs, tmp_path)
     assert abs(whole["time"] - again["time"]) == 0.0, (whole["time"], again["time"])
@@ -80,7 +77,7 @@ def test_restart_is_bit_identical(case, nprocs, case_runs, tmp_path):
 
 
 @pytest.mark.mpi
-@pytest.mark.parametrize("case", CASES, ids=IDS)
+@pytest.mark.parametrize("case", params())
 def test_restart_on_another_rank_count(case, case_runs, tmp_path):
     _, whole, again = _restart(case, case_runs, 2, 1, tmp_path)
     diffs = field_differences(whole, again, case.scales)
