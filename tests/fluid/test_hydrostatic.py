@@ -40,7 +40,9 @@ def test_hydrostatic_tank(top, tmp_path):
     _check(results(tmp_path, "hydrostatic_tank"), top)
 
 
+@pytest.mark.slow
 def test_hydrostatic_tank_two_ranks(tmp_path):
+    """The physics on 2 ranks (agreement with 1 rank at rtol 1e-12: tests/cases/test_ranks.py)."""
     run_case(2, "hydrostatic_tank", tmp_path)
     _check(results(tmp_path, "hydrostatic_tank"), "closed, 2 ranks")
 

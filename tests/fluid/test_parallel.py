@@ -25,7 +25,7 @@ BOUND = 5e-11
 
 
 @pytest.mark.mpi
-@pytest.mark.parametrize("interface", ["thinc", "levelset"])
+@pytest.mark.parametrize("interface", ["thinc", pytest.param("levelset", marks=pytest.mark.slow)])
 def test_dam_break_one_vs_two_ranks_across_x(interface, tmp_path):
     args = ("--cells", 40, "--max-steps", 50, "--interface", interface, *TIGHT)
     run_case(1, "dam_break", tmp_path / "1", *args)

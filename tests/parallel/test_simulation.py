@@ -30,9 +30,11 @@ def swirl_restart(path, stage, T=1.0, dt=2.0 ** -6):
 
 
 @pytest.mark.mpi
+@pytest.mark.slow
 def test_restart_continues_bit_for_bit(tmp_path):
     """120 tracers, 64 steps, checkpoint at step 32 on 2 ranks, restarted on 2 and on 1:
-    the positions at T are bitwise those of the uninterrupted run on 1 rank."""
+    the positions at T are bitwise those of the uninterrupted run on 1 rank (in process; the
+    case script's restart on 1, 2 and 2 -> 1 ranks is in tests/cases/test_restart.py)."""
     path = str(tmp_path / "ck.h5")
     whole = run_mpi(1, "tests.parallel.test_simulation:swirl_restart", path=path, stage="whole")
     run_mpi(2, "tests.parallel.test_simulation:swirl_restart", path=path, stage="first")
