@@ -1,11 +1,15 @@
 """The fluid stage's checkpoint holds its complete state (issue 8 item 2): a run checkpointed
-after 12 steps and restarted in a freshly built solver ends its 24 steps bit for bit like
+after 13 steps and restarted in a freshly built solver ends its 24 steps bit for bit like
 the uninterrupted run, for each interface and each kind of side that carries state of its
-own: THINC (its alternating sweep order), the level set (its target volume, gradients and
-last shift), a fixed obstacle (its closed faces), an open top and an open right side (the
-normal velocity on the boundary face is an unknown there, a node beyond the owned cells),
-an inflow/outflow channel (the inflow volume).  Every field of the stage's state is
-compared bitwise, with the step count, t and the next Δt.
+own: THINC (its sweep order alternates, so an odd step count shows it), the level set (its
+gradients, its reinitialisation every 2nd step, its target volume and last shift), a fixed
+obstacle (its closed faces), an open top and an open right side (the normal velocity on the
+boundary face is an unknown there, a node beyond the owned cells), an inflow/outflow channel
+(the inflow volume).  Every field of the stage's state, owned nodes and high-side boundary
+faces, is compared bitwise, with the step count, t, the next Δt and the diagnostics.
+Measured: all bitwise (before the fix of the boundary faces every scene differed, u by
+1.5e-4 (channel) to 0.28 m/s (open right) after 12 steps; without THINC's or the level set's
+step counter every scene differs).
 """
 import numpy as np
 import pytest
@@ -26,7 +30,7 @@ def _scene(kind):
     if kind == "channel":
         sides = {"left": bc.Inflow(velocity=0.5, depth=0.2), "right": bc.Outflow(), "top": bc.Open()}
     g = Grid(n=(16, 16), extent=((0, 4 * A), (0, 4 * A)), sides=sides)
-    fs = FluidSolver(g, interface=LevelSet(reinit_iters=2) if kind == "levelset" else Thinc(),
+    fs = FluidSolver(g, interface=LevelSet(reinit_iters=2, reinit_every=2) if kind == "levelset" else Thinc(),
                      time_step=TimeStep(cfl=0.5))
     X, Y = g.cell_centres()
     psi = Rectangle(-np.inf, -np.inf, A, 2 * A).signed_distance(X, Y)
@@ -53,7 +57,7 @@ def test_fluid_restart_is_bit_identical(kind, tmp_path):
     g, fs = _scene(kind)
     whole = Simulation(g, fluid=fs, end_time=10.0, max_steps=24, progress=False).run()
     g2, fs2 = _scene(kind)
-    Simulation(g2, fluid=fs2, end_time=10.0, max_steps=12, progress=False).run().write_checkpoint(
+    Simulation(g2, fluid=fs2, end_time=10.0, max_steps=13, progress=False).run().write_checkpoint(
         str(tmp_path / "ck.h5"))
     g3, fs3 = _scene(kind)
     again = Simulation(g3, fluid=fs3, end_time=10.0, max_steps=24, progress=False).restart(str(tmp_path / "ck.h5"))
