@@ -30,12 +30,15 @@ class Case:
     script's).  ``ranks_rtol``: bound on the relative max difference of each field of the last
     record between 1 and 2 ranks (with :data:`TIGHT`; 0 means bitwise); particles are always
     compared bitwise; ``ranks_rtol_fields``: a field's own bound where it differs (the closed
-    tank's p, whose level only the compressibility pins).  ``checkpoint_interval``: simulated time between checkpoints for the
-    restart test (a checkpoint must fall mid-run); ``restart_rtol``: bound on the relative
-    difference of a restart on 1 rank from a checkpoint written on 2 (0: bitwise).
+    tank's p, whose level only the compressibility pins).  ``checkpoint_interval``: simulated
+    time between checkpoints for the restart test (a checkpoint must fall mid-run);
+    ``restart_rtol``: bound on the relative difference of a restart on 1 rank from a
+    checkpoint written on 2 (0: bitwise).
     ``scales``: a floor for the denominator of the relative difference of a field whose
     values are round-off (the still tank's velocities: 1 m/s, where √(g h) is 2.4 m/s).
     ``uses_pressure``: whether the run solves the pressure (then :data:`TIGHT` is passed).
+    ``particles``: how many particles the last record holds (so a bitwise comparison of
+    them is not one of two empty sets).
     The measured differences are in the docstrings of test_ranks.py and test_restart.py.
     """
     id: str
@@ -48,6 +51,7 @@ class Case:
     stem: str = ""
     uses_pressure: bool = True
     scales: Dict[str, float] = field(default_factory=dict)
+    particles: int = 0
 
     @property
     def name(self):
@@ -69,7 +73,7 @@ CASES = [
          ("--cells", "12", "--max-steps", "40", "--output-interval", "0.1", "--open-top"),
          checkpoint_interval=0.1, ranks_rtol=5e-11, restart_rtol=5e-11, scales=STILL),
     Case("tracer_swirl", "tracer_swirl", ("--cells", "32", "--max-steps", "40", "--output-interval", "0.1"),
-         checkpoint_interval=0.2, uses_pressure=False),
+         checkpoint_interval=0.2, uses_pressure=False, particles=701),
     # DEM cases (cantilever, granular_collapse, block_impact): add here once on the driver
 ]
 

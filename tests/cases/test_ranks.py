@@ -17,7 +17,7 @@ relative differences (1 vs 2 ranks, 1 x 2 layout):
 """
 import pytest
 
-from tests.cases.helpers import field_differences, last_record, bitwise_differences
+from tests.cases.helpers import bitwise_differences, field_differences, last_record
 from tests.cases.registry import params
 
 
@@ -27,6 +27,8 @@ def test_case_on_one_and_two_ranks(case, case_runs):
     recs = {n: last_record(case_runs.uninterrupted(case, n)[0], case.name) for n in (1, 2)}
     one, two = recs[1], recs[2]
     assert one["steps"] == two["steps"], (one["steps"], two["steps"])
+    for rec in (one, two):
+        assert len(rec["particles"].get("gid", ())) == case.particles
     dt = abs(one["time"] - two["time"]) / one["time"]
     diffs = field_differences(one, two, case.scales)
     print(f"{case.id}: step {one['step']}, t {one['time']:.6g} s (relative difference {dt:.1e}); "
@@ -35,5 +37,6 @@ def test_case_on_one_and_two_ranks(case, case_runs):
     for k, v in diffs.items():
         bound = case.ranks_bound(k)
         assert v <= bound, f"{case.id}: field {k} differs by {v:.3e} > {bound:.1e}"
-    bad = [k for k in bitwise_differences(one, two) if k.startswith("particles/") or case.ranks_bound(k.split("/", 1)[1]) == 0.0]
+    bad = [k for k in bitwise_differences(one, two)
+           if k.startswith("particles/") or case.ranks_bound(k.split("/", 1)[1]) == 0.0]
     assert not bad, f"{case.id}: differ bitwise: {bad}"

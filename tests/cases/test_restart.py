@@ -51,6 +51,7 @@ def _restart(case, case_runs, nprocs_from, nprocs_to, out):
     print(f"{case.id}: checkpoint at step {step} (t = {t:.6g} s) of {whole['step']}, "
           f"{nprocs_from} -> {nprocs_to} rank(s)")
     assert again["step"] == whole["step"]
+    assert len(whole["particles"].get("gid", ())) == len(again["particles"].get("gid", ())) == case.particles
     return first, whole, again
 
 
