@@ -4,7 +4,8 @@
 β = 1/ρ = 2 + sin(2πx) cos(2πy), p = sin(πx) sin(πy).  Solved by the production assembly
 (face density ρ_f = ½(ρ_P + ρ_N)) with CG and each preconditioner the solver offers by name
 (geometric multigrid, the default, and BoomerAMG); the max-norm error must fall at second
-order, and both must give the same solution to the solver tolerance.
+order (measured max errors 9.03e-3, 2.34e-3, 5.95e-4 on 16², 32², 64²; order 1.96), and both
+must give the same solution to the solver tolerance.
 """
 import numpy as np
 import pytest
@@ -39,8 +40,8 @@ def test_manufactured_poisson_second_order(pc_type):
     errs = [_solve(n, pc_type)[0] for n in ns]
     slope = -np.polyfit(np.log(ns), np.log(errs), 1)[0]
     print(pc_type, "max errors", errs, "order", slope)
-    assert errs[-1] < 2e-3
-    assert slope > 1.9
+    assert errs[-1] < 6.2e-4, f"64^2 max error {errs[-1]:.3e} (measured 5.95e-4)"
+    assert 1.93 < slope < 2.02, f"fitted order {slope:.3f} (measured 1.96)"
 
 
 def test_multigrid_levels_and_agreement():

@@ -255,6 +255,11 @@ class PressureSolver:
         P.assemble()
         return P
 
+    def rebuild_next(self):
+        """Build the preconditioner afresh at the next assembly whatever the lag (after a
+        restart: the one in hand was built from another matrix)."""
+        self.refresh()
+
     def set_rhs(self, p_old, kinv, rho, u, v, dt, source=None):
         """Right-hand side of (6); ``source``: the divergence to leave per cell (or None)."""
         g = self.grid

@@ -1,0 +1,92 @@
+"""The case scripts every test of tests/cases runs: one entry per scene variant.
+
+Each entry says how to run the case briefly through its command line and what agreement
+to expect.  ``tests/cases/test_ranks.py`` runs every entry on 1 and 2 ranks and compares the
+last output record; ``tests/cases/test_restart.py`` checkpoints every entry mid-run,
+restarts it and compares the end with the uninterrupted run.
+
+To add a scene (the DEM cases ``cantilever``, ``granular_collapse``, ``block_impact`` and the
+coupled ``elastic_plate``, once they run on the driver with the shared options ``--output``,
+``--max-steps``, ``--checkpoint-interval``, ``--restart``), append a :class:`Case` to
+:data:`CASES` (or to :data:`SLOW_CASES` if it takes more than a few seconds), with the
+tolerances measured for it.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Dict, Tuple
+
+#: the pressure solver's tolerance for the rank comparisons (PETSc option)
+TIGHT = ("-pressure_ksp_rtol", "1e-12", "-pressure_ksp_atol", "1e-30")
+STILL = {"u": 1.0, "v": 1.0}
+
+
+@dataclass(frozen=True)
+class Case:
+    """A brief run of ``cases/SCRIPT.py``.
+
+    ``args``: its options for a short run (coarse ``--cells``, ``--max-steps``; the output
+    interval so that the run writes a few records).  ``stem``: the files' name (default the
+    script's).  ``ranks_rtol``: bound on the relative max difference of each field of the last
+    record between 1 and 2 ranks (with :data:`TIGHT`; 0 means bitwise); particles are always
+    compared bitwise; ``ranks_rtol_fields``: a field's own bound where it differs (the closed
+    tank's p, whose level only the compressibility pins).  ``checkpoint_interval``: simulated
+    time between checkpoints for the restart test (a checkpoint must fall mid-run);
+    ``restart_rtol``: bound on the relative difference of a restart on 1 rank from a
+    checkpoint written on 2 (0: bitwise).
+    ``scales``: a floor for the denominator of the relative difference of a field whose
+    values are round-off (the still tank's velocities: 1 m/s, where √(g h) is 2.4 m/s).
+    ``uses_pressure``: whether the run solves the pressure (then :data:`TIGHT` is passed).
+    ``particles``: how many particles the last record holds (so a bitwise comparison of
+    them is not one of two empty sets).
+    The measured differences are in the docstrings of test_ranks.py and test_restart.py.
+    """
+    id: str
+    script: str
+    args: Tuple[str, ...]
+    checkpoint_interval: float
+    ranks_rtol: float = 0.0
+    ranks_rtol_fields: Dict[str, float] = field(default_factory=dict)
+    restart_rtol: float = 0.0
+    stem: str = ""
+    uses_pressure: bool = True
+    scales: Dict[str, float] = field(default_factory=dict)
+    particles: int = 0
+
+    @property
+    def name(self):
+        return self.stem or self.script
+
+    def ranks_bound(self, name):
+        return self.ranks_rtol_fields.get(name, self.ranks_rtol)
+
+
+CASES = [
+    Case("dam_break-thinc", "dam_break", ("--cells", "40", "--max-steps", "40", "--output-interval", "0.05"),
+         checkpoint_interval=0.05, ranks_rtol=5e-11, restart_rtol=5e-11),
+    Case("dam_break-levelset", "dam_break",
+         ("--cells", "40", "--max-steps", "40", "--output-interval", "0.05", "--interface", "levelset"),
+         checkpoint_interval=0.05, ranks_rtol=5e-11, restart_rtol=5e-11),
+    Case("hydrostatic_tank", "hydrostatic_tank", ("--cells", "12", "--max-steps", "40", "--output-interval", "0.1"),
+         checkpoint_interval=0.1, ranks_rtol=5e-11, ranks_rtol_fields={"p": 2e-9}, restart_rtol=5e-11, scales=STILL),
+    Case("hydrostatic_tank-open", "hydrostatic_tank",
+         ("--cells", "12", "--max-steps", "40", "--output-interval", "0.1", "--open-top"),
+         checkpoint_interval=0.1, ranks_rtol=5e-11, restart_rtol=5e-11, scales=STILL),
+    Case("tracer_swirl", "tracer_swirl", ("--cells", "32", "--max-steps", "40", "--output-interval", "0.1"),
+         checkpoint_interval=0.2, uses_pressure=False, particles=701),
+    # DEM cases (cantilever, granular_collapse, block_impact): add here once on the driver
+]
+
+#: cases too slow for the default suite (marked slow: run with -m slow)
+SLOW_CASES = [
+    # coupled: elastic_plate ("--cells", "60", "--max-steps", "20" takes 2.5 s on 1 rank and
+    # restarts bit for bit 1 -> 1 from step 18; the water reaches the plate only near
+    # t = 0.15 s, step ~40) once its rank and restart tolerances are measured
+]
+
+
+def params():
+    """The cases as pytest parameters (the slow ones marked)."""
+    import pytest
+    return [pytest.param(c, id=c.id) for c in CASES] + \
+        [pytest.param(c, id=c.id, marks=pytest.mark.slow) for c in SLOW_CASES]
