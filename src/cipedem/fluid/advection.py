@@ -30,15 +30,19 @@ class CIPField:
     """A field f with its CIP gradients fx = ∂f/∂x, fy = ∂f/∂y, all on f's nodes.
 
     ``bounded``: advect with :func:`cipedem.kernels.cip.advect_cip_bounded`, the new value
-    kept within the upwind cell's corner values (the fluid's velocities: an overshoot of the
-    cubic next to a jump between fast gas and slow liquid, repeated step after step, made
-    spray in a dam break run away after the wave hit the far wall; bounded, the dam break
-    runs to 1 s on 146² and its front against Martin & Moyce is 3.17 % at 80² instead of
-    3.35 %).  Smooth fields (the level set) keep the plain third-order scheme."""
+    kept within the upwind cell's corner values where the array ``bound`` is nonzero (all
+    nodes: the fluid's velocities).  Unbounded, an overshoot of the cubic between fast gas
+    and slow liquid, repeated step after step, made the spray of a dam break on 146² run away
+    at 0.57 s, after the wave hit the far wall; bounded only near density jumps (ratio > 2),
+    at 0.81 s; bounded everywhere it runs to 1 s, and its front against Martin & Moyce is
+    3.17 % at 80² instead of 3.35 %, at the price of second-order accuracy on smooth fields
+    (order 1.69, tests/fluid/test_advection.py).  Smooth fields (the level set) keep the
+    plain third-order scheme."""
 
     def __init__(self, grid, name, loc="c", kind="scalar", rules=None, bounded=False):
         self.grid = grid
         self.bounded = bool(bounded)
+        self.bound = np.ones(grid.shape_local) if bounded else None
         self.f = grid.field(name, loc=loc, kind=kind, rules=rules)
         rx, ry = {}, {}
         for s, r in self.f.rules.items():
@@ -83,8 +87,11 @@ def advect(cf: CIPField, u_at, v_at, dt):
     g = cf.grid
     j0, j1, i0, i1 = cf.box
     fo, fxo, fyo = cf._tmp
-    kernel = cip.advect_cip_bounded if cf.bounded else cip.advect_cip
-    kernel(cf.f.a, cf.fx.a, cf.fy.a, u_at, v_at, dt, g.dx, g.dy, j0, j1, i0, i1, fo, fxo, fyo)
+    if cf.bounded:
+        cip.advect_cip_bounded(cf.f.a, cf.fx.a, cf.fy.a, u_at, v_at, dt, g.dx, g.dy, j0, j1, i0, i1, fo, fxo, fyo,
+                               cf.bound)
+    else:
+        cip.advect_cip(cf.f.a, cf.fx.a, cf.fy.a, u_at, v_at, dt, g.dx, g.dy, j0, j1, i0, i1, fo, fxo, fyo)
     sl = (slice(j0, j1), slice(i0, i1))
     cf.f.a[sl] = fo[sl]
     cf.fx.a[sl] = fxo[sl]

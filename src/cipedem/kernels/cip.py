@@ -85,11 +85,11 @@ def advect_cip(f, fx, fy, u, v, dt, dx, dy, j0, j1, i0, i1, fo, fxo, fyo):
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
-def advect_cip_bounded(f, fx, fy, u, v, dt, dx, dy, j0, j1, i0, i1, fo, fxo, fyo):
+def advect_cip_bounded(f, fx, fy, u, v, dt, dx, dy, j0, j1, i0, i1, fo, fxo, fyo, mask):
     """:func:`advect_cip` with the new value kept within the values at the four corners of
-    the upwind cell (the cubic of CIP can overshoot them next to a jump; repeated, an
-    overshoot of a fast gas velocity next to slow liquid feeds itself).  Where the bound acts
-    the gradient is the upwind cell's mean slope instead of the cubic's."""
+    the upwind cell where ``mask`` is nonzero (the cubic of CIP can overshoot them next to a
+    jump; repeated, an overshoot of a fast gas velocity next to slow liquid feeds itself).
+    Where the bound acts the gradient is the upwind cell's mean slope instead of the cubic's."""
     for j in range(j0, j1):
         for i in range(i0, i1):
             # departure point to second order in time: the velocity at the midpoint of the
@@ -137,7 +137,7 @@ def advect_cip_bounded(f, fx, fy, u, v, dt, dx, dy, j0, j1, i0, i1, fo, fxo, fyo
             ay = (3.0 * c03 * Y + 2.0 * c12 * X + 2.0 * c02) * Y + (c21 * X + c11) * X + gy
             lo = min(min(f0, fi), min(fj, fij))
             hi = max(max(f0, fi), max(fj, fij))
-            if fv < lo or fv > hi:
+            if mask[j, i] != 0.0 and (fv < lo or fv > hi):
                 fv = lo if fv < lo else hi
                 ax = (fi - f0) / D
                 ay = (fj - f0) / E
