@@ -15,7 +15,7 @@ stiffness), restitution 0.5, friction 0.5.
 
 Measured and printed at the end: the broken bonds, the number of pieces of the body (connected
 components of the intact bonds, pieces of at least 3 particles), how many pieces end afloat
-(top above the level less one grain) and how many on the bottom, the grains' highest point
+(their top particle's edge above the water level) and how many on the floor, the grains' highest point
 above the initial surface (splash), and the grains on the bottom; every scene also prints the
 liquid volume drift, the peak strain, the sub-steps per fluid step and the stages.
 
@@ -32,7 +32,7 @@ from cipedem.geometry import Below
 from cipedem.parallel import boundary
 from cipedem.parallel.grid import Grid
 from cipedem.parallel.particles import ParticleLayer
-from cipedem.sensors import BodyMotion, BondCount, SceneMonitor, fragments
+from cipedem.sensors import BodyMotion, BondCount, SceneMonitor, SurfaceHeight, fragments
 
 # ---------------------------------------------------------------- parameters
 W, H, DEPTH = 0.04, 0.03, 0.015
@@ -61,14 +61,16 @@ coupling = Coupling(fluid, edem, bodies=[body, grains])
 
 # ---------------------------------------------------------------- output and run
 sensors = [SceneMonitor(fluid, edem), BodyMotion(edem, body=0, name="body"), BodyMotion(edem, body=1, name="grains"),
-           BondCount(edem)]
+           BondCount(edem), SurfaceHeight(fluid, [0.1 * W, 0.9 * W], name="level")]
 sim = case.simulation(grid, args, fluid=fluid, solid=edem, coupling=coupling, sensors=sensors)
 case.run(sim, args)
 pieces = fragments(edem, min_size=3)
 body_pieces = pieces["body"] == 0
-y_piece = pieces["x"][:, 1]
-afloat = int(np.sum(body_pieces & (y_piece > DEPTH - 2 * D_GRAIN)))
-on_bottom = int(np.sum(body_pieces & (y_piece < 2 * WALL)))
+lev = sim.sensor_table("level")
+level = 0.5 * (lev["eta_0"][-1] + lev["eta_1"][-1])
+r = 0.25 * grid.dx                                   # the body's disk radius (d = dx/2)
+afloat = int(np.sum(body_pieces & (pieces["top"] + r > level)))          # breaks the surface
+on_bottom = int(np.sum(body_pieces & (pieces["bottom"] - r < 0.5 * WALL)))  # rests on the floor
 g = sim.sensor_table("grains")
 wet = np.nonzero(g["y_bottom"] < DEPTH)[0]          # the grains reach the water
 splash = float(g["y_top"][wet[0]:].max() - DEPTH) if wet.size else float("nan")

@@ -323,10 +323,11 @@ def body_box(edem, body=None):
 def fragments(edem, min_size=1):
     """The pieces of the bonded bodies: connected components of the intact pore springs.
 
-    Returns ``{"gid", "label", "size", "x", "body"}`` on every rank: each particle's global id
-    and the label of its piece (the smallest gid in it), each piece's particle count, its
-    centroid and its body index (pieces smaller than ``min_size`` particles are not listed in
-    size/x/body; loose particles are pieces of one)."""
+    Returns ``{"gid", "label", "size", "x", "top", "bottom", "body"}`` on every rank: each
+    particle's global id and the label of its piece (the smallest gid in it), each piece's
+    particle count, its centroid, its highest and lowest particle centre (y) and its body
+    index (pieces smaller than ``min_size`` particles are not listed in size/x/top/bottom/body;
+    loose particles are pieces of one)."""
     ps, P = edem.ps, edem.ps.pairs
     n = ps.n
     row = np.repeat(np.arange(n), np.diff(P.ptr[: n + 1]))
@@ -344,10 +345,14 @@ def fragments(edem, min_size=1):
     keep = size >= min_size
     cx = np.bincount(inverse, weights=g["x"][:, 0]) / size
     cy = np.bincount(inverse, weights=g["x"][:, 1]) / size
+    top = np.full(len(labels), -np.inf)
+    bottom = np.full(len(labels), np.inf)
+    np.maximum.at(top, inverse, g["x"][:, 1])
+    np.minimum.at(bottom, inverse, g["x"][:, 1])
     body = np.zeros(len(labels), np.int64)
     body[inverse] = g["body"]
     return {"gid": order, "label": order[label], "size": size[keep],
-            "x": np.column_stack((cx, cy))[keep], "body": body[keep]}
+            "x": np.column_stack((cx, cy))[keep], "top": top[keep], "bottom": bottom[keep], "body": body[keep]}
 
 
 def dominant_frequency(t, y):

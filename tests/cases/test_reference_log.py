@@ -42,7 +42,7 @@ LOGS = {
         script="dam_break", args=("--cells", "40", "--max-steps", "30", "--log-every", "1", *TIGHT),
         tolerances={"step": EXACT, "t": NINE_DIGITS, "dt": NINE_DIGITS, "cfl": NINE_DIGITS,
                     "V_liquid": NINE_DIGITS, "KE": NINE_DIGITS, "drift": (0.0, 1e-13), "max_div": (0.0, 5e-9),
-                    "ksp_its": (0.0, 6.0), "ksp_res": "factor 10"}),
+                    "ksp_its": (0.0, 6.0), "ksp_res": "factor 10", "visc_substeps": EXACT}),
     # "granular_collapse_....log": dict(script="granular_collapse", args=(...), tolerances={...}),
 }
 

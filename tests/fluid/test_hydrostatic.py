@@ -3,23 +3,25 @@
 
 Exact solution: u = 0 and p_bottom - p_top = ρ_w g (h - y_b) + ρ_a g (y_t - h) between the
 bottom and top probes.  C-CUP balances gravity and the pressure gradient on the same faces,
-so every error is the pressure solver's: with the default rtol 1e-8 (closed / open top)
-measured rel_err -6.09e-9 / -6.11e-9, max spurious speed over the run 2.271e-5 / 2.272e-5 m/s
-(it grows linearly in time: each step's unconverged residual accelerates the water a
-little), surface error 6.5e-11 / 7.0e-11 m, volume drift -1.7e-11 / -6.0e-12; with
-``-pressure_ksp_rtol 1e-12`` the speed falls to 4.14e-9 m/s and rel_err to 3.0e-13, so the
-spurious current is proportional to the tolerance (it was 1e-3 in the old test's bound:
-a 50-fold regression would have passed).  On 2 ranks (closed top) the parallel AMG leaves a
-different residual of the same size: rel_err +6.38e-9, u_max_run 4.268e-5 m/s.
+so every error is the pressure solver's.  With the default solver (CG + geometric multigrid,
+rtol 1e-8; closed / open top) measured rel_err -2.35e-11 / -1.47e-11, max spurious speed over
+the run 2.816e-7 / 3.893e-7 m/s, surface error 3.8e-12 / 6.8e-12 m, volume drift 4.8e-12 /
+-1.1e-11.  (With BoomerAMG, the default before, the same rtol left 2.27e-5 m/s and rel_err
+6.1e-9: the multigrid V-cycle removes the smooth residual that accelerates the still water,
+where AMG's left it; both stop at the same relative preconditioned residual.)  With
+``-pressure_ksp_rtol 1e-12`` the speed falls to 6.1e-12 m/s and rel_err to 1.6e-14, so the
+spurious current follows the tolerance (it was 1e-3 in the old test's bound: a 50-fold
+regression would have passed).  On 2 ranks (closed top): rel_err +2.23e-11, u_max_run
+1.451e-7 m/s.
 """
 import pytest
 
 from tests.cases.helpers import results, run_case
 
-#: measured (1 rank, default tolerance): |rel_err|, u_max_run (m/s), surface_error (m), |drift|
-MEASURED = {"closed": (6.089e-9, 2.2713e-5, 6.46e-11, 1.73e-11),
-            "open": (6.114e-9, 2.2720e-5, 7.02e-11, 5.98e-12),
-            "closed, 2 ranks": (6.383e-9, 4.2676e-5, 7.21e-11, 9.88e-12)}
+#: measured (default solver and tolerance): |rel_err|, u_max_run (m/s), surface_error (m), |drift|
+MEASURED = {"closed": (2.352e-11, 2.8163e-7, 3.80e-12, 4.78e-12),
+            "open": (1.475e-11, 3.8929e-7, 6.78e-12, 1.06e-11),
+            "closed, 2 ranks": (2.227e-11, 1.4511e-7, 5.62e-13, 1.47e-12)}
 
 
 def _check(r, top):
@@ -48,10 +50,10 @@ def test_hydrostatic_tank_two_ranks(tmp_path):
 
 
 def test_spurious_current_follows_the_solver_tolerance(tmp_path):
-    """rtol 1e-12: measured u_max_run 4.14e-9 m/s, rel_err 3.0e-13 (5500 and 20000 times smaller
-    than at the default 1e-8)."""
+    """rtol 1e-12: measured u_max_run 6.07e-12 m/s, rel_err -1.59e-14 (46000 and 1500 times
+    smaller than at the default 1e-8: rel_err is then at round-off)."""
     run_case(1, "hydrostatic_tank", tmp_path, "-pressure_ksp_rtol", "1e-12", "-pressure_ksp_atol", "1e-20")
     r = results(tmp_path, "hydrostatic_tank")
     print(f"rtol 1e-12: u_max_run {r['u_max_run']:.3e} m/s, rel_err {r['rel_err']:.3e}")
-    assert r["u_max_run"] < 4.5e-9, f"u_max_run {r['u_max_run']:.3e} m/s (measured 4.14e-9)"
-    assert abs(r["rel_err"]) < 5e-13, f"rel_err {r['rel_err']:.3e} (measured 3.0e-13)"
+    assert r["u_max_run"] < 7e-12, f"u_max_run {r['u_max_run']:.3e} m/s (measured 6.07e-12)"
+    assert abs(r["rel_err"]) < 2.5e-14, f"rel_err {r['rel_err']:.3e} (measured -1.59e-14)"

@@ -87,7 +87,7 @@ def test_pressure_options_prefix():
         opts.delValue("pressure_ksp_type")
         opts.delValue("pressure_pc_type")
     _, fs = _collapse()
-    assert fs.pressure_solver.ksp.getType() == "cg" and fs.pressure_solver.ksp.getPC().getType() == "hypre"
+    assert fs.pressure_solver.ksp.getType() == "cg" and fs.pressure_solver.ksp.getPC().getType() == "mg"   # the default: geometric multigrid
 
 
 @pytest.mark.parametrize("case, argv, named", [

@@ -22,8 +22,12 @@ def _decay(n, mu_gas=None):
     g = Grid(n=(n, n), extent=((0, 1), (0, 1)), sides={s: bc.Periodic() for s in bc.SIDES})
     liquid = Phase(RHO, NU * RHO, 1500.0, "liquid")
     gas = Phase(RHO, mu_gas if mu_gas is not None else NU * RHO, 1500.0, "gas")
-    # Δt set by the explicit viscous limit 0.2 Δx²/ν: time and space errors both O(Δx²)
-    fs = FluidSolver(g, liquid=liquid, gas=gas, gravity=(0.0, 0.0), time_step=TimeStep(cfl=0.25, dt_max=1.0))
+    # Δt set by the explicit viscous limit 0.2 Δx²/ν (no viscous sub-steps, so it is the fluid
+    # step's limit): time and space errors both O(Δx²).  With the default 16 sub-steps the
+    # CFL limit (∝ Δx) sets Δt and the errors 7.6e-3, 7.2e-4, 7.3e-5 show an "order" of 3.3
+    # that is a cancellation of time and space errors, not a convergence order.
+    fs = FluidSolver(g, liquid=liquid, gas=gas, gravity=(0.0, 0.0),
+                     time_step=TimeStep(cfl=0.25, dt_max=1.0, viscous_substeps=1))
     X, Y = g.cell_centres()
     k = 2 * np.pi
     # liquid everywhere, or liquid in the middle half |y - ½| < ¼ only (the "gas" has the same ρ)

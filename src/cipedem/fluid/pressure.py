@@ -93,28 +93,10 @@ class PressureSolver:
         self.A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, True)
         self.b = grid.create_global_vec()
         self.x = grid.create_global_vec()
-        self.ksp = PETSc.KSP().create(comm=grid.petsc_comm)
-        self.ksp.setOptionsPrefix(prefix)
-        self.ksp.setType("cg")
-        self.ksp.setTolerances(rtol=rtol, atol=atol, max_it=max_it)
-        self.ksp.setInitialGuessNonzero(True)
-        self.ksp.setOperators(self.A)
+        self.prefix, self.settings = prefix, settings
+        self.levels, self._prolongations = [], None
+        self._build_ksp()
         opts = PETSc.Options()
-        if opts.getString(prefix + "ksp_type", "cg") == "cg":
-            # rtol on the true residual |b - A x| / |b|, the same whatever the preconditioner
-            # (CG's default, the preconditioned norm, left BoomerAMG's solutions with a true
-            # residual 100x above the stated tolerance in the still tank: the notes)
-            self._default(opts, prefix + "ksp_norm_type", "unpreconditioned")
-        pc = self.ksp.getPC()
-        pc_type = opts.getString(prefix + "pc_type", settings.pc_type)
-        self.levels = []
-        if pc_type == "mg":
-            self._geometric_multigrid(pc, prefix, opts, settings.mg_levels)
-        else:
-            pc.setType(pc_type)
-            if pc_type == "hypre":
-                self._boomeramg_defaults(prefix, opts)
-        self.ksp.setFromOptions()
         # Rebuild the preconditioner every ``pc_lag`` assemblies at most, and at once when the
         # last solve took more than ``rebuild_its`` iterations (0: lag only).  A stale
         # hierarchy stays an SPD preconditioner for CG, it only costs iterations.
@@ -130,6 +112,35 @@ class PressureSolver:
         self.total_iterations = 0
         self.residual = 0.0
         self.nsolves = 0
+
+    def _build_ksp(self):
+        """A new KSP and preconditioner on the matrix (start-up, and at every checkpoint and
+        restart: the V-cycle's set-up is not a function of the matrix alone in PETSc 3.18 (a
+        Galerkin hierarchy rebuilt in place after other set-ups differs in the last bits from
+        a first set-up on the same matrix), so both the checkpointed run and the restarted
+        one go on with a hierarchy built once, from the same matrix)."""
+        prefix, rtol, atol, max_it = self.prefix, self.settings.rtol, self.settings.atol, self.settings.max_it
+        self.ksp = PETSc.KSP().create(comm=self.grid.petsc_comm)
+        self.ksp.setOptionsPrefix(prefix)
+        self.ksp.setType("cg")
+        self.ksp.setTolerances(rtol=rtol, atol=atol, max_it=max_it)
+        self.ksp.setInitialGuessNonzero(True)
+        self.ksp.setOperators(self.A)
+        opts = PETSc.Options()
+        if opts.getString(prefix + "ksp_type", "cg") == "cg":
+            # rtol on the true residual |b - A x| / |b|, the same whatever the preconditioner
+            # (CG's default, the preconditioned norm, left BoomerAMG's solutions with a true
+            # residual 100x above the stated tolerance in the still tank: the notes)
+            self._default(opts, prefix + "ksp_norm_type", "unpreconditioned")
+        pc = self.ksp.getPC()
+        pc_type = opts.getString(prefix + "pc_type", self.settings.pc_type)
+        if pc_type == "mg":
+            self._geometric_multigrid(pc, prefix, opts, self.settings.mg_levels)
+        else:
+            pc.setType(pc_type)
+            if pc_type == "hypre":
+                self._boomeramg_defaults(prefix, opts)
+        self.ksp.setFromOptions()
 
     def assemble(self, rho, kinv, dt, wx=None, wy=None):
         """Matrix of (6) for density ρ* and compressibility 1/K (local arrays with ghosts).
@@ -156,8 +167,11 @@ class PressureSolver:
         self.nassembly += 1
 
     def refresh(self):
-        """Rebuild the preconditioner at the next assembly (called when a checkpoint is taken,
-        so a run restarted from it, which must build one, takes the same steps as this one)."""
+        """A new KSP whose preconditioner is built at the next assembly (called when a
+        checkpoint is taken, so a run restarted from it, which must build one, takes the same
+        steps as this one)."""
+        self.ksp.destroy()
+        self._build_ksp()
         self._since_setup = self.pc_lag
         self._p_last = None          # and the extrapolation starts afresh, as after a restart
 
@@ -182,6 +196,23 @@ class PressureSolver:
         Galerkin coarse operators RAP, so density jumps and Dirichlet sides carry down
         consistently).  Levels stop where a global size turns odd, a rank would own no
         coarse cell, or at ``mg_levels`` (``-pressure_mg_max_levels``)."""
+        if self._prolongations is None:        # the hierarchy's grids once; a new KSP reuses them
+            self.levels, self._prolongations = self._hierarchy(opts, prefix, mg_levels)
+        sizes, prolongations = self.levels, self._prolongations
+        pc.setType("mg")
+        pc.setMGLevels(len(sizes))
+        for k, P in enumerate(prolongations):          # PCMG numbers levels from the coarsest
+            pc.setMGInterpolation(len(sizes) - 1 - k, P)
+        self._default(opts, prefix + "pc_mg_galerkin", "both")
+        # One symmetric Gauss-Seidel sweep (rank-local SSOR) before and after the correction on
+        # every level: symmetric, as CG needs, and no eigenvalue estimate to redo at each
+        # set-up (Chebyshev/Jacobi took the same V-cycles for 30 % more time; the notes).
+        self._default(opts, prefix + "mg_levels_ksp_type", "richardson")
+        self._default(opts, prefix + "mg_levels_pc_type", "sor")
+        self._default(opts, prefix + "mg_levels_ksp_max_it", "1")
+
+    def _hierarchy(self, opts, prefix, mg_levels):
+        """The coarse grids' sizes (finest first) and the prolongations between them."""
         g = self.grid
         max_levels = int(opts.getInt(prefix + "mg_max_levels", mg_levels)) or 64
         px, py = g.proc_sizes
@@ -202,19 +233,7 @@ class PressureSolver:
             prolongations.append(self._prolongation(fine_own, fine_da, cda, (nxc, nyc)))
             (xs, ys), (xm, ym) = cda.getCorners()
             fine_da, fine_own = cda, ((xs, xs + xm), (ys, ys + ym))
-        self.levels = sizes
-        pc.setType("mg")
-        pc.setMGLevels(len(sizes))
-        for k, P in enumerate(prolongations):          # PCMG numbers levels from the coarsest
-            pc.setMGInterpolation(len(sizes) - 1 - k, P)
-        self._prolongations = prolongations
-        self._default(opts, prefix + "pc_mg_galerkin", "both")
-        # One symmetric Gauss-Seidel sweep (rank-local SSOR) before and after the correction on
-        # every level: symmetric, as CG needs, and no eigenvalue estimate to redo at each
-        # set-up (Chebyshev/Jacobi took the same V-cycles for 30 % more time; the notes).
-        self._default(opts, prefix + "mg_levels_ksp_type", "richardson")
-        self._default(opts, prefix + "mg_levels_pc_type", "sor")
-        self._default(opts, prefix + "mg_levels_ksp_max_it", "1")
+        return sizes, prolongations
 
     def _prolongation(self, fine_own, fine_da, coarse_da, coarse_n):
         """The prolongation from ``coarse_da`` to the fine level (a PETSc AIJ matrix).

@@ -375,7 +375,9 @@ class FluidSolver(BaseStage):
         ifields, iscalars = self.interface.state()
         fields.update(ifields)
         scalars = {"V0": self.V0, "V_in": self.V_in, "dt_prev": -1.0 if self.dt_prev is None else self.dt_prev,
-                   "pressure_assemblies": self.pressure_solver.nassembly}
+                   "pressure_assemblies": self.pressure_solver.nassembly,
+                   # the solve count decides whether the initial guess is extrapolated
+                   "pressure_solves": self.pressure_solver.nsolves}
         scalars.update({f"interface_{k}": v for k, v in iscalars.items()})
         # the last step's diagnostics: what a case reports and the log prints after a
         # restart with no step left to run
@@ -402,6 +404,7 @@ class FluidSolver(BaseStage):
         # the AMG hierarchy's rebuild schedule (pc_lag) goes on; the one in hand is the start-up
         # solve's, so the next assembly builds it afresh
         self.pressure_solver.nassembly = int(scalars.get("pressure_assemblies", 0))
+        self.pressure_solver.nsolves = int(scalars.get("pressure_solves", 0))
         self.pressure_solver.rebuild_next()
         if isinstance(self.solid_phase, FixedObstacle):
             self.solid_phase.refresh()
