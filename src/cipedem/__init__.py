@@ -2,7 +2,8 @@
 
 Importing the package initialises PETSc with the command line, so any PETSc option
 (``-pressure_ksp_type gmres``, ``-log_view``...) given to a case script reaches the options
-database before a solver is built.  Debian's petsc4py lives under its PETSc directory
+database before a solver is built, and installs the hook that turns an exception on any
+rank into an abort of every rank (:mod:`cipedem.parallel.abort`).  Debian's petsc4py lives under its PETSc directory
 (``PETSC_DIR``, DESIGN.md §7); without the variable (the ``cipedem`` command in a shell that
 did not source run/env.sh) its default place is used.
 """
@@ -17,5 +18,10 @@ if _os.path.isdir(_site) and _site not in _sys.path:
 import petsc4py as _petsc4py  # noqa: E402
 
 _petsc4py.init(_sys.argv)
+
+# an exception on one rank ends every rank (no hang in a collective the others wait in)
+from .parallel import abort as _abort  # noqa: E402
+
+_abort.install()
 
 __version__ = "0.1.0"

@@ -39,7 +39,7 @@ def options(doc: str, argv=None, extra=None, use=SHARED, **defaults) -> argparse
     for u in use:
         if u not in SHARED:
             raise ValueError(f"use: unknown shared option {u!r}; known: {SHARED}")
-    p = argparse.ArgumentParser(description=(doc or "").strip().splitlines()[0] if doc else None,
+    p = _Parser(description=(doc or "").strip().splitlines()[0] if doc else None,
                                 epilog="Unknown options starting with a single '-' go to PETSc.")
     name = defaults.get("name", "case")
     if "cells" in use:
@@ -94,8 +94,44 @@ def options(doc: str, argv=None, extra=None, use=SHARED, **defaults) -> argparse
             p.error(f"{flag} {value}: must be >= 0")
     if "output" in use and args.output == "":
         p.error("--output '': give a directory")
+    if "output" in use and args.output:
+        problem = _unwritable(args.output)
+        if problem:
+            p.error(f"--output {args.output}: {problem}")
     args.name = name
     return args
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors (bad input, refused before any work) are printed by
+    rank 0 only; every rank exits with status 2."""
+
+    def error(self, message):
+        from .parallel.abort import world_rank
+        if world_rank() == 0:
+            self.print_usage(sys.stderr)
+            sys.stderr.write(f"{self.prog}: error: {message}\n")
+        sys.exit(2)
+
+
+def _unwritable(path):
+    """Why the output folder ``path`` cannot be written (None if it can), found without
+    creating it: its nearest existing ancestor must be a folder in which a folder can be made
+    (tried with a temporary one, removed at once: /proc and read-only mounts refuse it)."""
+    import tempfile
+    target = os.path.abspath(path)
+    if os.path.exists(target) and not os.path.isdir(target):
+        return "exists and is not a folder"
+    parent = target
+    while not os.path.exists(parent):
+        parent = os.path.dirname(parent)
+    if not os.path.isdir(parent):
+        return f"{parent} is a file, not a folder"
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".cipedem-probe-", dir=parent))
+    except OSError as e:
+        return f"cannot create a folder in {parent} ({e.strerror})"
+    return None
 
 
 def simulation(grid, args, name=None, **kw):

@@ -66,6 +66,21 @@ def field_differences(rec_a, rec_b, scales=None):
     return {k: relative_difference(rec_a["fields"][k], rec_b["fields"][k], scales.get(k, 0.0)) for k in rec_a["fields"]}
 
 
+def particle_differences(rec_a, rec_b):
+    """``{field: relative max difference}`` of two records' real-valued particle fields (the
+    integer ones, ids and bond counts, must be equal: listed with difference inf if not)."""
+    pa, pb = rec_a["particles"], rec_b["particles"]
+    assert sorted(pa) == sorted(pb), (sorted(pa), sorted(pb))
+    out = {}
+    for k in pa:
+        a, b = np.asarray(pa[k]), np.asarray(pb[k])
+        if a.dtype.kind in "iub":
+            out[k] = 0.0 if a.shape == b.shape and np.array_equal(a, b) else float("inf")
+        else:
+            out[k] = relative_difference(a, b) if a.size else 0.0
+    return out
+
+
 def bitwise_equal(a, b):
     a, b = np.ascontiguousarray(a), np.ascontiguousarray(b)
     return a.shape == b.shape and a.dtype == b.dtype and np.array_equal(a.view(np.uint8), b.view(np.uint8))

@@ -38,7 +38,9 @@ class Case:
     values are round-off (the still tank's velocities: 1 m/s, where √(g h) is 2.4 m/s).
     ``uses_pressure``: whether the run solves the pressure (then :data:`TIGHT` is passed).
     ``particles``: how many particles the last record holds (so a bitwise comparison of
-    them is not one of two empty sets).
+    them is not one of two empty sets).  ``particles_rtol``: bound on the relative max
+    difference of the particles' real-valued fields between rank counts (0: bitwise; a
+    coupled case's particles feel the fluid, whose pressure solve differs by round-off).
     The measured differences are in the docstrings of test_ranks.py and test_restart.py.
     """
     id: str
@@ -52,6 +54,7 @@ class Case:
     uses_pressure: bool = True
     scales: Dict[str, float] = field(default_factory=dict)
     particles: int = 0
+    particles_rtol: float = 0.0
 
     @property
     def name(self):

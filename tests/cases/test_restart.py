@@ -30,8 +30,8 @@ import h5py
 import numpy as np
 import pytest
 
-from tests.cases.helpers import (bitwise_differences, field_differences, last_record, results, run_case,
-                                 sensors)
+from tests.cases.helpers import (bitwise_differences, field_differences, last_record, particle_differences,
+                                 results, run_case, sensors)
 from tests.cases.registry import params
 
 def _checkpoint(out, case):
@@ -87,5 +87,11 @@ def test_restart_on_another_rank_count(case, case_runs, tmp_path):
     assert dt <= case.restart_rtol
     for k, v in diffs.items():
         assert v <= case.restart_rtol, f"{case.id}: field {k} differs by {v:.3e} > {case.restart_rtol:.1e}"
-    bad = [k for k in bitwise_differences(whole, again) if k.startswith("particles/") or case.restart_rtol == 0.0]
+    if case.particles_rtol:
+        pd = particle_differences(whole, again)
+        print(f"{case.id}: 2 -> 1 ranks: particles " + ", ".join(f"{k} {v:.2e}" for k, v in sorted(pd.items())))
+        over = {k: v for k, v in pd.items() if v > case.particles_rtol}
+        assert not over, f"{case.id}: particle fields differ by more than {case.particles_rtol:.0e}: {over}"
+    bad = [k for k in bitwise_differences(whole, again)
+           if (k.startswith("particles/") and not case.particles_rtol) or case.restart_rtol == 0.0]
     assert not bad, f"{case.id}: differ bitwise: {bad}"
