@@ -105,7 +105,10 @@ class Coupling(BaseStage):
         self.faces = faces
         self.solid_u = g.field("solid_u", loc="x", kind="scalar")
         self.solid_v = g.field("solid_v", loc="y", kind="scalar")
-        self.source = np.zeros(shp)
+        # the solid's divergence (6): the next step's THINC sweeps use it before it is
+        # recomputed, so it is state (a grid field, for the checkpoint)
+        self._source_field = g.field("solid_divergence_source", loc="c", kind="scalar")
+        self.source = self._source_field.a
         self.chi = (np.zeros(shp), np.zeros(shp))
         self._bonded = bool(g.max(int(np.any(edem.ps["bonded"][: edem.ps.n]))))
         self._closed_faces()
@@ -389,6 +392,20 @@ class Coupling(BaseStage):
         raise NotImplementedError("exchange='drag' is not built yet")
 
     # ------------------------------------------------------------ stage protocol
+    def state(self):
+        """The lagged divergence source; everything else derives from the particles and the
+        fluid's fields (rebuilt by :meth:`restore`)."""
+        return State(fields={"solid_divergence_source": self._source_field})
+
+    def restore(self, scalars):
+        """After the fluid and the EDEM were restored: the deposit of the checkpoint's
+        particles (φ_s as checkpointed, the per-cell solid density and the face masses), the
+        mixture on it, and the checkpoint's divergence source back (the deposit resets it)."""
+        source = self.source.copy()
+        self.redefine(self.fluid, 0.0)
+        self.source[...] = source
+        self.fluid.update_mixture()
+
     def dt_limit(self):
         """A particle moves at most ``particle_cfl`` cells per fluid step (eq. 40's CFL)."""
         ps = self.edem.ps

@@ -77,14 +77,23 @@ CASES = [
          checkpoint_interval=0.1, ranks_rtol=5e-11, restart_rtol=5e-11, scales=STILL),
     Case("tracer_swirl", "tracer_swirl", ("--cells", "32", "--max-steps", "40", "--output-interval", "0.1"),
          checkpoint_interval=0.2, uses_pressure=False, particles=701),
-    # DEM cases (cantilever, granular_collapse, block_impact): add here once on the driver
+    # DEM cases: each driver step (the output interval) holds the EDEM's ~500 sub-steps
+    Case("granular_collapse", "granular_collapse", ("--end-time", "0.04", "--output-interval", "0.01"),
+         checkpoint_interval=0.03, uses_pressure=False, particles=2048),
+    Case("block_impact", "block_impact", ("--end-time", "0.02", "--output-interval", "0.005"),
+         checkpoint_interval=0.015, uses_pressure=False, particles=3450),
+    # coupled: the U body falls onto the water (impact at t = 0.014 s, step ~6) and bends
+    Case("concave_body-a", "concave_body", ("--variant", "a", "--cells", "40", "--max-steps", "40",
+                                            "--output-interval", "0.02"),
+         checkpoint_interval=0.05, ranks_rtol=5e-11, restart_rtol=5e-11, stem="concave_body_a", particles=144,
+         particles_rtol=5e-11),
 ]
 
 #: cases too slow for the default suite (marked slow: run with -m slow)
 SLOW_CASES = [
-    # coupled: elastic_plate ("--cells", "60", "--max-steps", "20" takes 2.5 s on 1 rank and
-    # restarts bit for bit 1 -> 1 from step 18; the water reaches the plate only near
-    # t = 0.15 s, step ~40) once its rank and restart tolerances are measured
+    # coupled: the dam break onto the clamped plate, up to just after the water reaches it
+    Case("elastic_plate", "elastic_plate", ("--cells", "60", "--end-time", "0.18", "--output-interval", "0.03"),
+         checkpoint_interval=0.1, ranks_rtol=5e-11, restart_rtol=5e-11, particles_rtol=5e-11),
 ]
 
 
