@@ -1,0 +1,71 @@
+"""Paper §3.1, the concave (U-shaped) elastic body dropped onto still water (issue 10):
+``cases/concave_body.py`` at its default resolution (60 × 44 cells, Δx = 0.67 mm, 312 disks of
+d = Δx/2) to its default end time 1.5 s on 2 ranks, through its command line; the behaviours
+asserted from its results JSON.  About 70 s per variant on a quiet 2-core machine.
+
+Measured (2 ranks, 2026-12-17):
+
+    a (ρ_s = 750)   top clearance over the water, min over the run +0.084 mm (never
+                    submerged), peak bond strain 0.225 (at impact), final speed 2.0 mm/s,
+                    the hollow dry (liquid fraction 1.1e-4), drift -0.13 %, N_d 75 mean
+    b (ρ_s = 1250)  submerged (clearance -11.4 mm), liquid fraction in the hollow 0.99999,
+                    bottom particles' edge 7.6e-6 m from the floor (resting on it), peak
+                    strain 0.313, final speed 2.0 mm/s, drift -0.355 %, N_d 38 mean
+
+The 1-vs-2-rank comparison and the exact restart of the scene (variant a, 40 cells, 40
+steps) are in tests/cases (registry entry ``concave_body-a``).
+"""
+import math
+
+import pytest
+
+from tests.cases.helpers import results, run_case
+
+_runs = {}
+
+
+def scene(variant, tmp_path_factory):
+    if variant not in _runs:
+        out = tmp_path_factory.mktemp(f"s3_1{variant}")
+        run_case(2, "concave_body", out, "--variant", variant)
+        _runs[variant] = results(out, f"concave_body_{variant}")
+    return _runs[variant]
+
+
+def common(r):
+    """Every scene: finite results, the liquid volume within 0.5 %, the stages that ran."""
+    for k, v in r.items():
+        if isinstance(v, float):
+            assert math.isfinite(v), f"{k} = {v}"
+    assert abs(r["drift_max"]) < 0.005, f"drift {r['drift_max']:.3e}"
+    assert r["stages"] == "fluid + edem + coupling" and r["substeps_mean"] > 1
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+def test_s3_1a_floats_without_submerging(tmp_path_factory):
+    r = scene("a", tmp_path_factory)
+    print(f"s3_1a: top clearance min {r['top_clearance_min'] * 1e3:+.3f} mm, peak strain {r['peak_strain']:.3f}, "
+          f"final speed {r['speed_end'] * 1e3:.2f} mm/s, hollow liquid {r['concavity_liquid_end']:.2e}, "
+          f"drift {100 * r['drift_max']:+.3f} %, N_d {r['substeps_mean']:.1f}")
+    common(r)
+    assert not r["submerged"] and r["top_clearance_min"] > 0.0     # its top never under the water
+    assert r["peak_strain"] < 0.25                                 # measured 0.225 at impact
+    assert r["speed_end"] < 0.004                                  # at rest: measured 2.0 mm/s
+    assert r["concavity_liquid_end"] < 0.01                        # no water got into the hollow
+    assert r["bottom_above_floor"] > 0.01                          # afloat: 12.4 mm above the floor
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+def test_s3_1b_submerges_fills_and_reaches_the_bottom(tmp_path_factory):
+    r = scene("b", tmp_path_factory)
+    print(f"s3_1b: top clearance min {r['top_clearance_min'] * 1e3:+.3f} mm, hollow liquid "
+          f"{r['concavity_liquid_end']:.5f}, bottom above floor {r['bottom_above_floor'] * 1e3:+.4f} mm, "
+          f"peak strain {r['peak_strain']:.3f}, final speed {r['speed_end'] * 1e3:.2f} mm/s, "
+          f"drift {100 * r['drift_max']:+.3f} %, N_d {r['substeps_mean']:.1f}")
+    common(r)
+    assert r["submerged"] and r["top_clearance_min"] < -0.005       # well under: measured -11.4 mm
+    assert r["concavity_liquid_end"] > 0.99                        # the hollow filled: 0.99999
+    assert abs(r["bottom_above_floor"]) < 5e-5                     # on the floor: 7.6e-6 m
+    assert r["speed_end"] < 0.004                                  # at rest on the bottom
