@@ -15,9 +15,11 @@ stiffness), restitution 0.5, friction 0.5.
 
 Measured and printed at the end: the broken bonds, the number of pieces of the body (connected
 components of the intact bonds, pieces of at least 3 particles), how many pieces end afloat
-(their top particle's edge above the water level) and how many on the floor, the grains' highest point
-above the initial surface (splash), and the grains on the bottom; every scene also prints the
-liquid volume drift, the peak strain, the sub-steps per fluid step and the stages.
+(their top particle's edge above the water level), suspended, and on the floor, the grains'
+highest point above the initial surface (splash) and how many end on the floor; every scene
+also prints the liquid volume drift, the peak strain, the sub-steps per fluid step and the
+stages.  With the paper's ρ_s = 1000 = ρ_water the body's pieces are neutrally buoyant: what
+sinks is the grains (ρ_p = 1500), the pieces stay suspended where the impact left them.
 
 Run:   mpiexec -n 2 python cases/body_and_particles.py      (about a minute on 2 cores)
 """
@@ -64,17 +66,21 @@ sensors = [SceneMonitor(fluid, edem), BodyMotion(edem, body=0, name="body"), Bod
            BondCount(edem), SurfaceHeight(fluid, [0.1 * W, 0.9 * W], name="level")]
 sim = case.simulation(grid, args, fluid=fluid, solid=edem, coupling=coupling, sensors=sensors)
 case.run(sim, args)
-pieces = fragments(edem, min_size=3)
-body_pieces = pieces["body"] == 0
+pieces = fragments(edem, min_size=1)
+body_pieces = (pieces["body"] == 0) & (pieces["size"] >= 3)   # a piece: 3 disks or more
 lev = sim.sensor_table("level")
 level = 0.5 * (lev["eta_0"][-1] + lev["eta_1"][-1])
 r = 0.25 * grid.dx                                   # the body's disk radius (d = dx/2)
 afloat = int(np.sum(body_pieces & (pieces["top"] + r > level)))          # breaks the surface
 on_bottom = int(np.sum(body_pieces & (pieces["bottom"] - r < 0.5 * WALL)))  # rests on the floor
+loose = pieces["body"] == 1                          # each grain is a piece of one
+grains_on_floor = int(np.sum(loose & (pieces["bottom"] < D_GRAIN)))   # centre within a radius of resting
 g = sim.sensor_table("grains")
 wet = np.nonzero(g["y_bottom"] < DEPTH)[0]          # the grains reach the water
 splash = float(g["y_top"][wet[0]:].max() - DEPTH) if wet.size else float("nan")
 case.scene_report(sim, bonds_broken=int(sim.sensor_table("bonds")["broken"][-1]),
                   body_pieces=int(body_pieces.sum()), pieces_afloat=afloat, pieces_on_bottom=on_bottom,
+                  pieces_suspended=int(body_pieces.sum()) - afloat - on_bottom, grains=int(loose.sum()),
+                  grains_on_floor=grains_on_floor,
                   grains_splash_above_surface=splash, grains_lowest_end=float(g["y_bottom"][-1]))
 case.pictures(sim, args, (0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0, 1.5), title="body and particles")

@@ -4,13 +4,13 @@ Variants: ``--variant a`` ρ_s = 750 kg/m³ (the paper: small deformation at imp
 without submerging and interacts with the free surface); ``--variant b`` ρ_s = 1250 (it
 submerges, water flows into the concavity, it sinks to the bottom).  E = 10³ Pa (the paper's).
 
-Geometry (chosen; the paper's figures are not in its text): tank 0.10 m × 0.08 m, open top,
-water 0.04 m deep; U body 24 mm wide, 16 mm high, walls and base 6 mm thick, opening up, its
-bottom 2 mm above the water (impact at 0.2 m/s).  Why so small and stubby: with E = 10³ Pa a
-body's own weight strains it by about ρ g L / E, 7.4 L[m] at ρ_s = 750: 0.12 at L = 16 mm,
-0.5 at 7 cm.  A 4 cm U with 6 mm walls dropped from 1 cm (tried first) bent to a peak strain
-of 0.46 at impact, broke at β = 1.2 and sank below its walls' tops: not the paper's "small
-deformation" — so this is about the largest concave body E = 10³ Pa keeps in shape.  Bonded disks d = Δx/2 (about 4.6 per cell), ν = 0.25, β = 1.2, ζ = 0.5.
+Geometry (chosen; the paper's figures are not in its text): tank 40 mm × 30 mm, open top,
+water 15 mm deep; U body 8 mm wide, 5.5 mm high, walls and base 2 mm thick, opening up, its
+bottom 1 mm above the water (impact at 0.14 m/s).  Why so small: with E = 10³ Pa a body's own
+weight strains it by about ρ g L / E, 7.4 L[m] at ρ_s = 750: 0.04 at L = 5.5 mm, 0.5 at 7 cm.
+Larger bodies tried first (a 4 cm U with 6 mm walls dropped from 1 cm; a 24 mm U) bent to peak
+strains of 0.46 at impact, broke and sank below their walls' tops: not the paper's "small
+deformation".  Bonded disks d = Δx/2 (312 disks at 60 cells), ν = 0.25, β = 2, ζ = 0.2.
 
 Measured and printed at the end (also in out/concave_body_a/concave_body_a_results.json):
 the body's top clearance over the water level (min over the run; > 0: never submerged), the
