@@ -332,12 +332,10 @@ class Coupling(BaseStage):
         ``zero_net_source``, its removal: the mean weighted by φ_s over the cells that carry
         one is subtracted, so that Σ S ΔV = 0.  The deposited solid area Σ φ_s ΔV is the particles' fixed lattice area:
         the grid's solid neither grows nor shrinks, so a net source is the edge cells' error
-        (where a face carries no solid the kernel takes the fluid's u**), and it made fluid
-        volume: measured in scene 3.2, S_net of -1.4e-4 to +2e-4 m²/s (the liquid is 6e-4 m²).
-        Off by default: removing it did not remove the 3-4 mm mound of water that stands over
-        the pieces in that scene from 0.2 s on (column heights 13.9 / 17.8 mm at the sides /
-        centre at 1 s, 1 rank, with and without), nor change the drift (-0.437 % against
-        -0.46 % at 1 s), so the mound has another cause (notes/issue-10-scenes.md)."""
+        (where a face carries no solid the kernel takes the fluid's u**): measured in scene 3.2, S_net of -1.4e-4 to +2e-4 m²/s (the liquid is 6e-4 m²).
+        Off by default: it changed neither the drift (-0.437 % against -0.46 % at 1 s) nor
+        the surface (a mound 4 mm high over the pieces at 1 s, which the records show to be
+        the tank's sloshing: centre and sides alternate with a period of about 0.2 s)."""
         g, G = self.grid, self.grid.G
         inner = (slice(G, G + g.nyl), slice(G, G + g.nxl))
         S, phi = self.source[inner], fluid.phi_s.a[inner]

@@ -11,8 +11,8 @@ slow loss of coupled scenes, notes/issue-9-coupling.md), N_d 32 mean.
 
 The paper's "of what is scattered some floats and some sinks": the grains (ρ_p = 1500) sink to
 the floor; the body's pieces have the water's density (ρ_s = 1000, the paper's) and stay
-suspended; none breaks the surface.  A standing mound of water 3-4 mm high over the pieces
-(from 0.2 s on) is an open problem (notes/issue-10-scenes.md).
+suspended; none breaks the surface.  The water surface goes on sloshing after the impact
+(the tank's symmetric mode, period about 0.2 s, amplitude 2 mm, lightly damped at this size).
 """
 import math
 
