@@ -330,9 +330,11 @@ class Coupling(BaseStage):
     def _net_source(self, fluid):
         """The source's net volume rate S_net = Σ S ΔV (m²/s, a diagnostic) and, with
         ``zero_net_source``, its removal: the mean weighted by φ_s over the cells that carry
-        one is subtracted, so that Σ S ΔV = 0.  The deposited solid area Σ φ_s ΔV is the particles' fixed lattice area:
-        the grid's solid neither grows nor shrinks, so a net source is the edge cells' error
-        (where a face carries no solid the kernel takes the fluid's u**): measured in scene 3.2, S_net of -1.4e-4 to +2e-4 m²/s (the liquid is 6e-4 m²).
+        one is subtracted, so that Σ S ΔV = 0.  The deposited solid area Σ φ_s ΔV is the
+        particles' fixed lattice area: the grid's solid neither grows nor shrinks, so a net
+        source is the edge cells' error (where a face carries no solid the kernel takes the
+        fluid's u**): measured in scene 3.2, S_net of -1.4e-4 to +2e-4 m²/s (the liquid is
+        6e-4 m²).
         Off by default: it changed neither the drift (-0.437 % against -0.46 % at 1 s) nor
         the surface (a mound 4 mm high over the pieces at 1 s, which the records show to be
         the tank's sloshing: centre and sides alternate with a period of about 0.2 s)."""
