@@ -148,8 +148,9 @@ def simulation(grid, args, name=None, **kw):
 
 def run(sim, args):
     """Restart if asked, run, and on a stop by a limit exit with status ``EXIT_STOPPED``
-    (the driver has written the last record and printed why)."""
-    from .errors import SimulationStopped
+    (the driver has written the last record and printed why); on SIGTERM/SIGINT (the driver
+    wrote the last record and a checkpoint) with 128 + the signal's number, as a shell does."""
+    from .errors import SimulationInterrupted, SimulationStopped
     if args.restart:
         sim.restart(args.restart)
     try:
@@ -157,6 +158,9 @@ def run(sim, args):
     except SimulationStopped:
         sys.stdout.flush()
         sys.exit(EXIT_STOPPED)
+    except SimulationInterrupted as err:
+        sys.stdout.flush()
+        sys.exit(128 + err.signum)
     return sim
 
 

@@ -17,17 +17,44 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import signal
 import sys
 import time as _time
 from typing import Dict, Iterable, Optional, Sequence
 
-from .errors import SimulationStopped
+from .errors import SimulationInterrupted, SimulationStopped
 from .io import Writer, read_checkpoint, write_checkpoint
 from .stage import NO_FLUID, NO_SOLID, NO_SOLID_STAGE, Record, State
 
 
 def _close_to(a: float, b: float) -> bool:
     return math.isfinite(a) and math.isfinite(b) and abs(a - b) <= 1e-12 * max(1.0, abs(a), abs(b))
+
+
+class _Signals:
+    """While the loop runs, SIGTERM and SIGINT only set a flag; the loop reads it after each
+    step on every rank at once (a max over the ranks: a signal to one rank stops them all at
+    the same step), then writes the last record and a checkpoint and stops."""
+
+    def __init__(self):
+        self.received = 0
+        self._old = {}
+
+    def __enter__(self):
+        for sig in (signal.SIGTERM, signal.SIGINT):
+            try:
+                self._old[sig] = signal.signal(sig, self._handler)
+            except ValueError:       # not the main thread: signals stay as they were
+                pass
+        return self
+
+    def _handler(self, signum, frame):
+        self.received = signum
+
+    def __exit__(self, *exc):
+        for sig, handler in self._old.items():
+            signal.signal(sig, handler)
+        return False
 
 
 class Schedule:
@@ -197,7 +224,9 @@ class Simulation:
         self._open_output()
         t_loop, t_sim0, step0 = _time.perf_counter(), self.t, self.step_count
         last_print = 0.0
+        signals = _Signals()
         try:
+            signals.__enter__()
             if self.step_count == 0:
                 self._record()
             if self.step_count == 0 or not self._series_restored:
@@ -220,6 +249,9 @@ class Simulation:
                     self._ck.advance_past(self.t)
                 if self.log_every and self.step_count % self.log_every == 0:
                     self.say(self.diagnostics_line())
+                signum = int(self.grid.max(float(signals.received)))
+                if signum:
+                    self._interrupted(signum)
                 now = _time.perf_counter()
                 if self.progress and self.rank0 and now - last_print > self._progress_every:
                     last_print = now
@@ -231,6 +263,8 @@ class Simulation:
             finally:
                 self.close()
             raise
+        finally:
+            signals.__exit__()
         wall = _time.perf_counter() - t_loop
         if self.progress and self.rank0:
             self._progress(wall, self.t - t_sim0, self.step_count - step0, end="\n")
@@ -240,6 +274,17 @@ class Simulation:
         self.close()
         self.say(self.summary(wall, self.step_count - step0))
         return self
+
+    def _interrupted(self, signum: int) -> None:
+        """Every rank at the same step: the last record, a checkpoint, the output closed."""
+        name = signal.Signals(signum).name
+        self._record()
+        path = self.write_checkpoint() if self.output_dir else None
+        self.close()
+        where = f"; restart with --restart {path}" if path else ""
+        msg = f"stopped by {name} at t = {self.t:.6g} s, step {self.step_count}: last record written{where}"
+        self.say("\n" + msg)
+        raise SimulationInterrupted(signum, msg)
 
     # --------------------------------------------------------------- logging
     def say(self, msg: str) -> None:
