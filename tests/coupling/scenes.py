@@ -198,3 +198,53 @@ def wall(n=80, end=1.0, h=0.1, E=1e7):
     return {"t": lee["t"], "V_lee": lee["V_lee"], "force": (p_left - p_right).sum(axis=0) * grid.dy,
             "F_particles": sim.sensor_table("force")["F_x"], "V_held": np.array(h * x_w),
             "drift": np.array(fluid.last["drift"])}
+
+
+class Momentum:
+    """x-momentum of the fluid part, of the particles, and the walls' x-force, every step.
+
+    Fluid part: Σ over the owned u faces of (ρ_face ΔV - M_s) u, ρ_face the mean of the two
+    cells' mixture density (as the pressure matrix has it) and M_s the face's deposited solid
+    mass; particles: Σ m v_x.  Walls (free slip: pressure only): ∫ p dy on the left wall minus
+    on the right, p of the cells next to them (∂p/∂x = 0 there)."""
+
+    name, columns, interval = "momentum", ("P_fluid", "P_particles", "F_wall"), None
+
+    def __init__(self, fluid, edem, coupling):
+        self.fluid, self.edem, self.coupling = fluid, edem, coupling
+
+    def sample(self):
+        fl, g = self.fluid, self.fluid.grid
+        j0, j1, i0, i1 = fl.u_box
+        rho = fl.mixture.rho
+        rho_face = 0.5 * (rho[j0:j1, i0 - 1:i1 - 1] + rho[j0:j1, i0:i1])
+        M = self.coupling.faces[0][0].a[j0:j1, i0:i1]
+        p_fluid = float(((rho_face * g.dx * g.dy - M) * fl.u.f.a[j0:j1, i0:i1]).sum())
+        ps = self.edem.ps
+        p_part = float((ps["m"][: ps.n] * ps["v"][: ps.n, 0]).sum())
+        G = g.G
+        f_wall = 0.0
+        if g.touches("left"):
+            f_wall += float(fl.p.a[G:G + g.nyl, G].sum()) * g.dy
+        if g.touches("right"):
+            f_wall -= float(fl.p.a[G:G + g.nyl, G + g.nxl - 1].sum()) * g.dy
+        return tuple(g.sum(np.array([p_fluid, p_part, f_wall])))
+
+
+def thrown(n=60, end=0.1, speed=0.5, rho_s=1250.0):
+    """A bonded disk (radius 20 mm, E = 1 MPa) thrown at ``speed`` along x through a closed
+    0.3 × 0.15 m box full of water with free-slip walls, no gravity; returns the momentum
+    balance (:class:`Momentum`) every step."""
+    free = boundary.FreeSlip()
+    grid, fluid = _tank(n, ((0.0, 0.3), (0.0, 0.15)), sides={s: free for s in ("left", "right", "bottom", "top")},
+                        level=10.0, gravity=(0.0, 0.0))
+    d = 0.5 * grid.dx
+    mat = Material(E=1e6, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
+    body = Body(Disk((0.1, 0.075), 0.02).polygon(256), d, mat, velocity=(speed, 0.0))
+    edem = _edem(grid, [body], gravity=(0.0, 0.0))
+    coupling = Coupling(fluid, edem)
+    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
+                     sensors=[Momentum(fluid, edem, coupling)], progress=False)
+    sim.run()
+    tab = sim.sensor_table("momentum")
+    return {k: tab[k] for k in ("t", "P_fluid", "P_particles", "F_wall")}

@@ -124,3 +124,34 @@ def test_clamped_wall_holds_still_water():
           f"{r['F_particles'][late].mean():.2f} N/m (the clamped base carries the rest)")
     assert abs(force) < 0.03
     assert abs(leak) < 1e-3
+
+
+def _momentum_balance(r):
+    """The per-step imbalance of the total x-momentum (fluid part + particles) against the
+    walls' impulse F Δt (the step's end pressure acts over the step), relative to the body's
+    initial momentum."""
+    t, P, F = r["t"], r["P_fluid"] + r["P_particles"], r["F_wall"]
+    imbalance = (np.diff(P) - F[1:] * np.diff(t)) / abs(r["P_particles"][0])
+    return imbalance, (P[-1] - P[0]) / abs(r["P_particles"][0])
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_thrown_body_momentum_changes_by_the_wall_forces_only(nprocs):
+    """A disk (ρ_s = 1250, radius 20 mm) thrown at 0.5 m/s along x through a closed box full
+    of water, free-slip walls, no gravity.  The walls' pressure takes the total momentum at
+    once (the water cannot move as a whole) and then as the body slows; the total's change
+    less the walls' impulse is what the coupling and the non-conservative CIP advection make.
+    Measured on 60 × 30 cells to 0.3 s (33 steps), the same on 1 and 2 ranks: the total
+    changes by -1.0589 of the body's initial momentum, the imbalance per step is 2.48e-3 at
+    most and 7.4e-4 on average, summed -1.66e-2 (it accumulates: the CIP advection of u
+    through the body's edge)."""
+    r = run_mpi(nprocs, "tests.coupling.scenes:thrown", n=60, end=0.3)
+    imbalance, change = _momentum_balance(r)
+    print(f"{nprocs} rank(s): {len(imbalance)} steps, total momentum change {change:+.4f} of the body's, "
+          f"imbalance per step: max {np.abs(imbalance).max():.2e}, mean {np.abs(imbalance).mean():.2e}, "
+          f"summed {imbalance.sum():+.2e}")
+    assert abs(change) > 0.9                   # the walls take the momentum: the test is not empty
+    assert np.abs(imbalance).max() < 3e-3
+    assert abs(imbalance.sum()) < 2e-2
