@@ -92,6 +92,13 @@ CASES = [
 #: cases too slow for the default suite (marked slow: run with -m slow)
 SLOW_CASES = [
     # coupled: the dam break onto the clamped plate, up to just after the water reaches it
+    Case("concave_body-b", "concave_body", ("--variant", "b", "--cells", "40", "--max-steps", "40",
+                                            "--output-interval", "0.02"),
+         checkpoint_interval=0.05, ranks_rtol=5e-11, restart_rtol=5e-11, stem="concave_body_b", particles=144,
+         particles_rtol=5e-11),
+    # the grains fall into the hollow and hit the body near step 30
+    Case("body_and_particles", "body_and_particles", ("--cells", "40", "--max-steps", "40", "--output-interval", "0.02"),
+         checkpoint_interval=0.05, ranks_rtol=5e-11, restart_rtol=5e-11, particles=174, particles_rtol=5e-11),
     Case("elastic_plate", "elastic_plate", ("--cells", "60", "--end-time", "0.18", "--output-interval", "0.03"),
          checkpoint_interval=0.1, ranks_rtol=5e-11, restart_rtol=5e-11, particles_rtol=5e-11),
 ]
