@@ -94,6 +94,8 @@ def options(doc: str, argv=None, extra=None, use=SHARED, **defaults) -> argparse
             p.error(f"{flag} {value}: must be >= 0")
     if "output" in use and args.output == "":
         p.error("--output '': give a directory")
+    if "restart" in use and args.restart is not None and not os.path.isfile(args.restart):
+        p.error(f"--restart {args.restart}: no such file")
     if "output" in use and args.output:
         problem = _unwritable(args.output)
         if problem:

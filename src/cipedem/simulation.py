@@ -31,6 +31,38 @@ def _close_to(a: float, b: float) -> bool:
     return math.isfinite(a) and math.isfinite(b) and abs(a - b) <= 1e-12 * max(1.0, abs(a), abs(b))
 
 
+def _checkpoint_problem(path, name, shape, fields):
+    """Why ``path`` cannot restart this run (None if it can): missing, not HDF5 or truncated,
+    not a cipedem checkpoint, another scene's, another grid's, a field missing or not finite.
+    Every rank reads the file on its own (restarts are rare; a NaN would otherwise surface as
+    "no stage limits the time step")."""
+    import h5py
+    import numpy as np
+    if not os.path.isfile(path):
+        return "no such file"
+    try:
+        f = h5py.File(path, "r", driver=None)
+    except OSError as e:
+        return f"not a readable HDF5 file (truncated or corrupt: {e})"
+    with f:
+        if not ("time" in f.attrs and "step" in f.attrs and "fields" in f):
+            return "not a cipedem checkpoint (no time, step or fields)"
+        written = f.attrs.get("driver/name")
+        if written is not None and str(written) != name:
+            return f"a checkpoint of the scene {str(written)!r}, this run is {name!r}"
+        for key in fields:
+            if key not in f["fields"]:
+                return f"no field {key!r}: a checkpoint of another scene or set-up"
+            ds = f["fields"][key]
+            if ds.shape[:2] != shape:
+                return f"field {key!r} is {ds.shape[1]} x {ds.shape[0]} cells, this grid {shape[1]} x {shape[0]}"
+            if not np.isfinite(ds[...]).all():
+                return f"field {key!r} holds NaN or Inf"
+        if not np.isfinite(float(f.attrs["time"])):
+            return "its time is not finite"
+    return None
+
+
 class _Signals:
     """While the loop runs, SIGTERM and SIGINT only set a flag; the loop reads it after each
     step on every rank at once (a max over the ranks: a signal to one rank stops them all at
@@ -111,6 +143,9 @@ class Simulation:
                              ("dt", dt)):
             if value is not None and not value > 0:
                 raise ValueError(f"{label} must be > 0, got {value}")
+        if dt is not None and (end_time + dt == end_time or t_start + dt == t_start):
+            raise ValueError(f"dt = {dt:g} s is below the clock's resolution at t = {max(end_time, t_start):g} s "
+                             f"(t + dt == t: the run would never end); give a larger --dt")
         self.grid = grid
         self.fluid = fluid if fluid is not None else NO_FLUID
         self.solid = solid if solid is not None else NO_SOLID_STAGE
@@ -422,7 +457,7 @@ class Simulation:
         path = path or self.checkpoint_path()
         fields, particles, scalars = self._flatten(self._states())
         scalars.update({"driver/shortened": self.shortened, "driver/last_dt": self.last_dt,
-                        "driver/t_origin": self.t_origin})
+                        "driver/t_origin": self.t_origin, "driver/name": self.name})
         tmp = path + ".tmp"
         write_checkpoint(tmp, self.grid, fields, particles, self.t, self.step_count, extra=scalars)
         if self.rank0:
@@ -464,6 +499,9 @@ class Simulation:
         from a checkpoint."""
         states = self._states()
         fields, particles, _ = self._flatten(states)
+        problem = _checkpoint_problem(path, self.name, (self.grid.ny, self.grid.nx), fields)
+        if problem:
+            raise ValueError(f"--restart {path}: {problem}")
         self.t, self.step_count, scalars = read_checkpoint(path, self.grid, fields, particles, with_attrs=True)
         for name, st in states.items():
             mine = {k.split("/", 1)[1]: v for k, v in scalars.items() if k.startswith(name + "/")}

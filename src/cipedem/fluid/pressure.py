@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 from petsc4py import PETSc
 
@@ -141,6 +143,18 @@ class PressureSolver:
             if pc_type == "hypre":
                 self._boomeramg_defaults(prefix, opts)
         self.ksp.setFromOptions()
+        # PETSc takes -1 as "default" and nan as a number: refuse both, naming the option
+        for key, ok in (("ksp_rtol", lambda v: 0.0 < v < 1.0), ("ksp_atol", lambda v: 0.0 <= v),
+                        ("ksp_max_it", lambda v: v >= 1)):
+            if opts.hasName(prefix + key):
+                text = opts.getString(prefix + key)
+                try:
+                    v = float(text)
+                except ValueError:
+                    v = float("nan")
+                if not (math.isfinite(v) and ok(v)):
+                    raise ValueError(f"-{prefix}{key} {text}: must be a finite number "
+                                     + {"ksp_rtol": "in (0, 1)", "ksp_atol": ">= 0", "ksp_max_it": ">= 1"}[key])
 
     def assemble(self, rho, kinv, dt, wx=None, wy=None):
         """Matrix of (6) for density ρ* and compressibility 1/K (local arrays with ghosts).

@@ -73,6 +73,10 @@ class Grid:
         (x0, x1), (y0, y1) = extent
         if nx < 1 or ny < 1:
             raise ValueError(f"n must be positive cell counts, got {n}")
+        if (nx + 2 * ghost) * (ny + 2 * ghost) >= 2 ** 31:
+            # Debian's PETSc indexes with 32-bit integers: the DMDA would fail deep inside
+            raise ValueError(f"n = ({nx}, {ny}): {nx * ny:.3g} cells exceed the 32-bit indices of this PETSc "
+                             f"(2^31 = {2 ** 31:.3g}); use fewer cells (--cells)")
         if not (x1 > x0 and y1 > y0):
             raise ValueError(f"extent must have x1 > x0 and y1 > y0, got {extent}")
         if ghost < 1:
