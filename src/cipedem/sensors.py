@@ -247,21 +247,40 @@ class BondStrain:
 
 class Overturning:
     """How many columns of cells hold liquid above gas above liquid (gas at least ``gap``
-    cells, the upper liquid at least ``thick`` cells): > 0 when the free surface overturns."""
+    cells, the upper liquid at least ``thick`` cells): > 0 when the free surface overturns.
+
+    ``above_solid``: look only above the highest solid cell (φ_s > ½) of each column, the
+    cells at and below it counting as liquid; otherwise a solid cell, whose fluid part is
+    empty, reads as gas, and a submerged body (a wall bent over in a current) with water
+    under and over it would count as an overturned surface.  ``where``: also the columns
+    ``x_min``, ``x_max`` [m], the first and last overturned column's centre (NaN when none)."""
 
     columns = ("overturned",)
 
-    def __init__(self, fluid, name="overturning", interval=None, gap=2, thick=2, x_range=None):
+    def __init__(self, fluid, name="overturning", interval=None, gap=2, thick=2, x_range=None, above_solid=False,
+                 where=False):
         self.fluid, self.name, self.interval, self.gap, self.thick = fluid, name, interval, int(gap), int(thick)
-        self.x_range = x_range
+        self.x_range, self.above_solid, self.where = x_range, bool(above_solid), bool(where)
+        if self.where:
+            self.columns = ("overturned", "x_min", "x_max")
 
     def sample(self):
         g = self.fluid.grid
         c = g.gather(liquid_level(self.fluid) + 0.5)
+        if self.above_solid:
+            solid = g.gather(self.fluid.phi_s.a) > 0.5
+            under = np.flip(np.cumsum(np.flip(solid, axis=0), axis=0), axis=0) > 0
+            c = np.where(under, 1.0, c)
         if self.x_range is not None:
             xc = g.x0 + (np.arange(g.nx) + 0.5) * g.dx
             c = np.ascontiguousarray(c[:, (xc >= self.x_range[0]) & (xc <= self.x_range[1])])
-        return (analysis_kernels.overturned_columns(c, self.gap, self.thick),)
+        if not self.where:
+            return (analysis_kernels.overturned_columns(c, self.gap, self.thick),)
+        xc = g.x0 + (np.arange(g.nx) + 0.5) * g.dx
+        if self.x_range is not None:
+            xc = xc[(xc >= self.x_range[0]) & (xc <= self.x_range[1])]
+        x = xc[analysis_kernels.overturned_flags(np.ascontiguousarray(c), self.gap, self.thick)]
+        return (len(x), float(x.min()) if len(x) else np.nan, float(x.max()) if len(x) else np.nan)
 
 
 class LiquidTop:

@@ -96,3 +96,15 @@ def overturned_columns(c, min_gap, min_thick):
         if hit:
             count += 1
     return count
+
+
+@nb.njit(cache=True)
+def overturned_flags(c, min_gap, min_thick):
+    """Per column of the (ny, nx) liquid-fraction array c, whether it holds liquid above gas
+    above liquid as in :func:`overturned_columns` (which counts them): where a surface
+    overturns."""
+    nx = c.shape[1]
+    flags = np.zeros(nx, np.bool_)
+    for i in range(nx):
+        flags[i] = overturned_columns(c[:, i:i + 1], min_gap, min_thick) > 0
+    return flags
