@@ -75,9 +75,7 @@ class ThincInterface:
         """One split THINC step with face velocities u ('x') and v ('y'); C halo'd on return.
         Returns the liquid volume that entered through the domain's sides (0 if all are walls)."""
         if self.solid is not None:
-            inflow = self.boundary_inflow(u, v, dt) if self._open else 0.0
-            self._advect_with_solid(u, v, dt)
-            return inflow
+            return self._advect_with_solid(u, v, dt)
         g, G = self.grid, self.grid.G
         box = (G, G + g.nyl, G, G + g.nxl)
         thinc_kernels.indicator(self.C.a, self._cc)
@@ -145,7 +143,10 @@ class ThincInterface:
         g.halo(self.L)
         thinc_kernels.indicator(self.C.a, self._cc)
         order = (0, 1) if self.nstep % 2 == 0 else (1, 0)
+        inflow = 0.0
         for axis in order:
+            if self._open:   # what crosses the domain's sides in this sweep, as the sweep moves it
+                inflow += self._boundary_flux_with_solid(axis, u, v, dt, box)
             if axis == 0:
                 thinc_kernels.sweep_with_solid(self.C.a, self.L.a, self.V.a, u, self._cc, self._s_half, dt,
                                                g.dx, g.dy, self.beta, *box, self._L_tmp, self._V_tmp)
@@ -160,6 +161,16 @@ class ThincInterface:
             thinc_kernels.fraction_of_fluid(self.L.a, self.V.a, self.C.a, 1e-9, *box)
             g.halo(self.C, self.V, self.L)
         self.nstep += 1
+        return g.sum(inflow) * g.dx * g.dy if self._open else 0.0
+
+    def _boundary_flux_with_solid(self, axis, u, v, dt, box):
+        g = self.grid
+        j0, j1, i0, i1 = box
+        if axis == 0:
+            return thinc_kernels.boundary_flux_with_solid(self.C.a, self.V.a, u, dt, g.dx, g.dy, self.beta,
+                                                          j0, j1, i0, i1, g.touches("left"), g.touches("right"))
+        return thinc_kernels.boundary_flux_with_solid(self.C.a.T, self.V.a.T, v.T, dt, g.dy, g.dx, self.beta,
+                                                      i0, i1, j0, j1, g.touches("bottom"), g.touches("top"))
 
     def rescale(self, phi_s):
         """C = L / (1 - φ_s) on the new fluid part, once φ_s was redefined (33).

@@ -359,3 +359,26 @@ def boundary_flux(C, u, dt, dx, dy, beta, j0, j1, i0, i1, low, high):
                 f = -_flux_wlic(C, j, i, j, i + 1, j, i - 1, c, beta, w)
             q += f if side == 0 else -f
     return q
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def boundary_flux_with_solid(C, V, u, dt, dx, dy, beta, j0, j1, i0, i1, low, high):
+    """:func:`boundary_flux` for :func:`sweep_with_solid`: each boundary face's WLIC flux
+    times its upwind cell's fluid fraction V, as that sweep moves it (a solid crossing an
+    outflow side passes its own volume, not liquid)."""
+    q = 0.0
+    for j in range(j0, j1):
+        for side in range(2):
+            if (side == 0 and not low) or (side == 1 and not high):
+                continue
+            i = i0 if side == 0 else i1
+            uf = u[j, i]
+            c = abs(uf) * dt / dx
+            if uf >= 0.0:
+                w = _wx(C, j, i - 1, dx, dy)
+                f = V[j, i - 1] * _flux_wlic(C, j, i - 1, j, i - 2, j, i, c, beta, w)
+            else:
+                w = _wx(C, j, i, dx, dy)
+                f = -V[j, i] * _flux_wlic(C, j, i, j, i + 1, j, i - 1, c, beta, w)
+            q += f if side == 0 else -f
+    return q
