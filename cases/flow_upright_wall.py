@@ -83,7 +83,7 @@ mon, tip, bas, w, ov, s = (sim.sensor_table(n) for n in ("monitor", "tip", "base
 whole = mon["removed"] == 0                           # samples with the whole wall in the channel
 tilt = np.degrees(np.arctan2(tip["x"] - bas["x"], tip["y"] - bas["y"]))[whole]
 eta = np.array([s[c] for c in s if c.startswith("eta")])          # (gauge, time); the wall's own columns left out
-eta = eta[np.abs(np.array(gauges)[:, None] - w["x"][None, :]) > 0.5 * np.hypot(T_WALL, H_WALL) + 2 * grid.dx]
+eta = eta[~(np.abs(np.array(gauges)[:, None] - w["x"][None, :]) <= 0.5 * np.hypot(T_WALL, H_WALL) + 2 * grid.dx)]
 hit = np.nonzero(ov["overturned"] > 0)[0]
 gone = np.nonzero(~whole)[0]
 case.scene_report(sim, tip_displacement_max=float((tip["x"] - tip["x"][0])[whole].max()),
@@ -96,6 +96,7 @@ case.scene_report(sim, tip_displacement_max=float((tip["x"] - tip["x"][0])[whole
                   centroid_carried=float(w["x"][whole][-1] - w["x"][0]),
                   wall_leaves_t=float(mon["t"][gone[0]]) if gone.size else float("nan"),
                   surface_range=float(eta.max() - eta.min()), surface_max_dev=float(np.abs(eta - DEPTH).max()),
-                  particles=edem.n_global, completed=bool(abs(sim.t - args.end_time) < 1e-9), finite=bool(np.isfinite(mon["drift"]).all()))
+                  particles=edem.n_global, completed=bool(abs(sim.t - args.end_time) < 1e-9),
+                  finite=bool(np.isfinite(mon["drift"]).all()))
 frames = {"a": (0.0, 0.1, 0.25, 0.3, 0.5, 0.75, 1.0), "b": (0.0, 0.1, 0.3, 0.5, 0.75, 1.0, 1.1, 1.5)}[args.variant]
 case.pictures(sim, args, frames, title=f"flow against an upright wall, {'clamped' if args.variant == 'a' else 'free'}")
