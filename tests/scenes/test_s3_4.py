@@ -1,0 +1,129 @@
+"""Scene 3.4 of the paper (issue 10): a uniform flow against an upright elastic wall,
+``cases/flow_upright_wall.py`` run through its command line.
+
+The scene tests run the case on coarser grids than its default 180 cells, on 1 rank: 3.4a on
+150 cells (Δx = 0.8 mm, 860 disks) to t = 0.6 s (the breaker is 1 column wide on 120 cells,
+7 on 150, 12 on 180), 3.4b on 120 cells (Δx = 1 mm, 560 disks) to its full 1.5 s; they assert
+what the paper describes, with bounds near the values measured on those grids (MEASURED
+below, printed by each test; about 30 s and 25 s):
+
+- 3.4a (clamped): the wall's top moves downstream and the wall tilts; the free surface
+  behind it overturns (a column with liquid above gas above liquid, above the solid) soon
+  after the start and within a few centimetres of the wall; it holds (peak strain below the
+  pore springs' β - 1 = 1: no spring broke).
+- 3.4b (free): the wall's lowest point rises off the bottom, it is carried downstream and
+  leaves through the outflow (all its disks removed and counted); the surface never
+  overturns and its range at the gauges behind the wall stays a fraction of 3.4a's.
+- both: the liquid volume drift (the in/outflow counted) under 0.5 %, no NaN, EDEM
+  sub-stepping inside the fluid step, the coupled stages.
+
+``test_s3_4a_s3_4b_one_and_two_ranks`` runs 30 steps of each (120 cells) on 1 and 2 ranks with the
+pressure solved to 1e-12 and compares the measured numbers and the last record's fields
+(coupled runs agree to round-off, not bitwise: DESIGN.md §2.3; bounds and measured values at
+RANKS; about 1 min).
+"""
+import math
+
+import numpy as np
+import pytest
+
+from tests.cases.helpers import field_differences, last_record, results, run_case
+
+CELLS = {"a": 150, "b": 120}
+TIGHT = ("-pressure_ksp_rtol", "1e-12", "-pressure_ksp_atol", "1e-30")
+#: measured on CELLS, 1 rank (a: to 0.6 s; b: to 1.5 s); lengths in m, times in s
+MEASURED = {"a": {"tip": 0.00770, "tilt": 31.5, "t_over": 0.205, "range": 0.00459},
+            "b": {"lift": 0.00626, "carried": 0.0676, "t_leave": 0.946, "range": 0.00116}}
+
+
+def _common(r):
+    assert r["completed"] and r["finite"], r
+    assert abs(r["drift_max"]) < 0.005, f"liquid volume drift {r['drift_max']:.3e}"
+    assert r["substeps_mean"] > 1 and r["substeps_max"] >= r["substeps_mean"]
+    assert r["stages"] == "fluid + edem + coupling", r["stages"]
+
+
+def _print(tag, r, keys):
+    print(f"{tag}: " + ", ".join(f"{k} {r[k]:.4g}" if isinstance(r[k], float) else f"{k} {r[k]}" for k in keys))
+
+
+@pytest.mark.slow
+def test_s3_4a_wall_deflects_tilts_and_the_surface_plunges(tmp_path):
+    out = tmp_path / "a"
+    run_case(1, "flow_upright_wall", out, "--variant", "a", "--cells", CELLS["a"], "--end-time", 0.6)
+    r = results(out, "flow_upright_wall_a")
+    _print("3.4a", r, ("tip_displacement_max", "tilt_max_deg", "overturned_columns_max", "overturning_first_t",
+                       "overturning_first_x", "surface_range", "peak_strain", "drift_max", "substeps_mean",
+                       "lift_off_max", "particles_removed"))
+    _common(r)
+    m = MEASURED["a"]
+    assert r["tip_displacement_max"] > 0.8 * m["tip"], "the wall's top does not move downstream"
+    assert r["tilt_max_deg"] > 0.8 * m["tilt"], "the wall does not tilt"
+    assert r["overturned_columns_max"] >= 2, "the surface never overturns"
+    assert 0.5 * m["t_over"] < r["overturning_first_t"] < 1.5 * m["t_over"]
+    assert 0.048 < r["overturning_first_x"] < 0.08, "the overturning is not just behind the wall"
+    assert r["surface_range"] > 0.8 * m["range"]
+    assert r["peak_strain"] < 1.0, "a pore spring broke (beta = 2)"
+    assert r["lift_off_max"] == 0.0 and r["particles_removed"] == 0
+
+
+@pytest.mark.slow
+def test_s3_4b_wall_lifts_off_is_carried_away_and_the_surface_only_undulates(tmp_path):
+    out = tmp_path / "b"
+    run_case(1, "flow_upright_wall", out, "--variant", "b", "--cells", CELLS["b"])
+    r = results(out, "flow_upright_wall_b")
+    _print("3.4b", r, ("lift_off_max", "centroid_carried", "wall_leaves_t", "particles_removed", "particles",
+                       "overturned_columns_max", "surface_range", "tilt_max_deg", "peak_strain", "drift_max",
+                       "substeps_mean"))
+    _common(r)
+    m = MEASURED["b"]
+    assert r["lift_off_max"] > 0.5 * m["lift"], "the wall does not lift off the bottom"
+    assert r["centroid_carried"] > 0.8 * m["carried"], "the wall is not carried downstream"
+    assert r["particles_removed"] == r["particles"], "the wall did not leave through the outflow"
+    assert math.isfinite(r["wall_leaves_t"]) and abs(r["wall_leaves_t"] / m["t_leave"] - 1) < 0.2
+    assert r["overturned_columns_max"] == 0, "the surface overturned"
+    assert r["surface_range"] < 1.5 * m["range"], "more than an undulation"
+    assert r["surface_range"] < 0.5 * MEASURED["a"]["range"]
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+@pytest.mark.parametrize("variant", ["a", "b"])
+def test_s3_4a_s3_4b_one_and_two_ranks(variant, tmp_path):
+    name = f"flow_upright_wall_{variant}"
+    runs = {}
+    for n in (1, 2):
+        out = tmp_path / f"n{n}"
+        run_case(n, "flow_upright_wall", out, "--variant", variant, "--cells", 120, "--max-steps", 30,
+                 "--output-interval", 0.01, *TIGHT)
+        runs[n] = (results(out, name), last_record(out, name))
+    (r1, rec1), (r2, rec2) = runs[1], runs[2]
+    assert rec1["steps"] == rec2["steps"] and r1["steps"] == r2["steps"] == 30
+    diffs = field_differences(rec1, rec2, {"u": U_SCALE, "v": U_SCALE})
+    x1, x2 = (np.sort(rec["particles"]["gid"]) for rec in (rec1, rec2))
+    assert np.array_equal(x1, x2)
+    o1, o2 = (np.argsort(rec["particles"]["gid"]) for rec in (rec1, rec2))
+    dx = float(np.abs(rec1["particles"]["x"][o1] - rec2["particles"]["x"][o2]).max())
+    dq = {k: abs(r1[k] - r2[k]) for k in ("tip_displacement_max", "tilt_max_deg", "peak_strain", "drift_end")}
+    print(f"3.4{variant} 1 vs 2 ranks, t = {rec1['time']:.4g} s: particles max |dx| {dx:.2e} m; "
+          + ", ".join(f"{k} {v:.2e}" for k, v in sorted(diffs.items())) + "; "
+          + ", ".join(f"{k} {v:.2e}" for k, v in dq.items()))
+    bound = RANKS[variant]
+    assert dx < bound["x"], f"particle positions differ by {dx:.3e} m"
+    for k, v in diffs.items():
+        assert v < bound["fields"].get(k, bound["fields"]["*"]), f"field {k} differs by {v:.3e}"
+    for k, v in dq.items():
+        assert v < bound[k], f"{k} differs by {v:.3e}"
+
+
+#: velocity scale of the relative field differences (m/s: the inflow speed)
+U_SCALE = 0.07
+#: bounds on the 1 vs 2 rank differences (30 steps, 120 cells), near the measured: 3.4a particles
+#: 4.1e-14 m, fields (relative max) liquid 7.1e-9, v 3.8e-10, the rest below 2e-10, tip 2.8e-14 m,
+#: tilt 1.1e-10 deg, strain 3.5e-13, drift 2.7e-14; 3.4b particles 2.5e-12 m, liquid 2.1e-4 (one
+#: interface cell: the fluid fraction's thresholds amplify the round-off), v 5.4e-8, the rest
+#: below 4e-8, tip 6.4e-13 m, tilt 2.4e-9 deg, strain 3.1e-10, drift 3.6e-14
+RANKS = {"a": {"x": 1e-13, "fields": {"liquid": 2e-8, "*": 1e-9}, "tip_displacement_max": 1e-13,
+               "tilt_max_deg": 1e-9, "peak_strain": 1e-12, "drift_end": 1e-13},
+         "b": {"x": 1e-11, "fields": {"liquid": 5e-4, "*": 2e-7}, "tip_displacement_max": 5e-12,
+               "tilt_max_deg": 1e-8, "peak_strain": 1e-9, "drift_end": 1e-13}}
