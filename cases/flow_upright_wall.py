@@ -26,8 +26,9 @@ channel, when it leaves, the water surface's range at five gauges 10-50 mm behin
 every scene also prints the liquid volume drift (in/outflow counted), the peak strain, the
 sub-steps per fluid step, the particles removed through the outflow and the stages.
 
-Run:   mpiexec -n 2 python cases/flow_upright_wall.py --variant a      (about 40 s on 2 cores;
-       --variant b about 60 s; notes/scene-3.4.md has the time-vs-resolution table)
+Run:   mpiexec -n 2 python cases/flow_upright_wall.py --variant a      (6.0 min, b 6.9 min, on 2 ranks
+       of a loaded 2-core machine; 1.8 and 1.0 min on 1 rank: the EDEM syncs the ranks every
+       sub-step; --cells 150 still resolves the breaker; notes/scene-3.4.md has the table)
 """
 import numpy as np
 
