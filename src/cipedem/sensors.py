@@ -25,7 +25,8 @@ Particle sensors read the EDEM stage's particles (owned ones, reduced over ranks
 :class:`BondStrain`     the largest strain |L/L0 - 1| of an intact pore spring
 
 Scene measurements: :class:`Overturning` (columns with liquid above gas above liquid),
-:class:`LiquidTop` (the highest liquid in an x-window: run-up on a wall), :class:`LiquidIn`
+:class:`LiquidTop` (the highest liquid in an x-window: run-up on a wall; :class:`LiquidTopIn`
+in a window that may move with a body), :class:`LiquidIn`
 (the liquid volume in a window, fixed or following a body), and the end-of-run analyses
 :func:`fragments` (pieces of the intact bond graph) and :func:`dominant_frequency`.
 """
@@ -379,3 +380,28 @@ class SceneMonitor:
         removed = getattr(getattr(self.edem, "neighbours", None), "n_removed", 0)
         return (self.fluid.last.get("drift", 0.0), getattr(self.edem, "last_n_d", 0),
                 self._strain.sample()[0], removed)
+
+
+class LiquidTopIn:
+    """Height [m] of the highest cell centre with liquid (c > ½) in a window: fixed ``box`` =
+    (x0, x1, y0, y1), or ``box`` a callable returning it (collective; e.g. the strip in front
+    of a wall that slides, from its particles), evaluated at each sample; -inf if none.  The
+    moving-window form of :class:`LiquidTop` (run-up on a wall that moves)."""
+
+    columns = ("y_top",)
+
+    def __init__(self, fluid, box, name="runup", interval=None):
+        self.fluid, self.box, self.name, self.interval = fluid, box, name, interval
+
+    def sample(self):
+        g, G = self.fluid.grid, self.fluid.grid.G
+        x0, x1, y0, y1 = self.box() if callable(self.box) else self.box
+        xc, yc = g.xc[G:G + g.nxl], g.yc[G:G + g.nyl]
+        rows = (yc >= y0) & (yc <= y1)
+        cols = (xc >= x0) & (xc <= x1)
+        top = -np.inf
+        if rows.any() and cols.any():
+            wet = (liquid_level(self.fluid)[G:G + g.nyl, G:G + g.nxl][np.ix_(rows, cols)] > 0).any(axis=1)
+            if wet.any():
+                top = float(yc[rows][np.nonzero(wet)[0][-1]])
+        return (g.max(top),)
