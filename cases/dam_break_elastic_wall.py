@@ -1,0 +1,105 @@
+"""Paper §3.3: a dam break against an elastic wall standing on the floor.
+
+Variants: ``--variant a`` the wall is supported (its lowest row of disks clamped: glued to the
+floor; the paper: it bows and absorbs the impact, the water runs up the wall, falls and
+overtops, no water passes through the wall); ``--variant b`` it is not (it stands on the
+floor, friction 0.2; the paper: it bows and slides with the flow from the start, lower
+run-up, a different overtopping volume).  Wall ρ_s = 1000 kg/m³, E = 10³ Pa (the paper's),
+ν = 0.25, β = 2 (no breakage is described), ζ = 0.3; water and air.
+
+Geometry (chosen): tank 60 × 25 mm, open top; water column 12 mm wide, 9 mm high at the left
+wall; the wall 6 mm thick, 8 mm high, upstream face at x = 25 mm.  Why: with E = 10³ Pa the
+surge's push (about ½ ρ g h² near the base) bends a wall of thickness T by ρ g h³ / (E T²),
+0.2 at h = 9 mm, T = 6 mm, and a wall taller than (7.84 E I / (ρ g T))^(1/3) = 13 mm buckles
+under its own weight: a 6 × 12 mm wall hit by a 10 mm column folded over (tip down to 4.5 mm).
+The wall is a little lower than the column so that the run-up jet (1.5-2 column heights)
+overtops it: an 8 × 10 mm wall held a 9 mm column's jet (0.02 mm² crossed).  Friction 0.2:
+at 0.5 the free wall tipped over instead of sliding.  Disks d = Δx/2.
+
+Measured and printed at the end (also in out/dam_break_elastic_wall_a/..._results.json):
+the bowing (top row minus bottom row displacement along x: peak and time; curves in tip.csv,
+base.csv), the base's slide, the run-up (the highest liquid on the wall's face or over it)
+against the column height, the first overtopping time (liquid above the wall's top), the
+liquid behind the wall up to then (≈ 0: none passes through) and its largest value (the
+overtopping volume); every scene also prints the volume drift, the peak strain, the
+sub-steps per fluid step and the stages.
+
+Run:   mpiexec -n 2 python cases/dam_break_elastic_wall.py --variant a   (about N s on 2 cores)
+"""
+import numpy as np
+
+import cipedem  # noqa: F401  (initialises PETSc with the command line)
+from cipedem import case
+from cipedem.coupling import Coupling
+from cipedem.edem import Body, DEMSolver, Material
+from cipedem.fluid import FluidSolver, TimeStep
+from cipedem.geometry import Rectangle
+from cipedem.parallel import boundary
+from cipedem.parallel.grid import Grid
+from cipedem.parallel.particles import ParticleLayer
+from cipedem.sensors import LiquidIn, LiquidTopIn, ParticleTrack, SceneMonitor, body_box
+
+# ---------------------------------------------------------------- parameters
+W, H = 0.06, 0.025                                     # tank (m)
+A, H_COL = 0.012, 0.009                                 # water column
+X_WALL, T_WALL, H_WALL = 0.025, 0.006, 0.008           # wall: upstream face, thickness, height
+args = case.options(__doc__, name="dam_break_elastic_wall", cells=240, min_cells=48, end_time=0.3,
+                    output_interval=0.01, log_every=0,
+                    extra=lambda p: p.add_argument("--variant", choices=("a", "b"), default="a"))
+args.name = f"dam_break_elastic_wall_{args.variant}"
+if args.output == "out/dam_break_elastic_wall":
+    args.output = f"out/{args.name}"
+
+# ---------------------------------------------------------------- grid and fluid
+grid = Grid(n=(args.cells, int(args.cells * H / W)), extent=((0.0, W), (0.0, H)), sides={"top": boundary.Open()})
+fluid = FluidSolver(grid, gravity=(0.0, -9.81), time_step=TimeStep(cfl=0.5))
+X, Y = grid.cell_centres()
+fluid.set_state(Rectangle(-np.inf, -np.inf, A, H_COL).signed_distance(X, Y))
+
+# ---------------------------------------------------------------- the wall
+d = 0.5 * grid.dx
+mat = Material(E=1.0e3, nu=0.25, density=1000.0, beta=2.0, damping_ratio=0.3, friction=0.2)
+wall = Body.rectangle(X_WALL, 0.0, X_WALL + T_WALL, H_WALL, d, mat, name="wall")
+if args.variant == "a":
+    wall.clamp(lambda x: x[:, 1] < 0.6 * d)
+top = np.nonzero(wall.x[:, 1] > wall.x[:, 1].max() - 0.5 * d)[0]
+base = np.nonzero(wall.x[:, 1] < wall.x[:, 1].min() + 0.5 * d)[0]
+edem = DEMSolver(ParticleLayer.from_grid(grid), ((0.0, W), (0.0, H)), [wall], walls=("left", "right", "bottom"),
+                 gravity=(0.0, -9.81), mass="cell")
+coupling = Coupling(fluid, edem, bodies=[wall])
+
+
+def face():      # from 3 cells upstream of the wall's foremost disk to its hindmost, up to the top
+    x0, x1, _, _ = body_box(edem)
+    return x0 - 0.5 * d - 3 * grid.dx, x1, 0.0, H
+
+
+def over():      # above the wall's top, over its width
+    x0, x1, _, y1 = body_box(edem)
+    return x0, x1, y1 + 0.5 * d, H
+
+
+def lee():       # behind the wall, the whole height
+    _, x1, _, _ = body_box(edem)
+    return x1 + 0.5 * d + grid.dx, W, 0.0, H
+
+
+# ---------------------------------------------------------------- output and run
+sensors = [SceneMonitor(fluid, edem), ParticleTrack(edem, top, name="tip"), ParticleTrack(edem, base, name="base"),
+           LiquidTopIn(fluid, face, name="runup"), LiquidIn(fluid, over, name="over"), LiquidIn(fluid, lee, name="lee")]
+sim = case.simulation(grid, args, fluid=fluid, solid=edem, coupling=coupling, sensors=sensors)
+case.run(sim, args)
+tip, bas, run_up = sim.sensor_table("tip"), sim.sensor_table("base"), sim.sensor_table("runup")
+V_over, V_lee = sim.sensor_table("over")["V_liquid"], sim.sensor_table("lee")["V_liquid"]
+t = tip["t"]
+bow = (tip["x"] - bas["x"]) - (tip["x"][0] - bas["x"][0])
+slide = bas["x"] - bas["x"][0]
+k = int(np.argmax(np.abs(bow)))
+wet = np.nonzero(V_over > 0.25 * grid.dx * grid.dy)[0]
+k_over = int(wet[0]) if wet.size else len(t) - 1
+case.scene_report(sim, bow_peak=float(bow[k]), bow_peak_time=float(t[k]), base_slide_end=float(slide[-1]),
+                  base_slide_max=float(slide.max()), runup_max=float(run_up["y_top"].max()), column_height=H_COL,
+                  wall_height=H_WALL, overtopped=bool(wet.size), overtopping_time=float(t[k_over]) if wet.size else -1.0,
+                  lee_volume_before_overtopping=float(V_lee[:k_over + 1].max()),
+                  overtopping_volume=float(V_lee.max()), column_volume=A * H_COL, particles=edem.n_global)
+case.pictures(sim, args, (0.0, 0.04, 0.06, 0.08, 0.1, 0.15, 0.2, 0.3), title=f"dam break against an elastic wall ({args.variant})")

@@ -1,0 +1,111 @@
+"""Paper §3.3, the dam break against an elastic wall (issue 10): ``cases/dam_break_elastic_wall.py``
+run through its command line on 2 ranks, the behaviours asserted from its results JSON and
+sensors.
+
+The scene tests run the case on a coarser grid than its default (``--cells 100``, Δx = 0.5 mm,
+d = 0.25 mm, 888 disks, instead of 200) to its default end time 0.3 s: about 20 s each on 2
+ranks.  Measured at 100 cells on 2 ranks (thresholds are set near these; notes/scene-3.3.md
+has both resolutions):
+
+    a (clamped)  bow peak 1.6 mm (of an 8 mm wall)  run-up 13.25 mm (column 9 mm, wall 8 mm)
+                 overtops at 0.067 s, lee side before it ~1e-19 m², overtopping 2.6e-6 m²
+    b (free)     base slides 19 mm (starts within a few ms of the impact), run-up 11.25 mm,
+                 no overtopping (the wall runs ahead of the water), 0 m² behind it
+
+The rank comparison runs both variants briefly (``--cells 40 --max-steps 100``: the surge
+reaches the wall near step 60) on 1 and 2 ranks with the pressure solver at 1e-12.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from tests.cases.helpers import field_differences, last_record, relative_difference, results, run_case, sensors
+from tests.cases.registry import TIGHT
+
+SCRIPT = "dam_break_elastic_wall"
+SCENE = ("--cells", "100")
+_runs = {}
+
+
+def scene(variant, tmp_path_factory):
+    """The coarse scene run of a variant on 2 ranks (once per session): results and sensors."""
+    if variant not in _runs:
+        out = tmp_path_factory.mktemp(f"s3_3{variant}")
+        run_case(2, SCRIPT, out, "--variant", variant, *SCENE)
+        name = f"{SCRIPT}_{variant}"
+        _runs[variant] = (results(out, name), sensors(out, name))
+    return _runs[variant]
+
+
+def common(res):
+    """What every scene must show: finite results, the volume kept, no bond broken."""
+    for k, v in res.items():
+        if isinstance(v, float):
+            assert math.isfinite(v) or k == "overtopping_time", f"{k} = {v}"
+    assert abs(res["drift_max"]) < 0.005, res["drift_max"]
+    assert res["peak_strain"] < 1.0, res["peak_strain"]          # beta = 2: no pore spring breaks
+    assert res["substeps_mean"] >= 1 and res["stages"] == "fluid + edem + coupling"
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+def test_s3_3a_wall_bows_runs_up_overtops_and_holds_water(tmp_path_factory):
+    res, sens = scene("a", tmp_path_factory)
+    print("s3_3a:", {k: res[k] for k in ("bow_peak", "bow_peak_time", "runup_max", "overtopping_time",
+                                          "lee_volume_before_overtopping", "overtopping_volume", "drift_max",
+                                          "peak_strain", "substeps_mean")})
+    common(res)
+    assert res["base_slide_max"] == 0.0                             # clamped
+    assert res["bow_peak"] > 0.1 * res["wall_height"]                # bows downstream (1.6 mm of 8)
+    assert res["runup_max"] > 1.3 * res["column_height"]            # 13.25 mm on a 9 mm column
+    assert res["runup_max"] > res["wall_height"]
+    assert res["overtopped"] and res["overtopping_volume"] > 0.01 * res["column_volume"]   # 2.4 %
+    # nothing passes through the wall: the lee side is dry until the first overtopping
+    assert res["lee_volume_before_overtopping"] < 1e-6 * res["column_volume"]
+    tip = sens["tip"]
+    assert np.all(np.isfinite(tip["x"])) and len(tip["x"]) > 100   # the tip's curve is recorded
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+def test_s3_3b_wall_slides_with_lower_runup_and_different_overtopping(tmp_path_factory):
+    res, sens = scene("b", tmp_path_factory)
+    res_a, _ = scene("a", tmp_path_factory)
+    run_up, base = sens["runup"], sens["base"]
+    t_hit = float(run_up["t"][np.argmax(np.isfinite(run_up["y_top"]))])     # the surge reaches the wall
+    slide = base["x"] - base["x"][0]
+    early = float(np.interp(t_hit + 0.02, base["t"], slide))
+    print(f"s3_3b: impact {t_hit:.4f} s, slide 20 ms later {early:.3e} m, at the end {res['base_slide_end']:.3e} m;"
+          f" run-up {res['runup_max']:.4e} (a: {res_a['runup_max']:.4e}) m; overtopping {res['overtopping_volume']:.3e}"
+          f" (a: {res_a['overtopping_volume']:.3e}) m^2; bow {res['bow_peak']:.3e} m; strain {res['peak_strain']:.3f}")
+    common(res)
+    assert np.all(np.abs(slide[base["t"] < t_hit - 0.005]) < 1e-5)      # at rest until the water arrives
+    assert early > 5e-4                                                  # slides from the start
+    assert res["base_slide_end"] > 0.5 * res["wall_height"]
+    assert res["runup_max"] < res_a["runup_max"] - 2 * 0.5e-3           # lower run-up (by > 2 cells)
+    assert abs(res["overtopping_volume"] - res_a["overtopping_volume"]) > 0.5 * res_a["overtopping_volume"]
+    assert abs(res["bow_peak"]) > 0.05 * res["wall_height"]              # it bows too
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+@pytest.mark.parametrize("variant", ["a", "b"])
+def test_s3_3_on_one_and_two_ranks(variant, tmp_path):
+    """1 and 2 ranks, 100 steps at 40 cells: the fluid fields to round-off, the disks close."""
+    recs = {}
+    for n in (1, 2):
+        out = tmp_path / f"n{n}"
+        run_case(n, SCRIPT, out, "--variant", variant, "--cells", "40", "--max-steps", "100",
+                 "--output-interval", "0.01", *TIGHT)
+        recs[n] = last_record(out, f"{SCRIPT}_{variant}")
+    one, two = recs[1], recs[2]
+    assert one["steps"] == two["steps"]
+    diffs = field_differences(one, two)
+    dx = relative_difference(one["particles"]["x"], two["particles"]["x"])
+    dv = relative_difference(one["particles"]["v"], two["particles"]["v"])
+    print(f"s3_3{variant} 1 vs 2 ranks at step {one['step']}: "
+          + ", ".join(f"{k} {v:.2e}" for k, v in sorted(diffs.items())) + f"; particles x {dx:.2e}, v {dv:.2e}")
+    for k, v in diffs.items():
+        assert v < 1e-8, f"field {k} differs by {v:.2e}"
+    assert dx < 1e-10 and dv < 1e-6
