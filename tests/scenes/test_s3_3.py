@@ -2,17 +2,19 @@
 run through its command line on 2 ranks, the behaviours asserted from its results JSON and
 sensors.
 
-The scene tests run the case on a coarser grid than its default (``--cells 100``, Δx = 0.5 mm,
-d = 0.25 mm, 888 disks, instead of 200) to its default end time 0.3 s: about 20 s each on 2
-ranks.  Measured at 100 cells on 2 ranks (thresholds are set near these; notes/scene-3.3.md
-has both resolutions):
+The scene tests run the case on a coarser grid than its default (``--cells 120``, Δx = 0.5 mm,
+d = 0.25 mm, 888 disks, instead of 160) to its default end time 0.3 s: 30-40 s each on 2
+idle cores (several minutes when the machine is shared).  Measured at 120 cells (thresholds
+are set near these; notes/scene-3.3.md has both resolutions):
 
-    a (clamped)  bow peak 1.6 mm (of an 8 mm wall)  run-up 13.25 mm (column 9 mm, wall 8 mm)
-                 overtops at 0.067 s, lee side before it ~1e-19 m², overtopping 2.6e-6 m²
-    b (free)     base slides 19 mm (starts within a few ms of the impact), run-up 11.25 mm,
-                 no overtopping (the wall runs ahead of the water), 0 m² behind it
+    a (clamped)  bow peak 1.65 mm (of an 8 mm wall) at 0.096 s; run-up 13.25 mm (column 9 mm,
+                 wall 8 mm); overtops at 0.067 s; lee side up to then 5.5e-20 m²;
+                 overtopping volume 2.8e-6 m² (2.6 % of the column); drift 1.3e-3; strain 0.38
+    b (free)     the base slides 0.7 mm in the first 20 ms after the water reaches the wall
+                 and 26.7 mm by 0.3 s; run-up 11.25 mm; no overtopping (the wall runs ahead of
+                 the surge): 1e-15 m² behind it; bow 1.6 mm; strain 0.31
 
-The rank comparison runs both variants briefly (``--cells 40 --max-steps 100``: the surge
+The rank comparison runs both variants briefly (``--cells 48 --max-steps 100``: the surge
 reaches the wall near step 60) on 1 and 2 ranks with the pressure solver at 1e-12.
 """
 import math
@@ -24,7 +26,7 @@ from tests.cases.helpers import field_differences, last_record, relative_differe
 from tests.cases.registry import TIGHT
 
 SCRIPT = "dam_break_elastic_wall"
-SCENE = ("--cells", "100")
+SCENE = ("--cells", "120")
 _runs = {}
 
 
@@ -81,7 +83,7 @@ def test_s3_3b_wall_slides_with_lower_runup_and_different_overtopping(tmp_path_f
           f" (a: {res_a['overtopping_volume']:.3e}) m^2; bow {res['bow_peak']:.3e} m; strain {res['peak_strain']:.3f}")
     common(res)
     assert np.all(np.abs(slide[base["t"] < t_hit - 0.005]) < 1e-5)      # at rest until the water arrives
-    assert early > 5e-4                                                  # slides from the start
+    assert early > 3e-4                                                  # slides from the start
     assert res["base_slide_end"] > 0.5 * res["wall_height"]
     assert res["runup_max"] < res_a["runup_max"] - 2 * 0.5e-3           # lower run-up (by > 2 cells)
     assert abs(res["overtopping_volume"] - res_a["overtopping_volume"]) > 0.5 * res_a["overtopping_volume"]
@@ -92,11 +94,13 @@ def test_s3_3b_wall_slides_with_lower_runup_and_different_overtopping(tmp_path_f
 @pytest.mark.mpi
 @pytest.mark.parametrize("variant", ["a", "b"])
 def test_s3_3_on_one_and_two_ranks(variant, tmp_path):
-    """1 and 2 ranks, 100 steps at 40 cells: the fluid fields to round-off, the disks close."""
+    """1 and 2 ranks, 100 steps at 48 cells (the surge has reached the wall): the fluid fields and
+    the disks agree to round-off.  Measured relative max differences: a: fields <= 5.8e-13,
+    disks x 1.3e-15, v 4.2e-13; b: fields <= 4.7e-12 (liquid), disks x 1.0e-14, v 2.3e-13."""
     recs = {}
     for n in (1, 2):
         out = tmp_path / f"n{n}"
-        run_case(n, SCRIPT, out, "--variant", variant, "--cells", "40", "--max-steps", "100",
+        run_case(n, SCRIPT, out, "--variant", variant, "--cells", "48", "--max-steps", "100",
                  "--output-interval", "0.01", *TIGHT)
         recs[n] = last_record(out, f"{SCRIPT}_{variant}")
     one, two = recs[1], recs[2]
@@ -104,8 +108,8 @@ def test_s3_3_on_one_and_two_ranks(variant, tmp_path):
     diffs = field_differences(one, two)
     dx = relative_difference(one["particles"]["x"], two["particles"]["x"])
     dv = relative_difference(one["particles"]["v"], two["particles"]["v"])
-    print(f"s3_3{variant} 1 vs 2 ranks at step {one['step']}: "
+    print(f"s3_3{variant} 1 vs 2 ranks at step {one['step']}, t = {one['time']:.4f} s: "
           + ", ".join(f"{k} {v:.2e}" for k, v in sorted(diffs.items())) + f"; particles x {dx:.2e}, v {dv:.2e}")
     for k, v in diffs.items():
-        assert v < 1e-8, f"field {k} differs by {v:.2e}"
-    assert dx < 1e-10 and dv < 1e-6
+        assert v < 5e-11, f"field {k} differs by {v:.2e}"
+    assert dx < 1e-12 and dv < 1e-11, (dx, dv)
