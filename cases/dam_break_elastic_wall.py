@@ -24,7 +24,8 @@ liquid behind the wall up to then (≈ 0: none passes through) and its largest v
 overtopping volume); every scene also prints the volume drift, the peak strain, the
 sub-steps per fluid step and the stages.
 
-Run:   mpiexec -n 2 python cases/dam_break_elastic_wall.py --variant a   (about N s on 2 cores)
+Run:   mpiexec -n 2 python cases/dam_break_elastic_wall.py --variant a   (160 × 66 cells, 1568 disks:
+       about 1.5 min on 2 cores; --cells 120: half a minute alone; notes/scene-3.3.md)
 """
 import numpy as np
 
