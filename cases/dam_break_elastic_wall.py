@@ -25,7 +25,7 @@ overtopping volume); every scene also prints the volume drift, the peak strain, 
 sub-steps per fluid step and the stages.
 
 Run:   mpiexec -n 2 python cases/dam_break_elastic_wall.py --variant a   (160 × 66 cells, 1568 disks:
-       about 1.5 min on 2 cores; --cells 120: half a minute alone; notes/scene-3.3.md)
+       54-86 s on 2 cores, about 1 min on 1; --cells 120: half a minute on 1; notes/scene-3.3.md)
 """
 import numpy as np
 
