@@ -100,7 +100,9 @@ wet = np.nonzero(V_over > 0.25 * grid.dx * grid.dy)[0]
 k_over = int(wet[0]) if wet.size else len(t) - 1
 case.scene_report(sim, bow_peak=float(bow[k]), bow_peak_time=float(t[k]), base_slide_end=float(slide[-1]),
                   base_slide_max=float(slide.max()), runup_max=float(run_up["y_top"].max()), column_height=H_COL,
-                  wall_height=H_WALL, overtopped=bool(wet.size), overtopping_time=float(t[k_over]) if wet.size else -1.0,
+                  wall_height=H_WALL, overtopped=bool(wet.size),
+                  overtopping_time=float(t[k_over]) if wet.size else -1.0,
                   lee_volume_before_overtopping=float(V_lee[:k_over + 1].max()),
                   overtopping_volume=float(V_lee.max()), column_volume=A * H_COL, particles=edem.n_global)
-case.pictures(sim, args, (0.0, 0.04, 0.06, 0.08, 0.1, 0.15, 0.2, 0.3), title=f"dam break against an elastic wall ({args.variant})")
+case.pictures(sim, args, (0.0, 0.04, 0.06, 0.08, 0.1, 0.15, 0.2, 0.3),
+              title=f"dam break against an elastic wall ({args.variant})")
