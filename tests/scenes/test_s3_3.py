@@ -3,19 +3,21 @@ run through its command line on 2 ranks, the behaviours asserted from its result
 sensors.
 
 The scene tests run the case on a coarser grid than its default (``--cells 120``, Δx = 0.5 mm,
-d = 0.25 mm, 888 disks, instead of 160) to its default end time 0.3 s: 30-40 s each on 2
-idle cores (several minutes when the machine is shared).  Measured at 120 cells (thresholds
-are set near these; notes/scene-3.3.md has both resolutions):
+d = 0.25 mm, 888 disks, instead of 160) to its default end time 0.3 s: measured 115 s (a) and
+145 s (b) on 2 ranks with other jobs on the 2 cores (about 30 s each on 1 idle core).
+Measured at 120 cells (thresholds are set near these; notes/scene-3.3.md has both
+resolutions):
 
     a (clamped)  bow peak 1.65 mm (of an 8 mm wall) at 0.096 s; run-up 13.25 mm (column 9 mm,
                  wall 8 mm); overtops at 0.067 s; lee side up to then 5.5e-20 m²;
                  overtopping volume 2.8e-6 m² (2.6 % of the column); drift 1.3e-3; strain 0.38
-    b (free)     the base slides 0.7 mm in the first 20 ms after the water reaches the wall
+    b (free)     the base slides 0.65 mm in the first 20 ms after the water reaches the wall
                  and 26.7 mm by 0.3 s; run-up 11.25 mm; no overtopping (the wall runs ahead of
                  the surge): 1e-15 m² behind it; bow 1.6 mm; strain 0.31
 
 The rank comparison runs both variants briefly (``--cells 48 --max-steps 100``: the surge
-reaches the wall near step 60) on 1 and 2 ranks with the pressure solver at 1e-12.
+reaches the wall near step 60) on 1 and 2 ranks with the pressure solver at 1e-12: 39 s (a)
+and 29 s (b).
 """
 import math
 
