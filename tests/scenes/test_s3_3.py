@@ -16,7 +16,7 @@ resolutions):
                  the surge): 1e-15 m² behind it; bow 1.6 mm; strain 0.31
 
 The rank comparison runs both variants briefly (``--cells 48 --max-steps 100``: the surge
-reaches the wall near step 60) on 1 and 2 ranks with the pressure solver at 1e-12: 39 s (a)
+reaches the wall at step 26, t = 0.038 s, and step 100 is at 0.15 s, past the run-up) on 1 and 2 ranks with the pressure solver at 1e-12: 39 s (a)
 and 29 s (b).
 """
 import math
@@ -64,7 +64,7 @@ def test_s3_3a_wall_bows_runs_up_overtops_and_holds_water(tmp_path_factory):
     assert res["bow_peak"] > 0.1 * res["wall_height"]                # bows downstream (1.6 mm of 8)
     assert res["runup_max"] > 1.3 * res["column_height"]            # 13.25 mm on a 9 mm column
     assert res["runup_max"] > res["wall_height"]
-    assert res["overtopped"] and res["overtopping_volume"] > 0.01 * res["column_volume"]   # 2.4 %
+    assert res["overtopped"] and res["overtopping_volume"] > 0.01 * res["column_volume"]   # 2.6 %
     # nothing passes through the wall: the lee side is dry until the first overtopping
     assert res["lee_volume_before_overtopping"] < 1e-6 * res["column_volume"]
     tip = sens["tip"]
