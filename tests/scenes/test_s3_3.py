@@ -16,8 +16,8 @@ resolutions):
                  the surge): 1e-15 m² behind it; bow 1.6 mm; strain 0.31
 
 The rank comparison runs both variants briefly (``--cells 48 --max-steps 100``: the surge
-reaches the wall at step 26, t = 0.038 s, and step 100 is at 0.15 s, past the run-up) on 1 and 2 ranks with the pressure solver at 1e-12: 39 s (a)
-and 29 s (b).
+reaches the wall at step 26, t = 0.038 s, and step 100 is at 0.15 s, past the run-up) on 1
+and 2 ranks with the pressure solver at 1e-12: 39 s (a) and 29 s (b).
 """
 import math
 
