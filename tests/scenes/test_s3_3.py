@@ -17,7 +17,7 @@ resolutions):
 
 The rank comparison runs both variants briefly (``--cells 48 --max-steps 100``: the surge
 reaches the wall at step 26, t = 0.038 s, and step 100 is at 0.15 s, past the run-up) on 1
-and 2 ranks with the pressure solver at 1e-12: 39 s (a) and 29 s (b).
+and 2 ranks with the pressure solver at 1e-12: 12 s each (39 s and 29 s on a busy machine).
 """
 import math
 
