@@ -1,0 +1,117 @@
+"""Paper §3.3, the dam break against an elastic wall (issue 10): ``cases/dam_break_elastic_wall.py``
+run through its command line on 2 ranks, the behaviours asserted from its results JSON and
+sensors.
+
+The scene tests run the case on a coarser grid than its default (``--cells 120``, Δx = 0.5 mm,
+d = 0.25 mm, 888 disks, instead of 160) to its default end time 0.3 s: measured 115 s (a) and
+145 s (b) on 2 ranks with other jobs on the 2 cores (about 30 s each on 1 idle core).
+Measured at 120 cells (thresholds are set near these; notes/scene-3.3.md has both
+resolutions):
+
+    a (clamped)  bow peak 1.65 mm (of an 8 mm wall) at 0.096 s; run-up 13.25 mm (column 9 mm,
+                 wall 8 mm); overtops at 0.067 s; lee side up to then 5.5e-20 m²;
+                 overtopping volume 2.8e-6 m² (2.6 % of the column); drift 1.3e-3; strain 0.38
+    b (free)     the base slides 0.65 mm in the first 20 ms after the water reaches the wall
+                 and 26.7 mm by 0.3 s; run-up 11.25 mm; no overtopping (the wall runs ahead of
+                 the surge): 1e-15 m² behind it; bow 1.6 mm; strain 0.31
+
+The rank comparison runs both variants briefly (``--cells 48 --max-steps 100``: the surge
+reaches the wall at step 26, t = 0.038 s, and step 100 is at 0.15 s, past the run-up) on 1
+and 2 ranks with the pressure solver at 1e-12: 12 s each (39 s and 29 s on a busy machine).
+"""
+import math
+
+import numpy as np
+import pytest
+
+from tests.cases.helpers import field_differences, last_record, relative_difference, results, run_case, sensors
+from tests.cases.registry import TIGHT
+
+SCRIPT = "dam_break_elastic_wall"
+SCENE = ("--cells", "120")
+_runs = {}
+
+
+def scene(variant, tmp_path_factory):
+    """The coarse scene run of a variant on 2 ranks (once per session): results and sensors."""
+    if variant not in _runs:
+        out = tmp_path_factory.mktemp(f"s3_3{variant}")
+        run_case(2, SCRIPT, out, "--variant", variant, *SCENE)
+        name = f"{SCRIPT}_{variant}"
+        _runs[variant] = (results(out, name), sensors(out, name))
+    return _runs[variant]
+
+
+def common(res):
+    """What every scene must show: finite results, the volume kept, no bond broken."""
+    for k, v in res.items():
+        if isinstance(v, float):
+            assert math.isfinite(v) or k == "overtopping_time", f"{k} = {v}"
+    assert abs(res["drift_max"]) < 0.005, res["drift_max"]
+    assert res["peak_strain"] < 1.0, res["peak_strain"]          # beta = 2: no pore spring breaks
+    assert res["substeps_mean"] >= 1 and res["stages"] == "fluid + edem + coupling"
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+def test_s3_3a_wall_bows_runs_up_overtops_and_holds_water(tmp_path_factory):
+    res, sens = scene("a", tmp_path_factory)
+    print("s3_3a:", {k: res[k] for k in ("bow_peak", "bow_peak_time", "runup_max", "overtopping_time",
+                                          "lee_volume_before_overtopping", "overtopping_volume", "drift_max",
+                                          "peak_strain", "substeps_mean")})
+    common(res)
+    assert res["base_slide_max"] == 0.0                             # clamped
+    assert res["bow_peak"] > 0.1 * res["wall_height"]                # bows downstream (1.6 mm of 8)
+    assert res["runup_max"] > 1.3 * res["column_height"]            # 13.25 mm on a 9 mm column
+    assert res["runup_max"] > res["wall_height"]
+    assert res["overtopped"] and res["overtopping_volume"] > 0.01 * res["column_volume"]   # 2.6 %
+    # nothing passes through the wall: the lee side is dry until the first overtopping
+    assert res["lee_volume_before_overtopping"] < 1e-6 * res["column_volume"]
+    tip = sens["tip"]
+    assert np.all(np.isfinite(tip["x"])) and len(tip["x"]) > 100   # the tip's curve is recorded
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+def test_s3_3b_wall_slides_with_lower_runup_and_different_overtopping(tmp_path_factory):
+    res, sens = scene("b", tmp_path_factory)
+    res_a, _ = scene("a", tmp_path_factory)
+    run_up, base = sens["runup"], sens["base"]
+    t_hit = float(run_up["t"][np.argmax(np.isfinite(run_up["y_top"]))])     # the surge reaches the wall
+    slide = base["x"] - base["x"][0]
+    early = float(np.interp(t_hit + 0.02, base["t"], slide))
+    print(f"s3_3b: impact {t_hit:.4f} s, slide 20 ms later {early:.3e} m, at the end {res['base_slide_end']:.3e} m;"
+          f" run-up {res['runup_max']:.4e} (a: {res_a['runup_max']:.4e}) m; overtopping {res['overtopping_volume']:.3e}"
+          f" (a: {res_a['overtopping_volume']:.3e}) m^2; bow {res['bow_peak']:.3e} m; strain {res['peak_strain']:.3f}")
+    common(res)
+    assert np.all(np.abs(slide[base["t"] < t_hit - 0.005]) < 1e-5)      # at rest until the water arrives
+    assert early > 3e-4                                                  # slides from the start
+    assert res["base_slide_end"] > 0.5 * res["wall_height"]
+    assert res["runup_max"] < res_a["runup_max"] - 2 * 0.5e-3           # lower run-up (by > 2 cells)
+    assert abs(res["overtopping_volume"] - res_a["overtopping_volume"]) > 0.5 * res_a["overtopping_volume"]
+    assert abs(res["bow_peak"]) > 0.05 * res["wall_height"]              # it bows too
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+@pytest.mark.parametrize("variant", ["a", "b"])
+def test_s3_3_on_one_and_two_ranks(variant, tmp_path):
+    """1 and 2 ranks, 100 steps at 48 cells (the surge has reached the wall): the fluid fields and
+    the disks agree to round-off.  Measured relative max differences: a: fields <= 5.8e-13,
+    disks x 1.3e-15, v 4.2e-13; b: fields <= 4.7e-12 (liquid), disks x 1.0e-14, v 2.3e-13."""
+    recs = {}
+    for n in (1, 2):
+        out = tmp_path / f"n{n}"
+        run_case(n, SCRIPT, out, "--variant", variant, "--cells", "48", "--max-steps", "100",
+                 "--output-interval", "0.01", *TIGHT)
+        recs[n] = last_record(out, f"{SCRIPT}_{variant}")
+    one, two = recs[1], recs[2]
+    assert one["steps"] == two["steps"]
+    diffs = field_differences(one, two)
+    dx = relative_difference(one["particles"]["x"], two["particles"]["x"])
+    dv = relative_difference(one["particles"]["v"], two["particles"]["v"])
+    print(f"s3_3{variant} 1 vs 2 ranks at step {one['step']}, t = {one['time']:.4f} s: "
+          + ", ".join(f"{k} {v:.2e}" for k, v in sorted(diffs.items())) + f"; particles x {dx:.2e}, v {dv:.2e}")
+    for k, v in diffs.items():
+        assert v < 5e-11, f"field {k} differs by {v:.2e}"
+    assert dx < 1e-12 and dv < 1e-11, (dx, dv)
