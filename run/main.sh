@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The main scene on 2 ranks, with all set-up done first (README: "Run the main scene").
+# The main scene on 2 ranks, with all set-up done first (README: "Run the main scene"):
+# the paper's §3.3a, a dam break against an elastic wall supported at its base.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-exec bash "$here/run/case" dam_break -n 2 "$@"
+exec bash "$here/run/case" dam_break_elastic_wall -n 2 --variant a "$@"
