@@ -401,7 +401,7 @@ class ParticleLayer:
             for k, c0, c1 in cols:
                 a = ps.data[k]
                 np.take(a.reshape(a.shape[0], c1 - c0), idx, axis=0, out=send[:, c0:c1])
-            self.comm.Alltoallv(sspec, rspec)
+            self._neighbour_exchange(plan, send, recv)
             for k, c0, c1 in cols:
                 a = ps.data[k]
                 dst = a[n:n + ng].reshape(ng, c1 - c0)
@@ -473,6 +473,24 @@ class ParticleLayer:
         self.comm.Alltoall(counts, r)
         return r
 
+    def _neighbour_exchange(self, plan: GhostPlan, send: np.ndarray, recv: np.ndarray) -> None:
+        """The rows of ``send`` to the ranks the plan sends to, ``recv`` from those it receives
+        from, point to point: a rank with no ghost to send or receive (a body wholly inside
+        one block) does not wait for the others, as it would in an Alltoallv every sub-step.
+        The plan's counts are the same on both sides of every pair (set when it was built)."""
+        pairs = getattr(plan, "_pairs", None)
+        if pairs is None:
+            so, ro = _starts(plan.send_counts), _starts(plan.recv_counts)
+            pairs = ([(int(r), int(ro[r]), int(ro[r] + plan.recv_counts[r])) for r in np.nonzero(plan.recv_counts)[0]],
+                     [(int(r), int(so[r]), int(so[r] + plan.send_counts[r])) for r in np.nonzero(plan.send_counts)[0]])
+            plan._pairs = pairs
+        incoming, outgoing = pairs
+        if not incoming and not outgoing:
+            return
+        reqs = [self.comm.Irecv([recv[a:b], MPI.DOUBLE], source=r, tag=_GHOST_TAG) for r, a, b in incoming]
+        reqs += [self.comm.Isend([send[a:b], MPI.DOUBLE], dest=r, tag=_GHOST_TAG) for r, a, b in outgoing]
+        MPI.Request.Waitall(reqs)
+
     def _exchange(self, send: np.ndarray, counts: np.ndarray, rcounts: np.ndarray) -> np.ndarray:
         """Alltoallv of the rows of ``send`` (any dtype and trailing shape), ``counts`` rows per rank."""
         send = np.ascontiguousarray(send)
@@ -505,6 +523,9 @@ def _unpack(packed: np.ndarray, like) -> list:
         out.append(block.view(a.dtype).reshape((k,) + a.shape[1:]))
         col += w
     return out
+
+
+_GHOST_TAG = 7301   # the ghost refresh's point-to-point messages
 
 
 def _starts(counts: np.ndarray) -> np.ndarray:
