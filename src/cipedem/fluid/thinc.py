@@ -123,6 +123,7 @@ class ThincInterface:
         self.L = g.field("liquid_volume", loc="c", kind="scalar")
         self.V = g.field("fluid_fraction", loc="c", kind="scalar")
         self._L_tmp, self._V_tmp = np.zeros(g.shape_local), np.zeros(g.shape_local)
+        self._V0 = np.zeros(g.shape_local)   # the fluid fraction at the step's start
         self._inside = (g.global_index >= 0).astype(float)
         self._started = False
         self.source = None                  # the coupling's divergence source (array) when it has one
@@ -134,6 +135,7 @@ class ThincInterface:
         g, G = self.grid, self.grid.G
         box = (G, G + g.nyl, G, G + g.nxl)
         self.V.a[...] = 1.0 - self.solid.a
+        self._V0[...] = self.V.a
         if not self._started:
             self.L.a[...] = self.V.a * self.C.a
             self._started = True
@@ -148,11 +150,12 @@ class ThincInterface:
             if self._open:   # what crosses the domain's sides in this sweep, as the sweep moves it
                 inflow += self._boundary_flux_with_solid(axis, u, v, dt, box)
             if axis == 0:
-                thinc_kernels.sweep_with_solid(self.C.a, self.L.a, self.V.a, u, self._cc, self._s_half, dt,
+                thinc_kernels.sweep_with_solid(self.C.a, self.L.a, self.V.a, self._V0, u, self._cc, self._s_half, dt,
                                                g.dx, g.dy, self.beta, *box, self._L_tmp, self._V_tmp)
             else:
                 j0, j1, i0, i1 = box
-                thinc_kernels.sweep_with_solid(self.C.a.T, self.L.a.T, self.V.a.T, v.T, self._cc.T, self._s_half.T,
+                thinc_kernels.sweep_with_solid(self.C.a.T, self.L.a.T, self.V.a.T, self._V0.T, v.T, self._cc.T,
+                                               self._s_half.T,
                                                dt, g.dy, g.dx, self.beta, i0, i1, j0, j1, self._L_tmp.T,
                                                self._V_tmp.T)
             self.L.interior[...] = self._L_tmp[g.interior]

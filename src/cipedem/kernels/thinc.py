@@ -173,7 +173,7 @@ def boundary_inflow(C, u, v, dt, dx, dy, G, nyl, nxl, sides):
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
-def sweep_with_solid(C, L, V, u, cc, s_half, dt, dx, dy, beta, j0, j1, i0, i1, L_out, V_out):
+def sweep_with_solid(C, L, V, V0, u, cc, s_half, dt, dx, dy, beta, j0, j1, i0, i1, L_out, V_out):
     """One THINC/WLIC sweep along the last axis of cells that hold a solid (DESIGN.md §2.3).
 
     The transported quantity is the liquid volume fraction of the cell, L = φ_f C (φ_f the
@@ -181,11 +181,15 @@ def sweep_with_solid(C, L, V, u, cc, s_half, dt, dx, dy, beta, j0, j1, i0, i1, L
     the fluid moves with the mixture velocity u, the upwind cell giving its fluid fraction
     (a face whose upwind cell is all solid passes no fluid) and its THINC interface shape:
 
-        L* = L - (F_R - F_L) + C_c V Δt ∂u/∂x,   F = V_up · (THINC/WLIC flux fraction of C),
-        V* = V - (G_R - G_L) +     V Δt ∂u/∂x,   G = V_up · u Δt / Δx,
+        L* = L - (F_R - F_L) + C_c V⁰ Δt ∂u/∂x,   F = V_up · (THINC/WLIC flux fraction of C),
+        V* = V - (G_R - G_L) +     V Δt ∂u/∂x,    G = V_up · u Δt / Δx,
 
-    the Weymouth–Yue term C_c V Δt ∂u/∂x (C_c = 1 where C > ½ at the start of the step)
-    making the split step conservative for a divergence-free mixture velocity; where a
+    the Weymouth–Yue term C_c V⁰ Δt ∂u/∂x (C_c = 1 where C > ½, V⁰ the fluid fraction, both
+    at the start of the step: the same weights in both sweeps, so that their two terms add
+    up to C_c V⁰ Δt (∇·u - S) = 0) making the split step conservative for a divergence-free
+    mixture velocity (with the second sweep weighting by the V the first one left, the liquid
+    volume of a body sinking in water fell by 0.35 % in 0.5 s: measured on scene 3.1b, 40
+    cells; with V⁰, by 1e-4 %); where a
     deforming solid leaves the velocity the divergence S (the coupling's source), each of the
     two sweeps takes S/2 (``s_half``) off ∂u/∂x, so the two compensate exactly what the
     fluid's fluxes do not balance and the liquid volume is conserved.  For a sweep along y
@@ -211,7 +215,7 @@ def sweep_with_solid(C, L, V, u, cc, s_half, dt, dx, dy, beta, j0, j1, i0, i1, L
             if i > i0:
                 k = i - 1
                 div = dt * ((u[j, i] - u[j, k]) / dx - s_half[j, k])
-                L_out[j, k] = L[j, k] - (fr - fl) + cc[j, k] * V[j, k] * div
+                L_out[j, k] = L[j, k] - (fr - fl) + cc[j, k] * V0[j, k] * div
                 V_out[j, k] = V[j, k] - (gr - gl) + V[j, k] * div
             fl = fr
             gl = gr
