@@ -70,7 +70,11 @@ class Coupling(BaseStage):
     a particle moves at most that fraction of a cell in a fluid step (the Δt limit of this
     stage, eq. 40).  ``bodies``: the DEM's body list, to orient each body's lattice bricks
     (a lattice turned by 90°, e.g. rows along an upright plate, has its bricks turned too;
-    another angle gets a square of the brick's area).  Build it after ``fluid.set_state`` and the DEM: it redefines φ_s from
+    another angle gets a square of the brick's area).  ``close_clamped``: faces covered by
+    clamped particles are walls for the pressure equation (default; a wall glued to the floor);
+    False leaves them open, the clamped particles then hold the grid's solid share still by the
+    direct forcing alone (a support inside an inclined plate: its closed staircase of faces gave
+    a spurious fluid force of 5 % of the plate's weight in still water, cases/flow_inclined_plate.py).  Build it after ``fluid.set_state`` and the DEM: it redefines φ_s from
     the particles, recomputes the reference liquid volume and the initial pressure with the
     solid present, and sets the grid's velocity in the solid to the particles'.
     """
@@ -78,7 +82,7 @@ class Coupling(BaseStage):
     name = "coupling"
 
     def __init__(self, fluid, edem, exchange: str = "direct", drag_coefficient: float = 1.0,
-                 particle_cfl: float = 0.5, bodies=None):
+                 particle_cfl: float = 0.5, bodies=None, close_clamped: bool = True):
         if exchange not in EXCHANGES:
             raise ValueError(f"exchange must be one of {EXCHANGES}, got {exchange!r}")
         if exchange == "drag" and not drag_coefficient > 0:
@@ -92,6 +96,7 @@ class Coupling(BaseStage):
         self.fluid, self.edem = fluid, edem
         self.exchange_kind, self.drag_coefficient = exchange, float(drag_coefficient)
         self.particle_cfl = float(particle_cfl)
+        self.close_clamped = bool(close_clamped)
         self._angles = np.array([getattr(b, "angle", 0.0) for b in bodies]) if bodies else np.zeros(1)
         self._check_footprint()
         shp = g.shape_local
@@ -162,7 +167,7 @@ class Coupling(BaseStage):
                                          g.x0, g.y0, g.dx, g.dy, g.nx, g.ny, i_off, j_off, A.a, scratch, scratch)
         g.accumulate(A, fold=False)
         g.halo(A)
-        phi_clamp = np.minimum(A.a / (g.dx * g.dy), 1.0)
+        phi_clamp = np.minimum(A.a / (g.dx * g.dy), 1.0) if self.close_clamped else np.zeros(g.shape_local)
         self.wx, self.wy = np.ones(g.shape_local), np.ones(g.shape_local)
         pressure_kernels.closed_faces(phi_clamp, 0.5, self.wx, self.wy)
         self.n_closed = int(g.sum(float((self.wx[g.interior] == 0).sum() + (self.wy[g.interior] == 0).sum())))

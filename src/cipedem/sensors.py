@@ -379,3 +379,16 @@ class SceneMonitor:
         removed = getattr(getattr(self.edem, "neighbours", None), "n_removed", 0)
         return (self.fluid.last.get("drift", 0.0), getattr(self.edem, "last_n_d", 0),
                 self._strain.sample()[0], removed)
+
+
+def crossing_frequency(t, y):
+    """Frequency [Hz] from the mean interval between upward crossings of the mean of y(t)
+    (linear interpolation between samples): a check on :func:`dominant_frequency`, whose
+    resolution is 1/(t_end - t_start); nan with fewer than two crossings."""
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    z = y - y.mean()
+    k = np.nonzero((z[:-1] < 0) & (z[1:] >= 0))[0]
+    if len(k) < 2:
+        return float("nan")
+    tc = t[k] - z[k] * (t[k + 1] - t[k]) / (z[k + 1] - z[k])
+    return float((len(tc) - 1) / (tc[-1] - tc[0]))
