@@ -23,13 +23,14 @@ of the plate's weight in still water (0.03 N/m sideways; 0.0002 N/m open).  Bond
 d ≈ 0.9 Δx in rows along the plate (d ≤ Δx / 1.1, the coupling's limit), β = 2, ζ = 0.3.
 
 Measured and printed at the end (also in out/flow_inclined_plate_a/..._results.json), over
-the settled part t > 1.5 s: the dominant frequency (sensors.dominant_frequency, resolution
+the settled part t > 1.5 s (a shorter run: its second half): the dominant frequency (sensors.dominant_frequency, resolution
 1/(t_end - 1.5 s)) and the mean-crossing frequency of the downstream end's deflection normal
 to the plate, the Strouhal number St = f D / U on the frontal height D (and f L / U), the
-deflection's mean and std; the free-surface gauges 0.25 L upstream of the plate and 0.5 L
-downstream of its end: wave amplitude = std of the surface height about its linear trend
-(the plate's drag backs the water up against the fixed inflow: the level in the whole channel
-rises by about 0.5 mm over 8 s, printed as level_rise);
+deflection's mean and std; wave amplitudes at free-surface gauges 0.25 L upstream of the
+plate, over its downstream end and 0.5 L behind it: the std of the surface height there less
+the channel's mean level (16 gauges), which removes what moves the whole channel (the 1 Hz
+waves are 0.5 m long; the plate's drag backs the water up against the fixed inflow, and the
+level rises by about 0.5 mm over 8 s, printed as level_rise);
 every scene also prints the liquid volume drift (net of the in/outflow), the peak strain,
 the sub-steps per fluid step and the stages.
 
@@ -86,11 +87,12 @@ edem = DEMSolver(ParticleLayer.from_grid(grid), ((0.0, W), (0.0, H)), [plate], w
 coupling = Coupling(fluid, edem, bodies=[plate], close_clamped=False)
 
 # ---------------------------------------------------------------- output and run
-gauges = [X_UP - 0.25 * L, X_UP + L * axis[0] + 0.5 * L]
-sensors = [SceneMonitor(fluid, edem), ParticleTrack(edem, end, name="end"), SurfaceHeight(fluid, gauges, name="waves")]
+gauges = [X_UP - 0.25 * L, X_UP + L * axis[0], X_UP + L * axis[0] + 0.5 * L]   # upstream, over the end, behind it
+sensors = [SceneMonitor(fluid, edem), ParticleTrack(edem, end, name="end"), SurfaceHeight(fluid, gauges, name="waves"),
+           SurfaceHeight(fluid, np.linspace(0.05, 0.95, 16) * W, name="level")]   # the channel's mean level
 sim = case.simulation(grid, args, fluid=fluid, solid=edem, coupling=coupling, sensors=sensors)
 case.run(sim, args)
-tip, wv = sim.sensor_table("end"), sim.sensor_table("waves")
+tip, wv, lev = sim.sensor_table("end"), sim.sensor_table("waves"), sim.sensor_table("level")
 settled = min(SETTLED, 0.5 * sim.t)                                       # a short run: its second half
 late, lw = tip["t"] > settled, wv["t"] > settled
 defl = (np.column_stack((tip["x"], tip["y"])) - [tip["x"][0], tip["y"][0]]) @ normal   # toward the surface > 0
@@ -98,15 +100,18 @@ f = dominant_frequency(tip["t"][late], defl[late])
 D = L * axis[1] + T * axis[0]
 
 
+mean_level = np.mean([lev[k] for k in lev if k.startswith("eta")], axis=0)
+
+
 def waves(eta):
-    """std of the surface height about its linear trend over the settled part (m)."""
-    t, e = wv["t"][lw], eta[lw]
-    return float(np.std(e - np.polyval(np.polyfit(t, e, 1), t))) if len(t) > 2 else float("nan")
+    """std of the surface height over the channel's mean level, settled part (m)."""
+    return float(np.std((eta - mean_level)[lw])) if lw.sum() > 2 else float("nan")
 
 
 case.scene_report(sim, particles=edem.n_global, rows=rows, submergence=h, end_frequency=f,
                   end_frequency_crossings=crossing_frequency(tip["t"][late], defl[late]), strouhal_D=f * D / U,
                   strouhal_L=f * L / U, end_deflection_mean=float(defl[late].mean()),
                   end_deflection_std=float(defl[late].std()),
-                  wave_up=waves(wv["eta_0"]), wave_down=waves(wv["eta_1"]), level_rise=float(wv["eta_0"][-1] - DEPTH))
+                  wave_up=waves(wv["eta_0"]), wave_end=waves(wv["eta_1"]), wave_down=waves(wv["eta_2"]),
+                  level_rise=float(mean_level[-1] - DEPTH))
 case.pictures(sim, args, (0.0, 1.0, 2.0, 4.0, 6.0, 8.0), title=f"inclined plate, h = {h * 1e3:.1f} mm")

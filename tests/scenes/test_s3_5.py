@@ -1,0 +1,123 @@
+"""Scene 3.5 of the paper (issue 10): uniform flow past an inclined, submerged elastic plate
+clamped at one third of its length, ``cases/flow_inclined_plate.py``, variants a (h = 0.3 L)
+and b (h = 0.2 L).
+
+The scene tests run each variant through its command line on 1 rank on the coarser grid of
+the time-versus-resolution table (``--cells 160``: 160 × 47 cells, 168 disks; about 110 s
+each; 1 rank is faster than 2 for this scene, notes/scene-3.5.md) to the default end time
+(8 s; the settled part t > 1.5 s holds about 7 periods of the flutter), and read
+``OUTPUT/NAME_results.json``.
+They assert what the paper describes: the plate's free (downstream) end oscillates at a
+visible frequency, with a Strouhal number f D / U (D the frontal height) of vortex shedding,
+the surface gauges up- and downstream of the plate move, more over the shallower plate (b)
+than over the deeper one (a); and what every scene must: liquid volume drift (net of the
+in/outflow) under 0.5 %, finite numbers, no bond broken (peak strain below β - 1 = 1), the
+sub-steps per fluid step and the stages.  Bounds sit near the measured values
+(notes/scene-3.5.md); the flutter is a self-excited, not exactly periodic motion and the
+runs on 1 and 2 ranks part after a second or so, so the bounds allow for that spread.
+
+Measured (1 rank, 160 cells):
+MEASURED
+
+The rank test runs variant a and b for 30 steps on 1 and 2 ranks (120 cells) with the tight
+pressure tolerance and compares the particles of the last record and the results.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from tests.cases.helpers import last_record, results, run_case
+
+TIGHT = ("-pressure_ksp_rtol", "1e-12", "-pressure_ksp_atol", "1e-30")
+_RUNS = {}
+
+
+def scene(variant, tmp_path_factory):
+    """Results of the run of a variant on 1 rank, 160 cells (run once per session)."""
+    if variant not in _RUNS:
+        out = tmp_path_factory.mktemp(f"s3_5{variant}")
+        run_case(1, "flow_inclined_plate", out, "--variant", variant, "--cells", CELLS)
+        _RUNS[variant] = results(out, f"flow_inclined_plate_{variant}")
+        r = _RUNS[variant]
+        print(f"3.5{variant}: " + ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
+                                           for k, v in r.items()))
+    return _RUNS[variant]
+
+
+def check_every_scene(r):
+    for k, v in r.items():
+        if isinstance(v, float):
+            assert math.isfinite(v), f"{k} = {v}"
+    assert abs(r["drift_max"]) < 0.005, f"liquid volume drift {r['drift_max']:.3e}"
+    assert abs(r["drift_max"]) < DRIFT, f"liquid volume drift {r['drift_max']:.3e} (measured up to 2.1e-3)"
+    assert r["peak_strain"] < 1.0, "a pore spring reached beta = 2"
+    assert STRAIN[0] < r["peak_strain"] < STRAIN[1], f"peak strain {r['peak_strain']:.3f}"
+    assert r["substeps_max"] >= 1 and r["substeps_mean"] > 1
+    assert r["stages"] == "fluid + edem + coupling"
+
+
+def check_flutter(r):
+    f, fc = r["end_frequency"], r["end_frequency_crossings"]
+    assert FREQ[0] < f < FREQ[1], f"end frequency {f:.3f} Hz"
+    assert abs(fc / f - 1) < 0.2, f"FFT {f:.3f} Hz vs crossings {fc:.3f} Hz: not one oscillation"
+    assert ST[0] < r["strouhal_D"] < ST[1], f"St = f D / U = {r['strouhal_D']:.3f}"
+    assert r["end_deflection_std"] > AMPLITUDE, f"end deflection std {r['end_deflection_std']:.3g} m"
+    assert r["end_deflection_mean"] < 0, "the mean load bends the end away from the surface"
+    for k in ("wave_up", "wave_down"):
+        assert r[k] > WAVE_MIN, f"{k} {r[k]:.3g} m"
+
+
+@pytest.mark.slow
+def test_s3_5a_plate_end_flutters_and_surface_moves(tmp_path_factory):
+    r = scene("a", tmp_path_factory)
+    check_every_scene(r)
+    check_flutter(r)
+
+
+@pytest.mark.slow
+def test_s3_5b_shallower_plate_makes_larger_waves(tmp_path_factory):
+    a, b = scene("a", tmp_path_factory), scene("b", tmp_path_factory)
+    check_every_scene(b)
+    check_flutter(b)
+    up, down = b["wave_up"] / a["wave_up"], b["wave_down"] / a["wave_down"]
+    print(f"wave amplitude b/a: upstream {up:.3f}, downstream {down:.3f}")
+    assert up > RATIO_UP and down > RATIO_DOWN, f"b/a: upstream {up:.3f}, downstream {down:.3f}"
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("variant", ["s3_5a", "s3_5b"])
+def test_s3_5_one_and_two_ranks(variant, tmp_path):
+    v = variant[-1]
+    name = f"flow_inclined_plate_{v}"
+    got = {}
+    for n in (1, 2):
+        out = tmp_path / f"n{n}"
+        run_case(n, "flow_inclined_plate", out, "--variant", v, "--cells", 120, "--max-steps", STEPS, *TIGHT)
+        got[n] = (last_record(out, name), results(out, name))
+    (rec1, res1), (rec2, res2) = got[1], got[2]
+    assert rec1["step"] == rec2["step"] == STEPS
+    p1, p2 = (rec["particles"] for rec in (rec1, rec2))
+    o1, o2 = np.argsort(p1["gid"]), np.argsort(p2["gid"])
+    dx = float(np.abs(p1["x"][o1] - p2["x"][o2]).max())
+    dt = abs(rec1["time"] - rec2["time"]) / rec1["time"]
+    dstrain = abs(res1["peak_strain"] - res2["peak_strain"]) / res1["peak_strain"]
+    print(f"{variant}: {STEPS} steps, t {rec1['time']:.6g} s (relative difference {dt:.1e}); particles "
+          f"max |x1 - x2| {dx:.2e} m; peak strain {res1['peak_strain']:.6g} vs {res2['peak_strain']:.6g} "
+          f"({dstrain:.1e}); drift {res1['drift_end']:.3e} vs {res2['drift_end']:.3e}")
+    assert dt < RANKS_T, f"end times differ by {dt:.2e}"
+    assert dx < RANKS_X, f"particles differ by {dx:.2e} m"
+    assert dstrain < RANKS_STRAIN, f"peak strains differ by {dstrain:.2e}"
+
+
+#: bounds near the measured values (module docstring)
+CELLS = 160
+DRIFT = 3e-3
+STRAIN = (0.2, 0.45)
+FREQ = (0.75, 1.35)          # Hz
+ST = (0.22, 0.42)            # f D / U
+AMPLITUDE = 1.0e-3           # m: std of the end's deflection
+WAVE_MIN = 3.0e-5            # m: std of the surface height at a gauge (about its trend)
+RATIO_UP, RATIO_DOWN = 1.05, 1.1
+STEPS = 30
+RANKS_T, RANKS_X, RANKS_STRAIN = 1e-10, 1e-9, 1e-6
