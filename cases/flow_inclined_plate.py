@@ -12,7 +12,7 @@ b: 3.2 mm).  Scale: the paper's plate length is not given; taking it as 1 m (the
 h = 0.3 / 0.2 m suggest), the ratio h/L = 0.3 / 0.2 is kept at a scale factor of 0.016.  Why
 so small and slow: the drag bends the free 2/3 of the plate by δ/l ≈ 0.75 C_N (ρU²/E) (l/T)³,
 with E = 10² Pa only a slow current and a stubby plate (l/T = 2.7) keep it a bent plate, not
-a streamer (at 3 cm/s the end flutters by ±2 mm on a 10.7 mm arm, strain up to ~0.4).  Re = U
+a streamer (at 3 cm/s the end flutters by ±2 mm on its 10.7 mm arm, peak strain 0.3).  Re = U
 D/ν ≈ 280 on the frontal height D = L sin 20° + T cos 20° = 9.2 mm: the wake sheds vortices.
 Support: the particles within T/4 along the plate of the point L/3 from its upstream end
 are clamped (across the thickness): the plate keeps its 20° at rest and both ends are free
@@ -22,9 +22,10 @@ closing the staircase of faces of a clamp inclined at 20° gave a spurious fluid
 of the plate's weight in still water (0.03 N/m sideways; 0.0002 N/m open).  Bonded disks of
 d ≈ 0.9 Δx in rows along the plate (d ≤ Δx / 1.1, the coupling's limit), β = 2, ζ = 0.3.
 
-Measured and printed at the end (also in out/flow_inclined_plate_a/..._results.json), over
-the settled part t > 1.5 s (a shorter run: its second half): the dominant frequency (sensors.dominant_frequency, resolution
-1/(t_end - 1.5 s)) and the mean-crossing frequency of the downstream end's deflection normal
+Measured and printed at the end (also in out/flow_inclined_plate_a/..._results.json), over the
+settled part t > 1.5 s (a shorter run: its second half): the dominant frequency
+(sensors.dominant_frequency, resolution 1/(t_end - 1.5 s)) and the mean-crossing frequency
+(sensors.crossing_frequency) of the downstream end's deflection normal
 to the plate, the Strouhal number St = f D / U on the frontal height D (and f L / U), the
 deflection's mean and std; wave amplitudes at free-surface gauges 0.25 L upstream of the
 plate, over its downstream end and 0.5 L behind it: the std of the surface height there less
@@ -34,7 +35,13 @@ level rises by about 0.5 mm over 8 s, printed as level_rise);
 every scene also prints the liquid volume drift (net of the in/outflow), the peak strain,
 the sub-steps per fluid step and the stages.
 
-Run:   mpiexec -n 2 python cases/flow_inclined_plate.py --variant a      (about N min on 2 cores)
+Measured (200 cells, 279 disks, 2070 steps; notes/scene-3.5.md): the end flutters at 1.04 Hz (a)
+and 0.99 Hz (b) (mean crossings; St_D = 0.32, 0.30), std 1.6 / 1.5 mm; waves up / over the end /
+behind it 42 / 35 / 28 µm (a) and 43 / 45 / 42 µm (b); drift 0.19 / 0.21 %; peak strain 0.30.
+
+Run:   mpiexec -n 2 python cases/flow_inclined_plate.py --variant a    (3.3 min on 2 loaded cores)
+       python cases/flow_inclined_plate.py --variant b                 (about 2 min on 1 core: the
+       plate lies in one rank's half and its 21 EDEM sub-steps a step each exchange ghosts)
 """
 import math
 

@@ -16,8 +16,14 @@ sub-steps per fluid step and the stages.  Bounds sit near the measured values
 (notes/scene-3.5.md); the flutter is a self-excited, not exactly periodic motion and the
 runs on 1 and 2 ranks part after a second or so, so the bounds allow for that spread.
 
-Measured (1 rank, 160 cells):
-MEASURED
+Measured (1 rank, 160 cells, 1864 steps, about 2 min each on the loaded machine):
+
+    variant                     a (h = 4.8 mm)     b (h = 3.2 mm)
+    end frequency FFT / cross.  1.077 / 1.056 Hz   1.077 / 1.031 Hz
+    St = f D / U (f L / U)      0.332 (0.575)      0.332 (0.575)
+    end deflection mean, std    -2.04, 1.57 mm     -2.08, 1.55 mm
+    waves up / over end / down  41.2 / 49.0 / 42.1 µm   44.2 / 69.1 / 50.3 µm
+    drift, peak strain, N_d     2.16e-3, 0.327, 17.8   2.30e-3, 0.324, 17.8
 
 The rank test runs variant a and b for 30 steps on 1 and 2 ranks (120 cells) with the tight
 pressure tolerance and compares the particles of the last record and the results.
@@ -50,7 +56,7 @@ def check_every_scene(r):
         if isinstance(v, float):
             assert math.isfinite(v), f"{k} = {v}"
     assert abs(r["drift_max"]) < 0.005, f"liquid volume drift {r['drift_max']:.3e}"
-    assert abs(r["drift_max"]) < DRIFT, f"liquid volume drift {r['drift_max']:.3e} (measured up to 2.1e-3)"
+    assert abs(r["drift_max"]) < DRIFT, f"liquid volume drift {r['drift_max']:.3e} (measured up to 2.3e-3)"
     assert r["peak_strain"] < 1.0, "a pore spring reached beta = 2"
     assert STRAIN[0] < r["peak_strain"] < STRAIN[1], f"peak strain {r['peak_strain']:.3f}"
     assert r["substeps_max"] >= 1 and r["substeps_mean"] > 1
@@ -64,7 +70,7 @@ def check_flutter(r):
     assert ST[0] < r["strouhal_D"] < ST[1], f"St = f D / U = {r['strouhal_D']:.3f}"
     assert r["end_deflection_std"] > AMPLITUDE, f"end deflection std {r['end_deflection_std']:.3g} m"
     assert r["end_deflection_mean"] < 0, "the mean load bends the end away from the surface"
-    for k in ("wave_up", "wave_down"):
+    for k in ("wave_up", "wave_end", "wave_down"):
         assert r[k] > WAVE_MIN, f"{k} {r[k]:.3g} m"
 
 
@@ -80,9 +86,10 @@ def test_s3_5b_shallower_plate_makes_larger_waves(tmp_path_factory):
     a, b = scene("a", tmp_path_factory), scene("b", tmp_path_factory)
     check_every_scene(b)
     check_flutter(b)
-    up, down = b["wave_up"] / a["wave_up"], b["wave_down"] / a["wave_down"]
-    print(f"wave amplitude b/a: upstream {up:.3f}, downstream {down:.3f}")
-    assert up > RATIO_UP and down > RATIO_DOWN, f"b/a: upstream {up:.3f}, downstream {down:.3f}"
+    up, over, down = (b[k] / a[k] for k in ("wave_up", "wave_end", "wave_down"))
+    print(f"wave amplitude b/a: upstream {up:.3f}, over the end {over:.3f}, behind it {down:.3f}")
+    assert up > RATIO_UP and over > RATIO_END and down > RATIO_DOWN, \
+        f"b/a: upstream {up:.3f}, over the end {over:.3f}, behind it {down:.3f}"
 
 
 @pytest.mark.mpi
@@ -112,12 +119,12 @@ def test_s3_5_one_and_two_ranks(variant, tmp_path):
 
 #: bounds near the measured values (module docstring)
 CELLS = 160
-DRIFT = 3e-3
-STRAIN = (0.2, 0.45)
-FREQ = (0.75, 1.35)          # Hz
-ST = (0.22, 0.42)            # f D / U
-AMPLITUDE = 1.0e-3           # m: std of the end's deflection
-WAVE_MIN = 3.0e-5            # m: std of the surface height at a gauge (about its trend)
-RATIO_UP, RATIO_DOWN = 1.05, 1.1
+DRIFT = 2.6e-3               # measured 2.16e-3 (a), 2.30e-3 (b)
+STRAIN = (0.28, 0.37)        # measured 0.327, 0.324
+FREQ = (0.95, 1.2)           # Hz: FFT 1.077 (both; resolution 0.15 Hz), crossings 1.056, 1.031
+ST = (0.29, 0.37)            # f D / U: 0.332
+AMPLITUDE = 1.35e-3          # m, std of the end's deflection: 1.573e-3, 1.545e-3
+WAVE_MIN = 3.5e-5            # m, wave amplitude at a gauge: 41-49 µm (a), 44-69 µm (b)
+RATIO_UP, RATIO_END, RATIO_DOWN = 1.04, 1.25, 1.1   # b/a: 1.073, 1.411, 1.195
 STEPS = 30
 RANKS_T, RANKS_X, RANKS_STRAIN = 1e-10, 1e-9, 1e-6
