@@ -39,8 +39,8 @@ Measured (200 cells, 279 disks, 2070 steps; notes/scene-3.5.md): the end flutter
 and 0.99 Hz (b) (mean crossings; St_D = 0.32, 0.30), std 1.6 / 1.5 mm; waves up / over the end /
 behind it 42 / 35 / 28 µm (a) and 43 / 45 / 42 µm (b); drift 0.19 / 0.21 %; peak strain 0.30.
 
-Run:   mpiexec -n 2 python cases/flow_inclined_plate.py --variant a    (3.3 min on 2 loaded cores)
-       python cases/flow_inclined_plate.py --variant b                 (about 2 min on 1 core: the
+Run:   mpiexec -n 2 python cases/flow_inclined_plate.py --variant a   (3.3-4.6 min on 2 loaded cores)
+       python cases/flow_inclined_plate.py --variant b                (1.7-2 min on 1 core: faster, the
        plate lies in one rank's half and its 21 EDEM sub-steps a step each exchange ghosts)
 """
 import math
