@@ -3,14 +3,14 @@
 d = Δx/2) to its default end time 1.5 s on 2 ranks, through its command line; the behaviours
 asserted from its results JSON.  About 70 s per variant on a quiet 2-core machine.
 
-Measured (2 ranks, 2026-12-17):
+Measured (2 ranks, 2026-12-17, after the THINC conservation fix of that day):
 
-    a (ρ_s = 750)   top clearance over the water, min over the run +0.084 mm (never
-                    submerged), peak bond strain 0.225 (at impact), final speed 2.0 mm/s,
-                    the hollow dry (liquid fraction 1.1e-4), drift -0.13 %, N_d 75 mean
-    b (ρ_s = 1250)  submerged (clearance -11.4 mm), liquid fraction in the hollow 0.99999,
-                    bottom particles' edge 7.6e-6 m from the floor (resting on it), peak
-                    strain 0.313, final speed 2.0 mm/s, drift -0.355 %, N_d 38 mean
+    a (ρ_s = 750)   top clearance over the water, min over the run +0.058 mm (never
+                    submerged), peak bond strain 0.224 (at impact), final speed 2.2 mm/s,
+                    the hollow dry (liquid fraction 1.0e-4), drift +0.007 %, 80 s
+    b (ρ_s = 1250)  submerged (clearance -11.4 mm), liquid fraction in the hollow 0.99992,
+                    bottom particles' edge 1.0e-5 m below the floor line (resting on it),
+                    peak strain 0.323, final speed 2.1 mm/s, drift +0.007 %, N_d 41, 40 s
 
 The 1-vs-2-rank comparison and the exact restart of the scene (variant a, 40 cells, 40
 steps) are in tests/cases (registry entry ``concave_body-a``).
@@ -50,8 +50,8 @@ def test_s3_1a_floats_without_submerging(tmp_path_factory):
           f"drift {100 * r['drift_max']:+.3f} %, N_d {r['substeps_mean']:.1f}")
     common(r)
     assert not r["submerged"] and r["top_clearance_min"] > 0.0     # its top never under the water
-    assert r["peak_strain"] < 0.25                                 # measured 0.225 at impact
-    assert r["speed_end"] < 0.004                                  # at rest: measured 2.0 mm/s
+    assert r["peak_strain"] < 0.25                                 # measured 0.224 at impact
+    assert r["speed_end"] < 0.004                                  # at rest: measured 2.2 mm/s
     assert r["concavity_liquid_end"] < 0.01                        # no water got into the hollow
     assert r["bottom_above_floor"] > 0.01                          # afloat: 12.4 mm above the floor
 
@@ -66,6 +66,6 @@ def test_s3_1b_submerges_fills_and_reaches_the_bottom(tmp_path_factory):
           f"drift {100 * r['drift_max']:+.3f} %, N_d {r['substeps_mean']:.1f}")
     common(r)
     assert r["submerged"] and r["top_clearance_min"] < -0.005       # well under: measured -11.4 mm
-    assert r["concavity_liquid_end"] > 0.99                        # the hollow filled: 0.99999
-    assert abs(r["bottom_above_floor"]) < 5e-5                     # on the floor: 7.6e-6 m
+    assert r["concavity_liquid_end"] > 0.99                        # the hollow filled: 0.99992
+    assert abs(r["bottom_above_floor"]) < 5e-5                     # on the floor: -1.0e-5 m
     assert r["speed_end"] < 0.004                                  # at rest on the bottom

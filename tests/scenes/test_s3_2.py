@@ -3,16 +3,18 @@
 30 grains of d = 0.6 mm) to 1.5 s on 2 ranks, through its command line.  About 90 s on a
 quiet 2-core machine.
 
-Measured (2 ranks, 2026-12-17): 50 pore springs broken, the body in 3 pieces (of >= 3 disks),
-all 3 suspended (none afloat, none on the floor), 26 of the 30 grains on the floor at the end,
-the grains' splash 3.9 mm above the initial surface, peak strain 0.18 (β = 1.15 breaks at
-0.15: the strain of the springs still intact), drift -0.461 % (near the 0.5 % bound: the
-slow loss of coupled scenes, notes/issue-9-coupling.md), N_d 32 mean.
+Measured (2 ranks, 2026-12-17, after the THINC conservation fix of that day): 48 pore springs
+broken, the body in 3 pieces (of >= 3 disks): one afloat, one suspended, one on the floor;
+25 of the 30 grains on the floor at the end, the grains' splash 4.5 mm above the initial
+surface, peak strain 0.21 (β = 1.15 breaks at 0.15: the strain of the springs still intact),
+drift +0.007 %, N_d 33 mean, 42 s.  (Before the fix the liquid volume fell by 0.46 % and the
+three pieces ended suspended; the pieces' fate is sensitive, as in any breakage.)
 
 The paper's "of what is scattered some floats and some sinks": the grains (ρ_p = 1500) sink to
-the floor; the body's pieces have the water's density (ρ_s = 1000, the paper's) and stay
-suspended; none breaks the surface.  The water surface goes on sloshing after the impact
-(the tank's symmetric mode, period about 0.2 s, amplitude 2 mm, lightly damped at this size).
+the floor; the body's pieces have the water's density (ρ_s = 1000, the paper's), so where
+each ends is a matter of the impact; the test asserts that not all of them sink.  The water
+surface goes on sloshing after the impact (the tank's symmetric mode, period about 0.2 s,
+amplitude 2 mm, lightly damped at this size).
 """
 import math
 
