@@ -81,6 +81,15 @@ def particle_differences(rec_a, rec_b):
     return out
 
 
+def check_particles_within(rec_a, rec_b, rtol, label):
+    """Assert each real-valued particle field of two records agrees within ``rtol`` (relative
+    max difference) and the integer ones exactly; prints the differences."""
+    pd = particle_differences(rec_a, rec_b)
+    print(f"{label}: particles " + ", ".join(f"{k} {v:.2e}" for k, v in sorted(pd.items())))
+    over = {k: v for k, v in pd.items() if v > rtol}
+    assert not over, f"{label}: particle fields differ by more than {rtol:.0e}: {over}"
+
+
 def bitwise_equal(a, b):
     a, b = np.ascontiguousarray(a), np.ascontiguousarray(b)
     return a.shape == b.shape and a.dtype == b.dtype and np.array_equal(a.view(np.uint8), b.view(np.uint8))

@@ -17,7 +17,7 @@ relative differences (1 vs 2 ranks, 1 x 2 layout):
 """
 import pytest
 
-from tests.cases.helpers import bitwise_differences, field_differences, last_record, particle_differences
+from tests.cases.helpers import bitwise_differences, field_differences, last_record, check_particles_within
 from tests.cases.registry import params
 
 
@@ -38,10 +38,7 @@ def test_case_on_one_and_two_ranks(case, case_runs):
         bound = case.ranks_bound(k)
         assert v <= bound, f"{case.id}: field {k} differs by {v:.3e} > {bound:.1e}"
     if case.particles_rtol:
-        pd = particle_differences(one, two)
-        print(f"{case.id}: particles " + ", ".join(f"{k} {v:.2e}" for k, v in sorted(pd.items())))
-        over = {k: v for k, v in pd.items() if v > case.particles_rtol}
-        assert not over, f"{case.id}: particle fields differ by more than {case.particles_rtol:.0e}: {over}"
+        check_particles_within(one, two, case.particles_rtol, case.id)
     bad = [k for k in bitwise_differences(one, two)
            if (k.startswith("particles/") and not case.particles_rtol)
            or (k.startswith("fields/") and case.ranks_bound(k.split("/", 1)[1]) == 0.0)]

@@ -30,7 +30,7 @@ import h5py
 import numpy as np
 import pytest
 
-from tests.cases.helpers import (bitwise_differences, field_differences, last_record, particle_differences,
+from tests.cases.helpers import (bitwise_differences, field_differences, last_record, check_particles_within,
                                  results, run_case, sensors)
 from tests.cases.registry import params
 
@@ -88,10 +88,7 @@ def test_restart_on_another_rank_count(case, case_runs, tmp_path):
     for k, v in diffs.items():
         assert v <= case.restart_rtol, f"{case.id}: field {k} differs by {v:.3e} > {case.restart_rtol:.1e}"
     if case.particles_rtol:
-        pd = particle_differences(whole, again)
-        print(f"{case.id}: 2 -> 1 ranks: particles " + ", ".join(f"{k} {v:.2e}" for k, v in sorted(pd.items())))
-        over = {k: v for k, v in pd.items() if v > case.particles_rtol}
-        assert not over, f"{case.id}: particle fields differ by more than {case.particles_rtol:.0e}: {over}"
+        check_particles_within(whole, again, case.particles_rtol, f"{case.id}: 2 -> 1 ranks")
     bad = [k for k in bitwise_differences(whole, again)
            if (k.startswith("particles/") and not case.particles_rtol) or case.restart_rtol == 0.0]
     assert not bad, f"{case.id}: differ bitwise: {bad}"
