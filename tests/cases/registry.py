@@ -100,7 +100,7 @@ SLOW_CASES = [
     Case("body_and_particles", "body_and_particles", ("--cells", "40", "--max-steps", "40", "--output-interval", "0.02"),
          checkpoint_interval=0.05, ranks_rtol=5e-11, restart_rtol=5e-11, particles=174, particles_rtol=5e-11),
     Case("elastic_plate", "elastic_plate", ("--cells", "60", "--end-time", "0.18", "--output-interval", "0.03"),
-         checkpoint_interval=0.1, ranks_rtol=5e-11, restart_rtol=5e-11, particles_rtol=5e-11),
+         checkpoint_interval=0.1, ranks_rtol=5e-11, restart_rtol=5e-11, particles=51, particles_rtol=5e-11),
 ]
 
 

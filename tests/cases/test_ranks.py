@@ -14,6 +14,10 @@ relative differences (1 vs 2 ranks, 1 x 2 layout):
                           (the closed box's pressure level, pinned only by compressibility)
     hydrostatic_tank open u, v 5.1e-12 m/s  p 1.9e-12
     tracer_swirl          fields and the 701 tracers bitwise (no iterative solve)
+    granular_collapse, block_impact   particles bitwise (DEM only)
+    concave_body (a)      particles 3.6e-12 (omega; x 1.2e-14); fields within 5e-11
+    elastic_plate (slow)  u 6.1e-12  v 5.1e-12  p 2.7e-13  liquid 2.2e-12; particles 4.6e-12
+                          (omega; x 6.8e-15)
 """
 import pytest
 

@@ -20,6 +20,9 @@ JSON, sensors).  2 -> 1 ranks (checkpoint at step 33-36 of 40), relative max dif
     hydrostatic_tank      0 (bitwise, as it happens: 7 steps of still water)
     hydrostatic_tank open u, v 8.5e-13 m/s  p 4.9e-13  liquid 1.0e-13
     tracer_swirl          bitwise (fields and the 701 tracers)
+    granular_collapse, block_impact   bitwise (DEM only)
+    concave_body (a)      u 1.5e-13  v 4.7e-14  p 2.0e-14; particles 1.3e-12 (omega)
+    elastic_plate (slow)  u 1.5e-12  v 1.7e-12  p 1.7e-13; particles 2.4e-12 (omega)
 
 Two fixes made these pass: the fluid's checkpoint lacked the open sides' boundary faces
 (restart 1 -> 1 was off by 1e-8 in t and 3e-3 in u after 6 steps), and the driver's lacked
