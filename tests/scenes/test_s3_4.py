@@ -19,7 +19,8 @@ below, printed by each test; about 30 s and 25 s):
 
 ``test_s3_4a_s3_4b_one_and_two_ranks`` runs 30 steps of each (120 cells) on 1 and 2 ranks with the
 pressure solved to 1e-12 and compares the measured numbers and the last record's fields
-(coupled runs agree to round-off, not bitwise: DESIGN.md §2.3; bounds and measured values at
+(coupled runs agree to round-off for a few steps, then a threshold of the liquid bookkeeping
+amplifies it: bounds and measured values at
 RANKS; about 1 min).
 """
 import math
@@ -118,12 +119,16 @@ def test_s3_4a_s3_4b_one_and_two_ranks(variant, tmp_path):
 
 #: velocity scale of the relative field differences (m/s: the inflow speed)
 U_SCALE = 0.07
-#: bounds on the 1 vs 2 rank differences (30 steps, 120 cells), near the measured: 3.4a particles
-#: 4.1e-14 m, fields (relative max) liquid 7.1e-9, v 3.8e-10, the rest below 2e-10, tip 2.8e-14 m,
-#: tilt 1.1e-10 deg, strain 3.5e-13, drift 2.7e-14; 3.4b particles 2.5e-12 m, liquid 2.1e-4 (one
-#: interface cell: the fluid fraction's thresholds amplify the round-off), v 5.4e-8, the rest
-#: below 4e-8, tip 6.4e-13 m, tilt 2.4e-9 deg, strain 3.1e-10, drift 3.6e-14
-RANKS = {"a": {"x": 1e-13, "fields": {"liquid": 2e-8, "*": 1e-9}, "tip_displacement_max": 1e-13,
-               "tilt_max_deg": 1e-9, "peak_strain": 1e-12, "drift_end": 1e-13},
-         "b": {"x": 1e-11, "fields": {"liquid": 5e-4, "*": 2e-7}, "tip_displacement_max": 5e-12,
-               "tilt_max_deg": 1e-8, "peak_strain": 1e-9, "drift_end": 1e-13}}
+#: bounds on the 1 vs 2 rank differences (30 steps, 120 cells), near the measured.  These are not
+#: round-off: after 2 steps the two rank counts agree to 2e-12 (liquid) and 7e-18 m (particles),
+#: then one interface cell's liquid fraction jumps by ~4e-4 on one of them (a threshold of the
+#: liquid-volume bookkeeping around the solid, THINC's rescale, turns the round-off into a step)
+#: and the rest follows.  Measured after the THINC conservation fix of 2026-12-17 (before it:
+#: 3.4a particles 4.1e-14 m, liquid 7.1e-9; 3.4b particles 2.5e-12 m, liquid 2.1e-4): 3.4a
+#: particles 2.25e-9 m, liquid 3.8e-4, v 6.3e-5, u 2.1e-5, the rest below 8e-6, tip 4.2e-10 m,
+#: tilt 8.6e-7 deg, strain 2.5e-7, drift 2.1e-11; 3.4b particles 3.3e-10 m, liquid 1.3e-5,
+#: v 1.1e-6, the rest below 6e-7, tip 3.2e-10 m, tilt 1.5e-6 deg, strain 1.3e-9, drift 9.8e-13.
+RANKS = {"a": {"x": 3e-9, "fields": {"liquid": 5e-4, "*": 1e-4}, "tip_displacement_max": 6e-10,
+               "tilt_max_deg": 1.2e-6, "peak_strain": 4e-7, "drift_end": 3e-11},
+         "b": {"x": 5e-10, "fields": {"liquid": 2e-5, "*": 2e-6}, "tip_displacement_max": 5e-10,
+               "tilt_max_deg": 2e-6, "peak_strain": 2e-9, "drift_end": 2e-12}}
