@@ -82,8 +82,7 @@ class Coupling(BaseStage):
     name = "coupling"
 
     def __init__(self, fluid, edem, exchange: str = "direct", drag_coefficient: float = 1.0,
-                 particle_cfl: float = 0.5, bodies=None, close_clamped: bool = True,
-                 zero_net_source: bool = False):
+                 particle_cfl: float = 0.5, bodies=None, close_clamped: bool = True):
         if exchange not in EXCHANGES:
             raise ValueError(f"exchange must be one of {EXCHANGES}, got {exchange!r}")
         if exchange == "drag" and not drag_coefficient > 0:
@@ -97,7 +96,6 @@ class Coupling(BaseStage):
         self.fluid, self.edem = fluid, edem
         self.exchange_kind, self.drag_coefficient = exchange, float(drag_coefficient)
         self.particle_cfl = float(particle_cfl)
-        self.zero_net_source = bool(zero_net_source)
         self.S_net = 0.0
         self.close_clamped = bool(close_clamped)
         self._angles = np.array([getattr(b, "angle", 0.0) for b in bodies]) if bodies else np.zeros(1)
@@ -334,24 +332,15 @@ class Coupling(BaseStage):
             self._net_source(fluid)
 
     def _net_source(self, fluid):
-        """The source's net volume rate S_net = Σ S ΔV (m²/s, a diagnostic) and, with
-        ``zero_net_source``, its removal: the mean weighted by φ_s over the cells that carry
-        one is subtracted, so that Σ S ΔV = 0.  The deposited solid area Σ φ_s ΔV is the
-        particles' fixed lattice area: the grid's solid neither grows nor shrinks, so a net
-        source is the edge cells' error (where a face carries no solid the kernel takes the
-        fluid's u**): measured in scene 3.2, S_net of -1.4e-4 to +2e-4 m²/s (the liquid is
-        6e-4 m²).
-        Off by default: it changed neither the drift (-0.437 % against -0.46 % at 1 s) nor
-        the surface (a mound 4 mm high over the pieces at 1 s, which the records show to be
-        the tank's sloshing: centre and sides alternate with a period of about 0.2 s)."""
+        """The source's net volume rate S_net = Σ S ΔV (m²/s, a diagnostic).  The deposited
+        solid area Σ φ_s ΔV is the particles' fixed lattice area, so a net source is the edge
+        cells' error (where a face carries no solid the kernel takes the fluid's u**):
+        measured in scene 3.2, -1.4e-4 to +2e-4 m²/s (the liquid is 6e-4 m²).  Removing it
+        (its φ_s-weighted mean subtracted, tried on 2026-12-17) changed neither the drift nor
+        the surface, so it is only reported."""
         g, G = self.grid, self.grid.G
-        inner = (slice(G, G + g.nyl), slice(G, G + g.nxl))
-        S, phi = self.source[inner], fluid.phi_s.a[inner]
-        carries = S != 0.0
-        total, weight = g.sum(np.array([float(S.sum()), float(phi[carries].sum())]))
-        self.S_net = total * g.dx * g.dy
-        if self.zero_net_source and weight > 0.0:
-            S[carries] -= (total / weight) * phi[carries]
+        S = self.source[G:G + g.nyl, G:G + g.nxl]
+        self.S_net = g.sum(float(S.sum())) * g.dx * g.dy
 
     @property
     def face_weights(self):
@@ -454,7 +443,7 @@ class Coupling(BaseStage):
         return Record(fields={"solid_u": self.solid_u, "solid_v": self.solid_v})
 
     def diagnostics(self):
-        # S_net: the solid's net volume source before its removal (m²/s)
+        # S_net: the solid's net volume source (m²/s)
         return {"F_fluid_x": float(self.F_total[0]), "F_fluid_y": float(self.F_total[1]),
                 "N_d": int(getattr(self.edem, "last_n_d", 0)), "S_net": float(self.S_net)}
 
