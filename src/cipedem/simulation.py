@@ -31,9 +31,10 @@ def _close_to(a: float, b: float) -> bool:
     return math.isfinite(a) and math.isfinite(b) and abs(a - b) <= 1e-12 * max(1.0, abs(a), abs(b))
 
 
-def _checkpoint_problem(path, name, shape, fields):
+def _checkpoint_problem(path, name, grid, fields):
     """Why ``path`` cannot restart this run (None if it can): missing, not HDF5 or truncated,
-    not a cipedem checkpoint, another scene's, another grid's, a field missing or not finite.
+    not a cipedem checkpoint, another scene's, another grid's, a field missing or not finite,
+    a particle outside the domain or with a position or velocity not finite.
     Every rank reads the file on its own (restarts are rare; a NaN would otherwise surface as
     "no stage limits the time step")."""
     import h5py
@@ -54,12 +55,24 @@ def _checkpoint_problem(path, name, shape, fields):
             if key not in f["fields"]:
                 return f"no field {key!r}: a checkpoint of another scene or set-up"
             ds = f["fields"][key]
-            if ds.shape[:2] != shape:
-                return f"field {key!r} is {ds.shape[1]} x {ds.shape[0]} cells, this grid {shape[1]} x {shape[0]}"
+            if ds.shape[:2] != (grid.ny, grid.nx):
+                return f"field {key!r} is {ds.shape[1]} x {ds.shape[0]} cells, this grid {grid.nx} x {grid.ny}"
             if not np.isfinite(ds[...]).all():
                 return f"field {key!r} holds NaN or Inf"
         if not np.isfinite(float(f.attrs["time"])):
             return "its time is not finite"
+        if "particles" in f and "x" in f["particles"]:
+            x = f["particles"]["x"][...]
+            v = f["particles"]["v"][...] if "v" in f["particles"] else np.zeros_like(x)
+            bad = ~(np.isfinite(x).all(axis=1) & np.isfinite(v).all(axis=1))
+            if bad.any():
+                k = int(np.argmax(bad))
+                return f"particle {k} has position {x[k].tolist()} and velocity {v[k].tolist()}: not finite"
+            out = ((x[:, 0] < grid.x0) | (x[:, 0] > grid.x1) | (x[:, 1] < grid.y0) | (x[:, 1] > grid.y1))
+            if out.any():
+                k = int(np.argmax(out))
+                return (f"{int(out.sum())} particle(s) outside the domain [{grid.x0:g}, {grid.x1:g}] x "
+                        f"[{grid.y0:g}, {grid.y1:g}] m, e.g. particle {k} at {x[k].tolist()}")
     return None
 
 
@@ -168,6 +181,7 @@ class Simulation:
         self.last_dt = 0.0
         self._vectors = vectors
         self.writer = None
+        self._restarted_from = None   # the checkpoint this run resumed from
         self.series = {s.name: [] for s in self.sensors}   # rows (t, step, values...) per sensor
         self._series_restored = False
         self.t_origin = self.t
@@ -308,7 +322,17 @@ class Simulation:
             self.write_checkpoint()
         self.close()
         self.say(self.summary(wall, self.step_count - step0))
+        self._report_unused_options()
         return self
+
+    def _report_unused_options(self) -> None:
+        """PETSc options under the project's prefixes that nothing used: a typo or a solver
+        this scene does not build (:mod:`cipedem.options`)."""
+        from .options import unused
+        left = unused()
+        if left:
+            self.say(f"warning: PETSc option(s) {' '.join(left)} given but not used by this run "
+                     f"(misspelt, or for a solver this scene does not build)")
 
     def _interrupted(self, signum: int) -> None:
         """Every rank at the same step: the last record, a checkpoint, the output closed."""
@@ -377,8 +401,11 @@ class Simulation:
             driver = {"t_start": self.t_origin, "end_time": self.end_time, "output_interval": self.output_interval,
                       "dt": self.dt_fixed, "checkpoint_interval": self.checkpoint_interval,
                       "max_steps": self.max_steps, "sensors": [s.name for s in self.sensors]}
+            # a resumed run appends to the output of the run it resumes (issue 12)
+            resume = (self.step_count, self.t) if self._restarted_from else None
             self.writer = Writer(path, self.grid, vectors=self._vectors, name=self.name,
-                                 parameters=self.parameters, driver=driver, stages=self.describe())
+                                 parameters=self.parameters, driver=driver, stages=self.describe(),
+                                 resume=resume)
 
     def _collect(self) -> Record:
         rec = Record(fields={})
@@ -499,10 +526,14 @@ class Simulation:
         from a checkpoint."""
         states = self._states()
         fields, particles, _ = self._flatten(states)
-        problem = _checkpoint_problem(path, self.name, (self.grid.ny, self.grid.nx), fields)
+        problem = _checkpoint_problem(path, self.name, self.grid, fields)
         if problem:
             raise ValueError(f"--restart {path}: {problem}")
         self.t, self.step_count, scalars = read_checkpoint(path, self.grid, fields, particles, with_attrs=True)
+        if self.t >= self.end_time or _close_to(self.t, self.end_time):
+            raise ValueError(f"--end-time {self.end_time:g}: the --restart checkpoint {path} is at t = {self.t:.6g} s "
+                             f"already; give a later end time")
+        self._restarted_from = path
         for name, st in states.items():
             mine = {k.split("/", 1)[1]: v for k, v in scalars.items() if k.startswith(name + "/")}
             next(s for s in self.stages if s.name == name).restore(mine)

@@ -6,7 +6,10 @@ that the message names the parameter, and that it is printed once.  The restart 
 checkpoint of a 20-cell dam break written by the test (the other scene's, a truncated copy, a
 copy with a NaN in u, the same scene on another grid).  More refusals: tests/fluid/
 test_stop_and_options.py (case options), tests/parallel/test_abort.py (--output),
-tests/edem/test_errors.py (bodies, materials, supports).
+tests/edem/test_errors.py (the EDEM solver's settings).  ``API`` lists the refusals of the
+library itself (materials, bodies, supports, grid, phases, solver settings), each called as a
+script would.  ``python run/bad_inputs.py`` prints both lists with their messages as the
+README's table.
 """
 import os
 import shutil
@@ -19,6 +22,7 @@ import pytest
 
 from cipedem.testing import ROOT, _child_env
 from tests.cases.helpers import run_case
+from tests.edem.scenes import layer_for
 
 BAD = [
     ("dam_break", ["--dt", "1e-300"], "dt = 1e-300"),
@@ -38,6 +42,99 @@ BAD = [
     ("concave_body", ["--variant", "c"], "--variant"),
     ("concave_body", ["--cells", "10"], "--cells 10"),
 ]
+
+BOX = ((0.0, 1.0), (0.0, 1.0))
+
+
+def _block(name="block", x0=0.2, y0=0.2, x1=0.4, y1=0.3, **kw):
+    from cipedem.edem import Body, Material
+    return Body.rectangle(x0, y0, x1, y1, 0.02, Material(E=1e5, nu=0.25), name=name, **kw)
+
+
+def _dem(bodies, **kw):
+    from cipedem.edem import DEMSolver
+    return DEMSolver(layer_for(BOX), BOX, bodies, **kw)
+
+
+def _material(**kw):
+    from cipedem.edem import Material
+    return Material(**kw)
+
+
+def _grid(**kw):
+    from cipedem.parallel.grid import Grid
+    return Grid(**kw)
+
+
+def _inflow_deeper():
+    from cipedem.parallel import boundary as bc
+    return _grid(n=(16, 8), extent=((0.0, 1.0), (0.0, 0.5)), sides={"left": bc.Inflow(0.1, 0.6)})
+
+
+def _phase(**kw):
+    from cipedem.fluid import Phase
+    return Phase(**kw)
+
+
+def _fluid_setting(kind, **kw):
+    import cipedem.fluid as fl
+    return getattr(fl, kind)(**kw)
+
+
+def _dt_above_limit():
+    limit = _dem([_block()]).dt_d_limit
+    return _dem([_block()], dt_d=1.01 * limit)
+
+
+def _hinge_on_clamped():
+    b = _block()
+    b.clamp(lambda x: x[:, 0] < 0.23)
+    b.hinge(lambda x: x[:, 0] < 0.25, (0.2, 0.25))
+
+
+# (what is wrong, the call, the words the message must hold)
+API = [
+    ("Material nu = 0.4 (above the hexagonal packing's 1/3)", lambda: _material(E=1e5, nu=0.4), "nu"),
+    ("Material nu = -1", lambda: _material(E=1e5, nu=-1.0), "nu"),
+    ("Material beta = 0.99 (< 1)", lambda: _material(E=1e5, beta=0.99), "beta"),
+    ("Material density = -1000", lambda: _material(E=1e5, density=-1000.0), "density"),
+    ("Material E = -1e5", lambda: _material(E=-1e5), "E"),
+    ("Material k_n = -1", lambda: _material(k_n=-1.0), "k_n"),
+    ("Material k_s = -1", lambda: _material(k_n=1e5, k_s=-1.0), "k_s"),
+    ("Material friction = -0.1", lambda: _material(E=1e5, friction=-0.1), "friction"),
+    ("Material damping_ratio = 0.8", lambda: _material(E=1e5, damping_ratio=0.8), "damping_ratio"),
+    ("Material thickness = 0", lambda: _material(E=1e5, thickness=0.0), "thickness"),
+    ("bonded body on a square packing", lambda: _block(packing="square"), "packing"),
+    ("a body outside the domain", lambda: _dem([_block(x0=0.9, x1=1.2)]), "bodies"),
+    ("two bodies overlapping", lambda: _dem([_block("a"), _block("b", 0.3, 0.25, 0.5, 0.35)]),
+     "pairs of bodies 'a' and 'b' overlap"),
+    ("a body overlapping a wall", lambda: _dem([_block("low", 0.2, -0.005, 0.4, 0.1)]), "overlaps the wall bottom"),
+    ("ghost layer thinner than the longest spring", lambda: _dem([_block()], ghost_width=0.02), "ghost_width"),
+    ("EDEM dt_d above its stability limit", _dt_above_limit, "dt_d"),
+    ("a clamp that holds no particle", lambda: _block().clamp(lambda x: x[:, 0] > 5.0),
+     "clamp: the mask holds no particle"),
+    ("a hinge that holds no particle", lambda: _block().hinge(np.zeros(_block().n, bool), (0.2, 0.2)),
+     "hinge: the mask holds no particle"),
+    ("a pin outside the body", lambda: _block().pin((0.9, 0.9)), "pin: point"),
+    ("a hinge on clamped particles", _hinge_on_clamped, "already clamped"),
+    ("an inflow deeper than the domain", _inflow_deeper, "Inflow depth 0.6 m exceeds the domain height"),
+    ("grid of 0 cells", lambda: _grid(n=(0, 8)), "n must be positive"),
+    ("grid of 50000² cells", lambda: _grid(n=(50000, 50000)), "exceed the 32-bit indices"),
+    ("a phase of density -1", lambda: _phase(rho=-1.0, mu=1e-3, c=10.0), "rho and c must be > 0"),
+    ("a phase of viscosity -1e-3", lambda: _phase(rho=1000.0, mu=-1e-3, c=10.0), "mu must be >= 0"),
+    ("fluid CFL 1.5", lambda: _fluid_setting("TimeStep", cfl=1.5), "cfl must be in (0, 1]"),
+    ("volume drift limit 0", lambda: _fluid_setting("Limits", drift_limit=0.0), "drift_limit"),
+    ("THINC beta = 0", lambda: _fluid_setting("Thinc", beta=0.0), "Thinc: beta must be > 0"),
+    ("pressure rtol = 0", lambda: _fluid_setting("PressureSettings", rtol=0.0), "rtol must be > 0"),
+]
+
+
+@pytest.mark.parametrize("what, call, named", API, ids=[w for w, _, _ in API])
+def test_bad_library_input_refused_by_name(what, call, named):
+    with pytest.raises(ValueError) as err:
+        call()
+    print(f"{what}: {err.value}")
+    assert named in str(err.value)
 
 
 def _run(script, args, out):
@@ -68,6 +165,19 @@ def checkpoint(tmp_path_factory):
     return out / "dam_break_checkpoint.h5"
 
 
+@pytest.fixture(scope="module")
+def particle_checkpoint(tmp_path_factory):
+    """A checkpoint of the block impact with one particle moved 1 m left of the domain."""
+    out = tmp_path_factory.mktemp("ckp")
+    run_case(1, "block_impact", out, "--max-steps", "2", "--checkpoint")
+    path = out / "block_impact_checkpoint.h5"
+    with h5py.File(path, "r+") as f:
+        x = f["particles"]["x"][...]
+        x[7, 0] -= 1.0
+        f["particles"]["x"][...] = x
+    return path
+
+
 def _truncated(path, dst):
     data = open(path, "rb").read()
     dst.write_bytes(data[: len(data) // 2])
@@ -88,10 +198,13 @@ def _with_nan(path, dst):
     ("another grid", "dam_break", ["--cells", "24"], "this grid 24 x 24"),
     ("truncated", "dam_break", ["--cells", "20"], "not a readable HDF5 file"),
     ("NaN in a field", "dam_break", ["--cells", "20"], "field 'fluid/u' holds NaN"),
+    ("end time before it", "dam_break", ["--cells", "20", "--end-time", "1e-5"], "--end-time 1e-05"),
+    ("a particle outside", "block_impact", [], "1 particle(s) outside the domain"),
 ])
-def test_bad_restart_file_refused(kind, script, extra, named, checkpoint, tmp_path):
+def test_bad_restart_file_refused(kind, script, extra, named, checkpoint, particle_checkpoint, tmp_path):
     path = {"truncated": lambda: _truncated(checkpoint, tmp_path / "half.h5"),
-            "NaN in a field": lambda: _with_nan(checkpoint, tmp_path / "nan.h5")}.get(kind, lambda: checkpoint)()
+            "NaN in a field": lambda: _with_nan(checkpoint, tmp_path / "nan.h5"),
+            "a particle outside": lambda: particle_checkpoint}.get(kind, lambda: checkpoint)()
     proc = _run(script, [*extra, "--restart", str(path)], tmp_path / "out")
     _check(proc, named)
     assert "--restart" in proc.stderr
@@ -99,3 +212,27 @@ def test_bad_restart_file_refused(kind, script, extra, named, checkpoint, tmp_pa
 
 def test_good_restart_still_runs(checkpoint, tmp_path):
     run_case(1, "dam_break", tmp_path, "--cells", "20", "--max-steps", "8", "--restart", str(checkpoint))
+
+
+@pytest.mark.parametrize("script, option, reported", [
+    ("dam_break", "-pressure_ksp_rtoll", True),       # a typo of -pressure_ksp_rtol
+    ("dam_break", "-pressure_ksp_rtol", False),       # used: not reported
+    ("granular_collapse", "-pressure_ksp_rtol", True),  # no pressure solver in a dry DEM scene
+])
+def test_unused_petsc_option_reported(script, option, reported, tmp_path):
+    """PETSc options under the project's prefix that nothing used are named at the end of the
+    run (PETSc's own check, PetscOptionsUsed); the run itself goes on (exit 0)."""
+    proc = subprocess.run([sys.executable, os.path.join(ROOT, "cases", f"{script}.py"), "--output", str(tmp_path),
+                           "--quiet", "--max-steps", "2", option, "1e-6"], cwd=ROOT, env=_child_env(),
+                          capture_output=True, text=True, timeout=120)
+    warned = [line for line in proc.stderr.splitlines() if line.startswith("warning: PETSc option")]
+    print(f"{script} {option}: exit {proc.returncode}; {warned}")
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert bool(warned) == reported and (not reported or option in warned[0])
+
+
+def test_run_case_refuses_zero_ranks():
+    proc = subprocess.run(["bash", os.path.join(ROOT, "run", "case"), "dam_break", "-n", "0"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=30)
+    print(f"exit {proc.returncode}: {proc.stdout.strip()}")
+    assert proc.returncode == 2 and "-n 0: the number of ranks" in proc.stdout

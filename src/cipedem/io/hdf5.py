@@ -206,10 +206,15 @@ class Writer:
 
     def __init__(self, path: str, grid: Grid, vectors: Optional[Dict[str, tuple]] = None, *,
                  name: Optional[str] = None, parameters: Optional[dict] = None,
-                 driver: Optional[dict] = None, stages: Optional[str] = None):
+                 driver: Optional[dict] = None, stages: Optional[str] = None,
+                 resume: Optional[tuple] = None):
         self.grid, self.comm = grid, grid.comm
         self.path = os.path.abspath(path)
         self.xmf = os.path.splitext(self.path)[0] + ".xmf"
+        self.vectors = dict(vectors or {})
+        if resume is not None and _resumable(self.path, name, grid):
+            self._resume(*resume)
+            return
         version, created = None, None
         if self.comm.rank == 0:
             os.makedirs(os.path.dirname(self.path), exist_ok=True)
@@ -217,7 +222,6 @@ class Writer:
             created = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
         # attribute values must be the same on every rank (metadata writes are collective)
         version, created = self.comm.bcast((version, created), root=0)
-        self.vectors = dict(vectors or {})
         self.f = _open(self.path, "w", self.comm)
         root = self.f.attrs
         root["case"] = name or os.path.splitext(os.path.basename(self.path))[0]
@@ -248,6 +252,35 @@ class Writer:
         self.f.create_group("steps")
         self._vertex = None   # /xdmf/vertex, grown to the largest particle count
         self.records = []  # (step, time, {field: shape}, {particle field: shape}, n_particles)
+
+    def _resume(self, step: int, time: float) -> None:
+        """Reopen the output of the run a checkpoint came from, to append to it (issue 12):
+        the records after the checkpoint's ``step`` (written before a crash or a kill, and
+        about to be computed again) are removed, the others kept and indexed again, and the
+        root attribute ``resumed`` lists each restart (step, time, when)."""
+        when = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+        when = self.comm.bcast(when, root=0)
+        self.f = _open(self.path, "a", self.comm)
+        steps = self.f.require_group("steps")
+        self.records = []
+        for key in sorted(steps.keys()):
+            grp = steps[key]
+            if int(grp.attrs["step"]) > step:
+                del steps[key]   # collective (metadata): every rank sees the same file
+                continue
+            fmeta = {n: (ds.shape[2:], ds.dtype) for n, ds in grp["fields"].items()} if "fields" in grp else {}
+            pmeta, npart = {}, 0
+            if "particles" in grp:
+                pg = grp["particles"]
+                pmeta = {n: (ds.shape[1:], ds.dtype) for n, ds in pg.items()}
+                npart = int(pg["gid"].shape[0])
+            self.records.append((int(grp.attrs["step"]), float(grp.attrs["time"]), fmeta, pmeta, npart))
+        self._vertex = self.f["xdmf"]["vertex"] if "xdmf" in self.f and "vertex" in self.f["xdmf"] else None
+        history = json.loads(self.f.attrs.get("resumed", "[]"))
+        history.append({"step": int(step), "time": float(time), "at": when})
+        self.f.attrs["resumed"] = _json(history)
+        self.f.flush()
+        self._write_xdmf()
 
     def write(self, step: int, time: float, fields: Optional[Dict[str, Field]] = None,
               particles: Optional[ParticleSet] = None, particle_fields: Optional[Iterable[str]] = None):
@@ -349,7 +382,7 @@ class Writer:
         dom = ET.SubElement(root, "Domain")
         fluid = ET.SubElement(dom, "Grid", Name="grid", GridType="Collection", CollectionType="Temporal")
         parts = ET.SubElement(dom, "Grid", Name="particles", GridType="Collection", CollectionType="Temporal")
-        nvertex = max([r[4] for r in self.records] + [0])
+        nvertex = max([r[4] for r in self.records] + [0 if self._vertex is None else self._vertex.shape[0]])
         dz = min(g.dx, g.dy)   # the thickness of the one-cell slab the readers see
         for step, time, fmeta, pmeta, npart in self.records:
             base = f"/steps/{step:08d}"
@@ -395,6 +428,29 @@ class Writer:
             fh.write('<?xml version="1.0" ?>\n<!DOCTYPE Xdmf SYSTEM "Xdmf.dtd" []>\n')
             fh.write(ET.tostring(root, encoding="unicode"))
         os.replace(tmp, self.xmf)
+
+
+def _resumable(path: str, name: Optional[str], grid: Grid) -> bool:
+    """Whether ``path`` is this case's output on this grid, to be appended to by a resumed
+    run (False if there is no such file: the resumed run starts a new one).  Another case's
+    or another grid's output is refused rather than overwritten."""
+    problem, found = None, False
+    if grid.comm.rank == 0 and os.path.exists(path):
+        try:
+            with h5py.File(path, "r") as f:
+                found = True
+                case, g = f.attrs.get("case"), f["grid"].attrs
+                if name is not None and case != name:
+                    problem = f"it is the output of the case {case!r}, not {name!r}"
+                elif (int(g["nx"]), int(g["ny"])) != (grid.nx, grid.ny):
+                    problem = f"it was written on a {g['nx']} x {g['ny']} grid, not {grid.nx} x {grid.ny}"
+        except (OSError, KeyError) as e:
+            problem = f"it is not a readable cipedem output ({e})"
+    problem, found = grid.comm.bcast((problem, found), root=0)
+    if problem:
+        raise ValueError(f"--output: the resumed run would append to {path}, but {problem}; "
+                         f"give another --output folder")
+    return found
 
 
 def _package_version() -> str:

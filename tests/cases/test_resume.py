@@ -1,0 +1,87 @@
+"""``kill -9`` in the middle of a run, then resume (issue 12 item 3).
+
+A run writes a checkpoint every ``--checkpoint-interval`` of simulated time; it is killed
+(SIGKILL to every rank: nothing of the driver runs) after it has written records past its
+last checkpoint.  The output file must then still be readable, and the run resumed with
+``--restart OUT/NAME_checkpoint.h5 --output OUT`` must append to that file (the records past
+the checkpoint removed and computed again, those before kept, never the file overwritten)
+and end with the same file as a run that was never interrupted: every record and every
+sensor sample bit-identical (the tree of ``/steps`` and ``/sensors``, dataset by dataset,
+attribute by attribute).  The root attribute ``resumed`` lists the restart.
+"""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import pytest
+
+from cipedem.testing import ROOT, _child_env, mpiexec_command
+from tests.cases.helpers import run_case
+from tests.io.h5compare import contents
+
+SCENES = {
+    # name: (arguments, the step after which to kill)
+    "dam_break": (["--cells", "32", "--end-time", "0.6", "--output-interval", "0.02",
+                   "--checkpoint-interval", "0.1"], 0.35),
+    "block_impact": (["--end-time", "0.12", "--output-interval", "0.01", "--checkpoint-interval", "0.03"], 0.07),
+}
+
+
+def _kill_after(nprocs, name, out, args, t_kill):
+    """Start the case, read its diagnostics lines, SIGKILL every rank once t >= t_kill."""
+    cmd = [sys.executable, os.path.join(ROOT, "cases", f"{name}.py"), "--output", str(out), "--log-every", "1",
+           "--quiet", *args]
+    if nprocs > 1:
+        cmd = mpiexec_command(nprocs) + cmd
+    proc = subprocess.Popen(cmd, cwd=ROOT, env=_child_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+    t = 0.0
+    for line in proc.stdout:
+        fields = dict(kv.split("=", 1) for kv in line.split() if "=" in kv)
+        if "t" in fields:
+            t = float(fields["t"])
+            if t >= t_kill:
+                break
+    ranks = ([proc.pid] if nprocs == 1 else
+             [int(p) for p in subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True,
+                                             text=True).stdout.split()])
+    for pid in ranks:
+        os.kill(pid, signal.SIGKILL)
+    proc.wait(timeout=60)
+    assert t >= t_kill, f"the run ended before t = {t_kill}"
+    return t
+
+
+def _steps(path):
+    with h5py.File(path, "r") as f:
+        return sorted(int(g.attrs["step"]) for g in f["steps"].values())
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("name, nprocs", [("dam_break", 1), ("dam_break", 2), ("block_impact", 2)])
+def test_kill_then_resume_is_bit_identical(name, nprocs, tmp_path):
+    args, t_kill = SCENES[name]
+    whole, cut = tmp_path / "whole", tmp_path / "cut"
+    run_case(nprocs, name, whole, *args)
+    t = _kill_after(nprocs, name, cut, args, t_kill)
+    h5, ck = cut / f"{name}.h5", cut / f"{name}_checkpoint.h5"
+    before = _steps(h5)                              # readable after the kill
+    with h5py.File(ck, "r") as f:
+        ck_step, ck_t = int(f.attrs["step"]), float(f.attrs["time"])
+    run_case(nprocs, name, cut, *args, "--restart", str(ck))
+    after, reference = contents(h5), contents(whole / f"{name}.h5")
+    kept = [k for k in reference if k.startswith(("/steps", "/sensors"))]
+    differ = sorted(k for k in set(kept) | {k for k in after if k.startswith(("/steps", "/sensors"))}
+                    if after.get(k) != reference.get(k))
+    with h5py.File(h5, "r") as f:
+        resumed = json.loads(f.attrs["resumed"])
+    print(f"{name} on {nprocs} rank(s): killed at t = {t:.4g} s with records to step {before[-1]}, "
+          f"checkpoint at step {ck_step} (t = {ck_t:.4g} s); resumed: {len(kept)} objects compared, "
+          f"{len(differ)} differ; records {len(_steps(h5))} (uninterrupted {len(_steps(whole / f'{name}.h5'))})")
+    assert before[-1] > ck_step, "the kill came before a record past the checkpoint: no test of the removal"
+    assert differ == [], differ[:10]
+    assert [r["step"] for r in resumed] == [ck_step]
