@@ -206,7 +206,8 @@ class GhostPlan:
     """What :meth:`ParticleLayer.build_ghosts` sent, so :meth:`refresh_ghosts` can resend it.
 
     ``buffers`` keeps, per tuple of refreshed fields, the preallocated send and receive
-    buffers and their MPI counts and displacements, so a refresh allocates nothing.
+    buffers, so a refresh allocates nothing; ``incoming`` and ``outgoing`` list the ranks it
+    receives from and sends to, with each one's rows (rank, first, last).
     """
 
     def __init__(self, send_idx, send_counts, recv_counts, recv_perm, width):
@@ -215,27 +216,25 @@ class GhostPlan:
         self.width = width
         self.in_order = bool(np.array_equal(recv_perm, np.arange(len(recv_perm))))
         self.buffers = {}
+        so, ro = _starts(send_counts), _starts(recv_counts)
+        self.incoming = [(int(r), int(ro[r]), int(ro[r] + recv_counts[r])) for r in np.nonzero(recv_counts)[0]]
+        self.outgoing = [(int(r), int(so[r]), int(so[r] + send_counts[r])) for r in np.nonzero(send_counts)[0]]
 
     @property
     def n_ghost(self) -> int:
         return int(self.recv_counts.sum())
 
     def refresh_buffers(self, ps: "ParticleSet", fields: Tuple[str, ...]):
-        """(send, recv, columns, MPI send spec, MPI receive spec) for refreshing ``fields``,
-        all float64: one float64 row per ghost, each field in its own columns."""
+        """(send, recv, columns) for refreshing ``fields``, all float64: one float64 row per
+        ghost, each field in its own columns ``(name, first, last)``."""
         got = self.buffers.get(fields)
         if got is None:
-            from mpi4py import MPI
             cols, c = [], 0
             for k in fields:
                 w = int(np.prod(ps.data[k].shape[1:], dtype=np.int64))
                 cols.append((k, c, c + w))
                 c += w
-            send = np.empty((len(self.send_idx), c))
-            recv = np.empty((self.n_ghost, c))
-            sc, rc = self.send_counts * c, self.recv_counts * c
-            got = (send, recv, cols, [send, (sc, _starts(sc)), MPI.DOUBLE],
-                   [recv, (rc, _starts(rc)), MPI.DOUBLE])
+            got = (np.empty((len(self.send_idx), c)), np.empty((self.n_ghost, c)), cols)
             self.buffers[fields] = got
         return got
 
@@ -396,7 +395,7 @@ class ParticleLayer:
         names = tuple(fields)
         n, ng = ps.n, plan.n_ghost
         if all(ps.data[k].dtype == np.float64 for k in names):
-            send, recv, cols, sspec, rspec = plan.refresh_buffers(ps, names)
+            send, recv, cols = plan.refresh_buffers(ps, names)
             idx = plan.send_idx
             for k, c0, c1 in cols:
                 a = ps.data[k]
@@ -478,17 +477,10 @@ class ParticleLayer:
         from, point to point: a rank with no ghost to send or receive (a body wholly inside
         one block) does not wait for the others, as it would in an Alltoallv every sub-step.
         The plan's counts are the same on both sides of every pair (set when it was built)."""
-        pairs = getattr(plan, "_pairs", None)
-        if pairs is None:
-            so, ro = _starts(plan.send_counts), _starts(plan.recv_counts)
-            pairs = ([(int(r), int(ro[r]), int(ro[r] + plan.recv_counts[r])) for r in np.nonzero(plan.recv_counts)[0]],
-                     [(int(r), int(so[r]), int(so[r] + plan.send_counts[r])) for r in np.nonzero(plan.send_counts)[0]])
-            plan._pairs = pairs
-        incoming, outgoing = pairs
-        if not incoming and not outgoing:
+        if not plan.incoming and not plan.outgoing:
             return
-        reqs = [self.comm.Irecv([recv[a:b], MPI.DOUBLE], source=r, tag=_GHOST_TAG) for r, a, b in incoming]
-        reqs += [self.comm.Isend([send[a:b], MPI.DOUBLE], dest=r, tag=_GHOST_TAG) for r, a, b in outgoing]
+        reqs = [self.comm.Irecv([recv[a:b], MPI.DOUBLE], source=r, tag=_GHOST_TAG) for r, a, b in plan.incoming]
+        reqs += [self.comm.Isend([send[a:b], MPI.DOUBLE], dest=r, tag=_GHOST_TAG) for r, a, b in plan.outgoing]
         MPI.Request.Waitall(reqs)
 
     def _exchange(self, send: np.ndarray, counts: np.ndarray, rcounts: np.ndarray) -> np.ndarray:
