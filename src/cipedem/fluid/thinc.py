@@ -95,13 +95,16 @@ class ThincInterface:
         self.nstep += 1
         return g.sum(inflow) * g.dx * g.dy if self._open else 0.0
 
-    def _boundary_flux(self, axis, u, v, dt, box):
+    def _boundary_flux(self, axis, u, v, dt, box, weighted=False):
+        """The liquid crossing the open sides in this sweep (``weighted``: by the upwind
+        fluid fraction, the sweep with a solid)."""
         g = self.grid
         j0, j1, i0, i1 = box
+        V = self.V.a if weighted else self.C.a
         if axis == 0:
-            return thinc_kernels.boundary_flux(self.C.a, u, dt, g.dx, g.dy, self.beta, j0, j1, i0, i1,
+            return thinc_kernels.boundary_flux(self.C.a, V, weighted, u, dt, g.dx, g.dy, self.beta, j0, j1, i0, i1,
                                                g.touches("left"), g.touches("right"))
-        return thinc_kernels.boundary_flux(self.C.a.T, v.T, dt, g.dy, g.dx, self.beta, i0, i1, j0, j1,
+        return thinc_kernels.boundary_flux(self.C.a.T, V.T, weighted, v.T, dt, g.dy, g.dx, self.beta, i0, i1, j0, j1,
                                            g.touches("bottom"), g.touches("top"))
 
     # ---------------------------------------------------- with a moving solid (coupling)
@@ -148,7 +151,7 @@ class ThincInterface:
         inflow = 0.0
         for axis in order:
             if self._open:   # what crosses the domain's sides in this sweep, as the sweep moves it
-                inflow += self._boundary_flux_with_solid(axis, u, v, dt, box)
+                inflow += self._boundary_flux(axis, u, v, dt, box, weighted=True)
             if axis == 0:
                 thinc_kernels.sweep_with_solid(self.C.a, self.L.a, self.V.a, self._V0, u, self._cc, self._s_half, dt,
                                                g.dx, g.dy, self.beta, *box, self._L_tmp, self._V_tmp)
@@ -165,15 +168,6 @@ class ThincInterface:
             g.halo(self.C, self.V, self.L)
         self.nstep += 1
         return g.sum(inflow) * g.dx * g.dy if self._open else 0.0
-
-    def _boundary_flux_with_solid(self, axis, u, v, dt, box):
-        g = self.grid
-        j0, j1, i0, i1 = box
-        if axis == 0:
-            return thinc_kernels.boundary_flux_with_solid(self.C.a, self.V.a, u, dt, g.dx, g.dy, self.beta,
-                                                          j0, j1, i0, i1, g.touches("left"), g.touches("right"))
-        return thinc_kernels.boundary_flux_with_solid(self.C.a.T, self.V.a.T, v.T, dt, g.dy, g.dx, self.beta,
-                                                      i0, i1, j0, j1, g.touches("bottom"), g.touches("top"))
 
     def rescale(self, phi_s):
         """C = L / (1 - φ_s) on the new fluid part, once φ_s was redefined (33).

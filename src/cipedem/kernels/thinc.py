@@ -342,11 +342,14 @@ def take_from_surface(L, V, fraction, j0, j1, i0, i1):
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
-def boundary_flux(C, u, dt, dx, dy, beta, j0, j1, i0, i1, low, high):
+def boundary_flux(C, V, weighted, u, dt, dx, dy, beta, j0, j1, i0, i1, low, high):
     """Liquid volume (per cell volume, positive into the domain) crossing the faces i0 (when
     ``low``) and i1 (when ``high``) of the rows j0..j1 in one sweep along the last axis: the
     same WLIC fluxes :func:`sweep_x` uses there, so the count matches the transport exactly.
-    For a sweep along y pass the transposed arrays and swap dx, dy."""
+    ``weighted`` (for :func:`sweep_with_solid`): each face's flux times its upwind cell's
+    fluid fraction V, as that sweep moves it (a solid crossing an outflow side passes its own
+    volume, not liquid); otherwise V is not read.  For a sweep along y pass the transposed
+    arrays and swap dx, dy."""
     q = 0.0
     for j in range(j0, j1):
         for side in range(2):
@@ -358,31 +361,12 @@ def boundary_flux(C, u, dt, dx, dy, beta, j0, j1, i0, i1, low, high):
             if uf >= 0.0:
                 w = _wx(C, j, i - 1, dx, dy)
                 f = _flux_wlic(C, j, i - 1, j, i - 2, j, i, c, beta, w)
+                if weighted:
+                    f *= V[j, i - 1]
             else:
                 w = _wx(C, j, i, dx, dy)
                 f = -_flux_wlic(C, j, i, j, i + 1, j, i - 1, c, beta, w)
-            q += f if side == 0 else -f
-    return q
-
-
-@nb.njit(cache=True, fastmath=True, error_model="numpy")
-def boundary_flux_with_solid(C, V, u, dt, dx, dy, beta, j0, j1, i0, i1, low, high):
-    """:func:`boundary_flux` for :func:`sweep_with_solid`: each boundary face's WLIC flux
-    times its upwind cell's fluid fraction V, as that sweep moves it (a solid crossing an
-    outflow side passes its own volume, not liquid)."""
-    q = 0.0
-    for j in range(j0, j1):
-        for side in range(2):
-            if (side == 0 and not low) or (side == 1 and not high):
-                continue
-            i = i0 if side == 0 else i1
-            uf = u[j, i]
-            c = abs(uf) * dt / dx
-            if uf >= 0.0:
-                w = _wx(C, j, i - 1, dx, dy)
-                f = V[j, i - 1] * _flux_wlic(C, j, i - 1, j, i - 2, j, i, c, beta, w)
-            else:
-                w = _wx(C, j, i, dx, dy)
-                f = -V[j, i] * _flux_wlic(C, j, i, j, i + 1, j, i - 1, c, beta, w)
+                if weighted:
+                    f *= V[j, i]
             q += f if side == 0 else -f
     return q
