@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Set up (if needed) and run the whole test suite (README: "Run the tests").
-#   run/test.sh                   everything, the slow validation runs included (about 3 min on 2 cores)
-#   run/test.sh -m "not slow"     skip the slow validation runs (about 2 min)
+#   run/test.sh                   everything, the slow validation runs and the scenes included (about 30 min on 2 cores)
+#   run/test.sh -m "not slow"     skip the slow validation runs and the scenes (about 15 min)
 #   run/test.sh -m slow           only the slow validation runs
 #   run/test.sh tests/parallel    one folder (any pytest arguments pass through)
 set -euo pipefail
