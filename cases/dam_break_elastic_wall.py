@@ -24,6 +24,10 @@ liquid behind the wall up to then (≈ 0: none passes through) and its largest v
 overtopping volume); every scene also prints the volume drift, the peak strain, the
 sub-steps per fluid step and the stages.
 
+``--variant none``: the same tank and column without the wall, fluid only: the reference of
+the coupling's cost (issue 11, ``run/bench_coupling_cost.py``); it prints the drift, the
+surge's height where the wall's face would be, and the stages' shares.
+
 Run:   mpiexec -n 2 python cases/dam_break_elastic_wall.py --variant a   (160 × 66 cells, 1568 disks:
        54-86 s on 2 cores, about 1 min on 1; --cells 120: half a minute on 1; notes/scene-3.3.md)
 """
@@ -46,7 +50,7 @@ A, H_COL = 0.012, 0.009                                 # water column
 X_WALL, T_WALL, H_WALL = 0.025, 0.006, 0.008           # wall: upstream face, thickness, height
 args = case.options(__doc__, name="dam_break_elastic_wall", cells=160, min_cells=48, end_time=0.3,
                     output_interval=0.01, log_every=0,
-                    extra=lambda p: p.add_argument("--variant", choices=("a", "b"), default="a"))
+                    extra=lambda p: p.add_argument("--variant", choices=("a", "b", "none"), default="a"))
 args.name = f"dam_break_elastic_wall_{args.variant}"
 if args.output == "out/dam_break_elastic_wall":
     args.output = f"out/{args.name}"
@@ -56,6 +60,14 @@ grid = Grid(n=(args.cells, int(args.cells * H / W)), extent=((0.0, W), (0.0, H))
 fluid = FluidSolver(grid, gravity=(0.0, -9.81), time_step=TimeStep(cfl=0.5))
 X, Y = grid.cell_centres()
 fluid.set_state(Rectangle(-np.inf, -np.inf, A, H_COL).signed_distance(X, Y))
+
+if args.variant == "none":   # the fluid-only reference: no wall, the same run otherwise
+    face_box = (X_WALL - 3 * grid.dx, X_WALL + T_WALL, 0.0, H)
+    sim = case.simulation(grid, args, fluid=fluid, sensors=[LiquidTopIn(fluid, face_box, name="runup")])
+    case.run(sim, args)
+    case.report(sim, runup_max=float(sim.sensor_table("runup")["y_top"].max()), drift_end=fluid.last["drift"],
+                stages=" + ".join(s.name for s in sim.stages), steps=sim.step_count)
+    raise SystemExit(0)
 
 # ---------------------------------------------------------------- the wall
 d = 0.5 * grid.dx

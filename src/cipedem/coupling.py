@@ -99,6 +99,7 @@ class Coupling(BaseStage):
         self.S_net = 0.0
         self.close_clamped = bool(close_clamped)
         self._angles = np.array([getattr(b, "angle", 0.0) for b in bodies]) if bodies else np.zeros(1)
+        self._sizes = None   # the particles' occupied rectangles of this step (_size)
         self._check_footprint()
         shp = g.shape_local
         centre = [g.field(n, loc="c", kind="scalar") for n in ("solid_area", "solid_mass", "solid_dilatation")]
@@ -211,9 +212,13 @@ class Coupling(BaseStage):
 
     def _size(self):
         """The occupied rectangle of each owned particle (n, 2): its lattice cell, told apart
-        by the area per d² (√3/2 hexagonal: d × √3/2 d; 1 square: d × d; else a square)."""
+        by the area per d² (√3/2 hexagonal: d × √3/2 d; 1 square: d × d; else a square).
+        Computed once a step (:meth:`redefine` forgets it: the EDEM's sub-steps may have
+        reordered, migrated or removed particles) and used by every transfer of the step."""
         ps = self.edem.ps
         n = ps.n
+        if self._sizes is not None and len(self._sizes) == n:
+            return self._sizes
         area, d = self._area(), 2.0 * ps["r"][:n]
         ratio = area / (d * d)
         hexagonal = np.abs(ratio - math.sqrt(3.0) / 2.0) < 1e-6
@@ -224,6 +229,7 @@ class Coupling(BaseStage):
         size = np.empty((n, 2))
         size[:, 0] = np.where(hexagonal & aligned, d, np.where(hexagonal & upright, area / d, np.sqrt(area)))
         size[:, 1] = np.where(hexagonal & aligned, area / d, np.where(hexagonal & upright, d, np.sqrt(area)))
+        self._sizes = size
         return size
 
     def _start_velocity(self):
@@ -272,6 +278,7 @@ class Coupling(BaseStage):
     def redefine(self, fluid, dt):
         """φ_s, ρ_s, the dilatation source and the face masses and momenta from the particles."""
         g, edem = self.grid, self.edem
+        self._sizes = None
         ps, n, coupled = self._particles()
         i_off, j_off = g.own[0][0] - g.G, g.own[1][0] - g.G
         x = ps["x"][:n]

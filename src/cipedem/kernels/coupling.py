@@ -29,41 +29,37 @@ import numpy as np
 
 
 @nb.njit(cache=True, inline="always")
-def _axis_weights(p, h, origin, spacing, n, on_wall, K, W):
+def _fold(k, n, on_wall):
+    """Node k beyond the lattice 0..n-1 folded onto its mirror image (``on_wall``: nodes 0 and
+    n - 1 lie on the walls, as the boundary faces do; else the walls are half a spacing beyond
+    them, as for cell centres)."""
+    if on_wall:
+        if k < 0:
+            return -k
+        if k > n - 1:
+            return 2 * (n - 1) - k
+        return k
+    if k < 0:
+        return -1 - k
+    if k > n - 1:
+        return 2 * n - 1 - k
+    return k
+
+
+@nb.njit(cache=True, inline="always")
+def _axis_weights(p, h, origin, spacing, n, on_wall):
     """Overlap weights along one axis of the particle's occupied interval [p - h/2, p + h/2]
     (h ≤ spacing) with the control volumes of a lattice whose node k sits at
-    origin + k spacing (its volume is ± spacing/2 about it): at most two nodes.  Nodes
-    beyond the lattice are folded onto their mirror images (``on_wall``: node 0 and n - 1
-    lie on the walls, as the boundary faces do; else the walls are half a spacing beyond
-    them, as for cell centres).  Returns the number of nodes (1 or 2)."""
+    origin + k spacing (its volume is ± spacing/2 about it): at most two nodes, folded onto
+    the lattice (:func:`_fold`).  Returns (count 1 or 2, k0, w0, k1, w1) as scalars: no array
+    is allocated per particle."""
     lo = (p - 0.5 * h - origin) / spacing + 0.5
     k0 = int(math.floor(lo))
     k1 = int(math.floor(lo + h / spacing))
     if k1 <= k0:
-        K[0] = k0
-        W[0] = 1.0
-        m = 1
-    else:
-        w0 = (k0 + 1.0 - lo) * spacing / h
-        K[0] = k0
-        W[0] = w0
-        K[1] = k0 + 1
-        W[1] = 1.0 - w0
-        m = 2
-    for q in range(m):
-        k = K[q]
-        if on_wall:
-            if k < 0:
-                k = -k
-            elif k > n - 1:
-                k = 2 * (n - 1) - k
-        else:
-            if k < 0:
-                k = -1 - k
-            elif k > n - 1:
-                k = 2 * n - 1 - k
-        K[q] = k
-    return m
+        return 1, _fold(k0, n, on_wall), 1.0, 0, 0.0
+    w0 = (k0 + 1.0 - lo) * spacing / h
+    return 2, _fold(k0, n, on_wall), w0, _fold(k0 + 1, n, on_wall), 1.0 - w0
 
 
 @nb.njit(cache=True, inline="always")
@@ -77,19 +73,15 @@ def _weights(lattice, px, py, hx, hy, x0, y0, dx, dy, nx, ny, i_off, j_off, acti
     the pressure equation (6) has (ρ_f = (ρ_P + ρ_W)/2), hence a solid-filled face is
     exactly the particles' (its mass share χ is 1).  Faces with ``active`` = 0 are dropped
     and the rest renormalised to 1 (0 nodes if none is active)."""
-    KX = np.empty(2, np.int64)
-    WX = np.empty(2)
-    KY = np.empty(2, np.int64)
-    WY = np.empty(2)
-    mx = _axis_weights(px, hx, x0 + 0.5 * dx, dx, nx, False, KX, WX)
-    my = _axis_weights(py, hy, y0 + 0.5 * dy, dy, ny, False, KY, WY)
+    mx, kx0, wx0, kx1, wx1 = _axis_weights(px, hx, x0 + 0.5 * dx, dx, nx, False)
+    my, ky0, wy0, ky1, wy1 = _axis_weights(py, hy, y0 + 0.5 * dy, dy, ny, False)
     m = 0
     total = 0.0
     for a in range(my):
         for b in range(mx):
-            w = WX[b] * WY[a]
-            ci = KX[b] - i_off
-            cj = KY[a] - j_off
+            w = (wx0 if b == 0 else wx1) * (wy0 if a == 0 else wy1)
+            ci = (kx0 if b == 0 else kx1) - i_off
+            cj = (ky0 if a == 0 else ky1) - j_off
             if lattice == 0:
                 FI[m] = ci
                 FJ[m] = cj
