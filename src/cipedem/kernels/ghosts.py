@@ -77,3 +77,19 @@ def fill_high(a, G, n, face, rule, value):
                     a[r, last + 1 + k] = value[r]
                 else:
                     a[r, last + 1 + k] = a[r, last]
+
+
+@nb.njit(cache=True)
+def fill_sides(a, G, nx, ny, face_x, face_y, codes, vl, vr, vb, vt):
+    """All four sides in one call, in the order left, right, bottom, top (the corners take
+    the bottom/top rules last, as four separate calls would): ``codes[s]`` the rule code of
+    side s, or -1 where this rank's block does not touch it (a neighbour rank's ghosts, or a
+    periodic side); ``vl`` ... ``vt`` the rule values along each side."""
+    if codes[0] >= 0:
+        fill_low(a, G, nx, face_x, codes[0], vl)
+    if codes[1] >= 0:
+        fill_high(a, G, nx, face_x, codes[1], vr)
+    if codes[2] >= 0:
+        fill_low(a.T, G, ny, face_y, codes[2], vb)
+    if codes[3] >= 0:
+        fill_high(a.T, G, ny, face_y, codes[3], vt)

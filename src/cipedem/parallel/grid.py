@@ -302,18 +302,17 @@ class Grid:
         return self._touches[side]
 
     def _physical(self, f: Field) -> None:
-        G = self.G
-        a = f.a
-        for s, lo, axis_n in (("left", True, self.nxl), ("right", False, self.nxl)):
-            if self._touches[s]:
-                rule = f.rules[s]
-                fn = ghosts.fill_low if lo else ghosts.fill_high
-                fn(a, G, axis_n, f.loc == "x", _RULE_CODE[rule.kind], f._side_values[s])
-        for s, lo, axis_n in (("bottom", True, self.nyl), ("top", False, self.nyl)):
-            if self._touches[s]:
-                rule = f.rules[s]
-                fn = ghosts.fill_low if lo else ghosts.fill_high
-                fn(a.T, G, axis_n, f.loc == "y", _RULE_CODE[rule.kind], f._side_values[s])
+        """The ghosts outside the domain by each side's rule: one kernel call per field (the
+        rule codes and values of a field are fixed, gathered once)."""
+        args = f.__dict__.get("_ghost_args")
+        if args is None:
+            none = np.zeros(1)
+            codes = np.array([_RULE_CODE[f.rules[s].kind] if self._touches[s] else -1 for s in bc.SIDES],
+                             dtype=np.int64)
+            values = [f._side_values.get(s, none) if self._touches[s] else none for s in bc.SIDES]
+            args = f._ghost_args = (codes, *values)
+        codes, vl, vr, vb, vt = args
+        ghosts.fill_sides(f.a, self.G, self.nxl, self.nyl, f.loc == "x", f.loc == "y", codes, vl, vr, vb, vt)
 
     # ------------------------------------------------------------ reductions
     def sum(self, x):
