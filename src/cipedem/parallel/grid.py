@@ -152,6 +152,10 @@ class Grid:
         }
         self._gvec, self._lvec = self.da.createGlobalVec(), self.da.createLocalVec()
         self._global_index = None
+        # One rank and no periodic side: every ghost lies outside the domain and is set by the
+        # physical rules, so a halo needs no scatter (the same arrays, without two copies of
+        # the field and the scatter, about a fifth of a small fluid step)
+        self._local_only = self.comm.size == 1 and not any(periodic)
 
     # ------------------------------------------------------------------ fields
     def field(self, name: str, loc: str = "c", kind: str = "scalar",
@@ -182,12 +186,18 @@ class Grid:
     def halo(self, *fields: Field) -> None:
         """Fill the ghost cells of ``fields``: neighbour ranks, then physical boundaries.
 
-        Idempotent: applying it twice gives the same arrays.  One field at a time through a
-        one-dof scatter: contiguous copies beat packing several fields into one (measured:
+        Idempotent: applying it twice gives the same arrays.  On one rank without periodic
+        sides only the physical rules run.  Otherwise one field at a time through a one-dof
+        scatter: contiguous copies beat packing several fields into one (measured:
         0.03 ms per field against 0.15 ms per field packed, 160² on one rank).
         """
         G, (ym, xm) = self.G, (self.nyl, self.nxl)
         gv, lv = self._gvec, self._lvec
+        if self._local_only:
+            for f in fields:
+                self._boundary_nodes(f)
+                self._physical(f)
+            return
         for f in fields:
             self._boundary_nodes(f)
             kept = self._kept_nodes(f)
