@@ -45,5 +45,19 @@ echo "numpy==$npver" > "$venv/constraints.txt"
 "$venv/bin/python" -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps -e "$here"
 PETSC_DIR=/usr/lib/petscdir/petsc3.18/x86_64-linux-gnu-real H5PY_ALWAYS_USE_MPI=1 \
   "$venv/bin/python" -c "import petsc4py, mpi4py, h5py, numba, cipedem; from petsc4py import PETSc; assert h5py.get_config().mpi, 'h5py without MPI'"
+# Compile the numba kernels once, into .numba_cache (run/env.sh), so that a new user's first
+# run does not wait for them (10-30 s): one short run each of the fluid, a coupled scene with a
+# bonded body, and loose grains.
+echo "[setup] compiling the kernels (a minute, once)"
+(
+  source "$here/run/env.sh"
+  cd "$here"
+  tmp="$(mktemp -d)"
+  trap 'rm -rf "$tmp"' EXIT
+  warm() { python "$@" --quiet --output "$tmp/out" >"$tmp/log" 2>&1 || { cat "$tmp/log"; exit 1; }; }
+  warm cases/dam_break.py --cells 16 --max-steps 2
+  warm cases/concave_body.py --variant a --cells 40 --max-steps 2
+  warm cases/granular_collapse.py --end-time 0.002
+)
 echo "$want" > "$stamp"
 echo "[setup] done"
