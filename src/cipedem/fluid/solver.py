@@ -199,10 +199,12 @@ class FluidSolver(BaseStage):
     def _velocity_max(self):
         """Global max |u|, |v| on the owned faces; a NaN there stops the run before it spreads."""
         g = self.grid
-        um = g.max(float(np.abs(self.u.f.a[g.interior]).max()))
-        vm = g.max(float(np.abs(self.v.f.a[g.interior]).max()))
+        # a NaN is sent as +inf: MPI's max may drop a NaN that meets a number
+        um, vm = (g.max(float(np.nan_to_num(np.abs(f.a[g.interior]).max(), nan=np.inf)))
+                  for f in (self.u.f, self.v.f))
         if not (np.isfinite(um) and np.isfinite(vm)):
-            raise diagnostics.FluidStop("NaN/Inf in the velocity")
+            raise diagnostics.FluidStop("NaN/Inf in the velocity: "
+                                        + diagnostics.first_nonfinite((self.u.f, self.v.f)))
         return um, vm
 
     def dt_limit(self) -> float:
@@ -328,7 +330,8 @@ class FluidSolver(BaseStage):
 
     def check(self):
         if self.last:
-            diagnostics.check(self.last, self.limits)
+            diagnostics.check(self.last, self.limits, velocities=(self.u.f, self.v.f),
+                              fields=(self.u.f, self.v.f, self.p, self.interface.field, self.phi_s))
 
     # ------------------------------------------------------------ output, state
     def output(self):

@@ -328,6 +328,26 @@ class Grid:
         """Global minimum over ranks."""
         return _allreduce(self.comm, x, "min")
 
+    def where_max(self, key: np.ndarray, value: np.ndarray, loc: str = "c"):
+        """Where the global maximum of ``key`` lies (collective; the same answer on every
+        rank): ``key`` and ``value`` are owned blocks (nyl, nxl) of a field at ``loc``; a
+        NaN in ``key`` counts as +inf, ties go to the smallest global (j, i).  Returns
+        ``(key, value, i, j, x, y)``: the key and the value there, the node's global indices
+        and its coordinates (m; a face node at ``loc`` 'x' or 'y' sits on its cell's left or
+        bottom face), for the stop messages of the stages."""
+        k = np.where(np.isnan(key), np.inf, key)
+        (i0, _), (j0, _) = self.own
+        if k.size:
+            jl, il = np.unravel_index(int(np.argmax(k)), k.shape)
+            row = (float(k[jl, il]), -(j0 + jl), -(i0 + il), float(value[jl, il]))
+        else:
+            row = (-np.inf, 0, 0, np.nan)
+        best, mj, mi, val = max(self.comm.allgather(row))
+        i, j = -mi, -mj
+        x = self.x0 + (i + (0.0 if loc == "x" else 0.5)) * self.dx
+        y = self.y0 + (j + (0.0 if loc == "y" else 0.5)) * self.dy
+        return best, val, i, j, x, y
+
     # ----------------------------------------------------- PETSc and testing
     @property
     def global_index(self) -> np.ndarray:
