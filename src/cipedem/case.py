@@ -141,11 +141,17 @@ def simulation(grid, args, name=None, **kw):
     ``sensors=`` ...) with the run controls from the parsed ``args``."""
     from .simulation import Simulation
     params = {k: v for k, v in vars(args).items() if isinstance(v, (int, float, str, bool, type(None)))}
-    return Simulation(grid, end_time=args.end_time, dt=args.dt, output=args.output or None,
-                      name=name or args.name, output_interval=args.output_interval,
-                      checkpoint=bool(args.checkpoint), checkpoint_interval=args.checkpoint_interval,
-                      log_every=args.log_every or 0, progress=not args.quiet, max_steps=args.max_steps,
-                      parameters=params, **kw)
+    try:
+        return Simulation(grid, end_time=args.end_time, dt=args.dt, output=args.output or None,
+                          name=name or args.name, output_interval=args.output_interval,
+                          checkpoint=bool(args.checkpoint), checkpoint_interval=args.checkpoint_interval,
+                          log_every=args.log_every or 0, progress=not args.quiet, max_steps=args.max_steps,
+                          parameters=params, **kw)
+    except ValueError as err:   # a run control the stages refuse (--dt above their limit): no traceback
+        from .parallel.abort import world_rank
+        if world_rank() == 0:
+            sys.stderr.write(f"{os.path.basename(sys.argv[0])}: error: {err}\n")
+        sys.exit(2)
 
 
 def run(sim, args):
