@@ -72,7 +72,7 @@ class Monitor:
             x, r = ps["x"][:n], ps["r"][:n]
             x0, x1, y0, y1 = ed.box
             walls = ed.forces.active
-            over = np.zeros(n)
+            over = np.full(n, -np.inf)   # (r - distance to the nearest wall) / r
             beyond = np.zeros(n, bool)
             for dist, active in zip((x[:, 0] - x0, x1 - x[:, 0], x[:, 1] - y0, y1 - x[:, 1]), walls):
                 if active:
@@ -81,7 +81,7 @@ class Monitor:
             vmax = float(np.sqrt((v ** 2).sum(axis=1)).max()) if n else 0.0
             out.update(vmax_p=ed.layer.max(float(np.nan_to_num(vmax, nan=np.inf))), N_d=ed.last_n_d,
                        bonds=ed.count()[0],
-                       wall_overlap=ed.layer.max(float(over.max()) if n else 0.0),
+                       wall_overlap=ed.layer.max(float(over.max()) if n else -np.inf),
                        beyond=ed.layer.sum(int(beyond.sum())))
         return tuple(float(out[c]) for c in self.columns)
 
