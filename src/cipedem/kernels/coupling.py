@@ -224,6 +224,105 @@ def face_mixing(axis, u, rho, Mf, Qf, dV, j0, j1, i0, i1, visc, u_star, g, dt, c
 
 
 @nb.njit(cache=True)
+def deposit_face_sum(axis, n, x, size, qp, coupled, x0, y0, dx, dy, nx, ny, i_off, j_off, active, out):
+    """out += Σ W q_p on the faces normal to ``axis`` for the coupled owned particles, with the
+    weights of :func:`deposit_faces` (the drag's projected lengths Σ W d_p, eq. 34)."""
+    FI = np.empty(16, np.int64)
+    FJ = np.empty(16, np.int64)
+    FW = np.empty(16)
+    for p in range(n):
+        if coupled[p] == 0:
+            continue
+        m = _weights(axis + 1, x[p, 0], x[p, 1], size[p, 0], size[p, 1], x0, y0, dx, dy, nx, ny, i_off, j_off,
+                     active, FI, FJ, FW)
+        for q in range(m):
+            out[FJ[q], FI[q]] += FW[q] * qp[p]
+
+
+@nb.njit(cache=True)
+def face_drag(axis, u, rho, phi_s, Mf, Qf, Lf, c_drag, dV, j0, j1, i0, i1, visc, u_star, g, dt, chi_out, slip):
+    """The paper's finite drag (34)-(35) between the fluid part of each face with solid and the
+    particles on it, relaxed exactly over Δt; the direct forcing of :func:`face_mixing` is its
+    limit C_D → ∞.
+
+    On a face: the solid's mass M_s = Mf (the particles' deposit, mass share χ = M_s/(ρ_f ΔV)),
+    the fluid part's mass M_l = ρ_f ΔV - M_s at velocity u** (the grid's), the particles' mean
+    velocity ū'_d = Qf/M_s (without the previous pressure), the slip w = u** - ū'_d.  The drag
+    on the particles, ½ ρ_l C_D L |w| w with L = Lf = Σ W d_p their projected length per unit
+    depth and ρ_l = M_l/((1 - φ_s,f) ΔV) the fluid part's density (eq. 34 with ρ_l, which the
+    paper leaves out, and L for the sphere's section π d²/4), and its reaction on the fluid part
+    give dw/dt = -a |w| w, a = ½ ρ_l C_D L (1/M_l + 1/M_s), whose exact solution over Δt is
+    w → r w with r = 1/(1 + a |w| Δt) ∈ (0, 1]: stable for any C_D and Δt, monotone, and the
+    mass-weighted mean (1 - χ) u** + χ ū'_d (the face's momentum) is kept exactly.  The fluid
+    part takes u** ← u** - χ (1 - r) w, the particles' share of the face ends at the grid's
+    velocity less the remaining slip, ``slip`` = r w (:meth:`Coupling.exchange` subtracts it
+    after the projection has given both the same pressure acceleration).  A face full of solid
+    (M_l → 0) has a → ∞, r = 0: the direct forcing.  ``chi_out`` = χ (1 - r), the share of the
+    particles' velocity the face took; ``visc`` as in :func:`face_mixing`."""
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            visc[j, i] = (u[j, i] - u_star[j, i]) / dt - g
+            slip[j, i] = 0.0
+            m = Mf[j, i]
+            if m <= 0.0:
+                chi_out[j, i] = 0.0
+                continue
+            if axis == 0:
+                rf = 0.5 * (rho[j, i] + rho[j, i - 1])
+                fs = 0.5 * (phi_s[j, i] + phi_s[j, i - 1])
+            else:
+                rf = 0.5 * (rho[j, i] + rho[j - 1, i])
+                fs = 0.5 * (phi_s[j, i] + phi_s[j - 1, i])
+            chi = m / (rf * dV)
+            w = u[j, i] - Qf[j, i] / m
+            m_l = rf * dV - m
+            if chi >= 1.0 or m_l <= 1e-12 * rf * dV or fs >= 1.0:
+                chi = 1.0
+                r = 0.0
+            else:
+                rho_l = m_l / ((1.0 - fs) * dV)
+                a = 0.5 * rho_l * c_drag * Lf[j, i] * (1.0 / m_l + 1.0 / m)
+                r = 1.0 / (1.0 + a * abs(w) * dt)
+            chi_out[j, i] = chi * (1.0 - r)
+            u[j, i] -= chi * (1.0 - r) * w
+            slip[j, i] = r * w
+
+
+@nb.njit(cache=True, inline="always")
+def _slip_flux(M, slip, phi_s, j, i, jw, iw):
+    """φ_s,f s_f on a face with solid (φ_s,f the mean of its two cells'), 0 elsewhere."""
+    if M[j, i] <= 0.0:
+        return 0.0
+    return 0.5 * (phi_s[j, i] + phi_s[jw, iw]) * slip[j, i]
+
+
+@nb.njit(cache=True)
+def slip_divergence(Mx, Sx, My, Sy, phi_s, dx, dy, j0, j1, i0, i1, out):
+    """out += ∇·(φ_s,f s) on the cells of the box, s the slip the finite drag left
+    (:func:`face_drag`: the particles move at u - s).  The mixture's volume flux through a face
+    is (1 - φ_s,f) u + φ_s,f (u - s) = u - φ_s,f s, so the projection must leave
+    ∇·u = S + ∇·(φ_s,f s) for the mixture to keep the solid's own divergence S: the grid's fluid
+    part then makes room for a solid that slips into a cell (without it the floating body of
+    tests/coupling lost 0.51 % of the liquid volume in 1 s at C_D = 1), and the THINC sweeps,
+    which take the same source off ∇·u, stay conservative.  The slips must be halo'd."""
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            fx = _slip_flux(Mx, Sx, phi_s, j, i + 1, j, i) - _slip_flux(Mx, Sx, phi_s, j, i, j, i - 1)
+            fy = _slip_flux(My, Sy, phi_s, j + 1, i, j, i) - _slip_flux(My, Sy, phi_s, j, i, j - 1, i)
+            out[j, i] += fx / dx + fy / dy
+
+
+@nb.njit(cache=True)
+def face_increment_slip(u, Mf, Pf, slip, j0, j1, i0, i1, out):
+    """ũ_f - slip_f - ū_d,f on faces with solid (:func:`face_increment` less the slip the finite
+    drag left between the particles and the fluid part), 0 elsewhere."""
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            m = Mf[j, i]
+            out[j, i] = u[j, i] - slip[j, i] - Pf[j, i] / m if m > 0.0 else 0.0
+
+
+@nb.njit(cache=True)
 def face_pressure_acceleration(axis, p, rho, dx, j0, j1, i0, i1, out):
     """-∂p/∂n / ρ_f on the faces normal to ``axis`` of the box (the pressure part of the fluid's
     acceleration, m/s²)."""
