@@ -21,8 +21,8 @@ the grid, never a second gravity.  One step (``Simulation.step``, Fig. 3):
 5. :meth:`Coupling.correct_momentum` (34–35): the solid's mass share χ = M_s/(ρ_f ΔV) of u**
    takes the particles' velocity (without the previous pressure, which the projection
    applies again in full): u** ← u** + χ (ū'_d - u**).  This is the limit C_D → ∞ of the
-   paper's drag (34): a finite drag would let the grid's solid and the particles keep
-   separate momenta, i.e. two inertias;
+   paper's drag (34) between the face's fluid part and the particles (``exchange="drag"``
+   below);
 6. the pressure equation (6) on the mixture density; in cells with bonded solid the
    projection leaves the solid's own divergence, φ_s ∇·ū_d (the particles' deposited
    velocity), so the grid does not make an elastic body incompressible (measured: the dry
@@ -35,11 +35,47 @@ the grid, never a second gravity.  One step (``Simulation.step``, Fig. 3):
    weights as the deposit (the transpose), so the exchange is equal and opposite; and the
    fluid force for the next step's sub-steps.
 
-Option ``exchange="drag"`` is the paper's literal reading instead: the grid's solid cells
-keep their own momentum and only the drag (34) with coefficient ``drag_coefficient`` (C_D,
-relaxed exactly over Δt, stable for any C_D and Δt) ties them to the particles, whose own
-gravity is (ρ_c V_d - m) g ≈ 0 (37).  It counts the solid's inertia twice: measured on the
-tests of tests/coupling (docstrings there): a body in air falls at about g/2.
+Option ``exchange="drag"``: the paper's finite drag (34) with ``drag_coefficient`` C_D, read so
+that the solid's inertia is still counted once.  On each face with solid the two momenta are
+the face's *fluid part* (mass ρ_f ΔV - M_s at the grid's u**) and the particles (M_s at ū'_d);
+the grid's solid share is not a third one (it moves with the particles: the face's momentum is
+the sum of the two).  Step 5 relaxes their slip w = u** - ū'_d under the drag
+½ ρ_l C_D L |w| w and its reaction, exactly over Δt: w → r w, r = 1/(1 + a |w| Δt),
+a = ½ ρ_l C_D L (1/(ρ_f ΔV - M_s) + 1/M_s), L = Σ W d_p the particles' projected length per
+unit depth (the paper's π d²/4 of a sphere, eq. 34, in 2D; ρ_l the fluid part's density,
+which the paper's (34) leaves out; |w| of the face's own component), keeping the face's
+momentum exactly (:func:`~cipedem.kernels.coupling.face_drag`): u** ← u** - χ (1 - r) w (35).
+Step 6 leaves ∇·u = S + ∇·(φ_s s), s = r w the slip left, so that the mixture's volume flux
+u - φ_s s keeps the solid's divergence S (the fluid part makes room for a solid slipping
+into a cell; :func:`~cipedem.kernels.coupling.slip_divergence`), and gives both the same
+pressure acceleration (the face's pressure force shared by mass); step 7 gives the particles
+the grid's change less the slip, v ← v + Σ W (ũ - s - ū_d) (36).  Equal and opposite,
+unconditionally stable (0 < r ≤ 1 for any C_D Δt), no state of its own (the slip is the
+grid's and the particles' velocities).  A face full of solid has no fluid part, a → ∞: the
+direct forcing there; C_D acts on the body's edge faces only, where it lets the fluid slip
+through the outermost particles.  The particles keep their own gravity and the lagged fluid
+force, as in the direct option: the paper's (ρ_c V_d - m) g ≈ 0 of (37) belongs to its literal
+reading, in which the grid's solid cells keep their own momentum and only the drag ties them
+to the particles; that pair has the solid's inertia twice and its weight once and falls at
+g/2 in air for every C_D, C_D → ∞ included, so it is not the direct forcing's limit (not
+built; the argument is DESIGN.md §2.3's, not a measurement).
+
+Measured on the tests of tests/coupling, C_D = 1 (a cylinder's drag coefficient), the direct
+option's value in brackets: free fall in air 0.99491 g (0.99422 g); the clamped beam's dry
+frequency -0.77 % (-0.87 %); the heavy disk's initial acceleration against the added-mass theory
+-4.10 / -2.86 / -2.19 % at 8 / 12 / 16 cells across the radius (-6.72 / -4.49 / -3.42 %: the
+slip at the edge offsets part of the diffuse interface's excess added mass); the floating
+bodies' draft +0.09 % (ρ_s = 500) and -0.04 % (750) of the height (-0.48 % at 750), liquid
+drift -6e-6 (without the slip's divergence: -0.51 % by 1.06 s); the neutral body
+4.4e-10 cells in 1 s (1.6e-7); the clamped wall's force -2.33 % of ½ρgh² (-2.1 %), its leak
+6.8e-10 /s (2.6e-10); the thrown disk's momentum imbalance per step 3.17e-3 at most, summed
++6.5e-3 over 35 steps (2.48e-3, -1.66e-2: the CIP advection of u through the body's edge).  The exchange
+conserves momentum to 1.2e-13 of the thrown disk's per step on 1 and 2 ranks (the direct
+forcing 1.3e-13).  C_D → ∞ converges to the direct option as 1/C_D: the disk's initial
+acceleration differs by 1.98e-3, 2.41e-4, 2.47e-5 m/s² at C_D = 1e4, 1e5, 1e6 (fitted order
+0.95); with C_D = 1e15 (C_D Δt up to 1e13 s) the thrown disk's velocity matches the direct
+forcing's to 8e-6 m/s (the pressure solver's tolerance).  The direct option stays the default:
+it is the limit, needs no coefficient, and is the one the scenes were validated with.
 
 Parallel: each rank deposits its own particles on its local grid, the reverse halo adds the
 ghost-cell parts to their owners; interpolation reads the halo'd grid.  The deposit's
@@ -66,7 +102,9 @@ class Coupling(BaseStage):
     """Two-way coupling of a :class:`~cipedem.fluid.solver.FluidSolver` and a DEM stage.
 
     ``exchange``: ``"direct"`` (default, the consistent C_D → ∞ reading, module docstring)
-    or ``"drag"`` (the paper's finite drag with ``drag_coefficient``).  ``particle_cfl``:
+    or ``"drag"`` (the paper's finite drag (34)-(36) between the faces' fluid part and the
+    particles, with ``drag_coefficient`` C_D, finite and > 0; what each gives on the tests: the
+    module docstring).  ``particle_cfl``:
     a particle moves at most that fraction of a cell in a fluid step (the Δt limit of this
     stage, eq. 40).  ``bodies``: the DEM's body list, to orient each body's lattice bricks
     (a lattice turned by 90°, e.g. rows along an upright plate, has its bricks turned too;
@@ -85,8 +123,9 @@ class Coupling(BaseStage):
                  particle_cfl: float = 0.5, bodies=None, close_clamped: bool = True):
         if exchange not in EXCHANGES:
             raise ValueError(f"exchange must be one of {EXCHANGES}, got {exchange!r}")
-        if exchange == "drag" and not drag_coefficient > 0:
-            raise ValueError(f"drag_coefficient must be > 0, got {drag_coefficient}")
+        if exchange == "drag" and not (drag_coefficient > 0 and math.isfinite(drag_coefficient)):
+            raise ValueError(f"drag_coefficient must be finite and > 0 (its limit is exchange='direct'), "
+                             f"got {drag_coefficient}")
         if not 0 < particle_cfl <= 1:
             raise ValueError(f"particle_cfl must be in (0, 1], got {particle_cfl}")
         if not hasattr(fluid.interface, "couple"):
@@ -109,6 +148,9 @@ class Coupling(BaseStage):
                            for n in ("solid_face_mass", "solid_momentum", "solid_momentum_wo",
                                      "solid_increment", "fluid_pressure_acc", "fluid_viscous_acc")]
         self.faces = faces
+        if exchange == "drag":   # the particles' projected lengths Σ W d_p and the slip the drag leaves
+            self.drag_faces = {axis: [g.field(f"{n}_{loc}", loc=loc, kind="scalar") for n in ("solid_length", "solid_slip")]
+                               for axis, loc in ((0, "x"), (1, "y"))}
         self.solid_u = g.field("solid_u", loc="x", kind="scalar")
         self.solid_v = g.field("solid_v", loc="y", kind="scalar")
         # the solid's divergence (6): the next step's THINC sweeps use it before it is
@@ -117,6 +159,8 @@ class Coupling(BaseStage):
         self.source = self._source_field.a
         self.chi = (np.zeros(shp), np.zeros(shp))
         self._bonded = bool(g.max(int(np.any(edem.ps["bonded"][: edem.ps.n]))))
+        # the divergence source (6): the bonded solid's own, and the drag's slip (slip_divergence)
+        self._has_source = self._bonded or exchange == "drag"
         self._closed_faces()
         # particle work arrays (rebuilt when the particle count changes)
         self._work_n = -1
@@ -124,10 +168,8 @@ class Coupling(BaseStage):
             edem.add_particle_field("f_pressure", np.float64, (2,))
         fluid.solid_phase = self
         fluid.interface.couple(fluid.phi_s)
-        if self._bonded:
+        if self._has_source:
             fluid.interface.source = self.source
-        if exchange == "drag":
-            edem.gravity = np.zeros(2)   # eq. (37): (ρ_c V_d - m) g ≈ 0
         self.F_total = np.zeros(2)
         # start: φ_s and the mixture with the solid, the reference liquid volume, p^0 and the
         # fluid force on the particles in it, the grid's velocity in the solid = the particles'
@@ -291,8 +333,9 @@ class Coupling(BaseStage):
         if dt > 0:   # after an advection: C from the transported liquid volume on the new fluid part
             fluid.interface.rescale(fluid.phi_s.a)
         # the particles' velocity without the previous step's pressure, which (6) applies in full
+        # (both options: the projection gives the particles the new pressure's acceleration)
         self._vel_wo[...] = ps["v"][:n]
-        if dt > 0 and self.exchange_kind == "direct":
+        if dt > 0:
             self._vel_wo -= dt * ps["f_pressure"][:n] / mass[:, None]
         self._deposit_faces()
 
@@ -309,9 +352,19 @@ class Coupling(BaseStage):
                                            g.nx, g.ny, i_off, j_off, self.active[axis], Mf.a, Pf.a, Qf.a)
             g.accumulate(Mf, Pf, Qf, fold=False)
             g.halo(Mf, Pf, Qf)
+            if self.exchange_kind == "drag":   # owned faces only: correct_momentum reads them there
+                L = self.drag_faces[axis][0]
+                L.a[...] = 0.0
+                coupling_kernels.deposit_face_sum(axis, n, x, self._size(), 2.0 * ps["r"][:n], coupled, g.x0, g.y0,
+                                                  g.dx, g.dy, g.nx, g.ny, i_off, j_off, self.active[axis], L.a)
+                g.accumulate(L, fold=False)
 
     # ------------------------------------------------ (34)-(35) the solid's share of u**
     def correct_momentum(self, fluid, dt):
+        """(34)-(35) on the owned faces: the direct forcing (the solid's share χ of u** takes the
+        particles' velocity) or the finite drag (the slip between the fluid part and the particles
+        relaxed exactly over Δt, the slip left kept for :meth:`exchange`); then the closed faces
+        and the solid's divergence source."""
         g = self.grid
         dV = g.dx * g.dy
         gx, gy = fluid.gravity
@@ -322,13 +375,24 @@ class Coupling(BaseStage):
                 coupling_kernels.face_mixing(axis, vel.f.a, fluid.mixture.rho, Mf.a, Qf.a, dV, j0, j1, i0, i1,
                                              visc.a, vel.star, gravity, dt, self.chi[axis])
             else:
-                visc.a[j0:j1, i0:i1] = (vel.f.a[j0:j1, i0:i1] - vel.star[j0:j1, i0:i1]) / dt - gravity
+                L, slip = self.drag_faces[axis]
+                coupling_kernels.face_drag(axis, vel.f.a, fluid.mixture.rho, fluid.phi_s.a, Mf.a, Qf.a, L.a,
+                                           self.drag_coefficient, dV, j0, j1, i0, i1, visc.a, vel.star, gravity, dt,
+                                           self.chi[axis], slip.a)
         force_kernels.hold_solid(fluid.u.f.a, fluid.v.f.a, self.wx, self.wy, fluid.u_box, fluid.v_box)
+        G = g.G
         if self._bonded:
-            G = g.G
             coupling_kernels.solid_divergence(fluid.u.f.a, fluid.v.f.a, self.faces[0][0].a, self.faces[0][2].a,
                                               self.faces[1][0].a, self.faces[1][2].a, fluid.phi_s.a, g.dx, g.dy,
                                               G, G + g.nyl, G, G + g.nxl, self.source)
+        elif self._has_source:
+            self.source[...] = 0.0
+        if self.exchange_kind == "drag":   # the mixture's volume flux: the solid moves at u - slip
+            (_, slip_x), (_, slip_y) = self.drag_faces[0], self.drag_faces[1]
+            g.halo(slip_x, slip_y)
+            coupling_kernels.slip_divergence(self.faces[0][0].a, slip_x.a, self.faces[1][0].a, slip_y.a,
+                                             fluid.phi_s.a, g.dx, g.dy, G, G + g.nyl, G, G + g.nxl, self.source)
+        if self._has_source:
             self._net_source(fluid)
 
     def _net_source(self, fluid):
@@ -348,22 +412,24 @@ class Coupling(BaseStage):
 
     @property
     def divergence_source(self):
-        return self.source if self._bonded else None
+        return self.source if self._has_source else None
 
     # ------------------------------------------------ (36) grid -> particles
     def exchange(self, fluid, dt):
-        """Each free particle takes the grid's change of the solid's velocity (direct forcing)
-        or the drag reaction (paper), and the fluid force for the next step's sub-steps."""
+        """(36) Each free particle takes the grid's change of the solid's velocity (direct
+        forcing), less the slip the finite drag left (``"drag"``), with the deposit's weights;
+        and the fluid force for the next step's sub-steps."""
         g = self.grid
         ps, n, coupled = self._particles()
         free = ps["fixed"][:n] == FREE
         if self.exchange_kind == "direct":
             self._face_quantity(fluid, 3, lambda axis, vel, M, P, box, out: coupling_kernels.face_increment(
                 vel.f.a, M.a, P.a, *box, out))
-            self._interpolate(3)
-            ps["v"][:n][free] += self._gather[free]
         else:
-            self._drag(fluid, dt, free)
+            self._face_quantity(fluid, 3, lambda axis, vel, M, P, box, out: coupling_kernels.face_increment_slip(
+                vel.f.a, M.a, P.a, self.drag_faces[axis][1].a, *box, out))
+        self._interpolate(3)
+        ps["v"][:n][free] += self._gather[free]
         self._fluid_force(fluid)
 
     def _face_quantity(self, fluid, slot, fill):
@@ -405,9 +471,6 @@ class Coupling(BaseStage):
         ps["f_pressure"][:n] = mass[:, None] * a_p
         ps["f_fluid"][:n] = mass[:, None] * (a_p + a_v)
         self.F_total = g.sum(ps["f_fluid"][:n].sum(axis=0))
-
-    def _drag(self, fluid, dt, free):
-        raise NotImplementedError("exchange='drag' is not built yet")
 
     # ------------------------------------------------------------ stage protocol
     def state(self):
