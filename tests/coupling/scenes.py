@@ -2,7 +2,8 @@
 wrong fails it (DESIGN.md §5), and launched by ``run_mpi`` for the rank comparisons.
 
 Every scene function builds the grid, the fluid, the EDEM bodies and the coupling, runs the
-driver, and returns the measured numbers (arrays, the same on every rank).
+driver, and returns the measured numbers (arrays, the same on every rank).  The coupled
+scenes take the coupling's ``exchange`` and ``drag_coefficient`` (default: the direct forcing).
 """
 import math
 
@@ -52,23 +53,24 @@ def _edem(grid, bodies, walls=("left", "right", "bottom", "top"), gravity=(0.0, 
                      gravity=gravity, mass="cell")
 
 
-def free_fall(n=40, end=0.15):
+def free_fall(n=40, end=0.15, exchange="direct", drag_coefficient=1.0):
     """A bonded 0.08 m square (ρ_s = 1000, E = 0.1 MPa) released in air in a 0.4 × 0.6 m box
     open at the top: it must fall at g (1 - ρ_air/ρ_s) less a small drag; a doubled solid
-    inertia gives g/2."""
+    inertia gives g/2.  ``exchange``, ``drag_coefficient``: the coupling's options."""
     grid, fluid = _tank(n, ((0.0, 0.4), (0.0, 0.6)), sides={"top": boundary.Open()})
     d = 0.5 * grid.dx
     mat = Material(E=1e5, nu=0.25, density=1000.0, beta=10.0, damping_ratio=0.1)
     body = Body.rectangle(0.16, 0.40, 0.24, 0.48, d, mat)
     edem = _edem(grid, [body], walls=("left", "right", "bottom"))
-    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=Coupling(fluid, edem), end_time=end,
+    coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)
+    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
                      sensors=[BodyMotion(edem)], progress=False)
     sim.run()
     tab = sim.sensor_table("body")
     return {"t": tab["t"], "y": tab["y"], "v": tab["v"], "drift": np.array(fluid.last["drift"])}
 
 
-def cantilever(coupled=True, n=60, end=0.45, V0=0.05):
+def cantilever(coupled=True, n=60, end=0.45, V0=0.05, exchange="direct", drag_coefficient=1.0):
     """A bonded beam 0.1 × 0.01 m (E = 1 MPa, ρ_s = 1000, ν = 0.25) clamped at x = 0 in a
     0.15 × 0.1 m box of air open at the top, no gravity, set vibrating with the velocity
     V0 (x/L)²; returns the tip's vertical position.  Run ``coupled=False`` for the EDEM beam
@@ -89,7 +91,7 @@ def cantilever(coupled=True, n=60, end=0.45, V0=0.05):
         fluid = FluidSolver(grid, gravity=(0.0, 0.0), time_step=TimeStep(cfl=0.5))
         X, Y = grid.cell_centres()
         fluid.set_state(Below(-1.0).signed_distance(X, Y))
-        stages.update(fluid=fluid, coupling=Coupling(fluid, edem))
+        stages.update(fluid=fluid, coupling=Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient))
     sim = Simulation(grid, end_time=end, dt=None if coupled else 1e-3, progress=False,
                      sensors=[ParticleTrack(edem, tip, name="tip")], **stages)
     sim.run()
@@ -113,16 +115,17 @@ def confined_added_mass(a, half_width):
     return (R * R + a * a) / (R * R - a * a)
 
 
-def added_mass(n=160, rho_s=1250.0, end=0.01, L=0.4, a=0.025):
+def added_mass(n=160, rho_s=1250.0, end=0.01, L=0.4, a=0.025, exchange="direct", drag_coefficient=1.0):
     """A bonded disk of radius a (E = 1 MPa) released from rest at the centre of a closed
     L × L box full of water; returns its velocity history (the initial acceleration is
-    g (ρ_s - ρ_l)/(ρ_s + C_a ρ_l))."""
+    g (ρ_s - ρ_l)/(ρ_s + C_a ρ_l)).  ``exchange``, ``drag_coefficient``: the coupling's options."""
     grid, fluid = _tank(n, ((0.0, L), (0.0, L)), level=10.0)
     d = 0.5 * grid.dx
     mat = Material(E=1e6, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
     body = Body(Disk((0.5 * L, 0.5 * L), a).polygon(256), d, mat)
     edem = _edem(grid, [body])
-    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=Coupling(fluid, edem), end_time=end,
+    coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)
+    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
                      sensors=[BodyMotion(edem)], progress=False)
     sim.run()
     tab = sim.sensor_table("body")
@@ -130,7 +133,7 @@ def added_mass(n=160, rho_s=1250.0, end=0.01, L=0.4, a=0.025):
 
 
 def floating(rho_s=500.0, n=100, end=2.0, width=0.1, height=0.05, depth=0.15, offset=0.0, damping=0.0,
-             drift_limit=0.005, submerged=False, tank=0.5):
+             drift_limit=0.005, submerged=False, tank=0.5, exchange="direct", drag_coefficient=1.0):
     """A bonded rectangle width × height (E = 0.1 MPa) placed ``offset`` (m) above its
     Archimedes draft ρ_s/ρ_l × height in the still water (depth 0.15 m) of a
     tank (``tank`` wide) open at the top (``damping``: the EDEM's background damping rate, 1/s, to settle
@@ -150,7 +153,8 @@ def floating(rho_s=500.0, n=100, end=2.0, width=0.1, height=0.05, depth=0.15, of
     edem = _edem(grid, [body], walls=("left", "right", "bottom"))
     edem.gamma = float(damping)
     from cipedem.sensors import SurfaceHeight
-    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=Coupling(fluid, edem), end_time=end,
+    coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)
+    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
                      sensors=[BodyMotion(edem), SurfaceHeight(fluid, [0.1 * tank, 0.9 * tank], name="level"), Volume(fluid)],
                      progress=False)
     sim.run()
@@ -161,7 +165,7 @@ def floating(rho_s=500.0, n=100, end=2.0, width=0.1, height=0.05, depth=0.15, of
             "drift": np.array(fluid.last["drift"])}
 
 
-def wall(n=80, end=1.0, h=0.1, E=1e7):
+def wall(n=80, end=1.0, h=0.1, E=1e7, exchange="direct", drag_coefficient=1.0):
     """A bonded wall 0.02 m thick and 0.15 m high, its lowest 0.015 m clamped on the floor at
     x = 0.1 m of a 0.3 × 0.2 m tank open at the top, holding still water of depth h on its
     left with air on its right; returns the liquid volume right of the wall and the pressure
@@ -188,7 +192,8 @@ def wall(n=80, end=1.0, h=0.1, E=1e7):
             phi_l = fluid.mixture.phi_l[G_:G_ + grid.nyl, G_:G_ + grid.nxl]
             return (grid.sum(float(phi_l[:, right].sum()) * grid.dx * grid.dy),)
 
-    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=Coupling(fluid, edem), end_time=end,
+    coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)
+    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
                      sensors=[LeeVolume(), probes, FluidForce(edem)], progress=False, log_every=LOG)
     sim.run()
     lee, p = sim.sensor_table("lee"), sim.sensor_table("p")
@@ -231,10 +236,7 @@ class Momentum:
         return tuple(g.sum(np.array([p_fluid, p_part, f_wall])))
 
 
-def thrown(n=60, end=0.1, speed=0.5, rho_s=1250.0):
-    """A bonded disk (radius 20 mm, E = 1 MPa) thrown at ``speed`` along x through a closed
-    0.3 × 0.15 m box full of water with free-slip walls, no gravity; returns the momentum
-    balance (:class:`Momentum`) every step."""
+def _thrown_scene(n, end, speed, rho_s, exchange, drag_coefficient, **driver):
     free = boundary.FreeSlip()
     grid, fluid = _tank(n, ((0.0, 0.3), (0.0, 0.15)), sides={s: free for s in ("left", "right", "bottom", "top")},
                         level=10.0, gravity=(0.0, 0.0))
@@ -242,9 +244,89 @@ def thrown(n=60, end=0.1, speed=0.5, rho_s=1250.0):
     mat = Material(E=1e6, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
     body = Body(Disk((0.1, 0.075), 0.02).polygon(256), d, mat, velocity=(speed, 0.0))
     edem = _edem(grid, [body], gravity=(0.0, 0.0))
-    coupling = Coupling(fluid, edem)
+    coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
-                     sensors=[Momentum(fluid, edem, coupling)], progress=False)
+                     sensors=[Momentum(fluid, edem, coupling)], progress=False, **driver)
+    return sim, fluid, edem, coupling
+
+
+def thrown(n=60, end=0.1, speed=0.5, rho_s=1250.0, exchange="direct", drag_coefficient=1.0):
+    """A bonded disk (radius 20 mm, E = 1 MPa) thrown at ``speed`` along x through a closed
+    0.3 × 0.15 m box full of water with free-slip walls, no gravity; returns the momentum
+    balance (:class:`Momentum`) every step.  ``exchange``, ``drag_coefficient``: the coupling's
+    options."""
+    sim, fluid, edem, coupling = _thrown_scene(n, end, speed, rho_s, exchange, drag_coefficient)
     sim.run()
     tab = sim.sensor_table("momentum")
     return {k: tab[k] for k in ("t", "P_fluid", "P_particles", "F_wall")}
+
+
+def thrown_exchange(n=60, end=0.05, speed=0.5, rho_s=1250.0, exchange="drag", drag_coefficient=1.0):
+    """The thrown disk of :func:`thrown`, with the momentum balance of the coupling's exchange
+    alone, every step: the total x-momentum (fluid part + particles, as :class:`Momentum`)
+    entering :meth:`Coupling.correct_momentum` (the particles at their velocity without the
+    previous pressure, the one the exchange starts from) and leaving :meth:`Coupling.exchange`,
+    and the walls' impulse F Δt of the step's pressure in between (the projection's only
+    external force: its interior pressure forces cancel face by face).  Also the body's
+    velocity (the particles' mean) at the end of every step."""
+    sim, fluid, edem, coupling = _thrown_scene(n, end, speed, rho_s, exchange, drag_coefficient)
+    grid, ps = fluid.grid, edem.ps
+    momentum = Momentum(fluid, edem, coupling)
+    rec = {"before": [], "after": [], "impulse": [], "v": [], "t": []}
+
+    def fluid_part():
+        j0, j1, i0, i1 = fluid.u_box
+        rho = fluid.mixture.rho
+        rho_face = 0.5 * (rho[j0:j1, i0 - 1:i1 - 1] + rho[j0:j1, i0:i1])
+        M = coupling.faces[0][0].a[j0:j1, i0:i1]
+        return float(((rho_face * grid.dx * grid.dy - M) * fluid.u.f.a[j0:j1, i0:i1]).sum())
+
+    correct_momentum, exchange_ = coupling.correct_momentum, coupling.exchange
+
+    def correct_momentum_recorded(fl, dt):
+        n = ps.n
+        rec["before"].append(grid.sum(fluid_part() + float((ps["m"][:n] * coupling._vel_wo[:n, 0]).sum())))
+        correct_momentum(fl, dt)
+
+    def exchange_recorded(fl, dt):
+        exchange_(fl, dt)
+        P_fluid, P_particles, F_wall = momentum.sample()
+        n = ps.n
+        rec["after"].append(P_fluid + P_particles)
+        rec["impulse"].append(F_wall * dt)
+        rec["v"].append(grid.sum(float((ps["m"][:n] * ps["v"][:n, 0]).sum())) / grid.sum(float(ps["m"][:n].sum())))
+        rec["t"].append(sim.t + dt)
+
+    coupling.correct_momentum, coupling.exchange = correct_momentum_recorded, exchange_recorded
+    P0 = grid.sum(float((ps["m"][:ps.n] * ps["v"][:ps.n, 0]).sum()))
+    sim.run()
+    out = {k: np.array(v) for k, v in rec.items()}
+    out["P0"] = np.array(P0)
+    return out
+
+
+def thrown_restart(n=60, end=0.1, checkpoint_interval=0.035, exchange="drag", drag_coefficient=1.0):
+    """The thrown disk of :func:`thrown` run to ``end`` with a checkpoint mid-run, then again from
+    that checkpoint in a fresh set-up; returns both ends' velocity, pressure and particle
+    velocity and position (sorted by global id), and the checkpoint's step."""
+    import tempfile
+
+    import h5py
+    ends = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for run in ("whole", "again"):
+            sim, fluid, edem, coupling = _thrown_scene(n, end, 0.5, 1250.0, exchange, drag_coefficient,
+                                                       output=f"{tmp}/{run}", name="thrown",
+                                                       checkpoint_interval=checkpoint_interval)
+            if run == "again":
+                path = f"{tmp}/whole/thrown_checkpoint.h5"
+                with h5py.File(path, "r") as f:
+                    ends["checkpoint_step"] = np.array(int(f.attrs["step"]))
+                sim.restart(path)
+            sim.run()
+            g = fluid.grid
+            parts = edem.layer.gather(edem.ps, ("x", "v"))
+            ends.update({f"{run}_u": g.gather(fluid.u.f), f"{run}_v": g.gather(fluid.v.f), f"{run}_p": g.gather(fluid.p),
+                         f"{run}_px": parts["x"], f"{run}_pv": parts["v"], f"{run}_step": np.array(sim.step_count)})
+            fluid.grid.comm.Barrier()
+    return ends

@@ -7,6 +7,9 @@
   the confinement of the tank): a missing added mass gives 1.96 m/s², a doubled inertia 0.70;
 - Archimedes' draft of floating bodies, and a neutrally buoyant body that stays put;
 - a wall clamped on the floor holds still water without a leak and carries ½ ρ g h².
+The ``test_drag_*`` tests run the paper's finite drag (``exchange="drag"``, eqs. 34–36) instead
+of the direct forcing: its exchange equal and opposite, stable for any C_D Δt, converging to
+the direct forcing as 1/C_D, and the physics above at C_D = 1, restarts bit for bit.
 Every test prints its measured numbers; the tolerances sit near them.
 """
 import math
@@ -155,3 +158,196 @@ def test_thrown_body_momentum_changes_by_the_wall_forces_only(nprocs):
     assert abs(change) > 0.9                   # the walls take the momentum: the test is not empty
     assert np.abs(imbalance).max() < 3e-3
     assert abs(imbalance.sum()) < 2e-2
+
+
+# --------------------------------------------- exchange="drag": the paper's finite C_D (34)-(36)
+
+def _exchange_imbalance(r):
+    """Per step: the change of the total x-momentum (fluid part + particles) from entering
+    correct_momentum to leaving the exchange, less the walls' pressure impulse, relative to the
+    body's initial momentum."""
+    return (r["after"] - r["before"] - r["impulse"]) / abs(float(r["P0"]))
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_drag_exchange_is_equal_and_opposite(nprocs):
+    """The drag (34) on the fluid part (35) and its reaction on the particles (36), with the
+    projection in between, change the total momentum by the walls' pressure impulse only.  The
+    disk of the momentum test (ρ_s = 1250, 0.5 m/s through still water), C_D = 1, 60 × 30 cells
+    to 0.1 s (13 steps).  Measured: at most 5.5e-14 (1 rank) and 1.2e-13 (2 ranks) of the body's
+    momentum per step (the direct forcing: 1.3e-13), while the body slows from 0.5 to 0.196 m/s."""
+    r = run_mpi(nprocs, "tests.coupling.scenes:thrown_exchange", n=60, end=0.1, exchange="drag",
+                drag_coefficient=1.0)
+    imbalance = _exchange_imbalance(r)
+    print(f"drag C_D = 1, {nprocs} rank(s): {len(imbalance)} steps, exchange imbalance per step at most "
+          f"{np.abs(imbalance).max():.2e} of the body's momentum; body velocity {r['v'][-1]:.4f} m/s at the end")
+    assert np.abs(imbalance).max() < 5e-12
+    assert r["v"][-1] < 0.3                    # the water took the body's momentum: the test is not empty
+
+
+@pytest.mark.mpi
+def test_drag_is_stable_for_any_cd_dt():
+    """The relaxation is exact (w → w/(1 + a|w|Δt)), so no C_D Δt makes it overshoot: the thrown
+    disk with C_D = 1e15 ends where the direct forcing does, and with
+    C_D = 1e-6 (the drag gone: only the projection ties the solid's edge to the fluid) stays
+    bounded; both balance momentum to round-off.  Measured: with 1e15 (C_D Δt up to 1e13 s), 12
+    steps as the direct forcing, body velocity 0.193500 against 0.193498 m/s, the largest
+    difference over the run 7.7e-6 m/s (the pressure solver's tolerance: a round-off difference
+    changes its iterations; 1e8 gives the same 8e-6), imbalance 1.3e-13; with 1e-6, 0.2084 m/s
+    at the end, imbalance 9.1e-14."""
+    direct = run_mpi(1, "tests.coupling.scenes:thrown_exchange", n=60, end=0.1, exchange="direct")
+    stiff = run_mpi(1, "tests.coupling.scenes:thrown_exchange", n=60, end=0.1, exchange="drag",
+                    drag_coefficient=1e15)
+    soft = run_mpi(1, "tests.coupling.scenes:thrown_exchange", n=60, end=0.1, exchange="drag",
+                   drag_coefficient=1e-6)
+    dt = np.diff(np.concatenate([[0.0], stiff["t"]]))
+    diff = np.abs(np.interp(direct["t"], stiff["t"], stiff["v"]) - direct["v"]).max()
+    print(f"C_D = 1e15 (C_D Δt up to {1e15 * dt.max():.1e} s): {len(stiff['t'])} steps (direct {len(direct['t'])}), "
+          f"body velocity {stiff['v'][-1]:.6f} m/s (direct {direct['v'][-1]:.6f}), largest difference {diff:.2e} m/s, "
+          f"imbalance {np.abs(_exchange_imbalance(stiff)).max():.1e}; C_D = 1e-6: {soft['v'][-1]:.4f} m/s, "
+          f"imbalance {np.abs(_exchange_imbalance(soft)).max():.1e}")
+    for r in (stiff, soft):
+        assert np.all(np.isfinite(r["v"])) and np.all(np.abs(r["v"]) <= 0.5 + 1e-12)
+        assert np.abs(_exchange_imbalance(r)).max() < 5e-12
+    assert diff < 5e-5
+
+
+@pytest.mark.mpi
+def test_drag_converges_to_the_direct_forcing():
+    """C_D → ∞ is the direct forcing: the initial acceleration a0 of the heavy disk in water
+    (the added-mass scene at 160², 8 cells across the radius) approaches the direct one as 1/C_D
+    (the slip a step leaves, w/(1 + a|w|Δt) ≈ 1/(aΔt) once aΔt|w| ≫ 1).  Measured (to 6 ms):
+    a0_direct = 1.00565 m/s², a0 - a0_direct = 1.98e-3, 2.41e-4, 2.47e-5 m/s² at C_D = 1e4, 1e5,
+    1e6, fitted order 0.95 (at C_D = 1, 1e2, 1e3: 2.8e-2, 2.2e-2, 7.7e-3, not yet 1/C_D)."""
+    a_direct = _initial_acceleration(run_mpi(1, "tests.coupling.scenes:added_mass", n=160, end=0.006))
+    C = np.array([1e4, 1e5, 1e6])
+    diffs = np.array([_initial_acceleration(run_mpi(1, "tests.coupling.scenes:added_mass", n=160, end=0.006,
+                                                    exchange="drag", drag_coefficient=c)) - a_direct for c in C])
+    order = -np.polyfit(np.log(C), np.log(np.abs(diffs)), 1)[0]
+    print(f"a0 direct {a_direct:.5f} m/s²; drag - direct at C_D = {', '.join(f'{c:.0e}' for c in C)}: "
+          f"{', '.join(f'{d:.3e}' for d in diffs)} m/s², fitted order {order:.3f}")
+    assert np.all(np.abs(diffs[1:]) < np.abs(diffs[:-1]))
+    assert abs(order - 1.0) < 0.2
+
+
+@pytest.mark.mpi
+def test_drag_free_fall_in_air_is_g():
+    """The drag option counts the solid's inertia once too (its slip is between the particles
+    and the grid's fluid part, never a second copy of the solid): C_D = 1, 40².  Measured
+    a = 0.99489 g (the direct forcing 0.99422 g; the paper's literal reading, with the grid's
+    solid keeping its own momentum, would give 0.5 g at any C_D; not built)."""
+    r = run_mpi(1, "tests.coupling.scenes:free_fall", n=40, end=0.15, exchange="drag", drag_coefficient=1.0)
+    t, v = r["t"], r["v"]
+    a = -np.polyfit(t[t > 0.02], v[t > 0.02], 1)[0]
+    print(f"free fall, drag C_D = 1: a = {a:.4f} m/s² = {a / G:.5f} g; drift {float(r['drift']):.2e}")
+    assert abs(a / G - 1.0) < 0.01
+    assert abs(float(r["drift"])) < 1e-3
+
+
+@pytest.mark.mpi
+def test_drag_heavy_disk_in_water_has_the_added_mass():
+    """The added-mass scene of the direct test (320², 16 cells across the radius) with C_D = 1:
+    the edge faces, part solid, let the water slip through the disk's outermost particles, so
+    the diffuse interface's excess added mass is smaller.  Measured (to 6 ms): -4.10 / -2.86 /
+    -2.19 % at 8 / 12 / 16 cells across the radius (160² / 240² / 320²; the direct forcing
+    -6.72 / -4.49 / -3.42 %)."""
+    r = run_mpi(2, "tests.coupling.scenes:added_mass", n=320, rho_s=1250.0, end=0.006, exchange="drag",
+                drag_coefficient=1.0)
+    a0 = _initial_acceleration(r)
+    Ca = scenes.confined_added_mass(0.025, 0.2)
+    theory = G * 250.0 / (1250.0 + Ca * 1000.0)
+    print(f"added mass, drag C_D = 1: a0 = {a0:.4f} m/s², theory {theory:.4f}, {100 * (a0 / theory - 1):+.2f} %")
+    assert abs(a0 / theory - 1.0) < 0.03
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+def test_drag_clamped_beam_in_air_has_the_dry_frequency():
+    """The clamped beam of the direct test with C_D = 1.  Measured: 4.6732 Hz against 4.7097 Hz
+    for the EDEM beam alone (-0.77 %; the direct forcing -0.87 %)."""
+    wet = run_mpi(1, "tests.coupling.scenes:cantilever", coupled=True, n=60, exchange="drag", drag_coefficient=1.0)
+    dry = run_mpi(1, "tests.coupling.scenes:cantilever", coupled=False, n=60)
+    f_wet, k_wet = scenes.first_frequency(wet["t"], wet["y"])
+    f_dry, k_dry = scenes.first_frequency(dry["t"], dry["y"])
+    print(f"drag C_D = 1: first frequency coupled {f_wet:.4f} Hz ({k_wet} crossings), EDEM alone {f_dry:.4f} Hz; "
+          f"difference {100 * (f_wet / f_dry - 1):+.2f} %")
+    assert k_wet >= 3 and k_dry >= 3
+    assert abs(f_wet / f_dry - 1.0) < 0.02
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+@pytest.mark.parametrize("rho_s", [500.0, 750.0])
+def test_drag_floating_bodies_settle_at_archimedes_draft(rho_s):
+    """The floating bodies of the direct test with C_D = 1.  The solid slips through the fluid
+    at the body's edge, so the projection must leave the mixture's volume flux u - φ_s s
+    divergence-free (s the slip, :func:`cipedem.kernels.coupling.slip_divergence`): without it
+    ρ_s = 500 lost 0.51 % of the liquid volume by t = 1.06 s (the run stopped at the 0.5 % limit).
+    Measured: draft error +0.09 % (500) and -0.04 % (750) of the height, liquid drift -6.5e-6
+    and -4.1e-6 (the direct forcing: -0.48 % at 750)."""
+    r = run_mpi(2, "tests.coupling.scenes:floating", rho_s=rho_s, n=90, end=2.0, offset=0.005, damping=20.0,
+                tank=0.3, exchange="drag", drag_coefficient=1.0)
+    t, y, H = r["t"], r["y"], float(r["height"])
+    W_b = float(r["area"]) / H
+    bottom = y - 0.5 * H
+    draft = (r["V_liquid"] - W_b * bottom) / (0.3 - W_b) - bottom
+    late = t > 1.0
+    err = (draft[late].mean() - rho_s / 1000.0 * H) / H
+    print(f"drag C_D = 1, rho_s = {rho_s}: draft {draft[late].mean():.5f} m, Archimedes {rho_s / 1000 * H:.5f} m, "
+          f"error {100 * err:+.2f} % of the height; liquid drift {float(r['drift']):.2e}")
+    assert abs(err) < 0.01
+    assert abs(float(r["drift"])) < 1e-3
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+def test_drag_neutrally_buoyant_body_and_clamped_wall():
+    """The neutral body and the clamped wall of the direct tests with C_D = 1.  Measured: the
+    neutral body moves 4.4e-10 cells in 1 s (direct 1.6e-7); the wall's force -2.33 % of ½ρgh²
+    (direct -2.1 %), leak rate 6.8e-10 of the held volume per second (direct 2.6e-10)."""
+    D = dict(exchange="drag", drag_coefficient=1.0)
+    r = run_mpi(2, "tests.coupling.scenes:floating", rho_s=1000.0, n=100, end=1.0, submerged=True, **D)
+    move = np.abs(r["y"] - r["y"][0]).max() / (0.5 / 100)
+    w = run_mpi(2, "tests.coupling.scenes:wall", n=80, end=1.0, **D)
+    t = w["t"]
+    late = t > 0.2
+    F0 = 0.5 * 1000.0 * G * 0.1 ** 2
+    force = w["force"][late].mean() / F0 - 1.0
+    leak = np.polyfit(t[late], w["V_lee"][late], 1)[0] / float(w["V_held"])
+    print(f"drag C_D = 1: neutral body {move:.3g} cells in 1 s; wall force {100 * force:+.2f} % of ½ρgh², "
+          f"leak rate {leak:.2e} /s")
+    assert move < 1e-3
+    assert abs(force) < 0.03
+    assert abs(leak) < 1e-3
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+def test_drag_thrown_body_momentum_changes_by_the_wall_forces_only():
+    """The momentum test of the direct forcing with C_D = 1 (1 rank; 2 ranks give the same to
+    3 digits): 35 steps, the total changes by -1.0649 of the body's momentum, the imbalance per
+    step is 3.17e-3 at most and 5.7e-4 on average, summed +6.5e-3 (the direct forcing: 2.48e-3,
+    7.4e-4, -1.66e-2).  The exchange itself is round-off (test_drag_exchange_is_equal_and_opposite):
+    the rest is the CIP advection of u through the body's edge."""
+    r = run_mpi(1, "tests.coupling.scenes:thrown", n=60, end=0.3, exchange="drag", drag_coefficient=1.0)
+    imbalance, change = _momentum_balance(r)
+    print(f"drag C_D = 1: {len(imbalance)} steps, total momentum change {change:+.4f} of the body's, imbalance "
+          f"per step: max {np.abs(imbalance).max():.2e}, mean {np.abs(imbalance).mean():.2e}, summed {imbalance.sum():+.2e}")
+    assert abs(change) > 0.9
+    assert np.abs(imbalance).max() < 4e-3
+    assert abs(imbalance.sum()) < 2e-2
+
+
+@pytest.mark.mpi
+def test_drag_restart_is_bit_identical():
+    """The drag keeps no state of its own (the slip is the grid's and the particles' velocities,
+    both in the checkpoint): the thrown disk with C_D = 1 restarted from its checkpoint at step
+    9 of 13 ends bit for bit as the uninterrupted run (velocities, pressure, particles)."""
+    r = run_mpi(1, "tests.coupling.scenes:thrown_restart", exchange="drag", drag_coefficient=1.0)
+    step, whole = int(r["checkpoint_step"]), int(r["whole_step"])
+    bad = [k for k in ("u", "v", "p", "px", "pv")
+           if not np.array_equal(r[f"whole_{k}"].view(np.uint8), r[f"again_{k}"].view(np.uint8))]
+    print(f"drag restart: checkpoint at step {step} of {whole}; differ: {bad or 'nothing'}")
+    assert 0 < step < whole == int(r["again_step"])
+    assert not bad
