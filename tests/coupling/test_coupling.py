@@ -265,7 +265,7 @@ def test_drag_heavy_disk_in_water_has_the_added_mass():
 @pytest.mark.slow
 def test_drag_clamped_beam_in_air_has_the_dry_frequency():
     """The clamped beam of the direct test with C_D = 1.  Measured: 4.6732 Hz against 4.7097 Hz
-    for the EDEM beam alone (-0.77 %; the direct forcing -0.87 %)."""
+    for the EDEM beam alone (-0.77 %; the direct forcing -0.92 % in the same run)."""
     wet = run_mpi(1, "tests.coupling.scenes:cantilever", coupled=True, n=60, exchange="drag", drag_coefficient=1.0)
     dry = run_mpi(1, "tests.coupling.scenes:cantilever", coupled=False, n=60)
     f_wet, k_wet = scenes.first_frequency(wet["t"], wet["y"])
@@ -285,7 +285,7 @@ def test_drag_floating_bodies_settle_at_archimedes_draft(rho_s):
     divergence-free (s the slip, :func:`cipedem.kernels.coupling.slip_divergence`): without it
     ρ_s = 500 lost 0.51 % of the liquid volume by t = 1.06 s (the run stopped at the 0.5 % limit).
     Measured: draft error +0.09 % (500) and -0.04 % (750) of the height, liquid drift -6.5e-6
-    and -4.1e-6 (the direct forcing: -0.48 % at 750)."""
+    and -4.1e-6 (the direct forcing in the same run: -0.00 %, -0.05 %; -6.8e-6, -4.3e-6)."""
     r = run_mpi(2, "tests.coupling.scenes:floating", rho_s=rho_s, n=90, end=2.0, offset=0.005, damping=20.0,
                 tank=0.3, exchange="drag", drag_coefficient=1.0)
     t, y, H = r["t"], r["y"], float(r["height"])
@@ -304,8 +304,9 @@ def test_drag_floating_bodies_settle_at_archimedes_draft(rho_s):
 @pytest.mark.slow
 def test_drag_neutrally_buoyant_body_and_clamped_wall():
     """The neutral body and the clamped wall of the direct tests with C_D = 1.  Measured: the
-    neutral body moves 4.4e-10 cells in 1 s (direct 1.6e-7); the wall's force -2.33 % of ½ρgh²
-    (direct -2.1 %), leak rate 6.8e-10 of the held volume per second (direct 2.6e-10)."""
+    neutral body moves 4.4e-10 cells in 1 s (direct 2.0e-10 in the same run); the wall's force
+    -2.33 % of ½ρgh² (direct -1.13 %), leak rate 6.8e-10 of the held volume per second (direct
+    2.8e-12)."""
     D = dict(exchange="drag", drag_coefficient=1.0)
     r = run_mpi(2, "tests.coupling.scenes:floating", rho_s=1000.0, n=100, end=1.0, submerged=True, **D)
     move = np.abs(r["y"] - r["y"][0]).max() / (0.5 / 100)
@@ -327,8 +328,8 @@ def test_drag_neutrally_buoyant_body_and_clamped_wall():
 def test_drag_thrown_body_momentum_changes_by_the_wall_forces_only():
     """The momentum test of the direct forcing with C_D = 1 (1 rank; 2 ranks give the same to
     3 digits): 35 steps, the total changes by -1.0649 of the body's momentum, the imbalance per
-    step is 3.17e-3 at most and 5.7e-4 on average, summed +6.5e-3 (the direct forcing: 2.48e-3,
-    7.4e-4, -1.66e-2).  The exchange itself is round-off (test_drag_exchange_is_equal_and_opposite):
+    step is 3.17e-3 at most and 5.7e-4 on average, summed +6.5e-3 (the direct forcing in the same
+    run, 33 steps: 1.90e-3, 7.2e-4, -1.67e-2).  The exchange itself is round-off (test_drag_exchange_is_equal_and_opposite):
     the rest is the CIP advection of u through the body's edge."""
     r = run_mpi(1, "tests.coupling.scenes:thrown", n=60, end=0.3, exchange="drag", drag_coefficient=1.0)
     imbalance, change = _momentum_balance(r)
