@@ -499,8 +499,10 @@ class Coupling(BaseStage):
         ps = self.edem.ps
         n = ps.n
         vmax = float(np.abs(ps["v"][:n]).max()) if n else 0.0
-        vmax = self.grid.max(vmax)
+        # a NaN would be dropped by MPI's max where it meets a number: send it as +inf
+        vmax = self.grid.max(vmax if math.isfinite(vmax) else math.inf)
         if not math.isfinite(vmax):
+            self.edem.check()   # names the particle, its place and |v| (SimulationStopped)
             raise SimulationStopped("NaN/Inf in the particle velocities")
         return math.inf if vmax == 0 else self.particle_cfl * min(self.grid.dx, self.grid.dy) / vmax
 
