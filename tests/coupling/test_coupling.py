@@ -25,7 +25,8 @@ G = scenes.G
 
 @pytest.mark.mpi
 def test_free_fall_in_air_is_g():
-    """Measured: a = 0.9946 g on 40² (air buoyancy 0.12 % and drag); within 1 %."""
+    """Measured: a = 0.9942 g on 40² (air buoyancy 0.12 % and drag; 0.9946 g before the THINC
+    conservation fix of 2026-12-17); within 1 %."""
     r = run_mpi(1, "tests.coupling.scenes:free_fall", n=40, end=0.15)
     t, v = r["t"], r["v"]
     a = -np.polyfit(t[t > 0.02], v[t > 0.02], 1)[0]
@@ -37,8 +38,9 @@ def test_free_fall_in_air_is_g():
 @pytest.mark.mpi
 @pytest.mark.slow
 def test_clamped_beam_in_air_has_the_dry_frequency():
-    """Measured: 4.6686 Hz coupled against 4.7097 Hz for the EDEM beam alone (-0.87 %, of which
-    the air's own added mass, ρ_air π L/4 per length against ρ_s H, is about -0.5 %); within 2 %."""
+    """Measured: -0.92 % against the EDEM beam alone (-0.87 %, 4.6686 against 4.7097 Hz, before
+    the THINC fix of 2026-12-17), of which the air's own added mass, ρ_air π L/4 per length
+    against ρ_s H, is about -0.5 %; within 2 %."""
     wet = run_mpi(1, "tests.coupling.scenes:cantilever", coupled=True, n=60)
     dry = run_mpi(1, "tests.coupling.scenes:cantilever", coupled=False, n=60)
     f_wet, k_wet = scenes.first_frequency(wet["t"], wet["y"])
@@ -62,8 +64,8 @@ def test_heavy_disk_in_water_has_the_added_mass():
     a0 = g (ρ_s - ρ_l)/(ρ_s + C_a ρ_l), C_a = 1.025 for the box (the concentric-circle value of
     its area, scenes.confined_added_mass): 1.078 m/s².  The diffuse interface (fluid and solid
     share the velocity of a mixed face) adds a little added mass, first order in Δx/a:
-    measured -6.3 / -4.7 / -3.7 % at 8 / 12 / 16 cells across the radius (160² / 240² / 320²);
-    the test runs 320² (16 cells)."""
+    measured -6.72 / -4.49 / -3.42 % at 8 / 12 / 16 cells across the radius (160² / 240² / 320²;
+    -6.3 / -4.7 / -3.7 % before the THINC fix of 2026-12-17); the test runs 320² (16 cells)."""
     r = run_mpi(2, "tests.coupling.scenes:added_mass", n=320, rho_s=1250.0, end=0.008)
     a0 = _initial_acceleration(r)
     Ca = scenes.confined_added_mass(0.025, 0.2)
@@ -81,8 +83,10 @@ def test_floating_bodies_settle_at_archimedes_draft(rho_s):
     the body, which leaves the equilibrium unchanged); the mean draft over 1–2 s against
     ρ_s/ρ_l × height.  The still level beside the body is the one the liquid volume gives
     (V_l - W_b y_bottom)/(W_tank - W_b), free of the tank's sloshing.  Measured in a 0.3 m
-    tank at 90 cells (15 across the body's height): ρ_s = 750 -0.48 % (at 10 cells in a 0.5 m
-    tank: -2.4 %, 500: -1.0 %)."""
+    tank at 90 cells (15 across the body's height): ρ_s = 750 -0.05 %, 500 -0.00 % (before the
+    THINC fix of 2026-12-17: 750 -0.48 %; at 10 cells in a 0.5 m tank: -2.4 %, 500: -1.0 %).
+    Within the issue's 2 %, and within 0.2 % (four times the measured error) so that a change
+    that spoils it is seen."""
     r = run_mpi(2, "tests.coupling.scenes:floating", rho_s=rho_s, n=90, end=2.0, offset=0.005, damping=20.0,
                 tank=0.3)
     t, y, H = r["t"], r["y"], float(r["height"])
@@ -95,27 +99,32 @@ def test_floating_bodies_settle_at_archimedes_draft(rho_s):
     print(f"rho_s = {rho_s}: draft {draft[late].mean():.5f} m, Archimedes {rho_s / 1000 * H:.5f} m, "
           f"error {100 * err:+.2f} % of the height; liquid drift {float(r['drift']):.2e}")
     assert abs(err) < 0.02
+    assert abs(err) < 2e-3
     assert abs(float(r["drift"])) < 5e-3
 
 
 @pytest.mark.mpi
 @pytest.mark.slow
 def test_neutrally_buoyant_body_stays_put():
-    """ρ_s = ρ_l, fully submerged: measured 1.6e-7 cells in 1 s (the bricks of the hexagonal
-    packing tile the body, so its cells weigh exactly what the water they replace weighs)."""
+    """ρ_s = ρ_l, fully submerged: measured 2.0e-10 cells in 1 s (1.6e-7 before the THINC fix of
+    2026-12-17; the bricks of the hexagonal packing tile the body, so its cells weigh exactly
+    what the water they replace weighs).  The issue's bound is a tenth of a cell; 1e-5 cells
+    is the bound of this reading (a spurious force of 1e-9 of the weight would move it more)."""
     r = run_mpi(2, "tests.coupling.scenes:floating", rho_s=1000.0, n=100, end=1.0, submerged=True)
     move = np.abs(r["y"] - r["y"][0]).max() / (0.5 / 100)
     print(f"neutral body: largest displacement {move:.3g} cells in 1 s")
     assert move < 0.1
+    assert move < 1e-5
 
 
 @pytest.mark.mpi
 @pytest.mark.slow
 def test_clamped_wall_holds_still_water():
     """Water 0.1 m deep held by a wall clamped on the floor: the liquid on the lee side stays
-    at round-off (measured leak rate 2.6e-10 of the held volume per second), and the pressure
-    difference across the wall integrates to ½ ρ g h² (measured -2.1 % on average over
-    0.2–1 s, the wall and the water still ringing from the start)."""
+    at round-off (measured leak rate 2.8e-12 of the held volume per second, 2.6e-10 before the
+    THINC fix of 2026-12-17; the issue's bound is 1e-3, this test's also 1e-8), and the pressure
+    difference across the wall integrates to ½ ρ g h² (measured -1.13 % on average over
+    0.2–1 s, -2.1 % before the fix, the wall and the water still ringing from the start)."""
     r = run_mpi(2, "tests.coupling.scenes:wall", n=80, end=1.0)
     t = r["t"]
     late = t > 0.2
@@ -127,6 +136,7 @@ def test_clamped_wall_holds_still_water():
           f"{r['F_particles'][late].mean():.2f} N/m (the clamped base carries the rest)")
     assert abs(force) < 0.03
     assert abs(leak) < 1e-3
+    assert abs(leak) < 1e-8
 
 
 def _momentum_balance(r):
@@ -321,6 +331,7 @@ def test_drag_neutrally_buoyant_body_and_clamped_wall():
     assert move < 1e-3
     assert abs(force) < 0.03
     assert abs(leak) < 1e-3
+    assert abs(leak) < 1e-8
 
 
 @pytest.mark.mpi
