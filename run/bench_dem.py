@@ -16,7 +16,9 @@ Scenes (``--scene``):
     E = 1e6 Pa, nu = 0.25 dropped 5 mm onto the floor.
 Timing covers the release phase only: the numba kernels are compiled (or loaded from the
 cache) on a small scene first, the settled packing is computed once and cached in out/.  Two
-rank blocks split the particles at their median x at the start.
+rank blocks split the particles at their median x at the start; cipedem's blocks then follow
+the particles (``DEMSolver(balance=True)``, at the neighbour rebuilds; ``--no-balance`` keeps
+them), LIGGGHTS's stay (its public build has no ``balance`` command).
 
 Usage:
   python run/bench_dem.py --scene peer [--peer] [--ranks 1 2] [--repeat 1] [--breakdown]
@@ -154,7 +156,7 @@ class Breakdown:
         import cipedem.edem.solver as mod
         self.t = dict.fromkeys(self.PARTS, 0.0)
         self.calls = dict.fromkeys(self.PARTS, 0)
-        for name in ("run_substeps", "substep_forces", "substep_motion", "run_exchanging"):
+        for name in ("run_substeps", "substep_forces", "substep_motion", "substep"):
             if hasattr(mod, name):
                 setattr(mod, name, self._wrap(getattr(mod, name), "kernel"))
         s.rebuild = self._wrap(s.rebuild, "rebuild")
@@ -194,7 +196,7 @@ def _warm_up(comm):
     s.kinetic_energy()
 
 
-def worker(kind, n, steps, breakdown=False):
+def worker(kind, n, steps, breakdown=False, balance=True):
     from mpi4py import MPI
     from cipedem.parallel.particles import ParticleLayer
     from cipedem.edem import Body, DEMSolver
@@ -226,7 +228,7 @@ def worker(kind, n, steps, breakdown=False):
     edges = np.array([0.0, FLOOR]) if comm.size == 1 else \
         np.concatenate(([0.0], xm + (np.arange(comm.size - 1) - (comm.size - 2) / 2) * 0.02, [FLOOR]))
     layer = ParticleLayer(comm, edges, [0.0, 1.0])
-    s = DEMSolver(layer, box, [body], walls=("left", "right", "bottom"), dt_d=dt, skin=skin)
+    s = DEMSolver(layer, box, [body], walls=("left", "right", "bottom"), dt_d=dt, skin=skin, balance=balance)
     if comm.rank == 0:
         print(s.describe(), flush=True)
     bd = Breakdown(s) if breakdown else None
@@ -241,7 +243,8 @@ def worker(kind, n, steps, breakdown=False):
                rate=s.n_global * steps / wall, bonds_pp=2 * nb / s.n_global,
                contacts_pp=2 * nc / s.n_global, rebuilds=s.neighbours.n_rebuilds, dt=s.dt_d,
                front=float(g["x"][:, 0].max()), ke=s.kinetic_energy(),
-               ke_trans=float(0.5 * np.sum(s.ps["m"][0] * np.sum(g["v"] ** 2, axis=1))))
+               ke_trans=float(0.5 * np.sum(s.ps["m"][0] * np.sum(g["v"] ** 2, axis=1))),
+               balanced=s.n_balanced, n_local=comm.allgather(s.ps.n))
     if bd is not None:
         parts = bd.result()
         allp = comm.gather(parts)
@@ -251,10 +254,12 @@ def worker(kind, n, steps, breakdown=False):
         print("RESULT " + json.dumps(res), flush=True)
 
 
-def run_worker(p, kind, n, steps, breakdown=False):
+def run_worker(p, kind, n, steps, breakdown=False, balance=True):
     cmd = ["mpiexec", "-n", str(p), sys.executable, __file__, "--worker", kind, str(n), str(steps)]
     if breakdown:
         cmd.append("--breakdown")
+    if not balance:
+        cmd.append("--no-balance")
     out = subprocess.run(cmd, check=True, capture_output=True, text=True, env=BASE_ENV).stdout
     return json.loads(out.split("RESULT ", 1)[1].splitlines()[0])
 
@@ -319,11 +324,13 @@ def main():
     ap.add_argument("--repeat", type=int, default=None, help="runs of each (default 3; 1 for the peer scene)")
     ap.add_argument("--peer", action="store_true", help="run LIGGGHTS on the peer scene too (run/setup_peers.sh)")
     ap.add_argument("--breakdown", action="store_true", help="time the parts of cipedem's sub-step loop")
+    ap.add_argument("--no-balance", action="store_true",
+                    help="keep cipedem's rank blocks where they start (default: they follow the particles)")
     ap.add_argument("--work", default=None, help="folder for LIGGGHTS's cases (default: a temporary one)")
     ap.add_argument("--worker", nargs=3, metavar=("KIND", "N", "STEPS"))
     a = ap.parse_args()
     if a.worker:
-        worker(a.worker[0], int(a.worker[1]), int(a.worker[2]), a.breakdown)
+        worker(a.worker[0], int(a.worker[1]), int(a.worker[2]), a.breakdown, not a.no_balance)
         return
     if a.peer:
         import liggghts
@@ -339,11 +346,12 @@ def main():
             work = a.work or tempfile.mkdtemp(prefix="bench_dem_")
             for _ in range(repeat):
                 for p in a.ranks:
-                    r = run_worker(p, "peer", 0, a.peer_steps, a.breakdown)
+                    r = run_worker(p, "peer", 0, a.peer_steps, a.breakdown, not a.no_balance)
                     r["code"] = "cipedem"
                     peer_rows.append(r)
                     print(f"cipedem  peer ranks={p}: {r['wall']:.2f} s, {r['rate'] / 1e6:.2f} M particle-steps/s, "
-                          f"{r['rebuilds']} rebuilds, front {r['front']:.4f} m, KE {r['ke']:.4e} J", flush=True)
+                          f"{r['rebuilds']} rebuilds, front {r['front']:.4f} m, KE {r['ke']:.4e} J, particles per rank "
+                          f"at the end {r['n_local']} (blocks moved at {r['balanced']} rebuilds)", flush=True)
                     print_breakdown(r)
                     if a.peer:
                         lr, _ = run_liggghts(p, a.peer_steps, work)
@@ -361,7 +369,7 @@ def main():
                 steps = max(200, a.steps * 10000 // max(n, 1))
                 rates = []
                 for _ in range(repeat):
-                    r = run_worker(p, kind, n, steps, a.breakdown)
+                    r = run_worker(p, kind, n, steps, a.breakdown, not a.no_balance)
                     rates.append(r["rate"])
                     print(f"{kind:7s} N={r['n']:6d} ranks={p}: {r['rate'] / 1e6:6.2f} M particle-steps/s "
                           f"({r['steps']} steps in {r['wall']:.2f} s, {r['contacts_pp']:.2f} contacts and "

@@ -42,18 +42,21 @@ def granular_collapse(wide=15, high=30, d=0.002, floor=4.0, edges=None, **kw):
                      dt_d=contact_dt(mat, d), skin=0.5 * d, **kw)
 
 
-def granular_run(steps=1000, split=None):
-    """Rank-comparison target: the column collapse, rank blocks split at x = ``split``."""
+def granular_run(steps=1000, split=None, balance=False):
+    """Rank-comparison target: the column collapse, rank blocks split at x = ``split``;
+    ``balance``: the blocks follow the particles (``DEMSolver(balance=True)``)."""
     comm = MPI.COMM_WORLD
     d, wide = 0.002, 15
     W = wide * 1.1 * d
     edges = None
     if split is not None:
         edges = np.concatenate(([0.0], split * W + np.arange(comm.size - 1) * 2 * d, [4 * W]))
-    s = granular_collapse(wide=wide, d=d, edges=edges)
+    s = granular_collapse(wide=wide, d=d, edges=edges, balance=balance)
     s.substeps(steps)
     out = s.gather(("x", "v", "omega"))
     out["n_local"] = np.array(comm.allgather(s.ps.n))
+    out["n_balanced"] = np.array([s.n_balanced])
+    out["complete"] = np.array([s.neighbours.complete])
     return out
 
 

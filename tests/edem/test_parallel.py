@@ -24,6 +24,19 @@ def test_granular_collapse_bitwise_1_vs_n_ranks(nprocs):
 
 
 @pytest.mark.parametrize("nprocs", [2, 3])
+def test_balanced_blocks_bitwise(nprocs):
+    """The rank blocks start at the column's right edge (rank 0 owns nearly all) and follow
+    the particles at the rebuilds (balance=True): the same bits as on one rank, the counts
+    evened out; on two ranks the rebuild decision travels with the ghost refresh."""
+    r1, r2 = compare("tests.edem.scenes:granular_run", nprocs=nprocs, steps=1500, split=0.9, balance=True)
+    assert r2["n_balanced"][0] >= 1
+    n = r2["n_local"]
+    assert n.max() <= 1.3 * n.sum() / nprocs, n
+    if nprocs == 2:
+        assert r2["complete"][0]
+
+
+@pytest.mark.parametrize("nprocs", [2, 3])
 def test_bonded_block_crossing_ranks_bitwise(nprocs):
     """A bonded block flies across the rank boundary, hits the floor and loses bonds."""
     r1, r2 = compare("tests.edem.scenes:block_run", nprocs=nprocs, steps=1000)

@@ -16,6 +16,8 @@ r_i + r_j + skin (checked at start-up by :class:`cipedem.edem.solver.DEMSolver`)
 """
 from __future__ import annotations
 
+from typing import Optional
+
 import numpy as np
 
 from ..kernels.edem_forces import BOND, Pairs
@@ -71,7 +73,7 @@ class NeighbourList:
         (ptr, pgid, self.partner, kind, state, e_n, e_s, L0, self.link, dropped) = build_pairs(
             ps.n, ps.n_total, ps["x"], ps["r"], ps["gid"], self.skin, P.ptr, P["gid"],
             P["kind"], P["state"], P["e_n"], P["e_s"], P["L0"])
-        ps.set_pairs(ptr, gid=pgid, kind=kind, state=state, e_n=e_n, e_s=e_s, L0=L0)
+        ps.set_pairs(ptr, take=True, gid=pgid, kind=kind, state=state, e_n=e_n, e_s=e_s, L0=L0)
         return dropped
 
     def remove_leavers(self, ps: ParticleSet) -> int:
@@ -101,9 +103,18 @@ class NeighbourList:
             self.n_removed += int(self.layer.sum(gone))
         return dropped
 
-    def refresh(self, ps: ParticleSet) -> None:
-        """LAMMPS "forward": the new x, dx, dth of the existing ghosts, one message."""
-        self.layer.refresh_ghosts(ps, self.plan, REFRESH_FIELDS)
+    def refresh(self, ps: ParticleSet, d2: Optional[float] = None) -> Optional[float]:
+        """LAMMPS "forward": the new x, dx, dth of the existing ghosts, one message.
+
+        ``d2`` (only when every rank is a neighbour of every other, :attr:`complete`): this
+        rank's largest squared displacement since the build, sent along; returns the global
+        largest, the rebuild decision without a reduction."""
+        return self.layer.refresh_ghosts(ps, self.plan, REFRESH_FIELDS, d2)
+
+    @property
+    def complete(self) -> bool:
+        """Every rank exchanges ghosts with every other (same on all ranks; False on one)."""
+        return self.plan is not None and self.plan.complete
 
     def pairs(self, ps: ParticleSet) -> Pairs:
         """The kernels' bundle of the pair rows (valid until the next rebuild)."""

@@ -14,8 +14,9 @@ One sub-step of length Δt_d (DESIGN.md §2.2, §2.4; paper eqs. 12-30):
 :meth:`DEMSolver.advance` runs N_d = ceil(Δt/Δt_d) equal sub-steps of a fluid step Δt
 (eq. 40); the sub-step is passed to the kernels, never kept.  On one rank the sub-steps run
 inside one numba call until a rebuild is due (no message is needed between them); on several
-ranks each sub-step sends one ghost message and one one-element reduction (the rebuild
-decision, which all ranks take together).  Δt_d comes from the rules of
+ranks each sub-step is one numba call (two and a sum over ranks with hinge groups) and one
+ghost message, which carries the rebuild decision (each rank's largest displacement) when
+every rank is a neighbour of every other; otherwise a one-element reduction takes it.  Δt_d comes from the rules of
 :mod:`cipedem.edem.timestep`, per body.
 
 Rank independence: every pair is evaluated on both sides, each side keeping its own copy of
@@ -36,7 +37,8 @@ from typing import Dict, Iterable, Optional, Sequence
 import numpy as np
 
 from ..errors import SimulationStopped
-from ..kernels.edem_integration import kinetic_energy, run_substeps, substep_forces, substep_motion, worst_motion
+from ..kernels.edem_integration import (kinetic_energy, run_substeps, substep, substep_forces, substep_motion,
+                                        worst_motion)
 from ..kernels.edem_neighbours import worst_overlap
 from ..parallel.particles import ParticleLayer, ParticleSet
 from ..stage import BaseStage, Record, State
@@ -82,6 +84,11 @@ class DEMSolver(BaseStage):
     mass : 'disk' (m = rho pi r^2, default) or 'cell' (m = rho times the area a disk occupies
         in its packing, sqrt(3)/2 d^2 hexagonal: a body then has the mass rho times its area,
         which the coupling's phi_s = 1 in a full cell implies, DESIGN.md §2.3)
+    balance : particle-only scenes with rank blocks in x: at a neighbour rebuild, move the
+        blocks' x breakpoints so that each holds about as many particles
+        (:meth:`ParticleLayer.balance_x`, when the fullest holds 5 % more than the mean).
+        The results do not change (a DEM-only run is bitwise the same on any blocks); a
+        coupled scene keeps the grid's blocks (False, the default)
 
     Attributes: ``ps`` the ParticleSet (owned, then ghosts; fields ``FIELDS``, pair columns
     ``PAIR_FIELDS``), ``layer``, ``neighbours`` (pair lists: ``partner``, ``link``),
@@ -98,8 +105,12 @@ class DEMSolver(BaseStage):
                  walls: Iterable[str] = ("left", "right", "bottom"),
                  gravity=(0.0, -9.81), dt_d: Optional[float] = None, skin: Optional[float] = None,
                  ghost_width: Optional[float] = None, damping: float = 0.0,
-                 bond_tolerance: float = 0.01, safety: float = 0.5, mass: str = "disk"):
+                 bond_tolerance: float = 0.01, safety: float = 0.5, mass: str = "disk",
+                 balance: bool = False):
         self.layer = layer
+        self.balance = bool(balance)
+        #: neighbour rebuilds at which ``balance`` moved the rank blocks
+        self.n_balanced = 0
         (x0, x1), (y0, y1) = box
         self.box = np.array([x0, x1, y0, y1], dtype=float)
         walls = tuple(walls)
@@ -257,8 +268,12 @@ class DEMSolver(BaseStage):
         self._walls = self.forces.walls(ps)
 
     def rebuild(self) -> None:
-        """Check, remove leavers, migrate, rebuild the ghost layer and the pair lists."""
+        """Check, remove leavers, (``balance``) move the rank blocks to even out the particle
+        counts, migrate, rebuild the ghost layer and the pair lists."""
         self._motion_check(f"at sub-step {self.n_substeps}")
+        if self.balance:
+            ps = self.ps
+            self.n_balanced += self.layer.balance_x(ps["x"][: ps.n], self.neighbours.ghost_width)
         self.neighbours.rebuild(self.ps)
         self._ready()
 
@@ -294,22 +309,35 @@ class DEMSolver(BaseStage):
                 self.rebuild()
 
     def _substeps_exchanging(self, n: int, h: float) -> None:
-        """Several ranks: per sub-step, the forces, the hinges' sums, the update, then one
-        reduction (the rebuild decision) and the ghost refresh or the rebuild."""
+        """Several ranks: per sub-step, the forces, the hinges' sums, the update (one numba
+        call without hinge groups), then the rebuild decision and the ghost refresh or the
+        rebuild.  The decision needs every rank's largest displacement: when every rank is a
+        neighbour of every other (two ranks sharing a body) it travels with the ghost refresh
+        (one round of messages per sub-step, no reduction; a rebuild then follows a refresh,
+        which it drops), otherwise a one-float reduction takes it first."""
         ps, fc, ig, nb = self.ps, self.forces, self.integrator, self.neighbours
         gx, gy = ig.gravity
+        hinged = ig.n_hinges > 0
         for _ in range(n):
-            self.n_broken += substep_forces(ps.n, ps["x"], ps["r"], ps["mat"], self._particles, self._pairs,
-                                            fc.table, self._walls, self.dt_prev, fc.F, fc.M, gx, gy, ig.hinges)
-            ig.sum_hinge_contributions()
-            d2 = substep_motion(ps.n, self._particles, fc.F, fc.M, gx, gy, ig.gamma, h, ig.hinges,
-                                self.box, ig.open_sides)
+            if hinged:
+                self.n_broken += substep_forces(ps.n, ps["x"], ps["r"], ps["mat"], self._particles, self._pairs,
+                                                fc.table, self._walls, self.dt_prev, fc.F, fc.M, gx, gy, ig.hinges)
+                ig.sum_hinge_contributions()
+                d2 = substep_motion(ps.n, self._particles, fc.F, fc.M, gx, gy, ig.gamma, h, ig.hinges,
+                                    self.box, ig.open_sides)
+            else:
+                broken, d2 = substep(ps.n, ps["x"], ps["r"], ps["mat"], self._particles, self._pairs, fc.table,
+                                     self._walls, h, self.dt_prev, fc.F, fc.M, gx, gy, ig.gamma, ig.hinges,
+                                     ig.open_sides)
+                self.n_broken += broken
             self.dt_prev = h
             self.n_substeps += 1
-            # one reduction decides for every rank (NaN counts as infinitely far)
-            if not d2 <= nb.reach2:
+            if not d2 <= nb.reach2:        # NaN counts as infinitely far
                 d2 = math.inf
-            if self.layer.max_float(d2) > nb.reach2:
+            if nb.complete:
+                if nb.refresh(ps, d2) > nb.reach2:
+                    self.rebuild()
+            elif self.layer.max_float(d2) > nb.reach2:
                 self.rebuild()
             else:
                 nb.refresh(ps)

@@ -12,8 +12,9 @@ scalars; no MPI, no objects (DESIGN.md §4.1).  Bundles are named tuples of arra
 One sub-step (DESIGN.md §2.4) is :func:`substep_forces` (spring forces, eqs. 12-21, and the
 hinges' torque contributions), then, once the contributions of every rank are summed (an
 exact sum: each slot has one nonzero contribution), :func:`substep_motion` (the hinges' turn,
-eqs. 22-30 for everybody else).  :func:`run_substeps` loops over both without leaving numba
-when no message is needed between sub-steps (one rank).
+eqs. 22-30 for everybody else); :func:`substep` is both in one call when there is no hinge
+group (no message between the halves).  :func:`run_substeps` loops over sub-steps without
+leaving numba when no message is needed between them (one rank).
 """
 import math
 from collections import namedtuple
@@ -175,6 +176,17 @@ def substep_motion(n, p, F, M, gx, gy, gamma, dt, hinges, box, open_sides):
     if hinges.omega.shape[0] > 0:
         hinge_turn(hinges, gamma, dt)
     return integrate(n, p, F, M, gx, gy, gamma, dt, hinges, box, open_sides)
+
+
+@njit(cache=True)
+def substep(n, x, r, mat, p, pairs, table, walls, dt, dt_prev, F, M, gx, gy, gamma, hinges, open_sides):
+    """One whole sub-step of a scene without hinge groups (:func:`substep_forces` then
+    :func:`integrate`, no message needed between them), in one call: several ranks call it
+    once per sub-step.  Returns (bonds broken (counted on each side), the largest squared
+    displacement since the last neighbour build or infinity, :func:`integrate`)."""
+    broken = pair_forces(n, x, p.dx, p.dth, r, p.m, mat, pairs, table, walls, dt_prev, F, M)
+    d2 = integrate(n, p, F, M, gx, gy, gamma, dt, hinges, walls.box, open_sides)
+    return broken, d2
 
 
 @njit(cache=True)

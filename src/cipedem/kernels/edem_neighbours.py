@@ -77,38 +77,62 @@ def _sort_by_key(keys, vals, m):
 
 
 @njit(cache=True)
-def _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, keys, vals):
-    """Partners j != i with |x_j - x_i| < r_i + r_j + skin; returns their count."""
-    cx = min(int((x[i, 0] - x_lo) / h), ncx - 1)
-    cy = min(int((x[i, 1] - y_lo) / h), ncy - 1)
+def cell_sorted(x, r, gid, order):
+    """Copies of the particles' x, y, r and gid in cell-list order (``order``): the candidate
+    search then reads each cell's particles from contiguous memory."""
+    nt = order.shape[0]
+    xs = np.empty(nt)
+    ys = np.empty(nt)
+    rs = np.empty(nt)
+    gs = np.empty(nt, np.int64)
+    for q in range(nt):
+        j = order[q]
+        xs[q] = x[j, 0]
+        ys[q] = x[j, 1]
+        rs[q] = r[j]
+        gs[q] = gid[j]
+    return xs, ys, rs, gs
+
+
+@njit(cache=True)
+def _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals):
+    """Partners j != i with |x_j - x_i| < r_i + r_j + skin; returns their count.  The three
+    cells of a row of the 3 x 3 block are adjacent in the cell list, so each row is one
+    contiguous run of the cell-sorted copies ``sorted_`` (:func:`cell_sorted`)."""
+    xs, ys, rs, gs = sorted_
+    xi = x[i, 0]
+    yi = x[i, 1]
+    ri = r[i]
+    gi = gid[i]
+    cx = min(int((xi - x_lo) / h), ncx - 1)
+    cy = min(int((yi - y_lo) / h), ncy - 1)
     m = 0
     for jy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-        for jx in range(max(cx - 1, 0), min(cx + 2, ncx)):
-            c = jy * ncx + jx
-            for q in range(start[c], start[c + 1]):
-                j = order[q]
-                if gid[j] == gid[i]:
-                    continue
-                ddx = x[j, 0] - x[i, 0]
-                ddy = x[j, 1] - x[i, 1]
-                cut = r[i] + r[j] + skin
-                if ddx * ddx + ddy * ddy < cut * cut:
-                    if m < keys.shape[0]:
-                        keys[m] = gid[j]
-                        vals[m] = j
-                    m += 1
+        c0 = jy * ncx + max(cx - 1, 0)
+        c1 = jy * ncx + min(cx + 1, ncx - 1)
+        for q in range(start[c0], start[c1 + 1]):
+            if gs[q] == gi:
+                continue
+            ddx = xs[q] - xi
+            ddy = ys[q] - yi
+            cut = ri + rs[q] + skin
+            if ddx * ddx + ddy * ddy < cut * cut:
+                if m < keys.shape[0]:
+                    keys[m] = gs[q]
+                    vals[m] = order[q]
+                m += 1
     return m
 
 
 @njit(cache=True)
-def _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, keys, vals):
+def _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals):
     """Candidates of particle i sorted by partner gid; the buffers grow when they are short.
     Returns (m, keys, vals) with the (possibly new) buffers."""
-    m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, keys, vals)
+    m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals)
     if m > keys.shape[0]:
         keys = np.empty(2 * m, np.int64)
         vals = np.empty(2 * m, np.int64)
-        m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, keys, vals)
+        m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals)
     _sort_by_key(keys, vals, m)
     return m, keys, vals
 
@@ -137,6 +161,7 @@ def build_pairs(n, n_total, x, r, gid, skin,
         rmax = max(rmax, r[p])
     h = 2.0 * rmax + skin
     x_lo, y_lo, ncx, ncy, h, start, order = cell_list(x, n_total, h)
+    sorted_ = cell_sorted(x, r, gid, order)
     # global id -> local index (dense map over the local id range)
     g_lo = gid[0]
     g_hi = gid[0]
@@ -157,7 +182,7 @@ def build_pairs(n, n_total, x, r, gid, skin,
     m_tot = 0
     for i in range(n):
         m, keys, vals = _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start,
-                                           order, keys, vals)
+                                           order, sorted_, keys, vals)
         if m_tot + m > cap:
             cap = 2 * (m_tot + m)
             cg2 = np.empty(cap, np.int64)
@@ -232,6 +257,8 @@ def build_pairs(n, n_total, x, r, gid, skin,
                 n_es[w] = 0.0
             w += 1
         n_ptr[i + 1] = w
+    if w == size:      # no bond dropped: the arrays are full, no copy
+        return n_ptr, n_pgid, n_pj, n_kind, n_state, n_en, n_es, n_L0, n_link, dropped
     return (n_ptr, n_pgid[:w].copy(), n_pj[:w].copy(), n_kind[:w].copy(),
             n_state[:w].copy(), n_en[:w].copy(), n_es[:w].copy(), n_L0[:w].copy(),
             n_link[:w].copy(), dropped)
@@ -253,6 +280,7 @@ def create_bonds(n, n_total, x, r, gid, body, bonded, tol):
     skin = 2.0 * rmax * tol
     h = 2.0 * rmax + skin
     x_lo, y_lo, ncx, ncy, h, start, order = cell_list(x, n_total, h)
+    sorted_ = cell_sorted(x, r, gid, order)
     keys = np.empty(64, np.int64)
     vals = np.empty(64, np.int64)
     ptr = np.zeros(n + 1, np.int64)
@@ -262,7 +290,7 @@ def create_bonds(n, n_total, x, r, gid, body, bonded, tol):
     for i in range(n):
         if bonded[i]:
             m, keys, vals = _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start,
-                                               order, keys, vals)
+                                               order, sorted_, keys, vals)
             for a in range(m):
                 j = vals[a]
                 if body[j] != body[i] or not bonded[j]:

@@ -22,6 +22,7 @@ forces and a bond-intact flag) are stored in CSR form over the owned particles
 """
 from __future__ import annotations
 
+import math
 from typing import Dict, Iterable, Optional, Sequence, Tuple
 
 import numpy as np
@@ -171,8 +172,10 @@ class ParticleSet:
         self.pairs.ptr = np.concatenate((self.pairs.ptr, np.full(k, self.pairs.ptr[-1], dtype=np.int64)))
         self.n += k
 
-    def set_pairs(self, ptr: np.ndarray, **cols) -> None:
-        """Replace the pair list: CSR ``ptr`` over the owned particles, columns by name."""
+    def set_pairs(self, ptr: np.ndarray, take: bool = False, **cols) -> None:
+        """Replace the pair list: CSR ``ptr`` over the owned particles, columns by name.
+        ``take``: the columns are new arrays that nobody else holds (the neighbour rebuild's),
+        kept as they are where dtype and length are the column's, not copied."""
         ptr = np.asarray(ptr, dtype=np.int64)
         if ptr.shape != (self.n + 1,) or ptr[0] != 0 or np.any(np.diff(ptr) < 0):
             raise ValueError(f"pair ptr must be a non-decreasing array of length n+1 = {self.n + 1} from 0")
@@ -180,7 +183,10 @@ class ParticleSet:
         new = {}
         for name, (dt, shp) in self.pairs.spec.items():
             if name in cols:
-                v = np.array(np.broadcast_to(np.asarray(cols[name], dtype=dt), (m,) + shp))
+                v = cols[name]
+                if not (take and isinstance(v, np.ndarray) and v.dtype == dt and v.shape == (m,) + shp
+                        and v.flags.c_contiguous and v.flags.writeable):
+                    v = np.array(np.broadcast_to(np.asarray(v, dtype=dt), (m,) + shp))
             else:
                 v = np.zeros((m,) + shp, dtype=dt)
             new[name] = v
@@ -219,6 +225,12 @@ class GhostPlan:
         so, ro = _starts(send_counts), _starts(recv_counts)
         self.incoming = [(int(r), int(ro[r]), int(ro[r] + recv_counts[r])) for r in np.nonzero(recv_counts)[0]]
         self.outgoing = [(int(r), int(so[r]), int(so[r] + send_counts[r])) for r in np.nonzero(send_counts)[0]]
+        #: True (on every rank alike) when every rank sends ghosts to and receives ghosts from
+        #: every other rank, so a value sent along with a refresh reaches all ranks
+        #: (:meth:`ParticleLayer.refresh_ghosts` with ``value``); set by ``build_ghosts``
+        self.complete = False
+        self._value_send = np.zeros(1)
+        self._value_recv = np.zeros(max(len(self.incoming), 1))
 
     @property
     def n_ghost(self) -> int:
@@ -292,6 +304,42 @@ class ParticleLayer:
         self.box = ((ex[ix], ex[ix + 1]), (ey[iy], ey[iy + 1]))
         self._boxes = [((ex[q % self.px], ex[q % self.px + 1]), (ey[q // self.px], ey[q // self.px + 1]))
                        for q in range(self.comm.size)]
+
+    def balance_x(self, x: np.ndarray, min_width: float, tolerance: float = 0.05, bins: int = 4096) -> bool:
+        """Move the x breakpoints (blocks in x only, ``py == 1``) so that every block holds
+        about the same number of the particles at ``x`` (the owned centres of every rank),
+        each block at least ``min_width`` wide, when the fullest block holds more than
+        (1 + tolerance) times the mean.  Collective (two small reductions); every rank sets
+        the same edges.  Returns whether they moved (the next :meth:`migrate` moves the
+        particles).  For particle-only scenes: a scene with a grid keeps the grid's blocks."""
+        if self.px == 1:
+            return False
+        if self.py != 1:
+            raise ValueError("balance_x: needs blocks in x only (py = 1)")
+        lo, hi = float(self.edges_x[0]), float(self.edges_x[-1])
+        w = (hi - lo) / bins
+        k = np.clip(((x[:, 0] - lo) / w).astype(np.int64), 0, bins - 1) if len(x) else np.zeros(0, np.int64)
+        hist = np.bincount(k, minlength=bins).astype(np.int64)
+        mine = np.bincount(np.searchsorted(self.edges_x[1:-1], x[:, 0], side="right"),
+                           minlength=self.px).astype(np.int64)
+        both = self.sum(np.concatenate((hist, mine)))
+        hist, per_block = both[:bins], both[bins:]
+        total = int(per_block.sum())
+        if total == 0 or per_block.max() <= (1.0 + tolerance) * total / self.px:
+            return False
+        cum = np.cumsum(hist)
+        edges = [lo]
+        for q in range(1, self.px):
+            b = int(np.searchsorted(cum, q * total / self.px))
+            e = lo + (b + 1) * w
+            e = min(max(e, edges[-1] + min_width), hi - (self.px - q) * min_width)
+            edges.append(e)
+        edges.append(hi)
+        edges = np.array(edges)
+        if np.any(np.diff(edges) < min_width):
+            return False
+        self.set_edges(edges)
+        return True
 
     # ------------------------------------------------------------ migration
     def migrate(self, ps: ParticleSet) -> None:
@@ -376,6 +424,8 @@ class ParticleLayer:
         recv = dict(zip(names, got))
         perm = np.argsort(recv["gid"], kind="stable")
         plan = GhostPlan(send_idx, counts, rcounts, perm, width)
+        both = {r for r, _, _ in plan.incoming} & {r for r, _, _ in plan.outgoing}
+        plan.complete = bool(self.comm.allreduce(int(len(both) == size - 1), op=MPI.MIN))
         ng = plan.n_ghost
         for k, v in ps.data.items():
             g = recv[k][perm] if k in recv else np.zeros((ng,) + v.shape[1:], dtype=v.dtype)
@@ -383,16 +433,24 @@ class ParticleLayer:
         ps.n_ghost = ng
         return plan
 
-    def refresh_ghosts(self, ps: ParticleSet, plan: GhostPlan, fields: Iterable[str]) -> None:
+    def refresh_ghosts(self, ps: ParticleSet, plan: GhostPlan, fields: Iterable[str],
+                       value: Optional[float] = None) -> Optional[float]:
         """Resend ``fields`` of the ghosts of ``plan`` (same particles, new values).
 
         All fields travel in one message.  Float64 fields (the DEM's x, dx, dth every
         sub-step) go through buffers preallocated in the plan, without a temporary array;
         other dtypes are packed as raw bytes.
+
+        ``value`` (float fields only, ``plan.complete``): one float that travels along to the
+        same ranks, in the same round of messages; returns the largest of this rank's and the
+        received values, which is then the global maximum (the DEM's rebuild decision without
+        a reduction of its own).  NaN counts as the largest.
         """
         if self.comm.size == 1:
-            return
+            return value
         names = tuple(fields)
+        if value is not None and not plan.complete:
+            raise ValueError("refresh_ghosts: a value needs a complete plan (every rank a neighbour)")
         n, ng = ps.n, plan.n_ghost
         if all(ps.data[k].dtype == np.float64 for k in names):
             send, recv, cols = plan.refresh_buffers(ps, names)
@@ -400,7 +458,7 @@ class ParticleLayer:
             for k, c0, c1 in cols:
                 a = ps.data[k]
                 np.take(a.reshape(a.shape[0], c1 - c0), idx, axis=0, out=send[:, c0:c1])
-            self._neighbour_exchange(plan, send, recv)
+            self._neighbour_exchange(plan, send, recv, value)
             for k, c0, c1 in cols:
                 a = ps.data[k]
                 dst = a[n:n + ng].reshape(ng, c1 - c0)
@@ -408,7 +466,14 @@ class ParticleLayer:
                     dst[...] = recv[:, c0:c1]
                 else:
                     np.take(recv[:, c0:c1], plan.recv_perm, axis=0, out=dst)
-            return
+            if value is None:
+                return None
+            got = plan._value_recv
+            if value != value or np.isnan(got).any():
+                return math.inf
+            return max(float(value), float(got.max()))
+        if value is not None:
+            raise ValueError("refresh_ghosts: a value travels with float64 fields only")
         got = _unpack(self._exchange(_pack([ps.data[k][plan.send_idx] for k in names]),
                                      plan.send_counts, plan.recv_counts), [ps.data[k] for k in names])
         for k, v in zip(names, got):
@@ -472,14 +537,22 @@ class ParticleLayer:
         self.comm.Alltoall(counts, r)
         return r
 
-    def _neighbour_exchange(self, plan: GhostPlan, send: np.ndarray, recv: np.ndarray) -> None:
+    def _neighbour_exchange(self, plan: GhostPlan, send: np.ndarray, recv: np.ndarray, value=None) -> None:
         """The rows of ``send`` to the ranks the plan sends to, ``recv`` from those it receives
         from, point to point: a rank with no ghost to send or receive (a body wholly inside
         one block) does not wait for the others, as it would in an Alltoallv every sub-step.
-        The plan's counts are the same on both sides of every pair (set when it was built)."""
+        The plan's counts are the same on both sides of every pair (set when it was built).
+        ``value``: one float more to every rank sent to, into ``plan._value_recv`` from every
+        rank received from (same round, its own tag)."""
         if not plan.incoming and not plan.outgoing:
             return
         reqs = [self.comm.Irecv([recv[a:b], MPI.DOUBLE], source=r, tag=_GHOST_TAG) for r, a, b in plan.incoming]
+        if value is not None:
+            plan._value_send[0] = value
+            vr = plan._value_recv
+            reqs += [self.comm.Irecv([vr[k:k + 1], MPI.DOUBLE], source=r, tag=_VALUE_TAG)
+                     for k, (r, _, _) in enumerate(plan.incoming)]
+            reqs += [self.comm.Isend([plan._value_send, MPI.DOUBLE], dest=r, tag=_VALUE_TAG) for r, _, _ in plan.outgoing]
         reqs += [self.comm.Isend([send[a:b], MPI.DOUBLE], dest=r, tag=_GHOST_TAG) for r, a, b in plan.outgoing]
         MPI.Request.Waitall(reqs)
 
@@ -518,6 +591,7 @@ def _unpack(packed: np.ndarray, like) -> list:
 
 
 _GHOST_TAG = 7301   # the ghost refresh's point-to-point messages
+_VALUE_TAG = 7302   # the value sent along with a refresh
 
 
 def _starts(counts: np.ndarray) -> np.ndarray:
