@@ -20,8 +20,6 @@ import argparse
 import json
 import os
 import re
-import resource
-import subprocess
 import sys
 import tempfile
 import time
@@ -29,26 +27,14 @@ import time
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
-from cipedem.testing import _child_env, mpiexec_command  # noqa: E402
+from cipedem.testing import timed_case  # noqa: E402
 
 SUMMARY = re.compile(r"(\d+) steps in ([\d.]+) s of wall time \(([^)]*)\)")
 
 
-def _children_cpu() -> float:
-    r = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return r.ru_utime + r.ru_stime
-
-
 def run(variant: str, cells: int, end_time: float, ranks: int, out: str) -> dict:
-    cmd = [sys.executable, os.path.join(ROOT, "cases", "dam_break_elastic_wall.py"), "--variant", variant,
-           "--cells", str(cells), "--end-time", str(end_time), "--output", out, "--quiet"]
-    if ranks > 1:
-        cmd = mpiexec_command(ranks) + cmd
-    cpu0, t0 = _children_cpu(), time.perf_counter()
-    proc = subprocess.run(cmd, cwd=ROOT, env=_child_env(), capture_output=True, text=True)
-    wall, cpu = time.perf_counter() - t0, _children_cpu() - cpu0
-    if proc.returncode != 0:
-        raise SystemExit(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stderr[-3000:]}")
+    proc, wall, cpu = timed_case(ranks, "dam_break_elastic_wall.py", "--variant", variant, "--cells", cells,
+                                 "--end-time", end_time, "--output", out, "--quiet")
     m = SUMMARY.search(proc.stdout + proc.stderr)
     steps, loop, shares = int(m.group(1)), float(m.group(2)), m.group(3)
     with open(os.path.join(out, f"dam_break_elastic_wall_{variant}_results.json")) as fh:

@@ -18,8 +18,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
-import subprocess
 import sys
 import tempfile
 import time
@@ -29,25 +27,14 @@ import numpy as np
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
-from cipedem.testing import _child_env, mpiexec_command  # noqa: E402
+from cipedem.testing import timed_case  # noqa: E402
 from cipedem.validation import elastic_plate  # noqa: E402
 
 
-def _children_cpu() -> float:
-    r = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return r.ru_utime + r.ru_stime
-
 
 def run(cells: int, ranks: int, end_time: float, out: str) -> dict:
-    cmd = [sys.executable, os.path.join(ROOT, "cases", "elastic_plate.py"), "--cells", str(cells),
-           "--end-time", str(end_time), "--output", out, "--quiet", "--log-every", "0"]
-    if ranks > 1:
-        cmd = mpiexec_command(ranks) + cmd
-    cpu0, t0 = _children_cpu(), time.perf_counter()
-    proc = subprocess.run(cmd, cwd=ROOT, env=_child_env(), capture_output=True, text=True)
-    wall, cpu = time.perf_counter() - t0, _children_cpu() - cpu0
-    if proc.returncode != 0:
-        raise SystemExit(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stderr[-3000:]}")
+    _, wall, cpu = timed_case(ranks, "elastic_plate.py", "--cells", cells, "--end-time", end_time, "--output", out,
+                              "--quiet", "--log-every", "0")
     with open(os.path.join(out, "elastic_plate_results.json")) as fh:
         res = json.load(fh)
     res.update(cells=cells, ranks=ranks, wall=wall, cpu=cpu)

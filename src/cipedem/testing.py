@@ -65,6 +65,28 @@ def run_script(nprocs: int, script: str, *args: str, timeout: float = 900) -> su
     return proc
 
 
+def timed_case(nprocs: int, script: str, *args: str):
+    """Run ``cases/SCRIPT`` with ``args`` on ``nprocs`` ranks for a benchmark; returns the
+    finished process, its wall time and the CPU time of all its processes (s).  Exits with the
+    command and its error output if it failed."""
+    import resource
+    import time
+
+    def cpu():
+        r = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return r.ru_utime + r.ru_stime
+
+    cmd = [sys.executable, os.path.join(ROOT, "cases", script), *map(str, args)]
+    if nprocs > 1:
+        cmd = mpiexec_command(nprocs) + cmd
+    cpu0, t0 = cpu(), time.perf_counter()
+    proc = subprocess.run(cmd, cwd=ROOT, env=_child_env(), capture_output=True, text=True)
+    wall, used = time.perf_counter() - t0, cpu() - cpu0
+    if proc.returncode != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stderr[-3000:]}")
+    return proc, wall, used
+
+
 def _main(argv):
     target, out, kwargs = argv[1], argv[2], json.loads(argv[3]) if len(argv) > 3 else {}
     mod, func = target.split(":")
