@@ -12,7 +12,7 @@ Output: out/dam_break/dam_break.h5 + .xmf (u, v, velocity, p, liquid fraction ev
 front.csv and column.csv (the gauges), dam_break_t*.png frames, dam_break_results.json.
 """
 import cipedem  # noqa: F401  (initialises PETSc with the command line)
-from cipedem import case, plot
+from cipedem import case
 from cipedem.fluid import AIR, WATER, FluidSolver, LevelSet, PressureSettings, Thinc, TimeStep
 from cipedem.geometry import Rectangle
 from cipedem.parallel import boundary
@@ -69,6 +69,4 @@ e_none, _ = martin_moyce.front_error(front["t"], front["x_front"], A, shift=0.0)
 e_height, _ = martin_moyce.height_error(column["t"], column["eta"], A)
 case.report(sim, front_rms_shifted=e_shift, front_rms_unshifted=e_none, height_rms=e_height,
             drift=fluid.last["drift"], steps=sim.step_count)
-if sim.rank0 and args.output:
-    plot.frames(args.output, "dam_break", [t for t in (0.1, 0.2, 0.3, 0.4) if t <= sim.t + 1e-9],
-                title="dam break")
+case.pictures(sim, args, (0.1, 0.2, 0.3, 0.4), title="dam break")

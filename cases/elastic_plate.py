@@ -20,7 +20,7 @@ import math
 import numpy as np
 
 import cipedem  # noqa: F401  (initialises PETSc with the command line)
-from cipedem import case, plot
+from cipedem import case
 from cipedem.coupling import Coupling
 from cipedem.fluid import AIR, WATER, FluidSolver, PressureSettings, TimeStep
 from cipedem.geometry import Rectangle
@@ -73,6 +73,4 @@ k = int(np.argmax(ux))
 rms, spread = elastic_plate.distance(tip["t"], ux)
 case.report(sim, peak_displacement=ux[k], peak_time=tip["t"][k], rms_to_reference_mean=rms,
             reference_spread=spread, rows=rows, particles=edem.n_global, drift=fluid.last["drift"])
-if sim.rank0 and args.output:
-    plot.frames(args.output, "elastic_plate", [t for t in (0.1, 0.2, 0.3, 0.4) if t <= sim.t + 1e-9],
-                title="dam break onto an elastic plate")
+case.pictures(sim, args, (0.1, 0.2, 0.3, 0.4), title="dam break onto an elastic plate")

@@ -6,17 +6,19 @@ holds only within one invocation; no peer time is stored anywhere).
     python run/bench_dam_break.py [--sizes 80,160] [--ranks 1,2] [--peer] [--no-cold] [-- PETSc options]
 
 For each grid N x N and rank count R: cipedem (``mpiexec -n R python cases/dam_break.py
---cells N --end-time 0.4 --quiet``, through ``run/dam_break_run.py``, which runs the case
-unchanged and reports its timers), then interFoam (``run/peers/openfoam``: the damBreak
+--cells N --end-time 0.4 --quiet --no-frames``, through ``run/dam_break_run.py``, which runs
+the case unchanged and reports its timers; on one rank ``python ...`` without mpiexec, as
+interFoam runs without mpirun there), then interFoam (``run/peers/openfoam``: the damBreak
 tutorial's settings, maxCo = maxAlphaCo = 0.5, no-slip walls, open top, no surface tension,
 N x N x 1 cells, ``decomposePar`` + ``mpirun -np R interFoam -parallel``; its mesh and initial
 field are prepared before the clock starts).  The table gives:
 
-- ``wall``: cipedem's whole ``mpiexec`` process (imports, numba cache load, set-up, run, HDF5
-  output every 0.05 s, the results, and the four PNG frames the case renders at its end);
-  ``w/o png``: the same up to its result lines (everything but the frames);
+- ``wall``: cipedem's whole process (``mpiexec`` on 2 ranks; imports, MPI start, numba cache
+  load, set-up, run, HDF5 output every 0.05 s, the results; not the PNG frames, which are
+  post-processing like ParaView for interFoam: ``--no-frames``); ``loop``: its time-stepping loop;
 - ``iF wall``: interFoam's solver process (it writes its fields every 0.05 s and the floor's
-  alpha.water every 0.01 s); ``ratio`` = wall / iF wall, ``ratio'`` = w/o png / iF wall;
+  alpha.water every 0.01 s; sourcing OpenFOAM's bashrc not counted, as cipedem's
+  ``run/env.sh`` is not); ``ratio`` = wall / iF wall;
 - ``cpu``: CPU seconds of all ranks of each run (getrusage of the children): on a shared
   machine the wall times carry other jobs' load, the CPU times much less;
 - front errors: relative RMS of the surge front against Martin & Moyce Table 2 with the gate
@@ -58,8 +60,9 @@ def _children_cpu():
 
 def run_cipedem(n, ranks, out, petsc=(), env=None, end=END):
     """One cipedem run; returns the runner's BENCH record plus wall, cpu and the results json."""
-    cmd = ["mpiexec", "-n", str(ranks), sys.executable, os.path.join(ROOT, "run", "dam_break_run.py"),
-           "--cells", str(n), "--end-time", str(end), "--output", out, "--quiet"] + list(petsc)
+    launch = [] if ranks == 1 else ["mpiexec", "-n", str(ranks)]
+    cmd = launch + [sys.executable, os.path.join(ROOT, "run", "dam_break_run.py"), "--cells", str(n),
+                    "--end-time", str(end), "--output", out, "--quiet", "--no-frames"] + list(petsc)
     c0, t0 = _children_cpu(), time.perf_counter()
     p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, env=env or BASE_ENV)
     wall, cpu = time.perf_counter() - t0, _children_cpu() - c0
@@ -143,28 +146,28 @@ def main():
             rows.append((n, r, c, f))
 
     print()
-    hdr = (f"{'cells':>7} {'rk':>2} | {'wall':>6} {'w/o png':>7} {'cpu':>6} {'ms/step':>7} {'press':>5} {'its':>4} "
+    hdr = (f"{'cells':>7} {'rk':>2} | {'wall':>6} {'loop':>6} {'cpu':>6} {'ms/step':>7} {'press':>5} {'its':>4} "
            f"{'steps':>5} {'front%':>6} {'noshf%':>6} | {'iF wall':>7} {'cpu':>6} {'steps':>5} {'front%':>6} "
-           f"{'noshf%':>6} | {'ratio':>5} {'ratio' + chr(39):>6}")
+           f"{'noshf%':>6} | {'ratio':>5}")
     print(hdr)
     print("-" * len(hdr))
     for n, r, c, f in rows:
         t, st = c["timers"], c["steps"]
         res = c["results"]
-        line = (f"{n:>6}² {r:>2} | {c['wall']:>6.2f} {c['to_results'] + 0.0:>7.2f} {c['cpu_total']:>6.1f} "
+        line = (f"{n:>6}² {r:>2} | {c['wall']:>6.2f} {c['loop_wall']:>6.2f} {c['cpu_total']:>6.1f} "
                 f"{1e3 * sum(t.values()) / st:>7.2f} {1e3 * t.get('pressure', 0) / st:>5.2f} {c['its']:>4.1f} "
                 f"{st:>5} {100 * res['front_rms_shifted']:>6.2f} {100 * res['front_rms_unshifted']:>6.2f} | ")
         if f:
             line += (f"{f['wall']:>7.2f} {f['cpu_total']:>6.1f} {f['steps']:>5} {100 * f['err_shift']:>6.2f} "
-                     f"{100 * f['err_noshift']:>6.2f} | {c['wall'] / f['wall']:>5.3f} {c['to_results'] / f['wall']:>6.3f}")
+                     f"{100 * f['err_noshift']:>6.2f} | {c['wall'] / f['wall']:>5.3f}")
         else:
-            line += f"{'-':>7} {'-':>6} {'-':>5} {'-':>6} {'-':>6} | {'-':>5} {'-':>6}"
+            line += f"{'-':>7} {'-':>6} {'-':>5} {'-':>6} {'-':>6} | {'-':>5}"
         print(line)
-    print("wall: cipedem's whole mpiexec process; w/o png: up to its result lines (without the four PNG frames\n"
-          "the case renders at its end; mpiexec start-up ~0.1 s not included); cpu: all ranks' CPU seconds;\n"
+    print("wall: cipedem's whole process (mpiexec on 2 ranks; --no-frames); loop: its time-stepping loop;\n"
+          "cpu: all ranks' CPU seconds;\n"
           "ms/step, press: cipedem's step and its pressure part (driver timers); its: mean CG iterations;\n"
           "front%/noshf%: RMS vs Martin & Moyce Table 2 with dT = 0.175 / without; iF wall: interFoam's solver\n"
-          "process (mesh and setFields before the clock); ratio = wall / iF wall, ratio' = w/o png / iF wall.")
+          "process (mesh and setFields before the clock); ratio = wall / iF wall.")
     print(os.popen("uptime").read().strip(), flush=True)
     with open(os.path.join(work, "bench_dam_break.json"), "w") as fh:
         json.dump([dict(n=n, ranks=r, cipedem=c, interfoam=f) for n, r, c, f in rows], fh, indent=1)

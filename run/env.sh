@@ -7,6 +7,11 @@ export H5PY_ALWAYS_USE_MPI=1
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 # Two cores: let a 3-rank test oversubscribe instead of failing, and keep BLAS single-threaded.
 export OMPI_MCA_rmaps_base_oversubscribe=1 PRTE_MCA_rmaps_default_mapping_policy=:oversubscribe
+# One node: Open MPI's shared-memory path (ob1) instead of probing the UCX/OFI network
+# transports at MPI_Init, and a process started without mpiexec (one rank) does not start a
+# helper daemon.  MPI_Init: 0.51 -> 0.17 s alone, mpiexec -n 2 0.59 -> 0.40 s (this machine).
+# On a cluster with a fast network, unset OMPI_MCA_pml (Open MPI then picks UCX).
+export OMPI_MCA_pml=ob1 OMPI_MCA_ess_singleton_isolated=1
 export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 NUMBA_NUM_THREADS=1
 export NUMBA_CACHE_DIR="$_cipedem_root/.numba_cache"
 export PATH="$_cipedem_root/.venv/bin:$PATH"

@@ -21,7 +21,7 @@ import sys
 import numpy as np
 
 SHARED = ("cells", "end_time", "output_interval", "output", "dt", "checkpoint", "checkpoint_interval",
-          "restart", "log_every", "max_steps", "quiet", "animate")
+          "restart", "log_every", "max_steps", "quiet", "animate", "frames")
 
 #: exit status of a run stopped by one of its limits (NaN, runaway, volume, solver)
 EXIT_STOPPED = 3
@@ -71,12 +71,17 @@ def options(doc: str, argv=None, extra=None, use=SHARED, **defaults) -> argparse
         p.add_argument("--quiet", action="store_true", help="no progress line")
     if "animate" in use:
         p.add_argument("--animate", action="store_true", help="also write an animation (GIF) of the records")
+    if "frames" in use:
+        p.add_argument("--no-frames", dest="frames", action="store_false",
+                       help="do not render the PNG frames at the end (the HDF5 records hold every field; "
+                            "`cipedem plot` renders them later)")
     if extra is not None:
         extra(p)
     args, rest = p.parse_known_args(sys.argv[1:] if argv is None else argv)
     for key in SHARED:  # the ones not offered keep the scene's default (or None)
         if not hasattr(args, key):
-            setattr(args, key, defaults.get(key, False if key in ("checkpoint", "quiet", "animate") else None))
+            setattr(args, key, defaults.get(key, False if key in ("checkpoint", "quiet", "animate") else
+                                            True if key == "frames" else None))
     bad = [a for a in rest if a.startswith("--")]
     if bad:
         p.error(f"unknown option(s) {bad}; PETSc options take a single dash")
@@ -206,8 +211,9 @@ def scene_report(sim, monitor="monitor", **results):
 
 def pictures(sim, args, times, title=None):
     """PNG frames of the run at ``times`` (the nearest records) and, with ``--animate``, a GIF
-    of all records; rank 0, after the run (the same code as ``cipedem plot``)."""
-    if not (sim.rank0 and args.output):
+    of all records; rank 0, after the run (the same code as ``cipedem plot``); none with
+    ``--no-frames``."""
+    if not (sim.rank0 and args.output and getattr(args, "frames", True)):
         return
     from . import plot
     plot.frames(args.output, sim.name, [t for t in times if t <= sim.t + 1e-9], title=title)

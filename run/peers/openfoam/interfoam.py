@@ -42,7 +42,9 @@ def bashrc():
 
 
 def _sh(case, command, log):
-    """Run ``command`` in OpenFOAM's environment inside ``case``; its output goes to ``log``."""
+    """Run ``command`` in OpenFOAM's environment inside ``case``; its output goes to ``log``.
+    Returns the wall seconds of ``command`` alone (sourcing OpenFOAM's bashrc, ~0.1 s, is
+    set-up like cipedem's ``source run/env.sh`` and not counted)."""
     rc = bashrc()
     if rc is None:
         raise RuntimeError("OpenFOAM is not installed: run `bash run/setup_peers.sh`")
@@ -50,13 +52,18 @@ def _sh(case, command, log):
     env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
     env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
     # OpenFOAM's bashrc returns non-zero for optional parts it does not find: ignore that.
-    script = f"source {rc} >/dev/null 2>&1 || true; cd '{case}' && {command}"
+    clock = os.path.join(case, ".clock")
+    script = (f"source {rc} >/dev/null 2>&1 || true; cd '{case}' && t0=$EPOCHREALTIME && {command} && "
+              f"echo $t0 $EPOCHREALTIME > '{clock}'")
     with open(os.path.join(case, log), "w") as fh:
         p = subprocess.run(["bash", "-c", script], stdout=fh, stderr=subprocess.STDOUT, env=env)
     if p.returncode != 0:
         with open(os.path.join(case, log)) as fh:
             tail = fh.read()[-3000:]
         raise RuntimeError(f"`{command}` failed in {case} (exit {p.returncode}):\n{tail}")
+    with open(clock) as fh:
+        t0, t1 = (float(v) for v in fh.read().split())
+    return t1 - t0
 
 
 def build(case, n, ranks, a, end_time, water, air, g, layout=None):
@@ -98,9 +105,7 @@ def build(case, n, ranks, a, end_time, water, air, g, layout=None):
 def run(case, ranks):
     """Run interFoam (the whole solver process, mesh reading included); returns wall seconds."""
     cmd = "interFoam" if ranks == 1 else f"mpirun --oversubscribe -np {ranks} interFoam -parallel"
-    t0 = time.perf_counter()
-    _sh(case, cmd, "log.interFoam")
-    wall = time.perf_counter() - t0
+    wall = _sh(case, cmd, "log.interFoam")
     with open(os.path.join(case, "log.interFoam")) as fh:
         log = fh.read()
     if "End" not in log.splitlines()[-5:] and "\nEnd\n" not in log:
