@@ -30,6 +30,8 @@ from collections import namedtuple
 
 from numba import njit
 
+from . import bundles as _bundles
+
 #: material pair table (``cipedem.edem.materials.pair_table`` builds it)
 PairTable = namedtuple("PairTable", ("k_n", "k_s", "c_n", "c_s", "mu", "beta",
                                      "k_n_bond", "k_s_bond", "c_n_bond", "c_s_bond"))
@@ -241,3 +243,7 @@ def bonds_per_particle(n, ptr, kind, state, out):
             if kind[q] == BOND and state[q] == 1:
                 c += 1
         out[i] = c
+
+
+# numba types these bundles in Python at every call unless told how (kernels/bundles.py)
+_bundles.register(PairTable, Pairs, Walls)

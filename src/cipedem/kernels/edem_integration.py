@@ -22,6 +22,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
+from . import bundles as _bundles
 from .edem_forces import pair_forces
 
 #: support flags (``fixed``)
@@ -256,3 +257,7 @@ def outside_open_sides(n, x, box, open_sides, keep):
         if out:
             gone += 1
     return gone
+
+
+# numba types these bundles in Python at every call unless told how (kernels/bundles.py)
+_bundles.register(Particles, Hinges)
