@@ -16,8 +16,9 @@ from cipedem.fluid.pressure import PressureSettings, PressureSolver
 pi = np.pi
 
 
-def _solve(n, pc_type):
-    g = Grid(None, n=(n, n), extent=((0, 1), (0, 1)), sides={s: bc.Open() for s in bc.SIDES})
+def _solve(n, pc_type, extent=((0, 1), (0, 1))):
+    nx, ny = (n, n) if np.isscalar(n) else n
+    g = Grid(None, n=(nx, ny), extent=extent, sides={s: bc.Open() for s in bc.SIDES})
     X, Y = g.cell_centres()
     beta = 2 + np.sin(2 * pi * X) * np.cos(2 * pi * Y)
     bx = 2 * pi * np.cos(2 * pi * X) * np.cos(2 * pi * Y)
@@ -52,3 +53,18 @@ def test_multigrid_levels_and_agreement():
     assert ps.ksp.getPC().getType() == "mg"
     assert np.abs(p_mg - p_amg).max() < 1e-9 * np.abs(p_amg).max()
     assert ps.iterations <= 12   # a multigrid rate: about 0.1 per CG iteration
+
+
+def test_multigrid_halves_odd_sizes_up():
+    """120 x 50 (the dam break on an elastic wall): 25 is odd, and stopping there left a
+    60 x 25 coarsest level whose LU cost more than the V-cycles; odd sizes are now halved up
+    down to at most 64 cells.  Same solution as BoomerAMG's, a multigrid rate (measured: 10
+    iterations to 1e-12, as 64²; the old two-level hierarchy took 9)."""
+    ext = ((0, 1.2), (0, 0.5))           # square cells
+    _, p_mg, ps = _solve((120, 50), "mg", ext)
+    _, p_amg, _ = _solve((120, 50), "hypre", ext)
+    assert ps.levels == [(120, 50), (60, 25), (30, 13), (15, 7), (8, 4), (4, 2)]
+    err = np.abs(p_mg - p_amg).max() / np.abs(p_amg).max()
+    print("iterations", ps.iterations, "relative difference to BoomerAMG", err)
+    assert err < 1e-9
+    assert ps.iterations <= 10

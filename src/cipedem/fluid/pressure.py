@@ -22,6 +22,9 @@ from ..kernels import pressure as pressure_kernels
 from ..parallel import boundary
 
 SIDE_ORDER = ("left", "right", "bottom", "top")
+#: the multigrid halves an odd grid size up only while a level has more cells than this (LU
+#: on the coarsest level is cheap below it; even sizes coarsen down to 2 cells as before)
+ODD_COARSEST = 64
 
 
 @dataclass(frozen=True)
@@ -208,8 +211,9 @@ class PressureSolver:
     def _geometric_multigrid(self, pc, prefix, opts, mg_levels):
         """PCMG on the grid halved in x and y per level (cell-centred bilinear prolongation,
         Galerkin coarse operators RAP, so density jumps and Dirichlet sides carry down
-        consistently).  Levels stop where a global size turns odd, a rank would own no
-        coarse cell, or at ``mg_levels`` (``-pressure_mg_max_levels``)."""
+        consistently).  Levels stop where a global size turns odd on a level of at most
+        ``ODD_COARSEST`` cells (larger odd sizes are halved up), a rank would own no coarse
+        cell, or at ``mg_levels`` (``-pressure_mg_max_levels``)."""
         if self._prolongations is None:        # the hierarchy's grids once; a new KSP reuses them
             self.levels, self._prolongations = self._hierarchy(opts, prefix, mg_levels)
         sizes, prolongations = self.levels, self._prolongations
@@ -233,9 +237,13 @@ class PressureSolver:
         sizes = [(g.nx, g.ny)]
         while len(sizes) < max_levels:
             nx, ny = sizes[-1]
-            if nx % 2 or ny % 2 or nx // 2 < max(2, px) or ny // 2 < max(2, py):
+            # An odd size is halved up (the last coarse cell covers one fine cell) while the
+            # level is larger than ODD_COARSEST cells: stopping there left 120 x 50 with a
+            # 60 x 25 coarsest level whose LU took 8 ms a set-up, more than the V-cycles.
+            odd = nx % 2 or ny % 2
+            if (odd and nx * ny <= ODD_COARSEST) or (nx + 1) // 2 < max(2, px) or (ny + 1) // 2 < max(2, py):
                 break
-            sizes.append((nx // 2, ny // 2))
+            sizes.append(((nx + 1) // 2, (ny + 1) // 2))
         fine_da, fine_own = g.da, g.own
         prolongations = []
         for nxc, nyc in sizes[1:]:

@@ -395,9 +395,12 @@ class Grid:
 
 
 def _allreduce(comm, x, op):
+    scalar = np.isscalar(x) or np.ndim(x) == 0
+    if comm.size == 1:   # what the reduction returns, without MPI's 30 us per call (25 calls a step)
+        return (x.item() if hasattr(x, "item") else x) if scalar else np.array(x, order="C")
     from mpi4py import MPI
     mop = {"sum": MPI.SUM, "max": MPI.MAX, "min": MPI.MIN}[op]
-    if np.isscalar(x) or np.ndim(x) == 0:
+    if scalar:
         return comm.allreduce(x.item() if hasattr(x, "item") else x, op=mop)
     x = np.ascontiguousarray(x)
     out = np.empty_like(x)
