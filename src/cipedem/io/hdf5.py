@@ -252,6 +252,7 @@ class Writer:
         self.f.create_group("steps")
         self._vertex = None   # /xdmf/vertex, grown to the largest particle count
         self.records = []  # (step, time, {field: shape}, {particle field: shape}, n_particles)
+        self._xdmf_text = {}  # (step, time, vertex count) -> the record's serialised XDMF grids
 
     def _resume(self, step: int, time: float) -> None:
         """Reopen the output of the run a checkpoint came from, to append to it (issue 12):
@@ -263,6 +264,7 @@ class Writer:
         self.f = _open(self.path, "a", self.comm)
         steps = self.f.require_group("steps")
         self.records = []
+        self._xdmf_text = {}
         for key in sorted(steps.keys()):
             grp = steps[key]
             if int(grp.attrs["step"]) > step:
@@ -374,60 +376,87 @@ class Writer:
 
     # ------------------------------------------------------------------ XDMF
     def _write_xdmf(self):
-        """Rewrite the XDMF 3 index: one temporal collection for the grid, one for particles."""
+        """Rewrite the XDMF 3 index: one temporal collection for the grid, one for particles.
+
+        Each record's two grid elements are serialised once and kept (the particles' one
+        again only when the vertex count it names grows): rebuilding the whole tree every
+        record made the output cost grow with the square of the records (10 ms a record
+        after 16 records of the dam break on an elastic wall)."""
         if self.comm.rank != 0:
             return
-        g, h5 = self.grid, os.path.basename(self.path)
-        root = ET.Element("Xdmf", Version="3.0")
-        dom = ET.SubElement(root, "Domain")
-        fluid = ET.SubElement(dom, "Grid", Name="grid", GridType="Collection", CollectionType="Temporal")
-        parts = ET.SubElement(dom, "Grid", Name="particles", GridType="Collection", CollectionType="Temporal")
         nvertex = max([r[4] for r in self.records] + [0 if self._vertex is None else self._vertex.shape[0]])
-        dz = min(g.dx, g.dy)   # the thickness of the one-cell slab the readers see
-        for step, time, fmeta, pmeta, npart in self.records:
-            base = f"/steps/{step:08d}"
-            if fmeta:
-                gr = ET.SubElement(fluid, "Grid", Name=f"grid_{step}", GridType="Uniform")
-                ET.SubElement(gr, "Time", Value=repr(time))
-                # One cell thick in z, top face at z = 0 (where the particles are): every
-                # reader puts it in the x-y plane and reads its cell data.  One point thick
-                # ("1 ny+1 nx+1") XDMFReader reads no cell array at all (vtkXdmfHeavyData
-                # selects nz - 1 = 0 layers of it); "ny+1 nx+1" (2DCoRectMesh) lands in y-z.
-                ET.SubElement(gr, "Topology", TopologyType="3DCoRectMesh", Dimensions=f"2 {g.ny + 1} {g.nx + 1}")
-                geo = ET.SubElement(gr, "Geometry", GeometryType="ORIGIN_DXDYDZ")
-                _item(geo, f"{-dz!r} {g.y0!r} {g.x0!r}", "3", fmt="XML")
-                _item(geo, f"{dz!r} {g.dy!r} {g.dx!r}", "3", fmt="XML")
-                for name, (tail, dt) in fmeta.items():
-                    at = ET.SubElement(gr, "Attribute", Name=name, Center="Cell",
-                                       AttributeType="Vector" if tail else "Scalar")
-                    _item(at, f"{h5}:{base}/fields/{name}", " ".join(str(d) for d in (1, g.ny, g.nx) + tail),
-                          dtype=_xdmf_type(dt))
-            if pmeta and npart:
-                gr = ET.SubElement(parts, "Grid", Name=f"particles_{step}", GridType="Uniform")
-                ET.SubElement(gr, "Time", Value=repr(time))
-                topo = ET.SubElement(gr, "Topology", TopologyType="Polyvertex", NumberOfElements=str(npart),
-                                     NodesPerElement="1")
-                slab = ET.SubElement(topo, "DataItem", ItemType="HyperSlab", Dimensions=str(npart), Type="HyperSlab")
-                _item(slab, f"0 1 {npart}", "3 1", fmt="XML", dtype=("Int", "8"))
-                _item(slab, f"{h5}:/xdmf/vertex", str(nvertex), dtype=("Int", "8"))
-                geo = ET.SubElement(gr, "Geometry", GeometryType="XY")
-                _item(geo, f"{h5}:{base}/particles/x", f"{npart} 2")
-                for name, (tail, dt) in pmeta.items():
-                    if name == "x" or len(tail) > 1 or (tail and tail[0] != 3):
-                        continue
-                    at = ET.SubElement(gr, "Attribute", Name=name, Center="Node",
-                                       AttributeType="Vector" if tail else "Scalar")
-                    _item(at, f"{h5}:{base}/particles/{name}", " ".join(str(d) for d in (npart,) + tail),
-                          dtype=_xdmf_type(dt))
-        for coll in (fluid, parts):
-            if len(coll) == 0:
-                dom.remove(coll)
-        ET.indent(root)
+        cache = self._xdmf_text
+        fluid, parts = [], []
+        for rec in self.records:
+            key = (rec[0], rec[1], nvertex)
+            if key not in cache:
+                cache[key] = self._xdmf_record(rec, nvertex)
+            f, p = cache[key]
+            if f:
+                fluid.append(f)
+            if p:
+                parts.append(p)
+        out = ['<?xml version="1.0" ?>\n<!DOCTYPE Xdmf SYSTEM "Xdmf.dtd" []>\n<Xdmf Version="3.0">\n  <Domain>\n']
+        for name, items in (("grid", fluid), ("particles", parts)):
+            if items:
+                out.append(f'    <Grid Name="{name}" GridType="Collection" CollectionType="Temporal">\n')
+                out.extend(f"      {t}\n" for t in items)
+                out.append("    </Grid>\n")
+        out.append("  </Domain>\n</Xdmf>")
         tmp = self.xmf + ".tmp"
         with open(tmp, "w") as fh:
-            fh.write('<?xml version="1.0" ?>\n<!DOCTYPE Xdmf SYSTEM "Xdmf.dtd" []>\n')
-            fh.write(ET.tostring(root, encoding="unicode"))
+            fh.write("".join(out))
         os.replace(tmp, self.xmf)
+
+    def _xdmf_record(self, record, nvertex):
+        """The serialised grid element of one record and its particles' element ('' if none)."""
+        g, h5 = self.grid, os.path.basename(self.path)
+        step, time, fmeta, pmeta, npart = record
+        dz = min(g.dx, g.dy)   # the thickness of the one-cell slab the readers see
+        base = f"/steps/{step:08d}"
+        texts = [None, None]
+        if fmeta:
+            gr = ET.Element("Grid", Name=f"grid_{step}", GridType="Uniform")
+            ET.SubElement(gr, "Time", Value=repr(time))
+            # One cell thick in z, top face at z = 0 (where the particles are): every
+            # reader puts it in the x-y plane and reads its cell data.  One point thick
+            # ("1 ny+1 nx+1") XDMFReader reads no cell array at all (vtkXdmfHeavyData
+            # selects nz - 1 = 0 layers of it); "ny+1 nx+1" (2DCoRectMesh) lands in y-z.
+            ET.SubElement(gr, "Topology", TopologyType="3DCoRectMesh", Dimensions=f"2 {g.ny + 1} {g.nx + 1}")
+            geo = ET.SubElement(gr, "Geometry", GeometryType="ORIGIN_DXDYDZ")
+            _item(geo, f"{-dz!r} {g.y0!r} {g.x0!r}", "3", fmt="XML")
+            _item(geo, f"{dz!r} {g.dy!r} {g.dx!r}", "3", fmt="XML")
+            for name, (tail, dt) in fmeta.items():
+                at = ET.SubElement(gr, "Attribute", Name=name, Center="Cell",
+                                   AttributeType="Vector" if tail else "Scalar")
+                _item(at, f"{h5}:{base}/fields/{name}", " ".join(str(d) for d in (1, g.ny, g.nx) + tail),
+                      dtype=_xdmf_type(dt))
+            texts[0] = gr
+        if pmeta and npart:
+            gr = ET.Element("Grid", Name=f"particles_{step}", GridType="Uniform")
+            ET.SubElement(gr, "Time", Value=repr(time))
+            topo = ET.SubElement(gr, "Topology", TopologyType="Polyvertex", NumberOfElements=str(npart),
+                                 NodesPerElement="1")
+            slab = ET.SubElement(topo, "DataItem", ItemType="HyperSlab", Dimensions=str(npart), Type="HyperSlab")
+            _item(slab, f"0 1 {npart}", "3 1", fmt="XML", dtype=("Int", "8"))
+            _item(slab, f"{h5}:/xdmf/vertex", str(nvertex), dtype=("Int", "8"))
+            geo = ET.SubElement(gr, "Geometry", GeometryType="XY")
+            _item(geo, f"{h5}:{base}/particles/x", f"{npart} 2")
+            for name, (tail, dt) in pmeta.items():
+                if name == "x" or len(tail) > 1 or (tail and tail[0] != 3):
+                    continue
+                at = ET.SubElement(gr, "Attribute", Name=name, Center="Node",
+                                   AttributeType="Vector" if tail else "Scalar")
+                _item(at, f"{h5}:{base}/particles/{name}", " ".join(str(d) for d in (npart,) + tail),
+                      dtype=_xdmf_type(dt))
+            texts[1] = gr
+        for k, gr in enumerate(texts):
+            if gr is None:
+                texts[k] = ""
+            else:
+                ET.indent(gr, level=3)   # as inside Xdmf/Domain/Grid
+                texts[k] = ET.tostring(gr, encoding="unicode")
+        return tuple(texts)
 
 
 def _resumable(path: str, name: Optional[str], grid: Grid) -> bool:

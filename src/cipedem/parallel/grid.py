@@ -249,6 +249,16 @@ class Grid:
                 if self._touches["top"]:
                     a[G + ym - G:G + ym, :] += a[G + ym:, :][::-1, :]
                     a[G + ym:, :] = 0.0
+            if self._local_only:
+                # one rank, no periodic side: nothing comes from elsewhere and the ghosts'
+                # parts are dropped; + 0.0 as PETSc's 0 + a (turns -0.0 into 0.0)
+                owned = a[G:G + ym, G:G + xm]
+                owned += 0.0
+                a[:G, :] = 0.0
+                a[G + ym:, :] = 0.0
+                a[:, :G] = 0.0
+                a[:, G + xm:] = 0.0
+                continue
             lv.getArray().reshape(ym + 2 * G, xm + 2 * G)[...] = a
             gv.zeroEntries()
             self.da.localToGlobal(lv, gv, addv=PETSc.InsertMode.ADD_VALUES)
