@@ -10,7 +10,9 @@ elastic wall, 1 rank).  :func:`register` gives numba a typing function for those
 that keys the type on what numba's own typing reads from each array (dtype, ndim, C/F
 contiguity, writeable: :func:`numba.core.typing.typeof._typeof_ndarray`) and returns the
 cached type, so the type is the same one numba would build and only its construction is
-skipped.
+skipped.  The bundle object typed last is remembered with its type (a named tuple cannot be
+given other arrays, and an array's dtype, shape kind and contiguity do not change; nothing
+in cipedem toggles an array's writeable flag).
 """
 import numpy as np
 from numba.core.typing.typeof import typeof_impl
@@ -29,8 +31,12 @@ def register(*classes):
     member that is not a plain ndarray is typed by numba as before, without the cache)."""
     for cls in classes:
         cache = {}
+        last = [None, None]   # the bundle object typed last and its type: the kernels of a
+        #                       sub-step loop are handed the same bundles until the next rebuild
 
-        def _typeof(val, c, cache=cache, cls=cls):
+        def _typeof(val, c, cache=cache, cls=cls, last=last):
+            if val is last[0]:
+                return last[1]
             key = tuple(_key(a) for a in val)
             tp = cache.get(key)
             if tp is None:
@@ -40,6 +46,8 @@ def register(*classes):
                 tp = types.BaseTuple.from_types(tys, cls)
                 if None not in key:
                     cache[key] = tp
+            if None not in key:
+                last[0], last[1] = val, tp
             return tp
 
         typeof_impl.register(cls)(_typeof)
