@@ -18,7 +18,10 @@ PREFIXES = ("pressure_",)
 _lib = None
 
 
-def _petsc():
+def petsc_library():
+    """The PETSc shared library petsc4py loaded (ctypes), or False if it cannot be found:
+    for the few PETSc calls petsc4py 3.18 does not wrap (the same library, so the same
+    options database and objects)."""
     global _lib
     if _lib is None:
         with open("/proc/self/maps") as fh:
@@ -31,7 +34,7 @@ def unused(prefixes: Sequence[str] = PREFIXES) -> List[str]:
     """The options set under ``prefixes`` that nothing has queried, as ``-name`` (empty if
     the PETSc library cannot be found: nothing is claimed then)."""
     from petsc4py import PETSc
-    lib = _petsc()
+    lib = petsc_library()
     if not lib:
         return []
     out = []

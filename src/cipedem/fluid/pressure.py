@@ -1,7 +1,10 @@
 """Pressure stage of C-CUP: equation (6) assembled every step on the DMDA and solved by KSP.
 
 The matrix values come from :mod:`cipedem.kernels.pressure` (numba) and reach PETSc in one
-``setValuesCSR`` call per step; the sparsity pattern is fixed at start-up.  The Krylov
+call per step: ``MatSetValuesCOO`` on the pattern given once at start-up
+(``MatSetPreallocationCOO``, called through ctypes: petsc4py 3.18 does not wrap them), a
+straight copy into the matrix, on one rank; on several ranks ``setValuesCSR``, which inserts
+row by row with a search per entry (0.29 ms a step at 80², 1.2 ms at 160² on one rank).  The Krylov
 solver has the options prefix ``pressure_``: CG preconditioned by geometric multigrid on the
 grid (PCMG: the grid halved per level, cell-centred bilinear prolongation, Galerkin coarse
 operators, one SSOR sweep per level each way) unless the options database says otherwise:
@@ -13,12 +16,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import ctypes
 import math
 
 import numpy as np
 from petsc4py import PETSc
 
 from ..kernels import pressure as pressure_kernels
+from ..options import petsc_library
 from ..parallel import boundary
 
 SIDE_ORDER = ("left", "right", "bottom", "top")
@@ -94,7 +99,9 @@ class PressureSolver:
         n = grid.nxl * grid.nyl
         N = grid.nx * grid.ny
         self.A = PETSc.Mat().createAIJ(size=((n, N), (n, N)), comm=grid.petsc_comm)
-        self.A.setPreallocationCSR((self.indptr, self.cols))
+        self._coo = self._preallocate_coo()
+        if not self._coo:
+            self.A.setPreallocationCSR((self.indptr, self.cols))
         self.A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, True)
         self.b = grid.create_global_vec()
         self.x = grid.create_global_vec()
@@ -172,8 +179,11 @@ class PressureSolver:
             wx = wy = self._ones
         pressure_kernels.assemble_values(rho, kinv, wx, wy, g.global_index, g.G, g.nyl, g.nxl, g.dx, g.dy, dt,
                            self.dirichlet, self.vals)
-        self.A.setValuesCSR(self.indptr, self.cols, self.vals)
-        self.A.assemble()
+        if self._coo:
+            self._set_values_coo()
+        else:
+            self.A.setValuesCSR(self.indptr, self.cols, self.vals)
+            self.A.assemble()
         rebuild = (self.nsetups == 0 or self._since_setup >= self.pc_lag
                    or (self.rebuild_its and self.iterations > self.rebuild_its))
         self.ksp.getPC().setReusePreconditioner(not rebuild)
@@ -182,6 +192,37 @@ class PressureSolver:
             self._since_setup = 0
         self._since_setup += 1
         self.nassembly += 1
+
+    def _preallocate_coo(self) -> bool:
+        """The matrix's pattern as (row, column) pairs, once (``MatSetPreallocationCOO``);
+        False where the PETSc library cannot be called (then ``setValuesCSR`` every step).
+        The same pattern and values as the CSR path, so the same matrix to the bit."""
+        lib = petsc_library()
+        if not lib or not hasattr(lib, "MatSetValuesCOO"):
+            return False
+        if self.grid.comm.size > 1:
+            # On PETSc 3.18 an MPIAIJ matrix preallocated by COO fails in PCMG's Galerkin
+            # set-up on 2 ranks ("new nonzero at (1,1)" in MatDiagonalSet); not pursued.
+            return False
+        rstart = self.A.getOwnershipRange()[0]
+        counts = np.diff(self.indptr)
+        self._coo_i = (rstart + np.repeat(np.arange(len(counts)), counts)).astype(PETSc.IntType)
+        self._coo_j = np.array(self.cols, dtype=PETSc.IntType)
+        lib.MatSetPreallocationCOO.argtypes = (ctypes.c_void_p, ctypes.c_int64, ctypes.c_void_p, ctypes.c_void_p)
+        lib.MatSetValuesCOO.argtypes = (ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int)
+        err = lib.MatSetPreallocationCOO(self.A.handle, len(self._coo_i), self._coo_i.ctypes.data,
+                                         self._coo_j.ctypes.data)
+        if err:
+            raise RuntimeError(f"MatSetPreallocationCOO failed (PETSc error {err})")
+        self._lib = lib
+        return True
+
+    def _set_values_coo(self):
+        """``MatSetValuesCOO(A, vals, INSERT_VALUES)``: the step's values into the pattern (the
+        matrix is assembled by the call)."""
+        err = self._lib.MatSetValuesCOO(self.A.handle, self.vals.ctypes.data, int(PETSc.InsertMode.INSERT_VALUES))
+        if err:
+            raise RuntimeError(f"MatSetValuesCOO failed (PETSc error {err})")
 
     def refresh(self):
         """A new KSP whose preconditioner is built at the next assembly (called when a
