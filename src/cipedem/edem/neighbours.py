@@ -22,7 +22,7 @@ import numpy as np
 
 from ..kernels.edem_forces import BOND, Pairs
 from ..kernels.edem_integration import outside_open_sides
-from ..kernels.edem_neighbours import build_pairs, create_bonds
+from ..kernels.edem_neighbours import build_pairs, create_bonds, mirror_entries
 from ..parallel.particles import ParticleLayer, ParticleSet
 
 #: fields a ghost needs (all at the ghost build, the dynamic ones also at every refresh)
@@ -39,7 +39,9 @@ class NeighbourList:
 
     Derived arrays (rebuilt, never migrated): ``partner`` the local index of each pair
     entry's partner, ``link`` for a contact entry the entry of the same partner's bond (-1
-    if none); ``plan`` the ghost plan.  Counters: ``n_rebuilds``, ``n_removed`` (global).
+    if none), ``mirror`` for an entry whose partner is owned too the partner's entry of the
+    same pair (-1 for a ghost partner), ``back`` a work array (entries, 3) where the force
+    kernel leaves the partner's share of a pair computed once; ``plan`` the ghost plan.  Counters: ``n_rebuilds``, ``n_removed`` (global).
     """
 
     def __init__(self, layer: ParticleLayer, skin: float, ghost_width: float, box, open_sides):
@@ -51,6 +53,8 @@ class NeighbourList:
         self.n_removed = 0
         self.partner = np.zeros(0, np.int64)
         self.link = np.zeros(0, np.int64)
+        self.mirror = np.zeros(0, np.int64)
+        self.back = np.zeros((0, 3))
         self.plan = None
 
     # ---------------------------------------------------------------- set-up
@@ -74,6 +78,10 @@ class NeighbourList:
             ps.n, ps.n_total, ps["x"], ps["r"], ps["gid"], self.skin, P.ptr, P["gid"],
             P["kind"], P["state"], P["e_n"], P["e_s"], P["L0"])
         ps.set_pairs(ptr, take=True, gid=pgid, kind=kind, state=state, e_n=e_n, e_s=e_s, L0=L0)
+        # each owned pair is computed once, from the row of its lower local index
+        self.mirror = mirror_entries(ps.n, ptr, self.partner, kind, pgid, ps["gid"])
+        if self.back.shape[0] < len(pgid):     # only read where written: reused, grown by a quarter
+            self.back = np.empty((len(pgid) + len(pgid) // 4, 3))
         return dropped
 
     def remove_leavers(self, ps: ParticleSet) -> int:
@@ -119,4 +127,5 @@ class NeighbourList:
     def pairs(self, ps: ParticleSet) -> Pairs:
         """The kernels' bundle of the pair rows (valid until the next rebuild)."""
         P = ps.pairs
-        return Pairs(P.ptr, self.partner, P["kind"], P["state"], P["e_n"], P["e_s"], P["L0"], self.link)
+        return Pairs(P.ptr, self.partner, P["kind"], P["state"], P["e_n"], P["e_s"], P["L0"], self.link,
+                     self.mirror, self.back)

@@ -19,8 +19,10 @@ ghost message, which carries the rebuild decision (each rank's largest displacem
 every rank is a neighbour of every other; otherwise a one-element reduction takes it.  Δt_d comes from the rules of
 :mod:`cipedem.edem.timestep`, per body.
 
-Rank independence: every pair is evaluated on both sides, each side keeping its own copy of
-the pair history, and each owned particle sums over a row sorted by partner gid, so a
+Rank independence: every pair is evaluated as if from both sides, each side keeping its own
+copy of the pair history (a pair of two owned particles is computed once and both copies
+written: from either side the numbers are bitwise the same), and each owned particle sums
+over a row sorted by partner gid, so a
 DEM-only run gives bitwise the same positions and velocities on any number of ranks
 (:mod:`cipedem.kernels.edem_forces`); the hinge groups' sums run in gid order too.
 

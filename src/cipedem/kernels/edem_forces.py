@@ -20,8 +20,11 @@ both increments are bitwise the same numbers (n and the displacement difference 
 exactly, a + b == b + a), so each side keeps its own copy of the accumulated shear force
 e_s (eq. 16) and the copies never diverge; the normal elastic force e_n follows from the
 distance, which is symmetric too.  The force on i is  -(f_n n + f_s s)  and its moment
--arm_i f_s  (eqs. 19-21); on j it is the exact negation.  Every owned particle sums its own
-pairs in the order of its row (bonds by partner gid, then contacts by partner gid, then the
+-arm_i f_s  (eqs. 19-21); on j it is the exact negation.  Because of that, a pair of two
+owned particles is computed once, from the row of the lower local index, which writes both
+copies of the history and the partner's share (``Pairs.mirror``, ``Pairs.back``,
+:func:`pair_forces`); a pair with a ghost is computed on both ranks, one side on each.
+Every owned particle sums its own pairs in the order of its row (bonds by partner gid, then contacts by partner gid, then the
 walls), so the sums do not depend on how particles are numbered locally or distributed over
 ranks: a DEM-only run is bitwise the same on any number of ranks.
 """
@@ -34,7 +37,10 @@ from numba import njit
 PairTable = namedtuple("PairTable", ("k_n", "k_s", "c_n", "c_s", "mu", "beta",
                                      "k_n_bond", "k_s_bond", "c_n_bond", "c_s_bond"))
 #: pair rows of the owned particles: CSR ``ptr`` (n+1), then one entry per row
-Pairs = namedtuple("Pairs", ("ptr", "partner", "kind", "state", "e_n", "e_s", "L0", "link"))
+#: (``mirror``: the partner's entry of the same pair, -1 for a ghost partner; ``back`` (entries,
+#: 3): the partner's share of a pair computed once, see :func:`pair_forces`)
+Pairs = namedtuple("Pairs", ("ptr", "partner", "kind", "state", "e_n", "e_s", "L0", "link",
+                             "mirror", "back"))
 #: ``active`` int8[4] (left, right, bottom, top; 1 = contact wall), ``box`` (x_lo, x_hi,
 #: y_lo, y_hi), and per particle and wall the contact ``state`` and elastic parts ``e_n``, ``e_s``
 Walls = namedtuple("Walls", ("active", "box", "state", "e_n", "e_s"))
@@ -93,9 +99,18 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
     that sub-step (``dt_prev``).  Walls use the element spring with m_eff = m_i and the
     particle's own material.
 
+    Each pair of two owned particles is computed once (module docstring: from the other
+    side every number is bitwise the same, the force the exact negation): the entry q of
+    row i with ``mirror[q]`` >= 0 and partner j > i "leads", writes the history (state,
+    e_n, e_s) of both copies and the partner's force (-f_x, -f_y) and moment
+    (-arm_j f_s) into ``back[mirror[q]]``; row j, processed later, adds that entry in its
+    place of the row instead of computing it.  An entry whose partner is a ghost (or has no
+    mirror) is computed from its own side as before.  Each row still sums its entries in its
+    order, so F and M are bitwise those of computing every pair from both sides.
+
     Returns the number of bonds that broke in this call (counted on each side).
     """
-    ptr, pj, kind, state, e_n, e_s, L0, link = pairs
+    ptr, pj, kind, state, e_n, e_s, L0, link, mirror, back = pairs
     w_active, box, w_state, w_en, w_es = walls
     broken = 0
     inv_dt = 1.0 / dt_prev
@@ -109,12 +124,21 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
         mi = m[i]
         a = mat[i]
         for q in range(ptr[i], ptr[i + 1]):
+            j = pj[q]
+            mq = mirror[q]
             if kind[q] == BOND:
                 if state[q] == 0:
                     continue
             elif link[q] >= 0 and state[link[q]] == 1:
                 continue  # element spring off while the pore spring holds
-            j = pj[q]
+            elif mq >= 0 and j < i and state[q] == 0:
+                continue  # computed from j's row: not touching this sub-step
+            if mq >= 0 and j < i:
+                # computed from j's row (j < i came first): its force on i, in i's row order
+                fx += back[q, 0]
+                fy += back[q, 1]
+                mz += back[q, 2]
+                continue
             ddx = x[j, 0] - xi
             ddy = x[j, 1] - yi
             L2 = ddx * ddx + ddy * ddy
@@ -124,6 +148,9 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
                 if L > table.beta[a, b] * L0[q]:
                     state[q] = 0
                     broken += 1
+                    if mq >= 0:     # j's copy breaks in the same sub-step (same L)
+                        state[mq] = 0
+                        broken += 1
                     continue
             else:
                 rs = ri + r[j]
@@ -132,6 +159,10 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
                         state[q] = 0
                         e_n[q] = 0.0
                         e_s[q] = 0.0
+                        if mq >= 0:
+                            state[mq] = 0
+                            e_n[mq] = 0.0
+                            e_s[mq] = 0.0
                     continue
                 L = math.sqrt(L2)
             inv_L = 1.0 / L
@@ -142,34 +173,42 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
             dun = ux * nx + uy * ny
             mj = m[j]
             sq = math.sqrt(mi * mj / (mi + mj))
+            rj = r[j]
             if kind[q] == BOND:
                 # lever arms to the point dividing L in the ratio of the radii: a rigid
                 # rotation of a bonded pair with a gap then leaves the shear spring unloaded
-                rj = r[j]
                 arm_i = ri * L / (ri + rj)
-                dus = (ux * -ny + uy * nx) + (arm_i * dth[i] + rj * L / (rj + ri) * dth[j])
+                arm_j = rj * L / (rj + ri)
+                dus = (ux * -ny + uy * nx) + (arm_i * dth[i] + arm_j * dth[j])
                 en = table.k_n_bond[a, b] * (L0[q] - L)
                 es = e_s[q] + table.k_s_bond[a, b] * dus
-                e_n[q] = en
-                e_s[q] = es
                 fn = en + table.c_n_bond[a, b] * sq * dun * inv_dt
                 fs = es + table.c_s_bond[a, b] * sq * dus * inv_dt
-                fx += -fn * nx + fs * ny
-                fy += -fn * ny - fs * nx
-                mz += -arm_i * fs
-                continue
             else:
-                dus = (ux * -ny + uy * nx) + (ri * dth[i] + r[j] * dth[j])
-                en, es, fn, fs = _contact_law(state[q] == 0, ri + r[j] - L, e_n[q], e_s[q],
+                arm_i = ri
+                arm_j = rj
+                dus = (ux * -ny + uy * nx) + (ri * dth[i] + rj * dth[j])
+                en, es, fn, fs = _contact_law(state[q] == 0, ri + rj - L, e_n[q], e_s[q],
                                               dun, dus, table.k_n[a, b], table.k_s[a, b],
                                               table.c_n[a, b] * sq, table.c_s[a, b] * sq,
                                               table.mu[a, b], inv_dt)
                 state[q] = 1
-                e_n[q] = en
-                e_s[q] = es
-            fx += -fn * nx + fs * ny
-            fy += -fn * ny - fs * nx
-            mz += -ri * fs
+            e_n[q] = en
+            e_s[q] = es
+            cx = -fn * nx + fs * ny
+            cy = -fn * ny - fs * nx
+            fx += cx
+            fy += cy
+            mz += -arm_i * fs
+            if mq >= 0:
+                # j's copy of the history and j's share, seen from j: n and the force change
+                # sign exactly (x_i - x_j = -(x_j - x_i)), the lever arm is j's
+                state[mq] = state[q]
+                e_n[mq] = en
+                e_s[mq] = es
+                back[mq, 0] = -cx
+                back[mq, 1] = -cy
+                back[mq, 2] = -arm_j * fs
         # domain walls: normal n points from the particle to the wall
         for wl in range(4):
             if w_active[wl] == 0:

@@ -265,6 +265,59 @@ def build_pairs(n, n_total, x, r, gid, skin,
 
 
 @njit(cache=True)
+def mirror_entries(n, ptr, pj, kind, pgid, gid):
+    """For each entry q of row i whose partner j is owned too, the entry of row j of the same
+    kind whose partner is i (``mirror``; -1 for a ghost partner, or if row j has no such
+    entry).  The relation is symmetric (a bond is in both rows, a contact candidate
+    |x_j - x_i| < r_i + r_j + skin holds from both sides bitwise), so ``mirror`` is an
+    involution; ``kernels.edem_forces.pair_forces`` then computes each owned pair once.
+
+    Row j's entries of one kind are sorted by partner gid, and the rows i < j that look for
+    their entry in row j come in increasing local index, mostly increasing gid too (local
+    order follows gid unless migration reordered it): a cursor per row and kind walks
+    forward, and goes back to the start of the block when a gid comes out of order, so the
+    search is linear in the row's length in the usual case and correct in any case."""
+    mirror = np.full(ptr[n], -1, np.int64)
+    cur_b = np.empty(n, np.int64)        # cursors into row j's bonds (kind 1, first) ...
+    cur_c = np.empty(n, np.int64)        # ... and into its contacts (kind 0, after)
+    end_b = np.empty(n, np.int64)
+    for j in range(n):
+        b = ptr[j]
+        while b < ptr[j + 1] and kind[b] == 1:
+            b += 1
+        cur_b[j] = ptr[j]
+        cur_c[j] = b
+        end_b[j] = b
+    for i in range(n):
+        gi = gid[i]
+        for q in range(ptr[i], ptr[i + 1]):
+            j = pj[q]
+            if j >= n or j <= i:
+                continue
+            if kind[q] == 1:
+                lo = ptr[j]
+                hi = end_b[j]
+                c = cur_b[j]
+            else:
+                lo = end_b[j]
+                hi = ptr[j + 1]
+                c = cur_c[j]
+            if c > lo and pgid[c - 1] >= gi:     # out of gid order: search the block again
+                c = lo
+            while c < hi and pgid[c] < gi:
+                c += 1
+            if c < hi and pgid[c] == gi:
+                mirror[q] = c
+                mirror[c] = q
+                c += 1
+            if kind[q] == 1:
+                cur_b[j] = c
+            else:
+                cur_c[j] = c
+    return mirror
+
+
+@njit(cache=True)
 def create_bonds(n, n_total, x, r, gid, body, bonded, tol):
     """Pore springs at start: partners of the same bonded body with L <= (r_i+r_j)(1+tol).
 
