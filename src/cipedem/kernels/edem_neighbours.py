@@ -95,10 +95,11 @@ def cell_sorted(x, r, gid, order):
 
 
 @njit(cache=True)
-def _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals):
-    """Partners j != i with |x_j - x_i| < r_i + r_j + skin; returns their count.  The three
-    cells of a row of the 3 x 3 block are adjacent in the cell list, so each row is one
-    contiguous run of the cell-sorted copies ``sorted_`` (:func:`cell_sorted`)."""
+def _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals, w=1):
+    """Partners j != i with |x_j - x_i| < r_i + r_j + skin in the (2w+1) x (2w+1) block of
+    cells around i's (cells of side >= cut-off / w); returns their count.  The cells of a row
+    of the block are adjacent in the cell list, so each row is one contiguous run of the
+    cell-sorted copies ``sorted_`` (:func:`cell_sorted`)."""
     xs, ys, rs, gs = sorted_
     xi = x[i, 0]
     yi = x[i, 1]
@@ -107,9 +108,9 @@ def _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorte
     cx = min(int((xi - x_lo) / h), ncx - 1)
     cy = min(int((yi - y_lo) / h), ncy - 1)
     m = 0
-    for jy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-        c0 = jy * ncx + max(cx - 1, 0)
-        c1 = jy * ncx + min(cx + 1, ncx - 1)
+    for jy in range(max(cy - w, 0), min(cy + w + 1, ncy)):
+        c0 = jy * ncx + max(cx - w, 0)
+        c1 = jy * ncx + min(cx + w, ncx - 1)
         for q in range(start[c0], start[c1 + 1]):
             if gs[q] == gi:
                 continue
@@ -125,14 +126,14 @@ def _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorte
 
 
 @njit(cache=True)
-def _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals):
+def _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals, w=1):
     """Candidates of particle i sorted by partner gid; the buffers grow when they are short.
     Returns (m, keys, vals) with the (possibly new) buffers."""
-    m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals)
+    m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals, w)
     if m > keys.shape[0]:
         keys = np.empty(2 * m, np.int64)
         vals = np.empty(2 * m, np.int64)
-        m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals)
+        m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals, w)
     _sort_by_key(keys, vals, m)
     return m, keys, vals
 
@@ -159,8 +160,13 @@ def build_pairs(n, n_total, x, r, gid, skin,
     rmax = 0.0
     for p in range(n_total):
         rmax = max(rmax, r[p])
-    h = 2.0 * rmax + skin
-    x_lo, y_lo, ncx, ncy, h, start, order = cell_list(x, n_total, h)
+    # cells of half the cut-off and a 5 x 5 block: it covers 6.25 cut-off^2 instead of the
+    # 3 x 3 block's 9 around the circle's 3.14, so about 30 % fewer distance tests; the
+    # candidates (the test is exact) and so the rows are the same.  If the cell list had to
+    # grow its cells (a far particle), they may be wider than the cut-off: 5 x 5 covers that.
+    cut = 2.0 * rmax + skin
+    x_lo, y_lo, ncx, ncy, h, start, order = cell_list(x, n_total, 0.5 * cut)
+    w = 2 if h < cut else 1
     sorted_ = cell_sorted(x, r, gid, order)
     # global id -> local index (dense map over the local id range)
     g_lo = gid[0]
@@ -182,7 +188,7 @@ def build_pairs(n, n_total, x, r, gid, skin,
     m_tot = 0
     for i in range(n):
         m, keys, vals = _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start,
-                                           order, sorted_, keys, vals)
+                                           order, sorted_, keys, vals, w)
         if m_tot + m > cap:
             cap = 2 * (m_tot + m)
             cg2 = np.empty(cap, np.int64)
