@@ -95,10 +95,11 @@ def cell_sorted(x, r, gid, order):
 
 
 @njit(cache=True)
-def _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals):
-    """Partners j != i with |x_j - x_i| < r_i + r_j + skin; returns their count.  The three
-    cells of a row of the 3 x 3 block are adjacent in the cell list, so each row is one
-    contiguous run of the cell-sorted copies ``sorted_`` (:func:`cell_sorted`)."""
+def _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals, w=1):
+    """Partners j != i with |x_j - x_i| < r_i + r_j + skin in the (2w+1) x (2w+1) block of
+    cells around i's (cells of side >= cut-off / w); returns their count.  The cells of a row
+    of the block are adjacent in the cell list, so each row is one contiguous run of the
+    cell-sorted copies ``sorted_`` (:func:`cell_sorted`)."""
     xs, ys, rs, gs = sorted_
     xi = x[i, 0]
     yi = x[i, 1]
@@ -107,9 +108,9 @@ def _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorte
     cx = min(int((xi - x_lo) / h), ncx - 1)
     cy = min(int((yi - y_lo) / h), ncy - 1)
     m = 0
-    for jy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-        c0 = jy * ncx + max(cx - 1, 0)
-        c1 = jy * ncx + min(cx + 1, ncx - 1)
+    for jy in range(max(cy - w, 0), min(cy + w + 1, ncy)):
+        c0 = jy * ncx + max(cx - w, 0)
+        c1 = jy * ncx + min(cx + w, ncx - 1)
         for q in range(start[c0], start[c1 + 1]):
             if gs[q] == gi:
                 continue
@@ -125,14 +126,14 @@ def _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorte
 
 
 @njit(cache=True)
-def _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals):
+def _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals, w=1):
     """Candidates of particle i sorted by partner gid; the buffers grow when they are short.
     Returns (m, keys, vals) with the (possibly new) buffers."""
-    m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals)
+    m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals, w)
     if m > keys.shape[0]:
         keys = np.empty(2 * m, np.int64)
         vals = np.empty(2 * m, np.int64)
-        m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals)
+        m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals, w)
     _sort_by_key(keys, vals, m)
     return m, keys, vals
 
@@ -159,8 +160,13 @@ def build_pairs(n, n_total, x, r, gid, skin,
     rmax = 0.0
     for p in range(n_total):
         rmax = max(rmax, r[p])
-    h = 2.0 * rmax + skin
-    x_lo, y_lo, ncx, ncy, h, start, order = cell_list(x, n_total, h)
+    # cells of half the cut-off and a 5 x 5 block: it covers 6.25 cut-off^2 instead of the
+    # 3 x 3 block's 9 around the circle's 3.14, so about 30 % fewer distance tests; the
+    # candidates (the test is exact) and so the rows are the same.  If the cell list had to
+    # grow its cells (a far particle), they may be wider than the cut-off: 5 x 5 covers that.
+    cut = 2.0 * rmax + skin
+    x_lo, y_lo, ncx, ncy, h, start, order = cell_list(x, n_total, 0.5 * cut)
+    w = 2 if h < cut else 1
     sorted_ = cell_sorted(x, r, gid, order)
     # global id -> local index (dense map over the local id range)
     g_lo = gid[0]
@@ -182,7 +188,7 @@ def build_pairs(n, n_total, x, r, gid, skin,
     m_tot = 0
     for i in range(n):
         m, keys, vals = _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start,
-                                           order, sorted_, keys, vals)
+                                           order, sorted_, keys, vals, w)
         if m_tot + m > cap:
             cap = 2 * (m_tot + m)
             cg2 = np.empty(cap, np.int64)
@@ -262,6 +268,59 @@ def build_pairs(n, n_total, x, r, gid, skin,
     return (n_ptr, n_pgid[:w].copy(), n_pj[:w].copy(), n_kind[:w].copy(),
             n_state[:w].copy(), n_en[:w].copy(), n_es[:w].copy(), n_L0[:w].copy(),
             n_link[:w].copy(), dropped)
+
+
+@njit(cache=True)
+def mirror_entries(n, ptr, pj, kind, pgid, gid):
+    """For each entry q of row i whose partner j is owned too, the entry of row j of the same
+    kind whose partner is i (``mirror``; -1 for a ghost partner, or if row j has no such
+    entry).  The relation is symmetric (a bond is in both rows, a contact candidate
+    |x_j - x_i| < r_i + r_j + skin holds from both sides bitwise), so ``mirror`` is an
+    involution; ``kernels.edem_forces.pair_forces`` then computes each owned pair once.
+
+    Row j's entries of one kind are sorted by partner gid, and the rows i < j that look for
+    their entry in row j come in increasing local index, mostly increasing gid too (local
+    order follows gid unless migration reordered it): a cursor per row and kind walks
+    forward, and goes back to the start of the block when a gid comes out of order, so the
+    search is linear in the row's length in the usual case and correct in any case."""
+    mirror = np.full(ptr[n], -1, np.int64)
+    cur_b = np.empty(n, np.int64)        # cursors into row j's bonds (kind 1, first) ...
+    cur_c = np.empty(n, np.int64)        # ... and into its contacts (kind 0, after)
+    end_b = np.empty(n, np.int64)
+    for j in range(n):
+        b = ptr[j]
+        while b < ptr[j + 1] and kind[b] == 1:
+            b += 1
+        cur_b[j] = ptr[j]
+        cur_c[j] = b
+        end_b[j] = b
+    for i in range(n):
+        gi = gid[i]
+        for q in range(ptr[i], ptr[i + 1]):
+            j = pj[q]
+            if j >= n or j <= i:
+                continue
+            if kind[q] == 1:
+                lo = ptr[j]
+                hi = end_b[j]
+                c = cur_b[j]
+            else:
+                lo = end_b[j]
+                hi = ptr[j + 1]
+                c = cur_c[j]
+            if c > lo and pgid[c - 1] >= gi:     # out of gid order: search the block again
+                c = lo
+            while c < hi and pgid[c] < gi:
+                c += 1
+            if c < hi and pgid[c] == gi:
+                mirror[q] = c
+                mirror[c] = q
+                c += 1
+            if kind[q] == 1:
+                cur_b[j] = c
+            else:
+                cur_c[j] = c
+    return mirror
 
 
 @njit(cache=True)
