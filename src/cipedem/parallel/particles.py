@@ -243,7 +243,7 @@ class GhostPlan:
         if got is None:
             cols, c = [], 0
             for k in fields:
-                w = int(np.prod(ps.data[k].shape[1:], dtype=np.int64))
+                w = math.prod(ps.data[k].shape[1:])
                 cols.append((k, c, c + w))
                 c += w
             got = (np.empty((len(self.send_idx), c)), np.empty((self.n_ghost, c)), cols)
@@ -559,7 +559,7 @@ class ParticleLayer:
     def _exchange(self, send: np.ndarray, counts: np.ndarray, rcounts: np.ndarray) -> np.ndarray:
         """Alltoallv of the rows of ``send`` (any dtype and trailing shape), ``counts`` rows per rank."""
         send = np.ascontiguousarray(send)
-        row = int(np.prod(send.shape[1:], dtype=np.int64)) * send.dtype.itemsize
+        row = math.prod(send.shape[1:]) * send.dtype.itemsize
         recv = np.empty((int(rcounts.sum()),) + send.shape[1:], dtype=send.dtype)
         sb = send.view(np.uint8).reshape(-1) if send.size else np.zeros(0, np.uint8)
         rb = recv.view(np.uint8).reshape(-1) if recv.size else np.zeros(0, np.uint8)
@@ -569,7 +569,7 @@ class ParticleLayer:
 
 
 def _row_bytes(a: np.ndarray) -> int:
-    return a.dtype.itemsize * int(np.prod(a.shape[1:], dtype=np.int64))
+    return a.dtype.itemsize * math.prod(a.shape[1:])   # (np.prod: 15 us a call, 3 per field per rebuild)
 
 
 def _pack(arrays) -> np.ndarray:
