@@ -37,7 +37,7 @@ import cipedem  # noqa: F401  (initialises PETSc with the command line)
 from cipedem import case
 from cipedem.coupling import Coupling
 from cipedem.edem import Body, DEMSolver, Material
-from cipedem.fluid import FluidSolver, TimeStep
+from cipedem.fluid import FluidSolver, PressureSettings, TimeStep
 from cipedem.geometry import Rectangle
 from cipedem.parallel import boundary
 from cipedem.parallel.grid import Grid
@@ -57,7 +57,11 @@ if args.output == "out/dam_break_elastic_wall":
 
 # ---------------------------------------------------------------- grid and fluid
 grid = Grid(n=(args.cells, int(args.cells * H / W)), extent=((0.0, W), (0.0, H)), sides={"top": boundary.Open()})
-fluid = FluidSolver(grid, gravity=(0.0, -9.81), time_step=TimeStep(cfl=0.5))
+# 25 cells up is odd at the first halving: without mg_odd_coarsest the multigrid stops at a
+# 60 x 25 level whose LU costs 8 ms a set-up (this scene's pressure solve -45 % with it; the
+# default stays 0, under which scenes 3.4 and 3.5 were validated: PressureSettings)
+fluid = FluidSolver(grid, gravity=(0.0, -9.81), time_step=TimeStep(cfl=0.5),
+                    pressure=PressureSettings(mg_odd_coarsest=64))
 X, Y = grid.cell_centres()
 fluid.set_state(Rectangle(-np.inf, -np.inf, A, H_COL).signed_distance(X, Y))
 

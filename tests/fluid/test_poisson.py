@@ -16,7 +16,7 @@ from cipedem.fluid.pressure import PressureSettings, PressureSolver
 pi = np.pi
 
 
-def _solve(n, pc_type, extent=((0, 1), (0, 1))):
+def _solve(n, pc_type, extent=((0, 1), (0, 1)), **settings):
     nx, ny = (n, n) if np.isscalar(n) else n
     g = Grid(None, n=(nx, ny), extent=extent, sides={s: bc.Open() for s in bc.SIDES})
     X, Y = g.cell_centres()
@@ -26,7 +26,7 @@ def _solve(n, pc_type, extent=((0, 1), (0, 1))):
     p_ex = np.sin(pi * X) * np.sin(pi * Y)
     px, py = pi * np.cos(pi * X) * np.sin(pi * Y), pi * np.sin(pi * X) * np.cos(pi * Y)
     f = -(bx * px + by * py - 2 * pi ** 2 * beta * p_ex)
-    ps = PressureSolver(g, settings=PressureSettings(rtol=1e-12, atol=1e-14, pc_type=pc_type))
+    ps = PressureSolver(g, settings=PressureSettings(rtol=1e-12, atol=1e-14, pc_type=pc_type, **settings))
     ps.assemble(1.0 / beta, np.zeros(g.shape_local), 1.0)
     ps.set_rhs_array(g.dx * g.dy * f[g.interior])
     p = g.field("p", kind="p")
@@ -55,16 +55,20 @@ def test_multigrid_levels_and_agreement():
     assert ps.iterations <= 12   # a multigrid rate: about 0.1 per CG iteration
 
 
-def test_multigrid_halves_odd_sizes_up():
-    """120 x 50 (the dam break on an elastic wall): 25 is odd, and stopping there left a
-    60 x 25 coarsest level whose LU cost more than the V-cycles; odd sizes are now halved up
-    down to at most 64 cells.  Same solution as BoomerAMG's, a multigrid rate (measured: 10
-    iterations to 1e-12, as 64²; the old two-level hierarchy took 9)."""
+def test_multigrid_halves_odd_sizes_up_when_asked():
+    """120 x 50 (the dam break on an elastic wall): 25 is odd, and stopping there leaves a
+    60 x 25 coarsest level whose LU costs more than the V-cycles; with ``mg_odd_coarsest=64``
+    odd sizes are halved up down to at most 64 cells.  Same solution as BoomerAMG's, a
+    multigrid rate (measured: 10 iterations to 1e-12, as 64²; the default two levels: 9)."""
     ext = ((0, 1.2), (0, 0.5))           # square cells
-    _, p_mg, ps = _solve((120, 50), "mg", ext)
+    _, p_two, ps_two = _solve((120, 50), "mg", ext)
+    _, p_mg, ps = _solve((120, 50), "mg", ext, mg_odd_coarsest=64)
     _, p_amg, _ = _solve((120, 50), "hypre", ext)
+    assert ps_two.levels == [(120, 50), (60, 25)]
     assert ps.levels == [(120, 50), (60, 25), (30, 13), (15, 7), (8, 4), (4, 2)]
-    err = np.abs(p_mg - p_amg).max() / np.abs(p_amg).max()
-    print("iterations", ps.iterations, "relative difference to BoomerAMG", err)
-    assert err < 1e-9
-    assert ps.iterations <= 10
+    scale = np.abs(p_amg).max()
+    err, err_two = np.abs(p_mg - p_amg).max() / scale, np.abs(p_two - p_amg).max() / scale
+    print("iterations", ps.iterations, "(two levels:", ps_two.iterations, ") relative difference to BoomerAMG",
+          err, err_two)
+    assert err < 1e-9 and err_two < 1e-9
+    assert ps.iterations <= 10 and ps_two.iterations <= 9

@@ -27,9 +27,6 @@ from ..options import petsc_library
 from ..parallel import boundary
 
 SIDE_ORDER = ("left", "right", "bottom", "top")
-#: the multigrid halves an odd grid size up only while a level has more cells than this (LU
-#: on the coarsest level is cheap below it; even sizes coarsen down to 2 cells as before)
-ODD_COARSEST = 64
 
 
 @dataclass(frozen=True)
@@ -48,8 +45,14 @@ class PressureSettings:
     ``extrapolate``: start CG from the pressure extrapolated linearly in time from the last
     two solves instead of the last one (7 % fewer iterations on the dam break); a checkpoint
     restarts the extrapolation too, as a restart must.
+    ``mg_odd_coarsest``: the multigrid stops at the first odd grid size unless this is > 0;
+    then odd sizes are halved up (the last coarse cell covers one fine cell) while a level
+    has more than this many cells.  0 by default: stopping at 120 x 50's 60 x 25 level costs
+    an 8 ms LU a set-up in scene 3.3 (which sets 64: KSPSolve -45 %), but going on changed
+    the 1-vs-2-rank agreement of scene 3.4 (up to 100x) and the sensitive wave ratio of 3.5b
+    (1.12 -> 1.03), both validated with the old hierarchy (notes, issue 11, third session).
     The options ``-pressure_pc_type``, ``-pressure_pc_lag``, ``-pressure_pc_rebuild_its``,
-    ``-pressure_initial_guess_extrapolate``,
+    ``-pressure_initial_guess_extrapolate``, ``-pressure_mg_odd_coarsest``,
     ``-pressure_mg_max_levels`` and any other ``-pressure_ksp_*`` / ``-pressure_pc_*`` /
     ``-pressure_mg_*`` PETSc option override them."""
     rtol: float = 1e-8
@@ -60,6 +63,7 @@ class PressureSettings:
     pc_lag: int = 25
     rebuild_its: int = 6
     extrapolate: bool = True
+    mg_odd_coarsest: int = 0
 
     def __post_init__(self):
         if not (self.rtol > 0 and self.atol >= 0):
@@ -69,6 +73,8 @@ class PressureSettings:
         if not (self.mg_levels >= 0 and self.rebuild_its >= 0):
             raise ValueError(f"PressureSettings: mg_levels and rebuild_its must be >= 0, "
                              f"got {self.mg_levels}, {self.rebuild_its}")
+        if not (isinstance(self.mg_odd_coarsest, int) and self.mg_odd_coarsest >= 0):
+            raise ValueError(f"PressureSettings: mg_odd_coarsest must be an integer >= 0, got {self.mg_odd_coarsest!r}")
         if not (isinstance(self.pc_type, str) and self.pc_type):
             raise ValueError(f"PressureSettings: pc_type must be a PETSc PC type name, got {self.pc_type!r}")
 
@@ -252,9 +258,9 @@ class PressureSolver:
     def _geometric_multigrid(self, pc, prefix, opts, mg_levels):
         """PCMG on the grid halved in x and y per level (cell-centred bilinear prolongation,
         Galerkin coarse operators RAP, so density jumps and Dirichlet sides carry down
-        consistently).  Levels stop where a global size turns odd on a level of at most
-        ``ODD_COARSEST`` cells (larger odd sizes are halved up), a rank would own no coarse
-        cell, or at ``mg_levels`` (``-pressure_mg_max_levels``)."""
+        consistently).  Levels stop where a global size turns odd (on a level of at most
+        ``mg_odd_coarsest`` cells if that is set: larger odd sizes are halved up), a rank would
+        own no coarse cell, or at ``mg_levels`` (``-pressure_mg_max_levels``)."""
         if self._prolongations is None:        # the hierarchy's grids once; a new KSP reuses them
             self.levels, self._prolongations = self._hierarchy(opts, prefix, mg_levels)
         sizes, prolongations = self.levels, self._prolongations
@@ -274,15 +280,17 @@ class PressureSolver:
         """The coarse grids' sizes (finest first) and the prolongations between them."""
         g = self.grid
         max_levels = int(opts.getInt(prefix + "mg_max_levels", mg_levels)) or 64
+        odd_coarsest = int(opts.getInt(prefix + "mg_odd_coarsest", self.settings.mg_odd_coarsest))
         px, py = g.proc_sizes
         sizes = [(g.nx, g.ny)]
         while len(sizes) < max_levels:
             nx, ny = sizes[-1]
-            # An odd size is halved up (the last coarse cell covers one fine cell) while the
-            # level is larger than ODD_COARSEST cells: stopping there left 120 x 50 with a
-            # 60 x 25 coarsest level whose LU took 8 ms a set-up, more than the V-cycles.
+            # With ``mg_odd_coarsest`` an odd size is halved up (the last coarse cell covers
+            # one fine cell) while the level is larger than that: stopping there left 120 x 50
+            # with a 60 x 25 coarsest level whose LU took 8 ms a set-up, more than the V-cycles.
             odd = nx % 2 or ny % 2
-            if (odd and nx * ny <= ODD_COARSEST) or (nx + 1) // 2 < max(2, px) or (ny + 1) // 2 < max(2, py):
+            if (odd and (odd_coarsest <= 0 or nx * ny <= odd_coarsest)) or (nx + 1) // 2 < max(2, px) \
+                    or (ny + 1) // 2 < max(2, py):
                 break
             sizes.append(((nx + 1) // 2, (ny + 1) // 2))
         fine_da, fine_own = g.da, g.own
