@@ -41,7 +41,8 @@ class NeighbourList:
     entry's partner, ``link`` for a contact entry the entry of the same partner's bond (-1
     if none), ``mirror`` for an entry whose partner is owned too the partner's entry of the
     same pair (-1 for a ghost partner), ``back`` a work array (entries, 3) where the force
-    kernel leaves the partner's share of a pair computed once; ``plan`` the ghost plan.  Counters: ``n_rebuilds``, ``n_removed`` (global).
+    kernel leaves the partner's share of a pair computed once; ``plan`` the ghost plan.
+    Counters: ``n_rebuilds``, ``n_removed`` (global).
     """
 
     def __init__(self, layer: ParticleLayer, skin: float, ghost_width: float, box, open_sides):

@@ -3,9 +3,9 @@
 The matrix values come from :mod:`cipedem.kernels.pressure` (numba) and reach PETSc in one
 call per step: ``MatSetValuesCOO`` on the pattern given once at start-up
 (``MatSetPreallocationCOO``, called through ctypes: petsc4py 3.18 does not wrap them), a
-straight copy into the matrix, on one rank; on several ranks ``setValuesCSR``, which inserts
-row by row with a search per entry (0.29 ms a step at 80², 1.2 ms at 160² on one rank).  The Krylov
-solver has the options prefix ``pressure_``: CG preconditioned by geometric multigrid on the
+straight copy into the matrix, on one rank; on several ranks ``setValuesCSR``, which
+inserts row by row with a search per entry (assembly 3.5 ms a step at 160² on one rank
+against 0.8 ms by COO).  The Krylov solver has the options prefix ``pressure_``: CG preconditioned by geometric multigrid on the
 grid (PCMG: the grid halved per level, cell-centred bilinear prolongation, Galerkin coarse
 operators, one SSOR sweep per level each way) unless the options database says otherwise:
 ``-pressure_pc_type hypre`` is BoomerAMG (the default before issue 11), and any

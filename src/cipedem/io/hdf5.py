@@ -414,7 +414,7 @@ class Writer:
         step, time, fmeta, pmeta, npart = record
         dz = min(g.dx, g.dy)   # the thickness of the one-cell slab the readers see
         base = f"/steps/{step:08d}"
-        texts = [None, None]
+        grid_el = part_el = None
         if fmeta:
             gr = ET.Element("Grid", Name=f"grid_{step}", GridType="Uniform")
             ET.SubElement(gr, "Time", Value=repr(time))
@@ -431,7 +431,7 @@ class Writer:
                                    AttributeType="Vector" if tail else "Scalar")
                 _item(at, f"{h5}:{base}/fields/{name}", " ".join(str(d) for d in (1, g.ny, g.nx) + tail),
                       dtype=_xdmf_type(dt))
-            texts[0] = gr
+            grid_el = gr
         if pmeta and npart:
             gr = ET.Element("Grid", Name=f"particles_{step}", GridType="Uniform")
             ET.SubElement(gr, "Time", Value=repr(time))
@@ -449,14 +449,16 @@ class Writer:
                                    AttributeType="Vector" if tail else "Scalar")
                 _item(at, f"{h5}:{base}/particles/{name}", " ".join(str(d) for d in (npart,) + tail),
                       dtype=_xdmf_type(dt))
-            texts[1] = gr
-        for k, gr in enumerate(texts):
-            if gr is None:
-                texts[k] = ""
-            else:
-                ET.indent(gr, level=3)   # as inside Xdmf/Domain/Grid
-                texts[k] = ET.tostring(gr, encoding="unicode")
-        return tuple(texts)
+            part_el = gr
+        return _serialised(grid_el), _serialised(part_el)
+
+
+def _serialised(element) -> str:
+    """An XDMF grid element as text, indented as inside Xdmf/Domain/Grid ('' for None)."""
+    if element is None:
+        return ""
+    ET.indent(element, level=3)
+    return ET.tostring(element, encoding="unicode")
 
 
 def _resumable(path: str, name: Optional[str], grid: Grid) -> bool:

@@ -24,8 +24,8 @@ distance, which is symmetric too.  The force on i is  -(f_n n + f_s s)  and its 
 owned particles is computed once, from the row of the lower local index, which writes both
 copies of the history and the partner's share (``Pairs.mirror``, ``Pairs.back``,
 :func:`pair_forces`); a pair with a ghost is computed on both ranks, one side on each.
-Every owned particle sums its own pairs in the order of its row (bonds by partner gid, then contacts by partner gid, then the
-walls), so the sums do not depend on how particles are numbered locally or distributed over
+Every owned particle sums its own pairs in the order of its row (bonds by partner gid, then
+contacts by partner gid, then the walls), so the sums do not depend on how particles are numbered locally or distributed over
 ranks: a DEM-only run is bitwise the same on any number of ranks.
 """
 import math
