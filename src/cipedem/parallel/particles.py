@@ -28,6 +28,7 @@ from typing import Dict, Iterable, Optional, Sequence, Tuple
 import numpy as np
 from mpi4py import MPI
 
+from ..kernels.rows import gather_rows, segment_source, words
 from .grid import _allreduce
 
 #: fields every particle set carries
@@ -77,14 +78,6 @@ class PairList:
             return np.zeros(0, dtype=np.int64)
         offs = np.repeat(np.cumsum(c) - c, c)
         return np.repeat(starts, c) + (np.arange(total, dtype=np.int64) - offs)
-
-    def take(self, order: np.ndarray) -> "PairList":
-        """A new pair list holding the rows of particles ``order``, in that order."""
-        out = PairList(self.spec)
-        rows = self.rows_of(order)
-        out.ptr = np.concatenate(([0], np.cumsum(self.counts()[order]))).astype(np.int64)
-        out.cols = {k: v[rows] for k, v in self.cols.items()}
-        return out
 
 
 class ParticleSet:
@@ -198,11 +191,39 @@ class ParticleSet:
 
     def reorder(self, order: np.ndarray) -> None:
         """Keep owned particles ``order`` (a permutation or subset), with their pair rows."""
+        self.rearrange(np.asarray(order, dtype=np.int64))
+
+    def rearrange(self, source: np.ndarray, more: Optional[Dict[str, np.ndarray]] = None,
+                  more_counts: Optional[np.ndarray] = None,
+                  more_pairs: Optional[Dict[str, np.ndarray]] = None) -> None:
+        """The owned particles become rows ``source`` (int64) of: the owned particles, then
+        the ``more`` particles (every field, e.g. those received by a migration) with
+        ``more_counts`` pair rows each in ``more_pairs`` (every column), CSR order.  Ghosts
+        are dropped.  One pass over each field and pair column (``kernels.rows``)."""
         self.drop_ghosts()
-        for k in self.data:
-            self.data[k] = self.data[k][order]
-        self.pairs = self.pairs.take(order)
-        self.n = len(order)
+        k = 0 if more is None else len(more_counts)
+        fields = {}
+        for name, a in self.data.items():
+            b = more[name] if k else a[:0]
+            out = np.empty((len(source),) + a.shape[1:], dtype=a.dtype)
+            gather_rows(words(a), words(np.ascontiguousarray(b, dtype=a.dtype)), source, words(out))
+            fields[name] = out
+        P = self.pairs
+        counts = P.counts()
+        more_counts = np.zeros(0, np.int64) if not k else np.asarray(more_counts, dtype=np.int64)
+        ptr_b = np.zeros(k + 1, np.int64)
+        np.cumsum(more_counts, out=ptr_b[1:])
+        ptr = np.zeros(len(source) + 1, np.int64)
+        np.cumsum(np.concatenate((counts, more_counts))[source], out=ptr[1:])
+        entry = segment_source(P.ptr, ptr_b, source, ptr)
+        cols = {}
+        for name, a in P.cols.items():
+            b = more_pairs[name] if k else a[:0]
+            out = np.empty((len(entry),) + a.shape[1:], dtype=a.dtype)
+            gather_rows(words(a), words(np.ascontiguousarray(b, dtype=a.dtype)), entry, words(out))
+            cols[name] = out
+        self.data, self.n = fields, len(source)
+        P.ptr, P.cols = ptr, cols
 
     def global_count(self) -> int:
         return self.comm.allreduce(self.n, op=MPI.SUM)
@@ -373,22 +394,16 @@ class ParticleLayer:
         rows = ps.pairs.rows_of(order)
         pgot = self._exchange(_pack([ps.pairs.cols[k][rows] for k in pnames]), pair_send, pair_recv)
         pparts = _unpack(pgot, [ps.pairs.cols[k] for k in pnames])
-        if len(order) or len(rpcount):
-            self._keep_and_append(ps, dest, names, parts, rpcount, pnames, pparts, pcount)
         gid = ps.data["gid"][: ps.n]
-        if ps.n > 1 and np.any(gid[1:] < gid[:-1]):
+        if len(order) or len(rpcount):
+            # the particles that stay, then the ones received, sorted by gid, in one pass
+            recv = dict(zip(names, parts))
+            stay = np.nonzero(dest == self.comm.rank)[0]
+            source = np.concatenate((stay, np.arange(ps.n, ps.n + len(rpcount), dtype=np.int64)))
+            source = source[np.argsort(np.concatenate((gid[stay], recv["gid"])), kind="stable")]
+            ps.rearrange(source, recv, rpcount, dict(zip(pnames, pparts)))
+        elif ps.n > 1 and np.any(gid[1:] < gid[:-1]):
             ps.reorder(np.argsort(gid, kind="stable"))
-
-    def _keep_and_append(self, ps, dest, names, parts, rpcount, pnames, pparts, pcount):
-        """The particles that stay, then the ones received, with their pair rows."""
-        stay = np.nonzero(dest == self.comm.rank)[0]
-        srows = ps.pairs.rows_of(stay)
-        data = {k: np.concatenate((ps.data[k][stay], v)) for k, v in zip(names, parts)}
-        cols = {k: np.concatenate((ps.pairs.cols[k][srows], v)) for k, v in zip(pnames, pparts)}
-        cnt = np.concatenate((pcount[stay], rpcount))
-        ps.data, ps.n = data, len(cnt)
-        ps.pairs.ptr = np.concatenate(([0], np.cumsum(cnt))).astype(np.int64)
-        ps.pairs.cols = cols
 
     # ---------------------------------------------------------------- ghosts
     def build_ghosts(self, ps: ParticleSet, width: float, fields: Optional[Iterable[str]] = None) -> GhostPlan:
