@@ -45,6 +45,14 @@ def gather_rows(a, b, source, out):
 
 
 @njit(cache=True)
+def gather_rows_many(a, b, source, out):
+    """:func:`gather_rows` for several fields at once: ``a``, ``b`` and ``out`` are tuples of
+    word views of one word type (one call instead of one per field)."""
+    for f in range(len(a)):
+        gather_rows(a[f], b[f], source, out[f])
+
+
+@njit(cache=True)
 def segment_source(ptr_a, ptr_b, source, ptr_out):
     """For CSR rows (pair lists) what :func:`gather_rows`'s ``source`` is for fields: the
     entry ``e`` of ``a`` or ``len(a) + e`` of ``b`` that each entry of the rows of the

@@ -28,7 +28,7 @@ from typing import Dict, Iterable, Optional, Sequence, Tuple
 import numpy as np
 from mpi4py import MPI
 
-from ..kernels.rows import gather_rows, segment_source, words
+from ..kernels.rows import gather_rows_many, segment_source, words
 from .grid import _allreduce
 
 #: fields every particle set carries
@@ -202,26 +202,17 @@ class ParticleSet:
         are dropped.  One pass over each field and pair column (``kernels.rows``)."""
         self.drop_ghosts()
         k = 0 if more is None else len(more_counts)
-        fields = {}
-        for name, a in self.data.items():
-            b = more[name] if k else a[:0]
-            out = np.empty((len(source),) + a.shape[1:], dtype=a.dtype)
-            gather_rows(words(a), words(np.ascontiguousarray(b, dtype=a.dtype)), source, words(out))
-            fields[name] = out
+        fields = {name: np.empty((len(source),) + a.shape[1:], dtype=a.dtype) for name, a in self.data.items()}
+        _gather(self.data, more if k else None, source, fields)
         P = self.pairs
-        counts = P.counts()
         more_counts = np.zeros(0, np.int64) if not k else np.asarray(more_counts, dtype=np.int64)
         ptr_b = np.zeros(k + 1, np.int64)
         np.cumsum(more_counts, out=ptr_b[1:])
         ptr = np.zeros(len(source) + 1, np.int64)
-        np.cumsum(np.concatenate((counts, more_counts))[source], out=ptr[1:])
+        np.cumsum(np.concatenate((P.counts(), more_counts))[source], out=ptr[1:])
         entry = segment_source(P.ptr, ptr_b, source, ptr)
-        cols = {}
-        for name, a in P.cols.items():
-            b = more_pairs[name] if k else a[:0]
-            out = np.empty((len(entry),) + a.shape[1:], dtype=a.dtype)
-            gather_rows(words(a), words(np.ascontiguousarray(b, dtype=a.dtype)), entry, words(out))
-            cols[name] = out
+        cols = {name: np.empty((len(entry),) + a.shape[1:], dtype=a.dtype) for name, a in P.cols.items()}
+        _gather(P.cols, more_pairs if k else None, entry, cols)
         self.data, self.n = fields, len(source)
         P.ptr, P.cols = ptr, cols
 
@@ -330,24 +321,23 @@ class ParticleLayer:
         """Move the x breakpoints (blocks in x only, ``py == 1``) so that every block holds
         about the same number of the particles at ``x`` (the owned centres of every rank),
         each block at least ``min_width`` wide, when the fullest block holds more than
-        (1 + tolerance) times the mean.  Collective (two small reductions); every rank sets
-        the same edges.  Returns whether they moved (the next :meth:`migrate` moves the
-        particles).  For particle-only scenes: a scene with a grid keeps the grid's blocks."""
+        (1 + tolerance) times the mean.  Collective (a reduction of the block counts, and of
+        a histogram when they move); every rank sets the same edges.  Returns whether they
+        moved (the next :meth:`migrate` moves the particles).  For particle-only scenes: a scene with a grid keeps the grid's blocks."""
         if self.px == 1:
             return False
         if self.py != 1:
             raise ValueError("balance_x: needs blocks in x only (py = 1)")
         lo, hi = float(self.edges_x[0]), float(self.edges_x[-1])
-        w = (hi - lo) / bins
-        k = np.clip(((x[:, 0] - lo) / w).astype(np.int64), 0, bins - 1) if len(x) else np.zeros(0, np.int64)
-        hist = np.bincount(k, minlength=bins).astype(np.int64)
-        mine = np.bincount(np.searchsorted(self.edges_x[1:-1], x[:, 0], side="right"),
-                           minlength=self.px).astype(np.int64)
-        both = self.sum(np.concatenate((hist, mine)))
-        hist, per_block = both[:bins], both[bins:]
+        # the blocks' counts first (px numbers): the histogram's reduction only when they move
+        per_block = self.sum(np.bincount(np.searchsorted(self.edges_x[1:-1], x[:, 0], side="right"),
+                                         minlength=self.px).astype(np.int64))
         total = int(per_block.sum())
         if total == 0 or per_block.max() <= (1.0 + tolerance) * total / self.px:
             return False
+        w = (hi - lo) / bins
+        k = np.clip(((x[:, 0] - lo) / w).astype(np.int64), 0, bins - 1) if len(x) else np.zeros(0, np.int64)
+        hist = self.sum(np.bincount(k, minlength=bins).astype(np.int64))
         cum = np.cumsum(hist)
         edges = [lo]
         for q in range(1, self.px):
@@ -581,6 +571,21 @@ class ParticleLayer:
         sc, rc = counts * row, rcounts * row
         self.comm.Alltoallv([sb, (sc, _starts(sc)), MPI.BYTE], [rb, (rc, _starts(rc)), MPI.BYTE])
         return recv
+
+
+def _gather(arrays, more, source, out) -> None:
+    """``out[name]`` = rows ``source`` of ``arrays[name]`` followed by ``more[name]`` (or
+    nothing), for every name: one numba call per word type (``kernels.rows``)."""
+    groups = {}
+    for name, a in arrays.items():
+        wa = words(a)
+        wb = wa[:0] if more is None else words(np.ascontiguousarray(more[name], dtype=a.dtype))
+        g = groups.setdefault(wa.dtype, ([], [], []))
+        g[0].append(wa)
+        g[1].append(wb)
+        g[2].append(words(out[name]))
+    for a, b, o in groups.values():
+        gather_rows_many(tuple(a), tuple(b), source, tuple(o))
 
 
 def _row_bytes(a: np.ndarray) -> int:
