@@ -69,6 +69,8 @@ class NeighbourList:
 
     # --------------------------------------------------------------- rebuild
     def build_ghosts(self, ps: ParticleSet) -> None:
+        if self.plan is not None:
+            self.plan.free()
         self.plan = self.layer.build_ghosts(ps, self.ghost_width, fields=GHOST_FIELDS)
 
     def build_pairs(self, ps: ParticleSet) -> int:

@@ -74,3 +74,31 @@ def segment_source(ptr_a, ptr_b, source, ptr_out):
                 entry[q] = m_a + e
                 q += 1
     return entry
+
+
+@njit(cache=True)
+def pack_rows(fields, idx, send):
+    """``send[k]`` = the rows ``idx[k]`` of every field of ``fields`` (a tuple of 2-D float
+    views) side by side, in their order: a ghost refresh's message, one call."""
+    c0 = 0
+    for f in range(len(fields)):
+        a = fields[f]
+        w = a.shape[1]
+        for c in range(w):
+            for k in range(idx.shape[0]):
+                send[k, c0 + c] = a[idx[k], c]
+        c0 += w
+
+
+@njit(cache=True)
+def unpack_rows(recv, perm, first, fields):
+    """The inverse of :func:`pack_rows` into rows ``first + k`` of the fields: row k takes
+    the received row ``perm[k]`` (the ghosts' order)."""
+    c0 = 0
+    for f in range(len(fields)):
+        a = fields[f]
+        w = a.shape[1]
+        for c in range(w):
+            for k in range(perm.shape[0]):
+                a[first + k, c] = recv[perm[k], c0 + c]
+        c0 += w

@@ -28,7 +28,7 @@ from typing import Dict, Iterable, Optional, Sequence, Tuple
 import numpy as np
 from mpi4py import MPI
 
-from ..kernels.rows import gather_rows_many, segment_source, words
+from ..kernels.rows import gather_rows_many, pack_rows, segment_source, unpack_rows, words
 from .grid import _allreduce
 
 #: fields every particle set carries
@@ -224,15 +224,16 @@ class GhostPlan:
     """What :meth:`ParticleLayer.build_ghosts` sent, so :meth:`refresh_ghosts` can resend it.
 
     ``buffers`` keeps, per tuple of refreshed fields, the preallocated send and receive
-    buffers, so a refresh allocates nothing; ``incoming`` and ``outgoing`` list the ranks it
-    receives from and sends to, with each one's rows (rank, first, last).
+    buffers and the persistent requests of their messages (:meth:`refresh_buffers`), so a
+    refresh allocates nothing; ``incoming`` and ``outgoing`` list the ranks it receives from
+    and sends to, with each one's rows (rank, first, last).  :meth:`free` releases the
+    requests (the plan is replaced at every neighbour rebuild).
     """
 
     def __init__(self, send_idx, send_counts, recv_counts, recv_perm, width):
         self.send_idx, self.send_counts = send_idx, send_counts
         self.recv_counts, self.recv_perm = recv_counts, recv_perm
         self.width = width
-        self.in_order = bool(np.array_equal(recv_perm, np.arange(len(recv_perm))))
         self.buffers = {}
         so, ro = _starts(send_counts), _starts(recv_counts)
         self.incoming = [(int(r), int(ro[r]), int(ro[r] + recv_counts[r])) for r in np.nonzero(recv_counts)[0]]
@@ -241,26 +242,30 @@ class GhostPlan:
         #: every other rank, so a value sent along with a refresh reaches all ranks
         #: (:meth:`ParticleLayer.refresh_ghosts` with ``value``); set by ``build_ghosts``
         self.complete = False
-        self._value_send = np.zeros(1)
-        self._value_recv = np.zeros(max(len(self.incoming), 1))
 
     @property
     def n_ghost(self) -> int:
         return int(self.recv_counts.sum())
 
-    def refresh_buffers(self, ps: "ParticleSet", fields: Tuple[str, ...]):
-        """(send, recv, columns) for refreshing ``fields``, all float64: one float64 row per
-        ghost, each field in its own columns ``(name, first, last)``."""
+    def refresh_buffers(self, comm, ps: "ParticleSet", fields: Tuple[str, ...]):
+        """(send, recv, requests) for refreshing ``fields``, all float64: one float64 row per
+        ghost with the fields side by side and one column more, which carries the value of
+        :meth:`ParticleLayer.refresh_ghosts`; one persistent message per neighbour rank."""
         got = self.buffers.get(fields)
         if got is None:
-            cols, c = [], 0
-            for k in fields:
-                w = math.prod(ps.data[k].shape[1:])
-                cols.append((k, c, c + w))
-                c += w
-            got = (np.empty((len(self.send_idx), c)), np.empty((self.n_ghost, c)), cols)
-            self.buffers[fields] = got
+            c = 1 + sum(math.prod(ps.data[k].shape[1:]) for k in fields)
+            send, recv = np.zeros((len(self.send_idx), c)), np.zeros((self.n_ghost, c))
+            reqs = [comm.Recv_init([recv[a:b], MPI.DOUBLE], source=r, tag=_GHOST_TAG) for r, a, b in self.incoming]
+            reqs += [comm.Send_init([send[a:b], MPI.DOUBLE], dest=r, tag=_GHOST_TAG) for r, a, b in self.outgoing]
+            got = self.buffers[fields] = (send, recv, reqs)
         return got
+
+    def free(self) -> None:
+        """Release the persistent requests (the plan is not refreshed any more)."""
+        for _, _, reqs in self.buffers.values():
+            for q in reqs:
+                q.Free()
+        self.buffers = {}
 
 
 class ParticleLayer:
@@ -442,9 +447,10 @@ class ParticleLayer:
                        value: Optional[float] = None) -> Optional[float]:
         """Resend ``fields`` of the ghosts of ``plan`` (same particles, new values).
 
-        All fields travel in one message.  Float64 fields (the DEM's x, dx, dth every
-        sub-step) go through buffers preallocated in the plan, without a temporary array;
-        other dtypes are packed as raw bytes.
+        All fields travel in one message per neighbour rank.  Float64 fields (the DEM's x,
+        dx, dth every sub-step) go through buffers and persistent requests kept in the plan,
+        packed and unpacked by one numba call each (``kernels.rows``); other dtypes are
+        packed as raw bytes.
 
         ``value`` (float fields only, ``plan.complete``): one float that travels along to the
         same ranks, in the same round of messages; returns the largest of this rank's and the
@@ -458,22 +464,26 @@ class ParticleLayer:
             raise ValueError("refresh_ghosts: a value needs a complete plan (every rank a neighbour)")
         n, ng = ps.n, plan.n_ghost
         if all(ps.data[k].dtype == np.float64 for k in names):
-            send, recv, cols = plan.refresh_buffers(ps, names)
-            idx = plan.send_idx
-            for k, c0, c1 in cols:
-                a = ps.data[k]
-                np.take(a.reshape(a.shape[0], c1 - c0), idx, axis=0, out=send[:, c0:c1])
-            self._neighbour_exchange(plan, send, recv, value)
-            for k, c0, c1 in cols:
-                a = ps.data[k]
-                dst = a[n:n + ng].reshape(ng, c1 - c0)
-                if plan.in_order:
-                    dst[...] = recv[:, c0:c1]
-                else:
-                    np.take(recv[:, c0:c1], plan.recv_perm, axis=0, out=dst)
+            send, recv, reqs = plan.refresh_buffers(self.comm, ps, names)
+            nt = n + ng
+            if nt == 0:        # nothing to send or receive (and so no value: not complete)
+                return None
+            arrays = [ps.data[k] for k in names]
+            if not all(a.flags.c_contiguous for a in arrays):   # else reshape would copy
+                raise ValueError(f"refresh_ghosts: fields {names} must be contiguous arrays (they are written in place)")
+            views = tuple(a.reshape(nt, -1) for a in arrays)
+            pack_rows(views, plan.send_idx, send)
+            if value is not None:
+                send[:, -1] = value
+            # point to point, persistent: a rank with no ghost to send or receive (a body
+            # wholly inside one block) does not wait for the others, as in an Alltoallv
+            if reqs:
+                MPI.Prequest.Startall(reqs)
+                MPI.Request.Waitall(reqs)
+            unpack_rows(recv, plan.recv_perm, n, views)
             if value is None:
                 return None
-            got = plan._value_recv
+            got = recv[[a for _, a, _ in plan.incoming], -1]   # each neighbour's value, its first row
             if value != value or np.isnan(got).any():
                 return math.inf
             return max(float(value), float(got.max()))
@@ -542,25 +552,6 @@ class ParticleLayer:
         self.comm.Alltoall(counts, r)
         return r
 
-    def _neighbour_exchange(self, plan: GhostPlan, send: np.ndarray, recv: np.ndarray, value=None) -> None:
-        """The rows of ``send`` to the ranks the plan sends to, ``recv`` from those it receives
-        from, point to point: a rank with no ghost to send or receive (a body wholly inside
-        one block) does not wait for the others, as it would in an Alltoallv every sub-step.
-        The plan's counts are the same on both sides of every pair (set when it was built).
-        ``value``: one float more to every rank sent to, into ``plan._value_recv`` from every
-        rank received from (same round, its own tag)."""
-        if not plan.incoming and not plan.outgoing:
-            return
-        reqs = [self.comm.Irecv([recv[a:b], MPI.DOUBLE], source=r, tag=_GHOST_TAG) for r, a, b in plan.incoming]
-        if value is not None:
-            plan._value_send[0] = value
-            vr = plan._value_recv
-            reqs += [self.comm.Irecv([vr[k:k + 1], MPI.DOUBLE], source=r, tag=_VALUE_TAG)
-                     for k, (r, _, _) in enumerate(plan.incoming)]
-            reqs += [self.comm.Isend([plan._value_send, MPI.DOUBLE], dest=r, tag=_VALUE_TAG) for r, _, _ in plan.outgoing]
-        reqs += [self.comm.Isend([send[a:b], MPI.DOUBLE], dest=r, tag=_GHOST_TAG) for r, a, b in plan.outgoing]
-        MPI.Request.Waitall(reqs)
-
     def _exchange(self, send: np.ndarray, counts: np.ndarray, rcounts: np.ndarray) -> np.ndarray:
         """Alltoallv of the rows of ``send`` (any dtype and trailing shape), ``counts`` rows per rank."""
         send = np.ascontiguousarray(send)
@@ -611,7 +602,6 @@ def _unpack(packed: np.ndarray, like) -> list:
 
 
 _GHOST_TAG = 7301   # the ghost refresh's point-to-point messages
-_VALUE_TAG = 7302   # the value sent along with a refresh
 
 
 def _starts(counts: np.ndarray) -> np.ndarray:
