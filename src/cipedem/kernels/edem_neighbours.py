@@ -62,21 +62,6 @@ def cell_list(x, n_total, h):
 
 
 @njit(cache=True)
-def _sort_by_key(keys, vals, m):
-    """Insertion sort of the first m entries of keys (with vals) - rows are short."""
-    for a in range(1, m):
-        k = keys[a]
-        v = vals[a]
-        b = a - 1
-        while b >= 0 and keys[b] > k:
-            keys[b + 1] = keys[b]
-            vals[b + 1] = vals[b]
-            b -= 1
-        keys[b + 1] = k
-        vals[b + 1] = v
-
-
-@njit(cache=True)
 def cell_sorted(x, r, gid, order):
     """Copies of the particles' x, y, r and gid in cell-list order (``order``): the candidate
     search then reads each cell's particles from contiguous memory."""
@@ -94,48 +79,62 @@ def cell_sorted(x, r, gid, order):
     return xs, ys, rs, gs
 
 
+# The search loops index with unsigned integers: numba wraps a negative signed index around
+# (x[-1] is the last element), a select per access that also costs registers; these indices
+# are never negative, and unsigned ones skip it (about a quarter of the search's time).
+_U1 = np.uint64(1)
+
+
 @njit(cache=True)
-def _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals, w=1):
-    """Partners j != i with |x_j - x_i| < r_i + r_j + skin in the (2w+1) x (2w+1) block of
-    cells around i's (cells of side >= cut-off / w); returns their count.  The cells of a row
-    of the block are adjacent in the cell list, so each row is one contiguous run of the
-    cell-sorted copies ``sorted_`` (:func:`cell_sorted`)."""
+def _block_buffers(start, w, n_total):
+    """Work buffers (keys, positions) for :func:`_block_candidates` that hold any block of
+    (2w+1) x (2w+1) cells: that many times the fullest cell, and never more than all
+    particles.  One bound for the whole search instead of a check per particle."""
+    occ = 0
+    for c in range(start.shape[0] - 1):
+        occ = max(occ, start[c + 1] - start[c])
+    size = min(n_total, (2 * w + 1) ** 2 * occ)
+    return np.empty(size, np.int64), np.empty(size, np.int64)
+
+
+@njit(cache=True, inline='always')
+def _block_candidates(xi, yi, ri, gi, skin, cx, cy, w, ncx, ncy, start, sorted_, kb, qb):
+    """Candidates of a particle at (xi, yi) of radius ri and gid gi, sorted by gid.
+
+    The partners q with gid != gi and |x_q - x_i| < r_i + r_q + skin in the (2w+1) x (2w+1)
+    block of cells around cell (cx, cy): their positions q in the cell-sorted copies
+    ``sorted_`` (:func:`cell_sorted`) in qb[0:m] and their gids in kb[0:m], by increasing
+    gid; returns m.  kb and qb must hold the whole block (:func:`_block_buffers`).
+
+    The cells of a row of the block are adjacent in the cell list, so each row is one
+    contiguous run of the cell-sorted copies.  Every particle of the run is written and the
+    count advances only on a hit: no branch on the distance test, which comes out either
+    way about as often (6 hits in 14 tests in a packing) and would be mispredicted.  The
+    row is then sorted by insertion (stable; rows are short)."""
     xs, ys, rs, gs = sorted_
-    xi = x[i, 0]
-    yi = x[i, 1]
-    ri = r[i]
-    gi = gid[i]
-    cx = min(int((xi - x_lo) / h), ncx - 1)
-    cy = min(int((yi - y_lo) / h), ncy - 1)
-    m = 0
+    m = np.uint64(0)
     for jy in range(max(cy - w, 0), min(cy + w + 1, ncy)):
         c0 = jy * ncx + max(cx - w, 0)
         c1 = jy * ncx + min(cx + w, ncx - 1)
-        for q in range(start[c0], start[c1 + 1]):
-            if gs[q] == gi:
-                continue
+        for q in range(np.uint64(start[c0]), np.uint64(start[c1 + 1])):
             ddx = xs[q] - xi
             ddy = ys[q] - yi
             cut = ri + rs[q] + skin
-            if ddx * ddx + ddy * ddy < cut * cut:
-                if m < keys.shape[0]:
-                    keys[m] = gs[q]
-                    vals[m] = order[q]
-                m += 1
-    return m
-
-
-@njit(cache=True)
-def _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals, w=1):
-    """Candidates of particle i sorted by partner gid; the buffers grow when they are short.
-    Returns (m, keys, vals) with the (possibly new) buffers."""
-    m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals, w)
-    if m > keys.shape[0]:
-        keys = np.empty(2 * m, np.int64)
-        vals = np.empty(2 * m, np.int64)
-        m = _candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start, order, sorted_, keys, vals, w)
-    _sort_by_key(keys, vals, m)
-    return m, keys, vals
+            g = gs[q]
+            kb[m] = g
+            qb[m] = q
+            m += np.uint64((ddx * ddx + ddy * ddy < cut * cut) & (g != gi))
+    for a in range(_U1, m):
+        k = kb[a]
+        v = qb[a]
+        b = a
+        while b > 0 and kb[b - _U1] > k:
+            kb[b] = kb[b - _U1]
+            qb[b] = qb[b - _U1]
+            b -= _U1
+        kb[b] = k
+        qb[b] = v
+    return np.int64(m)
 
 
 @njit(cache=True)
@@ -150,6 +149,13 @@ def build_pairs(n, n_total, x, r, gid, skin,
     over from the old row by partner gid (sorted merge).  ``link`` gives, for a contact
     entry, the entry of the same partner's bond in the row (-1 if none): the element spring
     of a bonded pair is off while that bond is intact, so a breaking bond needs no rebuild.
+
+    Two passes.  First the candidates of every owned particle, each row sorted by partner
+    gid (:func:`_block_candidates`), kept in one work array as their positions in the
+    cell-sorted copies, from which the partner's gid and local index are read back (one
+    int64 per candidate instead of two: fresh memory costs a page fault per 4 kB).  Then
+    each row: the old bonds, then the candidates merged with the old contacts; the new
+    columns are allocated once at their final size.
 
     Returns (ptr, pgid, pj, kind, state, e_n, e_s, L0, link, n_dropped_bonds).
     """
@@ -168,6 +174,7 @@ def build_pairs(n, n_total, x, r, gid, skin,
     x_lo, y_lo, ncx, ncy, h, start, order = cell_list(x, n_total, 0.5 * cut)
     w = 2 if h < cut else 1
     sorted_ = cell_sorted(x, r, gid, order)
+    gs = sorted_[3]
     # global id -> local index (dense map over the local id range)
     g_lo = gid[0]
     g_hi = gid[0]
@@ -178,27 +185,26 @@ def build_pairs(n, n_total, x, r, gid, skin,
     for p in range(n_total):
         lmap[gid[p] - g_lo] = p
 
-    # candidates of all owned particles, gathered once, each row sorted by gid
+    # candidates of all owned particles, each row sorted by gid: cell-sorted positions
     cap = max(8 * n + 64, ptr[n] + 64)
-    cg = np.empty(cap, np.int64)
-    cj = np.empty(cap, np.int64)
+    cq = np.empty(cap, np.int64)
     cptr = np.zeros(n + 1, np.int64)
-    keys = np.empty(64, np.int64)
-    vals = np.empty(64, np.int64)
+    kb, qb = _block_buffers(start, w, n_total)
     m_tot = 0
     for i in range(n):
-        m, keys, vals = _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start,
-                                           order, sorted_, keys, vals, w)
+        xi = x[i, 0]
+        yi = x[i, 1]
+        cx = min(int((xi - x_lo) / h), ncx - 1)
+        cy = min(int((yi - y_lo) / h), ncy - 1)
+        m = _block_candidates(xi, yi, r[i], gid[i], skin, cx, cy, w, ncx, ncy, start, sorted_,
+                              kb, qb)
         if m_tot + m > cap:
             cap = 2 * (m_tot + m)
-            cg2 = np.empty(cap, np.int64)
-            cj2 = np.empty(cap, np.int64)
-            cg2[:m_tot] = cg[:m_tot]
-            cj2[:m_tot] = cj[:m_tot]
-            cg = cg2
-            cj = cj2
-        cg[m_tot:m_tot + m] = keys[:m]
-        cj[m_tot:m_tot + m] = vals[:m]
+            cq2 = np.empty(cap, np.int64)
+            cq2[:m_tot] = cq[:m_tot]
+            cq = cq2
+        for a in range(m):
+            cq[m_tot + a] = qb[a]
         m_tot += m
         cptr[i + 1] = m_tot
     nb_old = 0
@@ -214,14 +220,15 @@ def build_pairs(n, n_total, x, r, gid, skin,
     n_en = np.empty(size)
     n_es = np.empty(size)
     n_L0 = np.empty(size)
-    n_link = np.full(size, -1, np.int64)
+    n_link = np.empty(size, np.int64)
     dropped = 0
-    w = 0
+    w = np.uint64(0)
     for i in range(n):
         # bonds: old rows hold them first, sorted by gid
         b0 = w
-        q = ptr[i]
-        while q < ptr[i + 1] and kind[q] == 1:
+        q = np.uint64(ptr[i])
+        q_end = np.uint64(ptr[i + 1])
+        while q < q_end and kind[q] == 1:
             if state[q] == 1:
                 g = pgid[q] - g_lo
                 j = lmap[g] if 0 <= g < lmap.shape[0] else -1
@@ -233,27 +240,29 @@ def build_pairs(n, n_total, x, r, gid, skin,
                     n_en[w] = e_n[q]
                     n_es[w] = e_s[q]
                     n_L0[w] = L0[q]
-                    w += 1
+                    n_link[w] = -1
+                    w += _U1
                 else:
                     dropped += 1
-            q += 1
+            q += _U1
         b1 = w
         # contacts: candidates merged with the old contacts (q .. ptr[i+1], sorted by gid)
         bq = b0
-        for a in range(cptr[i], cptr[i + 1]):
-            g = cg[a]
+        for a in range(np.uint64(cptr[i]), np.uint64(cptr[i + 1])):
+            c = np.uint64(cq[a])
+            g = gs[c]
             while bq < b1 and n_pgid[bq] < g:
-                bq += 1
+                bq += _U1
             # a bonded partner gets a contact entry too, linked to its bond: the element
             # spring is off while the pore spring holds and takes over once it breaks
-            n_link[w] = bq if (bq < b1 and n_pgid[bq] == g) else -1
-            while q < ptr[i + 1] and pgid[q] < g:
-                q += 1
+            n_link[w] = np.int64(bq) if (bq < b1 and n_pgid[bq] == g) else -1
+            while q < q_end and pgid[q] < g:
+                q += _U1
             n_pgid[w] = g
-            n_pj[w] = cj[a]
+            n_pj[w] = order[c]
             n_kind[w] = 0
             n_L0[w] = 0.0
-            if q < ptr[i + 1] and pgid[q] == g:
+            if q < q_end and pgid[q] == g:
                 n_state[w] = state[q]
                 n_en[w] = e_n[q]
                 n_es[w] = e_s[q]
@@ -261,8 +270,9 @@ def build_pairs(n, n_total, x, r, gid, skin,
                 n_state[w] = 0
                 n_en[w] = 0.0
                 n_es[w] = 0.0
-            w += 1
+            w += _U1
         n_ptr[i + 1] = w
+    w = np.int64(w)
     if w == size:      # no bond dropped: the arrays are full, no copy
         return n_ptr, n_pgid, n_pj, n_kind, n_state, n_en, n_es, n_L0, n_link, dropped
     return (n_ptr, n_pgid[:w].copy(), n_pj[:w].copy(), n_kind[:w].copy(),
@@ -296,26 +306,26 @@ def mirror_entries(n, ptr, pj, kind, pgid, gid):
         end_b[j] = b
     for i in range(n):
         gi = gid[i]
-        for q in range(ptr[i], ptr[i + 1]):
+        for q in range(np.uint64(ptr[i]), np.uint64(ptr[i + 1])):
             j = pj[q]
             if j >= n or j <= i:
                 continue
             if kind[q] == 1:
-                lo = ptr[j]
-                hi = end_b[j]
-                c = cur_b[j]
+                lo = np.uint64(ptr[j])
+                hi = np.uint64(end_b[j])
+                c = np.uint64(cur_b[j])
             else:
-                lo = end_b[j]
-                hi = ptr[j + 1]
-                c = cur_c[j]
-            if c > lo and pgid[c - 1] >= gi:     # out of gid order: search the block again
+                lo = np.uint64(end_b[j])
+                hi = np.uint64(ptr[j + 1])
+                c = np.uint64(cur_c[j])
+            if c > lo and pgid[c - _U1] >= gi:     # out of gid order: search the block again
                 c = lo
             while c < hi and pgid[c] < gi:
-                c += 1
+                c += _U1
             if c < hi and pgid[c] == gi:
                 mirror[q] = c
                 mirror[c] = q
-                c += 1
+                c += _U1
             if kind[q] == 1:
                 cur_b[j] = c
             else:
@@ -340,18 +350,19 @@ def create_bonds(n, n_total, x, r, gid, body, bonded, tol):
     h = 2.0 * rmax + skin
     x_lo, y_lo, ncx, ncy, h, start, order = cell_list(x, n_total, h)
     sorted_ = cell_sorted(x, r, gid, order)
-    keys = np.empty(64, np.int64)
-    vals = np.empty(64, np.int64)
+    keys, qs = _block_buffers(start, 1, n_total)
     ptr = np.zeros(n + 1, np.int64)
     out_g = np.empty(16 * n + 16, np.int64)
     out_L = np.empty(16 * n + 16)
     w = 0
     for i in range(n):
         if bonded[i]:
-            m, keys, vals = _sorted_candidates(i, x, r, gid, skin, x_lo, y_lo, ncx, ncy, h, start,
-                                               order, sorted_, keys, vals)
+            cx = min(int((x[i, 0] - x_lo) / h), ncx - 1)
+            cy = min(int((x[i, 1] - y_lo) / h), ncy - 1)
+            m = _block_candidates(x[i, 0], x[i, 1], r[i], gid[i], skin, cx, cy, 1, ncx, ncy,
+                                  start, sorted_, keys, qs)
             for a in range(m):
-                j = vals[a]
+                j = order[qs[a]]
                 if body[j] != body[i] or not bonded[j]:
                     continue
                 ddx = x[j, 0] - x[i, 0]
