@@ -104,14 +104,12 @@ class NeighbourList:
         rebuild decision (not on a restart, which keeps the checkpoint's, so that the restarted
         run rebuilds on the same sub-steps).  Collective; returns the bonds dropped here."""
         gone = self.remove_leavers(ps) if self.open_sides.any() else 0
-        self.layer.migrate(ps)
+        self.n_removed += self.layer.migrate(ps, tally=gone)     # the global count travels along
         self.build_ghosts(ps)
         dropped = self.build_pairs(ps)
         if mark_build:
             ps["x_build"][: ps.n] = ps["x"][: ps.n]
             self.n_rebuilds += 1
-        if self.open_sides.any():
-            self.n_removed += int(self.layer.sum(gone))
         return dropped
 
     def refresh(self, ps: ParticleSet, d2: Optional[float] = None) -> Optional[float]:

@@ -358,13 +358,15 @@ class ParticleLayer:
         return True
 
     # ------------------------------------------------------------ migration
-    def migrate(self, ps: ParticleSet) -> None:
+    def migrate(self, ps: ParticleSet, tally: int = 0) -> int:
         """Send every owned particle to the rank whose block holds its centre (in place).
 
         Ghosts are dropped.  All fields and the particle's pair-list rows travel with it, in
-        two messages (the particles' rows of every field packed side by side, and their pair
-        rows); particles that stay are not sent.  On return the owned particles are sorted by
-        global id.
+        one message per rank (the particles' rows of every field packed side by side, then
+        their pair rows), after one exchange of the counts; particles that stay are not sent.
+        On return the owned particles are sorted by global id.  ``tally``: an integer of this
+        rank's that travels with the counts; returns the sum over ranks (the neighbour
+        rebuild's count of removed particles, without a reduction of its own).
         """
         ps.drop_ghosts()
         size = self.comm.size
@@ -372,22 +374,23 @@ class ParticleLayer:
             gid = ps.data["gid"][: ps.n]
             if ps.n > 1 and np.any(gid[1:] < gid[:-1]):
                 ps.reorder(np.argsort(gid, kind="stable"))
-            return
+            return int(tally)
         dest = self.owner_of(ps.data["x"][: ps.n])
         leave = np.nonzero(dest != self.comm.rank)[0]
         order = leave[np.argsort(dest[leave], kind="stable")]
-        counts = np.bincount(dest[leave], minlength=size).astype(np.int64)
-        rcounts = self._alltoall_counts(counts)
-        names = list(ps.data)
         pcount = ps.pairs.counts()
-        got = self._exchange(_pack([ps.data[k][order] for k in names] + [pcount[order]]), counts, rcounts)
+        sc = np.empty((size, 3), np.int64)      # per rank: particles, pair rows, the tally
+        sc[:, 0] = np.bincount(dest[leave], minlength=size)
+        sc[:, 1] = np.bincount(dest[order], weights=pcount[order], minlength=size)
+        sc[:, 2] = tally
+        rc = np.empty_like(sc)
+        self.comm.Alltoall(sc, rc)
+        names, pnames = list(ps.data), list(ps.pairs.cols)
+        rows = _pack([ps.data[k][order] for k in names] + [pcount[order]])
+        prows = _pack([ps.pairs.cols[k][ps.pairs.rows_of(order)] for k in pnames])
+        got, pgot = self._exchange_two(rows, prows, sc[:, 0], sc[:, 1], rc[:, 0], rc[:, 1])
         parts = _unpack(got, [ps.data[k] for k in names] + [pcount])
         rpcount = parts.pop()
-        pair_send = np.bincount(dest[order], weights=pcount[order], minlength=size).astype(np.int64)
-        pair_recv = self._alltoall_counts(pair_send)
-        pnames = list(ps.pairs.cols)
-        rows = ps.pairs.rows_of(order)
-        pgot = self._exchange(_pack([ps.pairs.cols[k][rows] for k in pnames]), pair_send, pair_recv)
         pparts = _unpack(pgot, [ps.pairs.cols[k] for k in pnames])
         gid = ps.data["gid"][: ps.n]
         if len(order) or len(rpcount):
@@ -399,6 +402,7 @@ class ParticleLayer:
             ps.rearrange(source, recv, rpcount, dict(zip(pnames, pparts)))
         elif ps.n > 1 and np.any(gid[1:] < gid[:-1]):
             ps.reorder(np.argsort(gid, kind="stable"))
+        return int(rc[:, 2].sum())
 
     # ---------------------------------------------------------------- ghosts
     def build_ghosts(self, ps: ParticleSet, width: float, fields: Optional[Iterable[str]] = None) -> GhostPlan:
@@ -435,7 +439,10 @@ class ParticleLayer:
         perm = np.argsort(recv["gid"], kind="stable")
         plan = GhostPlan(send_idx, counts, rcounts, perm, width)
         both = {r for r, _, _ in plan.incoming} & {r for r, _, _ in plan.outgoing}
-        plan.complete = bool(self.comm.allreduce(int(len(both) == size - 1), op=MPI.MIN))
+        if size == 2:      # what one rank sends the other receives: both see the same two counts
+            plan.complete = len(both) == 1
+        else:
+            plan.complete = bool(self.comm.allreduce(int(len(both) == size - 1), op=MPI.MIN))
         ng = plan.n_ghost
         for k, v in ps.data.items():
             g = recv[k][perm] if k in recv else np.zeros((ng,) + v.shape[1:], dtype=v.dtype)
@@ -551,6 +558,22 @@ class ParticleLayer:
         r = np.zeros_like(counts)
         self.comm.Alltoall(counts, r)
         return r
+
+    def _exchange_two(self, a: np.ndarray, b: np.ndarray, ca, cb, ra, rb):
+        """Alltoallv of the rows of two (rows, bytes) uint8 arrays in one message per rank:
+        rank q gets ``ca[q]`` rows of ``a`` then ``cb[q]`` rows of ``b`` (from this rank's
+        blocks in rank order); ``ra``, ``rb`` the rows received from each.  Returns both."""
+        wa, wb = a.shape[1], b.shape[1]
+        oa, ob = _starts(ca), _starts(cb)
+        send = np.concatenate([np.concatenate((a[oa[q]:oa[q] + ca[q]].reshape(-1), b[ob[q]:ob[q] + cb[q]].reshape(-1)))
+                               for q in range(self.comm.size)])          # a loop over ranks
+        sc, rc = ca * wa + cb * wb, ra * wa + rb * wb
+        recv = np.empty(int(rc.sum()), np.uint8)
+        self.comm.Alltoallv([send, (sc, _starts(sc)), MPI.BYTE], [recv, (rc, _starts(rc)), MPI.BYTE])
+        ro = _starts(rc)
+        got_a = [recv[ro[q]:ro[q] + ra[q] * wa] for q in range(self.comm.size)]
+        got_b = [recv[ro[q] + ra[q] * wa:ro[q] + rc[q]] for q in range(self.comm.size)]
+        return np.concatenate(got_a).reshape(-1, wa), np.concatenate(got_b).reshape(-1, wb)
 
     def _exchange(self, send: np.ndarray, counts: np.ndarray, rcounts: np.ndarray) -> np.ndarray:
         """Alltoallv of the rows of ``send`` (any dtype and trailing shape), ``counts`` rows per rank."""
