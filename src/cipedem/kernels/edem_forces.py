@@ -31,7 +31,6 @@ ranks: a DEM-only run is bitwise the same on any number of ranks.
 import math
 from collections import namedtuple
 
-import numpy as np
 from numba import njit
 
 from . import bundles as _bundles
@@ -52,10 +51,6 @@ Walls = namedtuple("Walls", ("active", "box", "state", "e_n", "e_s"))
 WALL_LEFT, WALL_RIGHT, WALL_BOTTOM, WALL_TOP = 0, 1, 2, 3
 #: pair kinds
 CONTACT, BOND = 0, 1
-# pair_forces indexes with unsigned integers: numba wraps a negative signed index around
-# (a[-1] is the last element), a select per access; these indices are never negative, and
-# unsigned ones skip it (-16 % of the kernel on the peer scene of run/bench_dem.py)
-_U0, _U1 = np.uint64(0), np.uint64(1)
 
 
 @njit(cache=True, inline='always')
@@ -121,7 +116,7 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
     w_active, box, w_state, w_en, w_es = walls
     broken = 0
     inv_dt = 1.0 / dt_prev
-    for i in range(_U0, np.uint64(n)):
+    for i in range(n):
         fx = 0.0
         fy = 0.0
         mz = 0.0
@@ -129,14 +124,14 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
         yi = x[i, 1]
         ri = r[i]
         mi = m[i]
-        a = np.uint64(mat[i])
-        for q in range(np.uint64(ptr[i]), np.uint64(ptr[i + _U1])):
-            j = np.uint64(pj[q])
+        a = mat[i]
+        for q in range(ptr[i], ptr[i + 1]):
+            j = pj[q]
             mq = mirror[q]
             if kind[q] == BOND:
                 if state[q] == 0:
                     continue
-            elif link[q] >= 0 and state[np.uint64(link[q])] == 1:
+            elif link[q] >= 0 and state[link[q]] == 1:
                 continue  # element spring off while the pore spring holds
             elif mq >= 0 and j < i and state[q] == 0:
                 continue  # computed from j's row: not touching this sub-step
@@ -149,14 +144,14 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
             ddx = x[j, 0] - xi
             ddy = x[j, 1] - yi
             L2 = ddx * ddx + ddy * ddy
-            b = np.uint64(mat[j])
+            b = mat[j]
             if kind[q] == BOND:
                 L = math.sqrt(L2)
                 if L > table.beta[a, b] * L0[q]:
                     state[q] = 0
                     broken += 1
                     if mq >= 0:     # j's copy breaks in the same sub-step (same L)
-                        state[np.uint64(mq)] = 0
+                        state[mq] = 0
                         broken += 1
                     continue
             else:
@@ -167,10 +162,9 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
                         e_n[q] = 0.0
                         e_s[q] = 0.0
                         if mq >= 0:
-                            qm = np.uint64(mq)
-                            state[qm] = 0
-                            e_n[qm] = 0.0
-                            e_s[qm] = 0.0
+                            state[mq] = 0
+                            e_n[mq] = 0.0
+                            e_s[mq] = 0.0
                     continue
                 L = math.sqrt(L2)
             inv_L = 1.0 / L
@@ -211,13 +205,12 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
             if mq >= 0:
                 # j's copy of the history and j's share, seen from j: n and the force change
                 # sign exactly (x_i - x_j = -(x_j - x_i)), the lever arm is j's
-                qm = np.uint64(mq)
-                state[qm] = state[q]
-                e_n[qm] = en
-                e_s[qm] = es
-                back[qm, 0] = -cx
-                back[qm, 1] = -cy
-                back[qm, 2] = -arm_j * fs
+                state[mq] = state[q]
+                e_n[mq] = en
+                e_s[mq] = es
+                back[mq, 0] = -cx
+                back[mq, 1] = -cy
+                back[mq, 2] = -arm_j * fs
         # domain walls: normal n points from the particle to the wall
         for wl in range(4):
             if w_active[wl] == 0:
