@@ -151,17 +151,22 @@ class Breakdown:
     cost about a microsecond a call)."""
 
     PARTS = ("kernel", "rebuild", "refresh", "reduction", "hinges")
+    #: the parts of a rebuild (inside "rebuild", printed on a line of their own)
+    REBUILD_PARTS = ("migrate", "ghosts", "pairs")
 
     def __init__(self, s):
         import cipedem.edem.solver as mod
-        self.t = dict.fromkeys(self.PARTS, 0.0)
-        self.calls = dict.fromkeys(self.PARTS, 0)
+        self.t = dict.fromkeys(self.PARTS + self.REBUILD_PARTS, 0.0)
+        self.calls = dict.fromkeys(self.PARTS + self.REBUILD_PARTS, 0)
         for name in ("run_substeps", "substep_forces", "substep_motion", "substep"):
             if hasattr(mod, name):
                 setattr(mod, name, self._wrap(getattr(mod, name), "kernel"))
         s.rebuild = self._wrap(s.rebuild, "rebuild")
         nb, layer = s.neighbours, s.layer
         nb.refresh = self._wrap(nb.refresh, "refresh")
+        layer.migrate = self._wrap(layer.migrate, "migrate")
+        nb.build_ghosts = self._wrap(nb.build_ghosts, "ghosts")
+        nb.build_pairs = self._wrap(nb.build_pairs, "pairs")
         for name in ("max_float", "min_int", "allreduce_min"):
             if hasattr(layer, name):
                 setattr(layer, name, self._wrap(getattr(layer, name), "reduction"))
@@ -178,7 +183,7 @@ class Breakdown:
         return timed
 
     def result(self):
-        return {k: [self.t[k], self.calls[k]] for k in self.PARTS}
+        return {k: [self.t[k], self.calls[k]] for k in self.PARTS + self.REBUILD_PARTS}
 
 
 def _warm_up(comm):
@@ -287,9 +292,13 @@ def print_breakdown(r):
     if "breakdown" not in r:
         return
     for rank, parts in enumerate(r["breakdown"]):
-        acc = sum(t for t, _ in parts.values())
-        txt = ", ".join(f"{k} {t:.2f} s ({c} calls)" for k, (t, c) in parts.items() if c)
+        top = {k: v for k, v in parts.items() if k in Breakdown.PARTS}
+        acc = sum(t for t, _ in top.values())
+        txt = ", ".join(f"{k} {t:.2f} s ({c} calls)" for k, (t, c) in top.items() if c)
         print(f"    rank {rank}: {txt}; rest {r['wall'] - acc:.2f} s", flush=True)
+        sub = ", ".join(f"{k} {1e3 * t / c:.2f}" for k, (t, c) in parts.items() if k in Breakdown.REBUILD_PARTS and c)
+        if sub:
+            print(f"      a rebuild, ms each: {sub}", flush=True)
 
 
 def peer_table(rows):
