@@ -328,7 +328,8 @@ class ParticleLayer:
         each block at least ``min_width`` wide, when the fullest block holds more than
         (1 + tolerance) times the mean.  Collective (a reduction of the block counts, and of
         a histogram when they move); every rank sets the same edges.  Returns whether they
-        moved (the next :meth:`migrate` moves the particles).  For particle-only scenes: a scene with a grid keeps the grid's blocks."""
+        moved (the next :meth:`migrate` moves the particles).  For particle-only scenes: a
+        scene with a grid keeps the grid's blocks."""
         if self.px == 1:
             return False
         if self.py != 1:
