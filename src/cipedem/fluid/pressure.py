@@ -3,10 +3,12 @@
 The matrix values come from :mod:`cipedem.kernels.pressure` (numba) and reach PETSc in one
 call per step: ``MatSetValuesCOO`` on the pattern given once at start-up
 (``MatSetPreallocationCOO``, called through ctypes: petsc4py 3.18 does not wrap them), a
-straight copy into the matrix, on one rank; on several ranks ``setValuesCSR``, which
-inserts row by row with a search per entry (assembly 3.5 ms a step at 160² on one rank
-against 0.8 ms by COO).  The Krylov solver has the options prefix ``pressure_``: CG preconditioned by geometric multigrid on the
-grid (PCMG: the grid halved per level, cell-centred bilinear prolongation, Galerkin coarse
+straight copy into the matrix, on one rank; on several ranks ``MatUpdateMPIAIJWithArray``
+on a pattern with sorted rows (COO preallocation breaks PCMG's Galerkin set-up on several
+ranks in PETSc 3.18), also a copy.  ``setValuesCSR``, the fallback, inserts row by row with
+a search per entry (assembly 3.5 ms a step at 160² on one rank against 0.8 ms by COO).  The
+Krylov solver has the options prefix ``pressure_``: CG preconditioned by geometric
+multigrid on the grid (PCMG: the grid halved per level, cell-centred bilinear prolongation, Galerkin coarse
 operators, one SSOR sweep per level each way) unless the options database says otherwise:
 ``-pressure_pc_type hypre`` is BoomerAMG (the default before issue 11), and any
 ``-pressure_ksp_*``, ``-pressure_pc_*``, ``-pressure_mg_*`` option reaches PETSc.
@@ -18,6 +20,7 @@ from dataclasses import dataclass
 
 import ctypes
 import math
+import os
 
 import numpy as np
 from petsc4py import PETSc
@@ -106,7 +109,8 @@ class PressureSolver:
         N = grid.nx * grid.ny
         self.A = PETSc.Mat().createAIJ(size=((n, N), (n, N)), comm=grid.petsc_comm)
         self._coo = self._preallocate_coo()
-        if not self._coo:
+        self._update = not self._coo and self._preallocate_sorted_csr()
+        if not self._coo and not self._update:
             self.A.setPreallocationCSR((self.indptr, self.cols))
         self.A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, True)
         self.b = grid.create_global_vec()
@@ -187,6 +191,11 @@ class PressureSolver:
                            self.dirichlet, self.vals)
         if self._coo:
             self._set_values_coo()
+        elif self._update:
+            np.take(self.vals, self._sort, out=self._vals_sorted)
+            err = self._lib.MatUpdateMPIAIJWithArray(self.A.handle, self._vals_sorted.ctypes.data)
+            if err:
+                raise RuntimeError(f"MatUpdateMPIAIJWithArray failed (PETSc error {err})")
         else:
             self.A.setValuesCSR(self.indptr, self.cols, self.vals)
             self.A.assemble()
@@ -201,10 +210,11 @@ class PressureSolver:
 
     def _preallocate_coo(self) -> bool:
         """The matrix's pattern as (row, column) pairs, once (``MatSetPreallocationCOO``);
-        False where the PETSc library cannot be called (then ``setValuesCSR`` every step).
+        False where the PETSc library cannot be called (then ``setValuesCSR`` every step) or
+        os.environ has CIPEDEM_PRESSURE_CSR (the comparison in tests/fluid/test_poisson.py).
         The same pattern and values as the CSR path, so the same matrix to the bit."""
         lib = petsc_library()
-        if not lib or not hasattr(lib, "MatSetValuesCOO"):
+        if not lib or not hasattr(lib, "MatSetValuesCOO") or os.environ.get("CIPEDEM_PRESSURE_CSR"):
             return False
         if self.grid.comm.size > 1:
             # On PETSc 3.18 an MPIAIJ matrix preallocated by COO fails in PCMG's Galerkin
@@ -220,6 +230,24 @@ class PressureSolver:
                                          self._coo_j.ctypes.data)
         if err:
             raise RuntimeError(f"MatSetPreallocationCOO failed (PETSc error {err})")
+        self._lib = lib
+        return True
+
+    def _preallocate_sorted_csr(self) -> bool:
+        """Several ranks: the pattern with each row's columns sorted, so that each step's
+        values go in by ``MatUpdateMPIAIJWithArray`` (a copy into the diagonal and
+        off-diagonal blocks) instead of ``MatSetValuesCSR``'s search per entry.  The same
+        pattern and values, so the same matrix to the bit.  False on one rank (COO there), where
+        the PETSc library cannot be called, or if os.environ has CIPEDEM_PRESSURE_CSR."""
+        lib = petsc_library()
+        if (self.grid.comm.size == 1 or not lib or not hasattr(lib, "MatUpdateMPIAIJWithArray")
+                or os.environ.get("CIPEDEM_PRESSURE_CSR")):
+            return False
+        rows = np.repeat(np.arange(len(self.indptr) - 1), np.diff(self.indptr))
+        self._sort = np.lexsort((self.cols, rows))          # by row, then by column
+        self._vals_sorted = np.empty_like(self.vals)
+        self.A.setPreallocationCSR((self.indptr, self.cols[self._sort]))
+        lib.MatUpdateMPIAIJWithArray.argtypes = (ctypes.c_void_p, ctypes.c_void_p)
         self._lib = lib
         return True
 
