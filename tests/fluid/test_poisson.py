@@ -79,23 +79,19 @@ def matrix_paths():
     the second assembly goes into the assembled pattern) by the fast path of this rank count
     (COO on one rank, MatUpdateMPIAIJWithArray on several) and by setValuesCSR; each rank's
     rows as stored."""
-    import os
     g = Grid(None, n=(24, 16), extent=((0, 1.5), (0, 1)), sides={s: bc.Open() if s == "top" else bc.NoSlip()
                                                                    for s in bc.SIDES})
     X, Y = g.cell_centres()
     rho = 1.0 + 999.0 * (Y < 0.4 + 0.2 * np.sin(3 * X))
     kinv = 1e-9 * (1 + X)
     out = {}
-    for label, env in (("fast", None), ("csr", "1")):
-        if env:
-            os.environ["CIPEDEM_PRESSURE_CSR"] = env
-        ps = PressureSolver(g)
+    for label, fast in (("fast", True), ("csr", False)):
+        ps = PressureSolver(g, fast_assembly=fast)
         for dt in (1e-3, 7e-4):
             ps.assemble(rho, kinv, dt)
         indptr, cols, vals = ps.A.getValuesCSR()
         out[label + "_cols"], out[label + "_vals"] = cols, vals
-        out[label + "_path"] = np.array(["csr", "coo", "update"][2 * ps._update + ps._coo])
-        os.environ.pop("CIPEDEM_PRESSURE_CSR", None)
+        out[label + "_path"] = np.array(ps.assembly)
     same = np.array_equal(out["fast_cols"], out["csr_cols"]) and np.array_equal(out["fast_vals"], out["csr_vals"])
     return {"same": np.array([g.min(int(same))]), "fast": out["fast_path"], "csr": out["csr_path"],
             "entries": np.array([g.sum(len(out["fast_vals"]))])}

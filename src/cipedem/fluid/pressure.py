@@ -8,8 +8,9 @@ on a pattern with sorted rows (COO preallocation breaks PCMG's Galerkin set-up o
 ranks in PETSc 3.18), also a copy.  ``setValuesCSR``, the fallback, inserts row by row with
 a search per entry (assembly 3.5 ms a step at 160² on one rank against 0.8 ms by COO).  The
 Krylov solver has the options prefix ``pressure_``: CG preconditioned by geometric
-multigrid on the grid (PCMG: the grid halved per level, cell-centred bilinear prolongation, Galerkin coarse
-operators, one SSOR sweep per level each way) unless the options database says otherwise:
+multigrid on the grid (PCMG: the grid halved per level, cell-centred bilinear prolongation,
+Galerkin coarse operators, one SSOR sweep per level each way) unless the options database
+says otherwise:
 ``-pressure_pc_type hypre`` is BoomerAMG (the default before issue 11), and any
 ``-pressure_ksp_*``, ``-pressure_pc_*``, ``-pressure_mg_*`` option reaches PETSc.
 Measured choices: ``notes/issue-11-fluid-performance.md``.
@@ -20,7 +21,6 @@ from dataclasses import dataclass
 
 import ctypes
 import math
-import os
 
 import numpy as np
 from petsc4py import PETSc
@@ -89,9 +89,14 @@ class PressureSolver:
     ``rules``: the pressure field's ghost rules per side (default those the grid's sides
     give a 'p' field); an 'odd' side is a Dirichlet side of the matrix with the rule's
     value, so the matrix and the field's ghosts always agree.
+    ``fast_assembly``: each step's values in one copying call (COO on one rank,
+    ``MatUpdateMPIAIJWithArray`` on several) where the PETSc library can be called; False:
+    ``setValuesCSR`` (the reference the fast paths are tested against).  :attr:`assembly`
+    names the path taken.
     """
 
-    def __init__(self, grid, prefix="pressure_", settings: PressureSettings = PressureSettings(), rules=None):
+    def __init__(self, grid, prefix="pressure_", settings: PressureSettings = PressureSettings(), rules=None,
+                 fast_assembly: bool = True):
         rtol, atol, max_it, pc_lag = settings.rtol, settings.atol, settings.max_it, settings.pc_lag
         self.grid = grid
         G = grid.G
@@ -108,8 +113,8 @@ class PressureSolver:
         n = grid.nxl * grid.nyl
         N = grid.nx * grid.ny
         self.A = PETSc.Mat().createAIJ(size=((n, N), (n, N)), comm=grid.petsc_comm)
-        self._coo = self._preallocate_coo()
-        self._update = not self._coo and self._preallocate_sorted_csr()
+        self._coo = fast_assembly and self._preallocate_coo()
+        self._update = fast_assembly and not self._coo and self._preallocate_sorted_csr()
         if not self._coo and not self._update:
             self.A.setPreallocationCSR((self.indptr, self.cols))
         self.A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, True)
@@ -210,11 +215,10 @@ class PressureSolver:
 
     def _preallocate_coo(self) -> bool:
         """The matrix's pattern as (row, column) pairs, once (``MatSetPreallocationCOO``);
-        False where the PETSc library cannot be called (then ``setValuesCSR`` every step) or
-        os.environ has CIPEDEM_PRESSURE_CSR (the comparison in tests/fluid/test_poisson.py).
+        False where the PETSc library cannot be called (then ``setValuesCSR`` every step).
         The same pattern and values as the CSR path, so the same matrix to the bit."""
         lib = petsc_library()
-        if not lib or not hasattr(lib, "MatSetValuesCOO") or os.environ.get("CIPEDEM_PRESSURE_CSR"):
+        if not lib or not hasattr(lib, "MatSetValuesCOO"):
             return False
         if self.grid.comm.size > 1:
             # On PETSc 3.18 an MPIAIJ matrix preallocated by COO fails in PCMG's Galerkin
@@ -237,11 +241,10 @@ class PressureSolver:
         """Several ranks: the pattern with each row's columns sorted, so that each step's
         values go in by ``MatUpdateMPIAIJWithArray`` (a copy into the diagonal and
         off-diagonal blocks) instead of ``MatSetValuesCSR``'s search per entry.  The same
-        pattern and values, so the same matrix to the bit.  False on one rank (COO there), where
-        the PETSc library cannot be called, or if os.environ has CIPEDEM_PRESSURE_CSR."""
+        pattern and values, so the same matrix to the bit.  False on one rank (COO there) and
+        where the PETSc library cannot be called."""
         lib = petsc_library()
-        if (self.grid.comm.size == 1 or not lib or not hasattr(lib, "MatUpdateMPIAIJWithArray")
-                or os.environ.get("CIPEDEM_PRESSURE_CSR")):
+        if self.grid.comm.size == 1 or not lib or not hasattr(lib, "MatUpdateMPIAIJWithArray"):
             return False
         rows = np.repeat(np.arange(len(self.indptr) - 1), np.diff(self.indptr))
         self._sort = np.lexsort((self.cols, rows))          # by row, then by column
@@ -250,6 +253,11 @@ class PressureSolver:
         lib.MatUpdateMPIAIJWithArray.argtypes = (ctypes.c_void_p, ctypes.c_void_p)
         self._lib = lib
         return True
+
+    @property
+    def assembly(self) -> str:
+        """How each step's values reach PETSc: 'coo', 'update' or 'csr'."""
+        return "coo" if self._coo else "update" if self._update else "csr"
 
     def _set_values_coo(self):
         """``MatSetValuesCOO(A, vals, INSERT_VALUES)``: the step's values into the pattern (the

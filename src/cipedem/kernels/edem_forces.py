@@ -25,8 +25,9 @@ owned particles is computed once, from the row of the lower local index, which w
 copies of the history and the partner's share (``Pairs.mirror``, ``Pairs.back``,
 :func:`pair_forces`); a pair with a ghost is computed on both ranks, one side on each.
 Every owned particle sums its own pairs in the order of its row (bonds by partner gid, then
-contacts by partner gid, then the walls), so the sums do not depend on how particles are numbered locally or distributed over
-ranks: a DEM-only run is bitwise the same on any number of ranks.
+contacts by partner gid, then the walls), so the sums do not depend on how particles are
+numbered locally or distributed over ranks: a DEM-only run is bitwise the same on any number
+of ranks.
 """
 import math
 from collections import namedtuple

@@ -20,8 +20,7 @@ def words(a: np.ndarray) -> np.ndarray:
     if got is None:
         per_row = math.prod(a.shape[1:])
         row = a.dtype.itemsize * per_row
-        size, dt = next((s, t) for s, t in ((8, np.uint64), (4, np.uint32), (2, np.uint16), (1, np.uint8))
-                        if row % s == 0)
+        dt = next(t for t in (np.uint64, np.uint32, np.uint16, np.uint8) if row % np.dtype(t).itemsize == 0)
         got = _WORDS[key] = (per_row, dt)
     return a.reshape(a.shape[0], got[0]).view(got[1])
 

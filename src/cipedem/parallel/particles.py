@@ -238,6 +238,8 @@ class GhostPlan:
         so, ro = _starts(send_counts), _starts(recv_counts)
         self.incoming = [(int(r), int(ro[r]), int(ro[r] + recv_counts[r])) for r in np.nonzero(recv_counts)[0]]
         self.outgoing = [(int(r), int(so[r]), int(so[r] + send_counts[r])) for r in np.nonzero(send_counts)[0]]
+        #: the first received row of each rank received from (it carries that rank's value)
+        self.incoming_first = np.array([a for _, a, _ in self.incoming], dtype=np.int64)
         #: True (on every rank alike) when every rank sends ghosts to and receives ghosts from
         #: every other rank, so a value sent along with a refresh reaches all ranks
         #: (:meth:`ParticleLayer.refresh_ghosts` with ``value``); set by ``build_ghosts``
@@ -388,7 +390,8 @@ class ParticleLayer:
         self.comm.Alltoall(sc, rc)
         names, pnames = list(ps.data), list(ps.pairs.cols)
         rows = _pack([ps.data[k][order] for k in names] + [pcount[order]])
-        prows = _pack([ps.pairs.cols[k][ps.pairs.rows_of(order)] for k in pnames])
+        sent = ps.pairs.rows_of(order)
+        prows = _pack([ps.pairs.cols[k][sent] for k in pnames])
         got, pgot = self._exchange_two(rows, prows, sc[:, 0], sc[:, 1], rc[:, 0], rc[:, 1])
         parts = _unpack(got, [ps.data[k] for k in names] + [pcount])
         rpcount = parts.pop()
@@ -491,7 +494,7 @@ class ParticleLayer:
             unpack_rows(recv, plan.recv_perm, n, views)
             if value is None:
                 return None
-            got = recv[[a for _, a, _ in plan.incoming], -1]   # each neighbour's value, its first row
+            got = recv[plan.incoming_first, -1]       # each neighbour's value
             if value != value or np.isnan(got).any():
                 return math.inf
             return max(float(value), float(got.max()))
