@@ -5,6 +5,7 @@ from mpi4py import MPI
 
 from cipedem.edem import Body, DEMSolver
 from cipedem.kernels.edem_forces import pair_forces
+from cipedem.kernels.edem_neighbours import lead_entries
 from cipedem.parallel.particles import ParticleLayer
 
 from .scenes import granular_material
@@ -26,16 +27,18 @@ def _scene():
 
 
 def _call(s, pairs):
-    """pair_forces on copies of the histories: (F, M, state, e_n, e_s, wall histories, broken)."""
+    """pair_forces on copies of the histories and shares: (F, M, state, e_n, e_s, wall histories,
+    each entry's share, broken)."""
     ps, fc = s.ps, s.forces
     P = ps.pairs
     hist = [P["state"].copy(), P["e_n"].copy(), P["e_s"].copy()]
     walls = s._walls._replace(state=ps["w_state"].copy(), e_n=ps["w_en"].copy(), e_s=ps["w_es"].copy())
-    pairs = pairs._replace(state=hist[0], e_n=hist[1], e_s=hist[2])
+    # the shares too: they carry over from the last sub-step (zero where a pair did not act)
+    pairs = pairs._replace(state=hist[0], e_n=hist[1], e_s=hist[2], back=pairs.back.copy())
     F, M = np.zeros_like(fc.F), np.zeros_like(fc.M)
     broken = pair_forces(ps.n, ps["x"], ps["dx"], ps["dth"], ps["r"], ps["m"], ps["mat"], pairs,
                          fc.table, walls, s.dt_prev, F, M)
-    return [F, M] + hist + [walls.state, walls.e_n, walls.e_s], broken
+    return [F, M] + hist + [walls.state, walls.e_n, walls.e_s, pairs.back[:P.m]], broken
 
 
 def test_pairs_computed_once_bitwise():
@@ -52,10 +55,16 @@ def test_pairs_computed_once_bitwise():
         assert np.array_equal(s.partner[mirror[q]], row[q])
         assert np.array_equal(P["kind"][mirror[q]], P["kind"][q])
         once, b1 = _call(s, s._pairs)
-        both, b2 = _call(s, s._pairs._replace(mirror=np.full_like(mirror, -1)))
+        # every entry from its own side: no mirrors, every entry led by its row, own shares
+        alone = np.full_like(mirror, -1)
+        lead_ptr, lead = lead_entries(s.ps.n, P.ptr, s.partner, alone)
+        both, b2 = _call(s, s._pairs._replace(mirror=alone, lead_ptr=lead_ptr, lead=lead))
         assert b1 == b2
-        for a, b in zip(once, both):
+        for a, b in zip(once[:-1], both[:-1]):
             assert a.tobytes() == b.tobytes()
+        # the shares by value: the partner's copy of a zero share is -0.0 where its own
+        # computation gives +0.0, which no sum can tell apart
+        assert np.array_equal(once[-1], both[-1])
         broken_seen += b1
         touching_seen += int(np.sum((P["state"] == 1) & (P["kind"] == 0)))
     assert broken_seen > 0 and touching_seen > 0

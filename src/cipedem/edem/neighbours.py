@@ -22,7 +22,7 @@ import numpy as np
 
 from ..kernels.edem_forces import BOND, Pairs
 from ..kernels.edem_integration import outside_open_sides
-from ..kernels.edem_neighbours import build_pairs, create_bonds, mirror_entries
+from ..kernels.edem_neighbours import build_pairs, create_bonds, lead_entries, mirror_entries
 from ..parallel.particles import ParticleLayer, ParticleSet
 
 #: fields a ghost needs (all at the ghost build, the dynamic ones also at every refresh)
@@ -40,8 +40,10 @@ class NeighbourList:
     Derived arrays (rebuilt, never migrated): ``partner`` the local index of each pair
     entry's partner, ``link`` for a contact entry the entry of the same partner's bond (-1
     if none), ``mirror`` for an entry whose partner is owned too the partner's entry of the
-    same pair (-1 for a ghost partner), ``back`` a work array (entries, 3) where the force
-    kernel leaves the partner's share of a pair computed once; ``plan`` the ghost plan.
+    same pair (-1 for a ghost partner), ``lead_ptr``/``lead`` the entries this rank computes
+    (each owned pair once), ``back`` (entries, 3) each entry's share of its pair's force and
+    moment (zero where the pair does not act, see ``kernels.edem_forces.pair_forces``);
+    ``plan`` the ghost plan.
     Counters: ``n_rebuilds``, ``n_removed`` (global).
     """
 
@@ -55,6 +57,8 @@ class NeighbourList:
         self.partner = np.zeros(0, np.int64)
         self.link = np.zeros(0, np.int64)
         self.mirror = np.zeros(0, np.int64)
+        self.lead_ptr = np.zeros(1, np.int64)
+        self.lead = np.zeros(0, np.int64)
         self.back = np.zeros((0, 3))
         self.plan = None
 
@@ -83,8 +87,12 @@ class NeighbourList:
         ps.set_pairs(ptr, take=True, gid=pgid, kind=kind, state=state, e_n=e_n, e_s=e_s, L0=L0)
         # each owned pair is computed once, from the row of its lower local index
         self.mirror = mirror_entries(ps.n, ptr, self.partner, kind, pgid, ps["gid"])
-        if self.back.shape[0] < len(pgid):     # only read where written: reused, grown by a quarter
-            self.back = np.empty((len(pgid) + len(pgid) // 4, 3))
+        self.lead_ptr, self.lead = lead_entries(ps.n, ptr, self.partner, self.mirror)
+        m = len(pgid)
+        if self.back.shape[0] < m:     # reused, grown by a quarter
+            self.back = np.empty((m + m // 4, 3))
+        # the force kernel writes a share only where it acts or stops acting: none yet
+        self.back[:m] = 0.0
         return dropped
 
     def remove_leavers(self, ps: ParticleSet) -> int:
@@ -129,4 +137,4 @@ class NeighbourList:
         """The kernels' bundle of the pair rows (valid until the next rebuild)."""
         P = ps.pairs
         return Pairs(P.ptr, self.partner, P["kind"], P["state"], P["e_n"], P["e_s"], P["L0"], self.link,
-                     self.mirror, self.back)
+                     self.mirror, self.back, self.lead_ptr, self.lead)

@@ -41,9 +41,10 @@ PairTable = namedtuple("PairTable", ("k_n", "k_s", "c_n", "c_s", "mu", "beta",
                                      "k_n_bond", "k_s_bond", "c_n_bond", "c_s_bond"))
 #: pair rows of the owned particles: CSR ``ptr`` (n+1), then one entry per row
 #: (``mirror``: the partner's entry of the same pair, -1 for a ghost partner; ``back`` (entries,
-#: 3): the partner's share of a pair computed once, see :func:`pair_forces`)
+#: 3): each entry's share of its pair's force and moment; ``lead_ptr`` (n+1), ``lead``: the
+#: entries this rank computes, by row; see :func:`pair_forces`)
 Pairs = namedtuple("Pairs", ("ptr", "partner", "kind", "state", "e_n", "e_s", "L0", "link",
-                             "mirror", "back"))
+                             "mirror", "back", "lead_ptr", "lead"))
 #: ``active`` int8[4] (left, right, bottom, top; 1 = contact wall), ``box`` (x_lo, x_hi,
 #: y_lo, y_hi), and per particle and wall the contact ``state`` and elastic parts ``e_n``, ``e_s``
 Walls = namedtuple("Walls", ("active", "box", "state", "e_n", "e_s"))
@@ -81,6 +82,18 @@ def _contact_law(first, overlap, en_old, es_old, dun, dus, kn, ks, eta_n, eta_s,
     return en, es, fn, fs
 
 
+@njit(cache=True, inline='always')
+def _no_share(back, q, mq):
+    """Entry q (and its mirror mq) exerts no force: its share is zero."""
+    back[q, 0] = 0.0
+    back[q, 1] = 0.0
+    back[q, 2] = 0.0
+    if mq >= 0:
+        back[mq, 0] = 0.0
+        back[mq, 1] = 0.0
+        back[mq, 2] = 0.0
+
+
 @njit(cache=True)
 def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
     """Resultant spring force F and moment M on each owned particle (eqs. 12-21).
@@ -102,46 +115,40 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
     that sub-step (``dt_prev``).  Walls use the element spring with m_eff = m_i and the
     particle's own material.
 
-    Each pair of two owned particles is computed once (module docstring: from the other
-    side every number is bitwise the same, the force the exact negation): the entry q of
-    row i with ``mirror[q]`` >= 0 and partner j > i "leads", writes the history (state,
-    e_n, e_s) of both copies and the partner's force (-f_x, -f_y) and moment
-    (-arm_j f_s) into ``back[mirror[q]]``; row j, processed later, adds that entry in its
-    place of the row instead of computing it.  An entry whose partner is a ghost (or has no
-    mirror) is computed from its own side as before.  Each row still sums its entries in its
-    order, so F and M are bitwise those of computing every pair from both sides.
+    Two passes.  The first computes each pair once (module docstring: from the other side
+    every number is bitwise the same, the force the exact negation): it runs over the
+    entries this rank leads (``Pairs.lead``: all but those whose partner j < i is owned and
+    has the mirror entry, ``kernels.edem_neighbours.lead_entries``), writes the history
+    (state, e_n, e_s) of both copies and each side's share, the force and moment on i
+    (f_x, f_y, -arm_i f_s) into ``back[q]`` and on j (-f_x, -f_y, -arm_j f_s) into
+    ``back[mirror[q]]``.  An entry whose partner is a ghost (no mirror) is computed from its
+    own side, on each rank.  ``back`` holds every entry's last share, zero for an entry that
+    does not act (it is zeroed at each rebuild, and an entry that stops acting zeroes its
+    share), so the pass writes nothing for an entry that neither acts nor did.  The second
+    pass sums each owned row's shares in row order, then the walls: F and M are bitwise
+    those of computing every pair from both sides (adding a zero share changes no sum: a
+    sum started at +0.0 is never -0.0).
 
     Returns the number of bonds that broke in this call (counted on each side).
     """
-    ptr, pj, kind, state, e_n, e_s, L0, link, mirror, back = pairs
-    w_active, box, w_state, w_en, w_es = walls
+    ptr, pj, kind, state, e_n, e_s, L0, link, mirror, back, lead_ptr, lead = pairs
     broken = 0
     inv_dt = 1.0 / dt_prev
     for i in range(n):
-        fx = 0.0
-        fy = 0.0
-        mz = 0.0
         xi = x[i, 0]
         yi = x[i, 1]
         ri = r[i]
         mi = m[i]
         a = mat[i]
-        for q in range(ptr[i], ptr[i + 1]):
+        for t in range(lead_ptr[i], lead_ptr[i + 1]):
+            q = lead[t]
             j = pj[q]
             mq = mirror[q]
             if kind[q] == BOND:
                 if state[q] == 0:
-                    continue
+                    continue        # broken: its share was zeroed when it broke
             elif link[q] >= 0 and state[link[q]] == 1:
-                continue  # element spring off while the pore spring holds
-            elif mq >= 0 and j < i and state[q] == 0:
-                continue  # computed from j's row: not touching this sub-step
-            if mq >= 0 and j < i:
-                # computed from j's row (j < i came first): its force on i, in i's row order
-                fx += back[q, 0]
-                fy += back[q, 1]
-                mz += back[q, 2]
-                continue
+                continue            # element spring off while the pore spring holds
             ddx = x[j, 0] - xi
             ddy = x[j, 1] - yi
             L2 = ddx * ddx + ddy * ddy
@@ -154,11 +161,12 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
                     if mq >= 0:     # j's copy breaks in the same sub-step (same L)
                         state[mq] = 0
                         broken += 1
+                    _no_share(back, q, mq)
                     continue
             else:
                 rs = ri + r[j]
                 if L2 >= rs * rs:
-                    if state[q] != 0:   # separated: the history ends
+                    if state[q] != 0:   # separated: the history and the share end
                         state[q] = 0
                         e_n[q] = 0.0
                         e_s[q] = 0.0
@@ -166,6 +174,7 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
                             state[mq] = 0
                             e_n[mq] = 0.0
                             e_s[mq] = 0.0
+                        _no_share(back, q, mq)
                     continue
                 L = math.sqrt(L2)
             inv_L = 1.0 / L
@@ -200,9 +209,9 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
             e_s[q] = es
             cx = -fn * nx + fs * ny
             cy = -fn * ny - fs * nx
-            fx += cx
-            fy += cy
-            mz += -arm_i * fs
+            back[q, 0] = cx
+            back[q, 1] = cy
+            back[q, 2] = -arm_i * fs
             if mq >= 0:
                 # j's copy of the history and j's share, seen from j: n and the force change
                 # sign exactly (x_i - x_j = -(x_j - x_i)), the lever arm is j's
@@ -212,6 +221,27 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
                 back[mq, 0] = -cx
                 back[mq, 1] = -cy
                 back[mq, 2] = -arm_j * fs
+    _row_sums_and_walls(n, x, dxp, dth, r, m, mat, ptr, back, table, walls, inv_dt, F, M)
+    return broken
+
+
+@njit(cache=True, inline='always')
+def _row_sums_and_walls(n, x, dxp, dth, r, m, mat, ptr, back, table, walls, inv_dt, F, M):
+    """Second pass of :func:`pair_forces`: each owned row's pair shares in row order, then
+    the domain walls (element springs with m_eff = m_i), into F and M."""
+    w_active, box, w_state, w_en, w_es = walls
+    for i in range(n):
+        fx = 0.0
+        fy = 0.0
+        mz = 0.0
+        for q in range(ptr[i], ptr[i + 1]):
+            fx += back[q, 0]
+            fy += back[q, 1]
+            mz += back[q, 2]
+        xi = x[i, 0]
+        yi = x[i, 1]
+        ri = r[i]
+        a = mat[i]
         # domain walls: normal n points from the particle to the wall
         for wl in range(4):
             if w_active[wl] == 0:
@@ -243,7 +273,7 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
             uy = dxp[i, 1]
             dun = ux * nx + uy * ny
             dus = (ux * -ny + uy * nx) + ri * dth[i]
-            sq = math.sqrt(mi)
+            sq = math.sqrt(m[i])
             en, es, fn, fs = _contact_law(w_state[i, wl] == 0, overlap, w_en[i, wl],
                                           w_es[i, wl], dun, dus, table.k_n[a, a], table.k_s[a, a],
                                           table.c_n[a, a] * sq, table.c_s[a, a] * sq,
@@ -257,7 +287,6 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
         F[i, 0] = fx
         F[i, 1] = fy
         M[i] = mz
-    return broken
 
 
 @njit(cache=True)

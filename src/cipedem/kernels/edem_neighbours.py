@@ -334,6 +334,30 @@ def mirror_entries(n, ptr, pj, kind, pgid, gid):
 
 
 @njit(cache=True)
+def lead_entries(n, ptr, pj, mirror):
+    """The entries this rank computes (``kernels.edem_forces.pair_forces``), row by row: every
+    entry except those whose pair is computed from the partner's row (``mirror`` >= 0 and
+    partner j < i).  Returns (``lead_ptr`` (n+1), ``lead``): row i's computed entries are
+    ``lead[lead_ptr[i]:lead_ptr[i+1]]``, in row order.  Every entry is either computed here
+    or the mirror of one that is, so the force pass writes every entry's share."""
+    lead_ptr = np.zeros(n + 1, np.int64)
+    for i in range(n):
+        c = 0
+        for q in range(ptr[i], ptr[i + 1]):
+            if not (mirror[q] >= 0 and pj[q] < i):
+                c += 1
+        lead_ptr[i + 1] = lead_ptr[i] + c
+    lead = np.empty(lead_ptr[n], np.int64)
+    w = 0
+    for i in range(n):
+        for q in range(ptr[i], ptr[i + 1]):
+            if not (mirror[q] >= 0 and pj[q] < i):
+                lead[w] = q
+                w += 1
+    return lead_ptr, lead
+
+
+@njit(cache=True)
 def create_bonds(n, n_total, x, r, gid, body, bonded, tol):
     """Pore springs at start: partners of the same bonded body with L <= (r_i+r_j)(1+tol).
 

@@ -3,8 +3,9 @@
 A particle field is an array of rows (one per particle, any dtype and trailing shape); the
 layer moves whole rows.  NumPy's fancy indexing of a 2-D array (``a[idx]`` with a trailing
 axis) takes a slow general path, 10x a 1-D gather of the same bytes, so the layer views each
-row as a few unsigned machine words (:func:`words`) and these kernels copy words.  No MPI,
-no objects (DESIGN.md §4.1).
+row as a few unsigned machine words (:func:`words`), cuts the gather into runs of
+consecutive rows (:func:`source_runs`, :func:`entry_runs`) and these kernels copy blocks of
+words.  No MPI, no objects (DESIGN.md §4.1).
 """
 import math
 
@@ -29,50 +30,80 @@ _WORDS = {}   # (dtype, trailing shape) -> (elements per row, word type): words(
 
 
 @njit(cache=True)
-def gather_rows(a, b, source, out):
-    """``out[p] = a[source[p]]`` where ``source[p] < len(a)``, else ``b[source[p] - len(a)]``:
-    the rows of ``a`` followed by the rows of ``b``, in the order ``source`` (word views).
-    One word column at a time: a loop over a row's few words is 4x slower."""
-    na = a.shape[0]
-    for c in range(a.shape[1]):
-        for p in range(source.shape[0]):
-            s = source[p]
-            if s < na:
-                out[p, c] = a[s, c]
-            else:
-                out[p, c] = b[s - na, c]
+def source_runs(source, na):
+    """The row gather ``out[p] = (a followed by b)[source[p]]`` as runs of consecutive rows:
+    (m, 3) rows (first source row, first destination row, length), a run never crossing
+    from ``a`` (rows < ``na``) into ``b``.  A migration keeps most rows in order (a few
+    leave, a few arrive), so a gather is a few block copies."""
+    m = 0
+    for p in range(source.shape[0]):
+        if p == 0 or source[p] != source[p - 1] + 1 or source[p] == na:
+            m += 1
+    runs = np.empty((m, 3), np.int64)
+    r = -1
+    for p in range(source.shape[0]):
+        if p == 0 or source[p] != source[p - 1] + 1 or source[p] == na:
+            r += 1
+            runs[r, 0] = source[p]
+            runs[r, 1] = p
+            runs[r, 2] = 0
+        runs[r, 2] += 1
+    return runs
 
 
 @njit(cache=True)
-def gather_rows_many(a, b, source, out):
-    """:func:`gather_rows` for several fields at once: ``a``, ``b`` and ``out`` are tuples of
+def entry_runs(runs, ptr_a, ptr_b, ptr_out):
+    """The runs of :func:`source_runs` carried to CSR rows (pair lists): particle ``s <
+    len(ptr_a) - 1`` has the entries ``ptr_a[s]:ptr_a[s+1]`` of ``a``, a later one those of
+    ``b`` by ``ptr_b``; the rows go to ``ptr_out[p]:ptr_out[p+1]``.  A run of consecutive
+    particles is a run of consecutive entries (empty runs dropped)."""
+    na = ptr_a.shape[0] - 1
+    out = np.empty((runs.shape[0], 3), np.int64)
+    m = 0
+    for r in range(runs.shape[0]):
+        s, d, k = runs[r, 0], runs[r, 1], runs[r, 2]
+        if s < na:
+            e0 = ptr_a[s]
+            e1 = ptr_a[s + k]
+        else:
+            e0 = ptr_a[na] + ptr_b[s - na]
+            e1 = ptr_a[na] + ptr_b[s - na + k]
+        if e1 > e0:
+            out[m, 0] = e0
+            out[m, 1] = ptr_out[d]
+            out[m, 2] = e1 - e0
+            m += 1
+    return out[:m]
+
+
+@njit(cache=True)
+def gather_runs(a, b, runs, out):
+    """``out`` = rows of ``a`` followed by ``b`` by the runs of :func:`source_runs` (word
+    views, C-contiguous): one block copy per run."""
+    na = a.shape[0]
+    w = a.shape[1]
+    fa = a.reshape(a.size)
+    fb = b.reshape(b.size)
+    fo = out.reshape(out.size)
+    for r in range(runs.shape[0]):
+        s, d, k = runs[r, 0], runs[r, 1], runs[r, 2]
+        o = d * w
+        if s < na:
+            i = s * w
+            for t in range(k * w):
+                fo[o + t] = fa[i + t]
+        else:
+            i = (s - na) * w
+            for t in range(k * w):
+                fo[o + t] = fb[i + t]
+
+
+@njit(cache=True)
+def gather_runs_many(a, b, runs, out):
+    """:func:`gather_runs` for several fields at once: ``a``, ``b`` and ``out`` are tuples of
     word views of one word type (one call instead of one per field)."""
     for f in range(len(a)):
-        gather_rows(a[f], b[f], source, out[f])
-
-
-@njit(cache=True)
-def segment_source(ptr_a, ptr_b, source, ptr_out):
-    """For CSR rows (pair lists) what :func:`gather_rows`'s ``source`` is for fields: the
-    entry ``e`` of ``a`` or ``len(a) + e`` of ``b`` that each entry of the rows of the
-    particles ``source`` comes from, where particle ``s < len(ptr_a) - 1`` has the entries
-    ``ptr_a[s]:ptr_a[s+1]`` of ``a`` and a later one those of ``b`` by ``ptr_b``; the rows go
-    to ``ptr_out[p]:ptr_out[p+1]``."""
-    na = ptr_a.shape[0] - 1
-    m_a = ptr_a[na]
-    entry = np.empty(ptr_out[source.shape[0]], np.int64)
-    for p in range(source.shape[0]):
-        s = source[p]
-        q = ptr_out[p]
-        if s < na:
-            for e in range(ptr_a[s], ptr_a[s + 1]):
-                entry[q] = e
-                q += 1
-        else:
-            for e in range(ptr_b[s - na], ptr_b[s - na + 1]):
-                entry[q] = m_a + e
-                q += 1
-    return entry
+        gather_runs(a[f], b[f], runs, out[f])
 
 
 @njit(cache=True)

@@ -28,7 +28,7 @@ from typing import Dict, Iterable, Optional, Sequence, Tuple
 import numpy as np
 from mpi4py import MPI
 
-from ..kernels.rows import gather_rows_many, pack_rows, segment_source, unpack_rows, words
+from ..kernels.rows import entry_runs, gather_runs_many, pack_rows, source_runs, unpack_rows, words
 from .grid import _allreduce
 
 #: fields every particle set carries
@@ -199,20 +199,21 @@ class ParticleSet:
         """The owned particles become rows ``source`` (int64) of: the owned particles, then
         the ``more`` particles (every field, e.g. those received by a migration) with
         ``more_counts`` pair rows each in ``more_pairs`` (every column), CSR order.  Ghosts
-        are dropped.  One pass over each field and pair column (``kernels.rows``)."""
+        are dropped.  One block copy per run of consecutive rows of each field and pair column
+        (``kernels.rows``)."""
         self.drop_ghosts()
         k = 0 if more is None else len(more_counts)
         fields = {name: np.empty((len(source),) + a.shape[1:], dtype=a.dtype) for name, a in self.data.items()}
-        _gather(self.data, more if k else None, source, fields)
+        runs = source_runs(source, self.n)
+        _gather(self.data, more if k else None, runs, fields)
         P = self.pairs
         more_counts = np.zeros(0, np.int64) if not k else np.asarray(more_counts, dtype=np.int64)
         ptr_b = np.zeros(k + 1, np.int64)
         np.cumsum(more_counts, out=ptr_b[1:])
         ptr = np.zeros(len(source) + 1, np.int64)
         np.cumsum(np.concatenate((P.counts(), more_counts))[source], out=ptr[1:])
-        entry = segment_source(P.ptr, ptr_b, source, ptr)
-        cols = {name: np.empty((len(entry),) + a.shape[1:], dtype=a.dtype) for name, a in P.cols.items()}
-        _gather(P.cols, more_pairs if k else None, entry, cols)
+        cols = {name: np.empty((ptr[-1],) + a.shape[1:], dtype=a.dtype) for name, a in P.cols.items()}
+        _gather(P.cols, more_pairs if k else None, entry_runs(runs, P.ptr, ptr_b, ptr), cols)
         self.data, self.n = fields, len(source)
         P.ptr, P.cols = ptr, cols
 
@@ -591,9 +592,9 @@ class ParticleLayer:
         return recv
 
 
-def _gather(arrays, more, source, out) -> None:
-    """``out[name]`` = rows ``source`` of ``arrays[name]`` followed by ``more[name]`` (or
-    nothing), for every name: one numba call per word type (``kernels.rows``)."""
+def _gather(arrays, more, runs, out) -> None:
+    """``out[name]`` = rows of ``arrays[name]`` followed by ``more[name]`` (or nothing) by
+    ``runs`` (``kernels.rows.source_runs``), for every name: one numba call per word type."""
     groups = {}
     for name, a in arrays.items():
         wa = words(a)
@@ -603,7 +604,7 @@ def _gather(arrays, more, source, out) -> None:
         g[1].append(wb)
         g[2].append(words(out[name]))
     for a, b, o in groups.values():
-        gather_rows_many(tuple(a), tuple(b), source, tuple(o))
+        gather_runs_many(tuple(a), tuple(b), runs, tuple(o))
 
 
 def _row_bytes(a: np.ndarray) -> int:
