@@ -134,12 +134,14 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
     ptr, pj, kind, state, e_n, e_s, L0, link, mirror, back, lead_ptr, lead = pairs
     broken = 0
     inv_dt = 1.0 / dt_prev
+    # one material (the usual granular scene): no partner's material to look up per entry
+    single = table.k_n.shape[0] == 1
     for i in range(n):
         xi = x[i, 0]
         yi = x[i, 1]
         ri = r[i]
         mi = m[i]
-        a = mat[i]
+        a = 0 if single else mat[i]
         for t in range(lead_ptr[i], lead_ptr[i + 1]):
             q = lead[t]
             j = pj[q]
@@ -152,7 +154,7 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
             ddx = x[j, 0] - xi
             ddy = x[j, 1] - yi
             L2 = ddx * ddx + ddy * ddy
-            b = mat[j]
+            b = 0 if single else mat[j]
             if kind[q] == BOND:
                 L = math.sqrt(L2)
                 if L > table.beta[a, b] * L0[q]:
