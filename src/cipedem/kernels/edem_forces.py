@@ -21,9 +21,10 @@ exactly, a + b == b + a), so each side keeps its own copy of the accumulated she
 e_s (eq. 16) and the copies never diverge; the normal elastic force e_n follows from the
 distance, which is symmetric too.  The force on i is  -(f_n n + f_s s)  and its moment
 -arm_i f_s  (eqs. 19-21); on j it is the exact negation.  Because of that, a pair of two
-owned particles is computed once, from the row of the lower local index, which writes both
-copies of the history and the partner's share (``Pairs.mirror``, ``Pairs.back``,
-:func:`pair_forces`); a pair with a ghost is computed on both ranks, one side on each.
+owned particles is computed once, from the row of the lower local index (``Pairs.lead``),
+which writes both copies of the history and both sides' shares (``Pairs.mirror``,
+``Pairs.back``, :func:`pair_forces`); a pair with a ghost is computed on both ranks, one side
+on each.
 Every owned particle sums its own pairs in the order of its row (bonds by partner gid, then
 contacts by partner gid, then the walls), so the sums do not depend on how particles are
 numbered locally or distributed over ranks: a DEM-only run is bitwise the same on any number

@@ -341,20 +341,15 @@ def lead_entries(n, ptr, pj, mirror):
     ``lead[lead_ptr[i]:lead_ptr[i+1]]``, in row order.  Every entry is either computed here
     or the mirror of one that is, so the force pass writes every entry's share."""
     lead_ptr = np.zeros(n + 1, np.int64)
-    for i in range(n):
-        c = 0
-        for q in range(ptr[i], ptr[i + 1]):
-            if not (mirror[q] >= 0 and pj[q] < i):
-                c += 1
-        lead_ptr[i + 1] = lead_ptr[i] + c
-    lead = np.empty(lead_ptr[n], np.int64)
+    lead = np.empty(ptr[n], np.int64)
     w = 0
     for i in range(n):
         for q in range(ptr[i], ptr[i + 1]):
             if not (mirror[q] >= 0 and pj[q] < i):
                 lead[w] = q
                 w += 1
-    return lead_ptr, lead
+        lead_ptr[i + 1] = w
+    return lead_ptr, lead[:w]
 
 
 @njit(cache=True)

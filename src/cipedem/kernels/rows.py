@@ -35,11 +35,7 @@ def source_runs(source, na):
     (m, 3) rows (first source row, first destination row, length), a run never crossing
     from ``a`` (rows < ``na``) into ``b``.  A migration keeps most rows in order (a few
     leave, a few arrive), so a gather is a few block copies."""
-    m = 0
-    for p in range(source.shape[0]):
-        if p == 0 or source[p] != source[p - 1] + 1 or source[p] == na:
-            m += 1
-    runs = np.empty((m, 3), np.int64)
+    runs = np.empty((source.shape[0], 3), np.int64)
     r = -1
     for p in range(source.shape[0]):
         if p == 0 or source[p] != source[p - 1] + 1 or source[p] == na:
@@ -48,7 +44,7 @@ def source_runs(source, na):
             runs[r, 1] = p
             runs[r, 2] = 0
         runs[r, 2] += 1
-    return runs
+    return runs[:r + 1]
 
 
 @njit(cache=True)
