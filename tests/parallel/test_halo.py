@@ -234,3 +234,41 @@ def test_accumulate_adds_ghost_contributions_to_owners(nprocs, proc_sizes, fold)
     np.testing.assert_allclose(r["q"], exp, rtol=1e-14)
     if fold:  # nothing lost at the walls
         assert abs(float(r["total"]) - float(r["deposited"])) <= 1e-12 * float(r["deposited"])
+
+
+def strips_against_dmda(nx=11, ny=9, periodic=(False, False), proc_sizes=None):
+    """The strip exchange of :meth:`Grid.halo` against the DMDA's global-to-local scatter
+    (``Grid._halo_dmda``) on random fields with -0.0 and NaN in them: bytes that differ."""
+    from cipedem.parallel import boundary as bc
+    from cipedem.parallel.grid import Grid
+    sides = {"left": bc.NoSlip(), "right": bc.Outflow(), "bottom": bc.FreeSlip(), "top": bc.Open(pressure=3.0)}
+    if periodic[0]:
+        sides.update(left=bc.Periodic(), right=bc.Periodic())
+    if periodic[1]:
+        sides.update(bottom=bc.Periodic(), top=bc.Periodic())
+    grid = Grid(n=(nx, ny), extent=((0.0, 1.0), (0.0, 2.0)), ghost=3, sides=sides,
+                proc_sizes=tuple(proc_sizes) if proc_sizes else None)
+    rng = np.random.default_rng(7 + grid.comm.rank)
+    pairs = []
+    for loc, kind in (("x", "u"), ("y", "v"), ("c", "p"), ("c", "liquid")):
+        a, b = grid.field("a" + kind, loc, kind), grid.field("b" + kind, loc, kind)
+        a.a[...] = rng.standard_normal(a.a.shape)
+        a.a[0, 0], a.a[grid.G, grid.G] = -0.0, np.nan
+        b.a[...] = a.a
+        pairs.append((a, b))
+    grid.halo(*[a for a, _ in pairs])
+    grid._halo_dmda(*[b for _, b in pairs])
+    differ = sum(int(np.count_nonzero(a.a.view(np.uint64) != b.a.view(np.uint64))) for a, b in pairs)
+    return {"differ": grid.sum(float(differ)), "nprocs": grid.comm.size,
+            "links": grid.sum(float(len(grid._strips.links) if grid._strips else 0))}
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("nprocs,proc_sizes", [(1, None), (2, (2, 1)), (2, (1, 2)), (3, (3, 1)), (4, (2, 2))])
+@pytest.mark.parametrize("periodic", [(False, False), (True, False), (True, True)])
+def test_strip_exchange_is_the_dmda_scatter_bitwise(nprocs, proc_sizes, periodic):
+    r = run_mpi(nprocs, "tests.parallel.test_halo:strips_against_dmda", periodic=periodic, proc_sizes=proc_sizes)
+    assert int(r["nprocs"]) == nprocs
+    print(f"{nprocs} ranks {proc_sizes} periodic {periodic}: {int(r['links'])} neighbour links, "
+          f"{int(r['differ'])} values differ")
+    assert int(r["differ"]) == 0

@@ -5,9 +5,10 @@ Every field is a local NumPy array ``a[j, i]`` (j along y, i along x), C-contigu
 staggering puts u on the left face of each cell (location ``'x'``), v on the bottom face
 (``'y'``) and scalars at the centre (``'c'``).
 
-:meth:`Grid.halo` is the single, idempotent ghost fill: neighbour ranks through the DMDA's
-global-to-local scatter (box stencil, so corners too), then each physical side through the
-rule the field's kind implies there (:mod:`cipedem.parallel.boundary`).  The x sides are
+:meth:`Grid.halo` is the single, idempotent ghost fill: neighbour ranks first (the DMDA's box
+stencil: the G-wide strips of the up to eight neighbouring blocks, corners too, all fields of
+a call in one message per neighbour; see :class:`_StripExchange`), then each physical side
+through the rule the field's kind implies there (:mod:`cipedem.parallel.boundary`).  The x sides are
 filled over all rows first and the y sides over all columns afterwards, so a corner ghost is
 the y-rule applied to x-ghosts and comes out the same whatever the decomposition.
 
@@ -156,6 +157,8 @@ class Grid:
         # physical rules, so a halo needs no scatter (the same arrays, without two copies of
         # the field and the scatter, about a fifth of a small fluid step)
         self._local_only = self.comm.size == 1 and not any(periodic)
+        self._strips = None if self._local_only else _StripExchange(self)
+        self._kept_scratch = np.zeros(self.shape_local)
 
     # ------------------------------------------------------------------ fields
     def field(self, name: str, loc: str = "c", kind: str = "scalar",
@@ -187,24 +190,37 @@ class Grid:
         """Fill the ghost cells of ``fields``: neighbour ranks, then physical boundaries.
 
         Idempotent: applying it twice gives the same arrays.  On one rank without periodic
-        sides only the physical rules run.  Otherwise one field at a time through a one-dof
-        scatter: contiguous copies beat packing several fields into one (measured:
-        0.03 ms per field against 0.15 ms per field packed, 160² on one rank).
+        sides only the physical rules run.  Otherwise the neighbours' strips of all ``fields``
+        come in one message per neighbouring block (:class:`_StripExchange`): the same ghost
+        values as the DMDA's global-to-local scatter, which copied each whole field twice
+        and sent one message per field (160² on 2 ranks: 40 µs a field against ~5 µs).
         """
-        G, (ym, xm) = self.G, (self.nyl, self.nxl)
-        gv, lv = self._gvec, self._lvec
         if self._local_only:
             for f in fields:
                 self._boundary_nodes(f)
                 self._physical(f)
             return
+        kept = []
+        for f in fields:
+            self._boundary_nodes(f)
+            kept.append(self._kept_nodes(f))
+        self._strips.exchange([f.a for f in fields])
+        for f, k in zip(fields, kept):
+            self._restore_kept(f, k)
+            self._physical(f)
+
+    def _halo_dmda(self, *fields: Field) -> None:
+        """:meth:`halo` through the DMDA's global-to-local scatter, one field at a time (the
+        reference the strip exchange is tested against: ``tests/parallel/test_halo.py``)."""
+        G, (ym, xm) = self.G, (self.nyl, self.nxl)
+        gv, lv = self._gvec, self._lvec
         for f in fields:
             self._boundary_nodes(f)
             kept = self._kept_nodes(f)
             gv.getArray().reshape(ym, xm)[...] = f.a[G:G + ym, G:G + xm]
             self.da.globalToLocal(gv, lv)
             f.a[...] = lv.getArray(readonly=True).reshape(ym + 2 * G, xm + 2 * G)
-            self._restore_kept(f, kept)
+            self._restore_kept(f, kept, dmda=True)
             self._physical(f)
 
     def fill_boundary(self, *fields: Field) -> None:
@@ -285,30 +301,43 @@ class Grid:
             out.append(("top", f.a[G + self.nyl, G:G + self.nxl].copy()))
         return out
 
-    def _restore_kept(self, f: Field, kept) -> None:
+    def _restore_kept(self, f: Field, kept, dmda: bool = False) -> None:
         """Put kept boundary nodes back, with their along-boundary ghosts from the neighbours.
 
-        The node line is carried through one more scatter as if it were the last owned row
+        The node line is carried through one more exchange as if it were the last owned row
         (column) of the block, so its ghost entries come from the neighbouring ranks (or the
-        periodic image) exactly like an interior row's.  Collective: every rank scatters if
-        any field has a kept line on any rank.
+        periodic image) exactly like an interior row's.  Collective: every rank exchanges if
+        any field has a kept line on any rank.  ``dmda``: through the DMDA's scatter (the
+        reference of ``Grid._halo_dmda``) instead of the strip exchange.
         """
         G, ym, xm = self.G, self.nyl, self.nxl
         for side in ("right", "top"):
             rule = f.rules[side].kind
             if rule != "keep" or f.loc != ("x" if side == "right" else "y"):
                 continue
-            gv, lv = self._gvec, self._lvec
-            ga = gv.getArray().reshape(ym, xm)
-            ga[...] = 0.0
             line = dict(kept).get(side)
-            if line is not None:
-                if side == "top":
-                    ga[ym - 1, :] = line
-                else:
-                    ga[:, xm - 1] = line
-            self.da.globalToLocal(gv, lv)
-            la = lv.getArray(readonly=True).reshape(ym + 2 * G, xm + 2 * G)
+            if dmda:
+                gv, lv = self._gvec, self._lvec
+                ga = gv.getArray().reshape(ym, xm)
+                ga[...] = 0.0
+                if line is not None:
+                    if side == "top":
+                        ga[ym - 1, :] = line
+                    else:
+                        ga[:, xm - 1] = line
+                self.da.globalToLocal(gv, lv)
+                la = lv.getArray(readonly=True).reshape(ym + 2 * G, xm + 2 * G)
+            else:
+                # only the strips next to the line's row (column) are read: a zero array of
+                # the local shape with the line in place, through the same exchange as a halo
+                la = self._kept_scratch
+                la[...] = 0.0
+                if line is not None:
+                    if side == "top":
+                        la[G + ym - 1, G:G + xm] = line
+                    else:
+                        la[G:G + ym, G + xm - 1] = line
+                self._strips.exchange([la])
             if line is not None:
                 if side == "top":
                     f.a[G + ym, :] = la[G + ym - 1, :]
@@ -416,3 +445,87 @@ def _allreduce(comm, x, op):
     out = np.empty_like(x)
     comm.Allreduce(x, out, op=mop)
     return out
+
+
+class _StripExchange:
+    """Neighbour ghosts of a DMDA box stencil by direct messages between the blocks.
+
+    Block (I, J) of the rank layout sends, towards each of its up to eight neighbours
+    (dx, dy) in {-1, 0, 1}², the G-wide strip of owned cells that neighbour keeps as ghosts:
+    columns [G, 2G) towards dx = -1, all owned columns towards dx = 0, the last G towards
+    dx = +1 (rows likewise), and receives the mirror strip into its ghost columns [0, G),
+    [G, G + xm) or [G + xm, xm + 2G).  A neighbour across a periodic side is found by
+    wrapping the global index (it may be this rank itself: MPI delivers to self); across a
+    physical side there is none, and the physical rules fill those ghosts afterwards.  All
+    fields of one call travel in one message per neighbour, through persistent requests and
+    buffers kept per number of fields.  Pure copies: the ghosts are bitwise those of
+    ``DMGlobalToLocal``.
+    """
+
+    def __init__(self, grid: "Grid"):
+        comm, G = grid.comm, grid.G
+        (xs, xe), (ys, ye) = grid.own
+        xm, ym = xe - xs, ye - ys
+        blocks = comm.allgather((xs, xe, ys, ye))
+
+        def owner(i, j):
+            if grid.periodic[0]:
+                i %= grid.nx
+            if grid.periodic[1]:
+                j %= grid.ny
+            if not (0 <= i < grid.nx and 0 <= j < grid.ny):
+                return -1
+            return next(r for r, (a, b, c, d) in enumerate(blocks) if a <= i < b and c <= j < d)
+
+        self.comm, self.links = comm, []
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                if dx == 0 and dy == 0:
+                    continue
+                rank = owner(xs - 1 if dx < 0 else (xe if dx > 0 else xs),
+                             ys - 1 if dy < 0 else (ye if dy > 0 else ys))
+                if rank < 0:
+                    continue
+                cols_send = {-1: slice(G, 2 * G), 0: slice(G, G + xm), 1: slice(xm, xm + G)}[dx]
+                rows_send = {-1: slice(G, 2 * G), 0: slice(G, G + ym), 1: slice(ym, ym + G)}[dy]
+                cols_recv = {-1: slice(0, G), 0: slice(G, G + xm), 1: slice(G + xm, xm + 2 * G)}[dx]
+                rows_recv = {-1: slice(0, G), 0: slice(G, G + ym), 1: slice(G + ym, ym + 2 * G)}[dy]
+                shape = (rows_send.stop - rows_send.start, cols_send.stop - cols_send.start)
+                # the tag names the direction the strip travels: the strip this block sends
+                # towards (dx, dy) is what that neighbour receives from its (-dx, -dy) side
+                self.links.append((rank, (rows_send, cols_send), (rows_recv, cols_recv), shape,
+                                   _direction_tag(dx, dy), _direction_tag(-dx, -dy)))
+        self._plans = {}
+
+    def _plan(self, k: int):
+        """Buffers and persistent requests for ``k`` fields (built once per k)."""
+        from mpi4py import MPI
+        plan = self._plans.get(k)
+        if plan is None:
+            sends, recvs, requests = [], [], []
+            for rank, _, _, shape, tag_out, tag_in in self.links:
+                sb, rb = np.empty((k,) + shape), np.empty((k,) + shape)
+                requests.append(self.comm.Recv_init([rb, MPI.DOUBLE], source=rank, tag=tag_in))
+                requests.append(self.comm.Send_init([sb, MPI.DOUBLE], dest=rank, tag=tag_out))
+                sends.append(sb)
+                recvs.append(rb)
+            plan = self._plans[k] = (sends, recvs, requests)
+        return plan
+
+    def exchange(self, arrays: Sequence[np.ndarray]) -> None:
+        """Fill the neighbour ghosts of ``arrays`` (local arrays of this grid) in place."""
+        from mpi4py import MPI
+        sends, recvs, requests = self._plan(len(arrays))
+        for (_, (rs, cs), _, _, _, _), sb in zip(self.links, sends):
+            for m, a in enumerate(arrays):
+                sb[m] = a[rs, cs]
+        MPI.Prequest.Startall(requests)
+        MPI.Request.Waitall(requests)
+        for (_, _, (rr, cr), _, _, _), rb in zip(self.links, recvs):
+            for m, a in enumerate(arrays):
+                a[rr, cr] = rb[m]
+
+
+def _direction_tag(dx: int, dy: int) -> int:
+    """A message tag per direction of travel (dx, dy) in {-1, 0, 1}²."""
+    return 3 * (dy + 1) + (dx + 1)
