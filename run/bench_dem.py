@@ -18,7 +18,9 @@ Timing covers the release phase only: the numba kernels are compiled (or loaded 
 cache) on a small scene first, the settled packing is computed once and cached in out/.  Two
 rank blocks split the particles at their median x at the start; cipedem's blocks then follow
 the particles (``DEMSolver(balance=True)``, at the neighbour rebuilds; ``--no-balance`` keeps
-them), LIGGGHTS's stay (its public build has no ``balance`` command).
+them), LIGGGHTS's stay (its public build has no ``balance`` command).  With ``balance`` a
+particle migrates only once it lies more than two diameters outside its block (the solver's
+default ``migrate_margin`` for particle-only scenes; the results are bitwise the same).
 
 Usage:
   python run/bench_dem.py --scene peer [--peer] [--ranks 1 2] [--repeat 1] [--breakdown]

@@ -42,18 +42,34 @@ def granular_collapse(wide=15, high=30, d=0.002, floor=4.0, edges=None, **kw):
                      dt_d=contact_dt(mat, d), skin=0.5 * d, **kw)
 
 
-def granular_run(steps=1000, split=None, balance=False):
+def granular_run(steps=1000, split=None, balance=False, margin=None):
     """Rank-comparison target: the column collapse, rank blocks split at x = ``split``;
-    ``balance``: the blocks follow the particles (``DEMSolver(balance=True)``)."""
+    ``balance``: the blocks follow the particles (``DEMSolver(balance=True)``); ``margin``:
+    ``DEMSolver(migrate_margin=...)``.  Also returns the margin used and the largest
+    distance by which an owned particle's centre lay outside its rank's block at a rebuild."""
     comm = MPI.COMM_WORLD
     d, wide = 0.002, 15
     W = wide * 1.1 * d
     edges = None
     if split is not None:
         edges = np.concatenate(([0.0], split * W + np.arange(comm.size - 1) * 2 * d, [4 * W]))
-    s = granular_collapse(wide=wide, d=d, edges=edges, balance=balance)
+    s = granular_collapse(wide=wide, d=d, edges=edges, balance=balance, migrate_margin=margin)
+    worst = [0.0]
+    rebuild = s.neighbours.rebuild
+
+    def watched(ps, *a, **k):
+        got = rebuild(ps, *a, **k)
+        (xl, xh), (yl, yh) = s.layer.box
+        x = ps["x"][: ps.n]
+        if ps.n:
+            worst[0] = max(worst[0], float(np.max(np.maximum(np.maximum(xl - x[:, 0], x[:, 0] - xh),
+                                                             np.maximum(yl - x[:, 1], x[:, 1] - yh)))))
+        return got
+    s.neighbours.rebuild = watched
     s.substeps(steps)
     out = s.gather(("x", "v", "omega"))
+    out["margin"] = np.array([s.neighbours.margin])
+    out["outside"] = np.array([comm.allreduce(worst[0], op=MPI.MAX)])
     out["n_local"] = np.array(comm.allgather(s.ps.n))
     out["n_balanced"] = np.array([s.n_balanced])
     out["complete"] = np.array([s.neighbours.complete])

@@ -36,6 +36,26 @@ def test_balanced_blocks_bitwise(nprocs):
         assert r2["complete"][0]
 
 
+@pytest.mark.parametrize("nprocs,margin", [(2, 0.002), (3, 0.0005)])
+def test_migration_margin_bitwise(nprocs, margin):
+    """Particles may stay up to ``migrate_margin`` outside their rank's block (the ghost
+    layer that much wider): the same bits as on one rank, with owned particles outside their
+    block at rebuilds, never farther than the margin (on 3 ranks the middle block is 2 d =
+    4 mm wide and the ghost layer 3.02 mm, which leaves room for 0.98 mm)."""
+    r1, r2 = compare("tests.edem.scenes:granular_run", nprocs=nprocs, steps=1500, split=0.5, margin=margin)
+    outside, used = float(r2["outside"][0]), float(r2["margin"][0])
+    print(f"{nprocs} ranks, margin {used:.4g} m: an owned centre lay up to {outside:.4g} m outside its block")
+    assert used == margin
+    assert 0.0 < outside <= margin
+
+
+def test_migration_margin_wider_than_the_block_is_refused():
+    """3 ranks, a 4 mm block: a 2 mm margin plus the 3.02 mm ghost layer would reach past
+    the neighbour block; the error names the parameter before any step."""
+    with pytest.raises(RuntimeError, match="ghost_width \\+ migrate_margin = 0.00502 m exceeds the narrowest rank block 0.004 m"):
+        run_mpi(3, "tests.edem.scenes:granular_run", steps=1, split=0.5, margin=0.002)
+
+
 @pytest.mark.parametrize("nprocs", [2, 3])
 def test_bonded_block_crossing_ranks_bitwise(nprocs):
     """A bonded block flies across the rank boundary, hits the floor and loses bonds."""

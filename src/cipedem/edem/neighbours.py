@@ -35,7 +35,9 @@ class NeighbourList:
 
     ``layer``: the particle layer (migration, ghosts, reductions); ``skin`` (m);
     ``ghost_width`` (m); ``box`` (x0, x1, y0, y1) and ``open_sides`` int8[4] (left, right,
-    bottom, top: 1 where a particle whose centre leaves the box is removed).
+    bottom, top: 1 where a particle whose centre leaves the box is removed); ``margin`` (m):
+    how far outside its rank's block an owned particle may stay at a rebuild
+    (:meth:`ParticleLayer.migrate`); the ghost layer is built ``ghost_width + margin`` wide.
 
     Derived arrays (rebuilt, never migrated): ``partner`` the local index of each pair
     entry's partner, ``link`` for a contact entry the entry of the same partner's bond (-1
@@ -47,8 +49,10 @@ class NeighbourList:
     Counters: ``n_rebuilds``, ``n_removed`` (global).
     """
 
-    def __init__(self, layer: ParticleLayer, skin: float, ghost_width: float, box, open_sides):
+    def __init__(self, layer: ParticleLayer, skin: float, ghost_width: float, box, open_sides,
+                 margin: float = 0.0):
         self.layer, self.skin, self.ghost_width = layer, float(skin), float(ghost_width)
+        self.margin = float(margin)
         self.box, self.open_sides = np.asarray(box, dtype=float), np.asarray(open_sides, dtype=np.int8)
         #: squared displacement since the build that makes the list stale: (skin/2)^2
         self.reach2 = (0.5 * self.skin) ** 2
@@ -75,7 +79,8 @@ class NeighbourList:
     def build_ghosts(self, ps: ParticleSet) -> None:
         if self.plan is not None:
             self.plan.free()
-        self.plan = self.layer.build_ghosts(ps, self.ghost_width, fields=GHOST_FIELDS)
+        # an owned particle of any rank lies at most ``margin`` outside its block
+        self.plan = self.layer.build_ghosts(ps, self.ghost_width + self.margin, fields=GHOST_FIELDS)
 
     def build_pairs(self, ps: ParticleSet) -> int:
         """Pair rows from a cell list over owned and ghost particles, history carried over by
@@ -112,7 +117,7 @@ class NeighbourList:
         rebuild decision (not on a restart, which keeps the checkpoint's, so that the restarted
         run rebuilds on the same sub-steps).  Collective; returns the bonds dropped here."""
         gone = self.remove_leavers(ps) if self.open_sides.any() else 0
-        self.n_removed += self.layer.migrate(ps, tally=gone)     # the global count travels along
+        self.n_removed += self.layer.migrate(ps, tally=gone, margin=self.margin)   # the global count travels along
         self.build_ghosts(ps)
         dropped = self.build_pairs(ps)
         if mark_build:

@@ -91,6 +91,12 @@ class DEMSolver(BaseStage):
         (:meth:`ParticleLayer.balance_x`, when the fullest holds 5 % more than the mean).
         The results do not change (a DEM-only run is bitwise the same on any blocks); a
         coupled scene keeps the grid's blocks (False, the default)
+    migrate_margin : how far (m) an owned particle's centre may lie outside its rank's block
+        before a rebuild migrates it (:meth:`ParticleLayer.migrate` with ``margin``; the ghost
+        layer is that much wider).  Most rebuilds then move no particle and keep every rank's
+        rows as they are.  Default: two largest diameters with ``balance`` (particle-only
+        scenes), else 0: a coupled scene's particles stay in the block whose grid cells
+        (ghosts included) take their deposits.  The results do not depend on it (bitwise)
 
     Attributes: ``ps`` the ParticleSet (owned, then ghosts; fields ``FIELDS``, pair columns
     ``PAIR_FIELDS``), ``layer``, ``neighbours`` (pair lists: ``partner``, ``link``),
@@ -108,7 +114,7 @@ class DEMSolver(BaseStage):
                  gravity=(0.0, -9.81), dt_d: Optional[float] = None, skin: Optional[float] = None,
                  ghost_width: Optional[float] = None, damping: float = 0.0,
                  bond_tolerance: float = 0.01, safety: float = 0.5, mass: str = "disk",
-                 balance: bool = False):
+                 balance: bool = False, migrate_margin: Optional[float] = None):
         self.layer = layer
         self.balance = bool(balance)
         #: neighbour rebuilds at which ``balance`` moved the rank blocks
@@ -174,7 +180,19 @@ class DEMSolver(BaseStage):
         if layer.comm.size > 1 and ghost_width > layer.min_block:
             raise ValueError(f"ghost_width = {ghost_width:.6g} m exceeds the narrowest rank block "
                              f"{layer.min_block:.6g} m: use fewer ranks or smaller particles")
-        self.neighbours = NeighbourList(layer, skin, ghost_width, self.box, open_sides)
+        if migrate_margin is None:
+            # automatic: up to two diameters, as far as the narrowest block leaves room
+            room = layer.min_block - ghost_width if layer.comm.size > 1 else math.inf
+            migrate_margin = max(0.0, min(4.0 * r_max, room)) if self.balance else 0.0
+        migrate_margin = float(migrate_margin)
+        if not (0.0 <= migrate_margin < math.inf):
+            raise ValueError(f"migrate_margin must be a finite length >= 0 (m), got {migrate_margin}")
+        if layer.comm.size > 1 and ghost_width + migrate_margin > layer.min_block:
+            # a particle that far outside its block, plus its reach, would pass the neighbour
+            raise ValueError(f"ghost_width + migrate_margin = {ghost_width + migrate_margin:.6g} m exceeds the "
+                             f"narrowest rank block {layer.min_block:.6g} m: use a smaller migrate_margin, "
+                             f"fewer ranks or smaller particles")
+        self.neighbours = NeighbourList(layer, skin, ghost_width, self.box, open_sides, margin=migrate_margin)
 
         # --- particles: rank 0 creates them, migration distributes them
         ps = ParticleSet.empty(layer.comm, fields=FIELDS, pair_fields=PAIR_FIELDS)
@@ -275,7 +293,9 @@ class DEMSolver(BaseStage):
         self._motion_check(f"at sub-step {self.n_substeps}")
         if self.balance:
             ps = self.ps
-            self.n_balanced += self.layer.balance_x(ps["x"][: ps.n], self.neighbours.ghost_width)
+            # blocks at least as wide as the ghost layer, margin included
+            nb = self.neighbours
+            self.n_balanced += self.layer.balance_x(ps["x"][: ps.n], nb.ghost_width + nb.margin)
         self.neighbours.rebuild(self.ps)
         self._ready()
 
@@ -421,7 +441,8 @@ class DEMSolver(BaseStage):
         walls = [s for s, a in zip(SIDES, self.forces.active) if a]
         lines = [f"EDEM: {self.n_global} disks in {len(self.bodies)} bodies, sub-step dt_d = {self.dt_d:.4g} s "
                  f"(limit {self.dt_d_limit:.4g} s), {self.n_bonds0} pore springs at start, ghost width "
-                 f"{self.neighbours.ghost_width:.4g} m, skin {self.neighbours.skin:.4g} m, walls "
+                 f"{self.neighbours.ghost_width:.4g} m (+ migration margin {self.neighbours.margin:.4g} m), "
+                 f"skin {self.neighbours.skin:.4g} m, walls "
                  f"{', '.join(walls) or 'none'}, {self.integrator.n_hinges} hinge groups"]
         for lim in self.limits:
             lines.append(f"    sub-step rule of {lim.describe()}")

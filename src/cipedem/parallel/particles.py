@@ -99,6 +99,10 @@ class ParticleSet:
         self.data = {k: np.zeros((0,) + shp, dtype=dt) for k, (dt, shp) in self.spec.items()}
         self.n = 0
         self.n_ghost = 0
+        # Rows kept free after the owned ones for the next ghosts (``append_ghosts``): each
+        # field of a rearrangement is the start of a buffer this much longer (in ``_room``)
+        self.ghost_room = 0
+        self._room: Dict[str, np.ndarray] = {}
 
     @classmethod
     def empty(cls, comm=None, fields=None, pair_fields=None):
@@ -142,6 +146,29 @@ class ParticleSet:
             for k in self.data:
                 self.data[k] = self.data[k][: self.n]
             self.n_ghost = 0
+
+    def append_ghosts(self, rows: Dict[str, np.ndarray], order: np.ndarray, n_ghost: int) -> None:
+        """Ghosts after the owned particles: row k takes ``rows[name][order[k]]`` of every
+        field given, zero in the others; previous ghosts are dropped.  Into the free rows
+        after the owned ones where the last rearrangement left them (``ghost_room``), so the
+        owned rows are not copied; otherwise appended by concatenation."""
+        self.drop_ghosts()
+        n = self.n
+        for k, v in self.data.items():
+            buf = self._room.get(k)
+            if buf is not None and v.base is buf and buf.shape[0] >= n + n_ghost:
+                g = buf[n:n + n_ghost]
+                if k in rows:
+                    np.take(rows[k], order, axis=0, out=g)
+                else:
+                    g[...] = 0
+                self.data[k] = buf[:n + n_ghost]
+            else:
+                g = rows[k][order] if k in rows else np.zeros((n_ghost,) + v.shape[1:], dtype=v.dtype)
+                self.data[k] = np.concatenate((v, g))
+        self.n_ghost = n_ghost
+        # room for a quarter more ghosts at the next rebuild, and a few
+        self.ghost_room = n_ghost + n_ghost // 4 + 64
 
     def append(self, **arrays) -> None:
         """Append owned particles (ghosts are dropped first).  Missing fields are zero.
@@ -203,7 +230,10 @@ class ParticleSet:
         (``kernels.rows``)."""
         self.drop_ghosts()
         k = 0 if more is None else len(more_counts)
-        fields = {name: np.empty((len(source),) + a.shape[1:], dtype=a.dtype) for name, a in self.data.items()}
+        m = len(source)
+        self._room = {name: np.empty((m + self.ghost_room,) + a.shape[1:], dtype=a.dtype)
+                      for name, a in self.data.items()}
+        fields = {name: buf[:m] for name, buf in self._room.items()}
         runs = source_runs(source, self.n)
         _gather(self.data, more if k else None, runs, fields)
         P = self.pairs
@@ -362,7 +392,7 @@ class ParticleLayer:
         return True
 
     # ------------------------------------------------------------ migration
-    def migrate(self, ps: ParticleSet, tally: int = 0) -> int:
+    def migrate(self, ps: ParticleSet, tally: int = 0, margin: float = 0.0) -> int:
         """Send every owned particle to the rank whose block holds its centre (in place).
 
         Ghosts are dropped.  All fields and the particle's pair-list rows travel with it, in
@@ -371,6 +401,11 @@ class ParticleLayer:
         On return the owned particles are sorted by global id.  ``tally``: an integer of this
         rank's that travels with the counts; returns the sum over ranks (the neighbour
         rebuild's count of removed particles, without a reduction of its own).
+
+        ``margin`` (m): a particle whose centre lies at most this far outside this rank's
+        block stays (a ghost layer of the other ranks must then be ``margin`` wider).  When
+        one lies farther, every one farther than half of it goes, so that the moves come in
+        batches and most calls move nothing: no rank's rows are then rearranged.
         """
         ps.drop_ghosts()
         size = self.comm.size
@@ -379,7 +414,13 @@ class ParticleLayer:
             if ps.n > 1 and np.any(gid[1:] < gid[:-1]):
                 ps.reorder(np.argsort(gid, kind="stable"))
             return int(tally)
-        dest = self.owner_of(ps.data["x"][: ps.n])
+        x = ps.data["x"][: ps.n]
+        dest = self.owner_of(x)
+        if margin > 0.0:
+            (xl, xh), (yl, yh) = self.box
+            outside = np.maximum(np.maximum(xl - x[:, 0], x[:, 0] - xh), np.maximum(yl - x[:, 1], x[:, 1] - yh))
+            limit = 0.5 * margin if np.any(outside > margin) else margin
+            dest[outside <= limit] = self.comm.rank
         leave = np.nonzero(dest != self.comm.rank)[0]
         order = leave[np.argsort(dest[leave], kind="stable")]
         pcount = ps.pairs.counts()
@@ -448,11 +489,7 @@ class ParticleLayer:
             plan.complete = len(both) == 1
         else:
             plan.complete = bool(self.comm.allreduce(int(len(both) == size - 1), op=MPI.MIN))
-        ng = plan.n_ghost
-        for k, v in ps.data.items():
-            g = recv[k][perm] if k in recv else np.zeros((ng,) + v.shape[1:], dtype=v.dtype)
-            ps.data[k] = np.concatenate((v, g))
-        ps.n_ghost = ng
+        ps.append_ghosts(recv, perm, plan.n_ghost)
         return plan
 
     def refresh_ghosts(self, ps: ParticleSet, plan: GhostPlan, fields: Iterable[str],
