@@ -429,12 +429,20 @@ class ParticleLayer:
         leave = np.nonzero(dest != self.comm.rank)[0]
         order = leave[np.argsort(dest[leave], kind="stable")]
         pcount = ps.pairs.counts()
-        sc = np.empty((size, 3), np.int64)      # per rank: particles, pair rows, the tally
+        # per rank: particles, pair rows, the tally, and how many this rank sends in all
+        sc = np.empty((size, 4), np.int64)
         sc[:, 0] = np.bincount(dest[leave], minlength=size)
         sc[:, 1] = np.bincount(dest[order], weights=pcount[order], minlength=size)
         sc[:, 2] = tally
+        sc[:, 3] = len(leave)
         rc = np.empty_like(sc)
         self.comm.Alltoall(sc, rc)
+        gid = ps.data["gid"][: ps.n]
+        if not rc[:, 3].any():
+            # no rank sends a particle (most calls with a margin): nothing to exchange
+            if ps.n > 1 and np.any(gid[1:] < gid[:-1]):
+                ps.reorder(np.argsort(gid, kind="stable"))
+            return int(rc[:, 2].sum())
         names, pnames = list(ps.data), list(ps.pairs.cols)
         rows = _pack([ps.data[k][order] for k in names] + [pcount[order]])
         sent = ps.pairs.rows_of(order)
@@ -443,7 +451,6 @@ class ParticleLayer:
         parts = _unpack(got, [ps.data[k] for k in names] + [pcount])
         rpcount = parts.pop()
         pparts = _unpack(pgot, [ps.pairs.cols[k] for k in pnames])
-        gid = ps.data["gid"][: ps.n]
         if len(order) or len(rpcount):
             # the particles that stay, then the ones received, sorted by gid, in one pass
             recv = dict(zip(names, parts))
