@@ -303,19 +303,26 @@ def print_breakdown(r):
             print(f"      a rebuild, ms each: {sub}", flush=True)
 
 
+def _nearest(rows, i, code, ranks):
+    """The row of ``code`` on ``ranks`` ranks run closest in time to row ``i`` (the earlier
+    one on a tie): ratios pair runs of the same repeat, not the first with the last."""
+    picks = [j for j, r in enumerate(rows) if r.get("code") == code and r["ranks"] == ranks]
+    return rows[min(picks, key=lambda j: (abs(j - i), j))] if picks else None
+
+
 def peer_table(rows):
     lig = {r["ranks"]: r for r in rows if r.get("code") == "LIGGGHTS"}
     cip1 = next((r for r in rows if r.get("code") == "cipedem" and r["ranks"] == 1), None)
     print("\npeer scene: 10,032 disks, dt = 2.4e-5 s; wall = the time-stepping loop (set-up excluded); "
-          "ratios of runs of this invocation")
+          "ratios of runs of this invocation, each against the run closest to it in time")
     print("| code     | ranks | steps | wall (s) | M particle-steps/s | front (m) | KE end (J) | rebuilds | "
           "wall / LIGGGHTS same ranks | speed-up vs 1 rank |")
     print("|----------|-------|-------|----------|--------------------|-----------|------------|----------|"
           "----------------------------|--------------------|")
-    for r in rows:
-        same = lig.get(r["ranks"])
+    for i, r in enumerate(rows):
+        same = _nearest(rows, i, "LIGGGHTS", r["ranks"])
         ratio = f"{r['wall'] / same['wall']:.3f}" if (r.get("code") == "cipedem" and same) else "-"
-        one = cip1 if r.get("code") == "cipedem" else lig.get(1)
+        one = _nearest(rows, i, r.get("code"), 1)
         sp = f"{one['wall'] / r['wall']:.2f}" if one else "-"
         print(f"| {r['code']:8s} | {r['ranks']:5d} | {r['steps']:5d} | {r['wall']:8.2f} | {r['rate'] / 1e6:18.2f} | "
               f"{r['front']:9.4f} | {r['ke']:10.4e} | {r['rebuilds']:8d} | {ratio:>26s} | {sp:>18s} |")
