@@ -523,63 +523,49 @@ class ParticleLayer:
         names = fields if type(fields) is tuple else tuple(fields)
         if value is not None and not plan.complete:
             raise ValueError("refresh_ghosts: a value needs a complete plan (every rank a neighbour)")
-        # every sub-step of the DEM: the checks and views below hold as long as the fields
-        # are the same array objects, so they are kept with the plan (35 -> 20 us a call)
-        arrays = [ps.data[k] for k in names]
-        kept = plan.refresh_kept.get(names)
-        if kept is not None and kept[0] == ps.n and all(a is b for a, b in zip(arrays, kept[1])):
-            _, _, views, send, recv, reqs = kept
-            pack_rows(views, plan.send_idx, send)
-            if value is not None:
-                send[:, -1] = value
-            if reqs:
-                MPI.Prequest.Startall(reqs)
-                MPI.Request.Waitall(reqs)
-            unpack_rows(recv, plan.recv_perm, ps.n, views)
-            if value is None:
-                return None
-            top = float(value)
-            if top != top:                          # NaN counts as the largest
-                return math.inf
-            for i in plan.incoming_first_rows:      # each neighbour's value
-                got = float(recv[i, -1])
-                if got != got:
-                    return math.inf
-                if got > top:
-                    top = got
-            return top
         n, ng = ps.n, plan.n_ghost
-        if all(ps.data[k].dtype == np.float64 for k in names):
-            send, recv, reqs = plan.refresh_buffers(self.comm, ps, names)
-            nt = n + ng
-            if nt == 0:        # nothing to send or receive (and so no value: not complete)
+        arrays = [ps.data[k] for k in names]
+        # every sub-step of the DEM: the checks and views hold as long as the fields are the
+        # same array objects, so they are kept with the plan (35 -> 24 us a call)
+        kept = plan.refresh_kept.get(names)
+        if kept is None or kept[0] != n or not all(a is b for a, b in zip(arrays, kept[1])):
+            if not all(a.dtype == np.float64 for a in arrays):
+                if value is not None:
+                    raise ValueError("refresh_ghosts: a value travels with float64 fields only")
+                got = _unpack(self._exchange(_pack([a[plan.send_idx] for a in arrays]),
+                                             plan.send_counts, plan.recv_counts), arrays)
+                for a, v in zip(arrays, got):
+                    a[n:n + ng] = v[plan.recv_perm]
                 return None
-            arrays = [ps.data[k] for k in names]
+            if n + ng == 0:        # nothing to send or receive (and so no value: not complete)
+                return None
             if not all(a.flags.c_contiguous for a in arrays):   # else reshape would copy
                 raise ValueError(f"refresh_ghosts: fields {names} must be contiguous arrays (they are written in place)")
-            views = tuple(a.reshape(nt, -1) for a in arrays)
-            plan.refresh_kept[names] = (n, tuple(arrays), views, send, recv, reqs)
-            pack_rows(views, plan.send_idx, send)
-            if value is not None:
-                send[:, -1] = value
-            # point to point, persistent: a rank with no ghost to send or receive (a body
-            # wholly inside one block) does not wait for the others, as in an Alltoallv
-            if reqs:
-                MPI.Prequest.Startall(reqs)
-                MPI.Request.Waitall(reqs)
-            unpack_rows(recv, plan.recv_perm, n, views)
-            if value is None:
-                return None
-            got = recv[plan.incoming_first, -1]       # each neighbour's value
-            if value != value or np.isnan(got).any():
-                return math.inf
-            return max(float(value), float(got.max()))
+            send, recv, reqs = plan.refresh_buffers(self.comm, ps, names)
+            views = tuple(a.reshape(n + ng, -1) for a in arrays)
+            kept = plan.refresh_kept[names] = (n, tuple(arrays), views, send, recv, reqs)
+        _, _, views, send, recv, reqs = kept
+        pack_rows(views, plan.send_idx, send)
         if value is not None:
-            raise ValueError("refresh_ghosts: a value travels with float64 fields only")
-        got = _unpack(self._exchange(_pack([ps.data[k][plan.send_idx] for k in names]),
-                                     plan.send_counts, plan.recv_counts), [ps.data[k] for k in names])
-        for k, v in zip(names, got):
-            ps.data[k][n:n + ng] = v[plan.recv_perm]
+            send[:, -1] = value
+        # point to point, persistent: a rank with no ghost to send or receive (a body wholly
+        # inside one block) does not wait for the others, as in an Alltoallv
+        if reqs:
+            MPI.Prequest.Startall(reqs)
+            MPI.Request.Waitall(reqs)
+        unpack_rows(recv, plan.recv_perm, n, views)
+        if value is None:
+            return None
+        top = float(value)
+        if top != top:                          # NaN counts as the largest
+            return math.inf
+        for i in plan.incoming_first_rows:      # each neighbour's value
+            got = float(recv[i, -1])
+            if got != got:
+                return math.inf
+            if got > top:
+                top = got
+        return top
 
     # ------------------------------------------------------------ reductions
     def sum(self, x):
