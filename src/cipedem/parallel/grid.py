@@ -158,7 +158,7 @@ class Grid:
         # the field and the scatter, about a fifth of a small fluid step)
         self._local_only = self.comm.size == 1 and not any(periodic)
         self._strips = None if self._local_only else _StripExchange(self)
-        self._kept_scratch = np.zeros(self.shape_local)
+        self._kept_scratch = np.zeros(self.shape_local)    # a kept boundary line's exchange
 
     # ------------------------------------------------------------------ fields
     def field(self, name: str, loc: str = "c", kind: str = "scalar",
@@ -200,27 +200,22 @@ class Grid:
                 self._boundary_nodes(f)
                 self._physical(f)
             return
+        self._fill(fields, self._strips)
+
+    def _halo_dmda(self, *fields: Field) -> None:
+        """:meth:`halo` with the neighbour ghosts through the DMDA's global-to-local scatter
+        (the reference the strip exchange is tested against: ``tests/parallel/test_halo.py``)."""
+        self._fill(fields, _DMDAExchange(self))
+
+    def _fill(self, fields, exchange) -> None:
+        """Boundary nodes, the neighbours' ghosts by ``exchange``, kept lines, physical sides."""
         kept = []
         for f in fields:
             self._boundary_nodes(f)
             kept.append(self._kept_nodes(f))
-        self._strips.exchange([f.a for f in fields])
+        exchange.exchange([f.a for f in fields])
         for f, k in zip(fields, kept):
-            self._restore_kept(f, k)
-            self._physical(f)
-
-    def _halo_dmda(self, *fields: Field) -> None:
-        """:meth:`halo` through the DMDA's global-to-local scatter, one field at a time (the
-        reference the strip exchange is tested against: ``tests/parallel/test_halo.py``)."""
-        G, (ym, xm) = self.G, (self.nyl, self.nxl)
-        gv, lv = self._gvec, self._lvec
-        for f in fields:
-            self._boundary_nodes(f)
-            kept = self._kept_nodes(f)
-            gv.getArray().reshape(ym, xm)[...] = f.a[G:G + ym, G:G + xm]
-            self.da.globalToLocal(gv, lv)
-            f.a[...] = lv.getArray(readonly=True).reshape(ym + 2 * G, xm + 2 * G)
-            self._restore_kept(f, kept, dmda=True)
+            self._restore_kept(f, k, exchange)
             self._physical(f)
 
     def fill_boundary(self, *fields: Field) -> None:
@@ -301,14 +296,13 @@ class Grid:
             out.append(("top", f.a[G + self.nyl, G:G + self.nxl].copy()))
         return out
 
-    def _restore_kept(self, f: Field, kept, dmda: bool = False) -> None:
+    def _restore_kept(self, f: Field, kept, exchange) -> None:
         """Put kept boundary nodes back, with their along-boundary ghosts from the neighbours.
 
-        The node line is carried through one more exchange as if it were the last owned row
-        (column) of the block, so its ghost entries come from the neighbouring ranks (or the
-        periodic image) exactly like an interior row's.  Collective: every rank exchanges if
-        any field has a kept line on any rank.  ``dmda``: through the DMDA's scatter (the
-        reference of ``Grid._halo_dmda``) instead of the strip exchange.
+        The node line is carried through one more ``exchange`` as if it were the last owned
+        row (column) of the block, so its ghost entries come from the neighbouring ranks (or
+        the periodic image) exactly like an interior row's.  Collective: every rank exchanges
+        if any field has a kept line on any rank.
         """
         G, ym, xm = self.G, self.nyl, self.nxl
         for side in ("right", "top"):
@@ -316,28 +310,16 @@ class Grid:
             if rule != "keep" or f.loc != ("x" if side == "right" else "y"):
                 continue
             line = dict(kept).get(side)
-            if dmda:
-                gv, lv = self._gvec, self._lvec
-                ga = gv.getArray().reshape(ym, xm)
-                ga[...] = 0.0
-                if line is not None:
-                    if side == "top":
-                        ga[ym - 1, :] = line
-                    else:
-                        ga[:, xm - 1] = line
-                self.da.globalToLocal(gv, lv)
-                la = lv.getArray(readonly=True).reshape(ym + 2 * G, xm + 2 * G)
-            else:
-                # only the strips next to the line's row (column) are read: a zero array of
-                # the local shape with the line in place, through the same exchange as a halo
-                la = self._kept_scratch
-                la[...] = 0.0
-                if line is not None:
-                    if side == "top":
-                        la[G + ym - 1, G:G + xm] = line
-                    else:
-                        la[G:G + ym, G + xm - 1] = line
-                self._strips.exchange([la])
+            # a zero array of the local shape with the line in place: only the strips next
+            # to the line's row (column) are read
+            la = self._kept_scratch
+            la[...] = 0.0
+            if line is not None:
+                if side == "top":
+                    la[G + ym - 1, G:G + xm] = line
+                else:
+                    la[G:G + ym, G + xm - 1] = line
+            exchange.exchange([la])
             if line is not None:
                 if side == "top":
                     f.a[G + ym, :] = la[G + ym - 1, :]
@@ -524,6 +506,24 @@ class _StripExchange:
         for (_, _, (rr, cr), _, _, _), rb in zip(self.links, recvs):
             for m, a in enumerate(arrays):
                 a[rr, cr] = rb[m]
+
+
+class _DMDAExchange:
+    """The same ghosts as :class:`_StripExchange` through the DMDA's global-to-local scatter,
+    one field at a time (two whole-field copies and a message per field; the reference of
+    ``Grid._halo_dmda``).  The ghosts outside the domain take stale values, which the
+    physical rules overwrite."""
+
+    def __init__(self, grid: "Grid"):
+        self.grid = grid
+
+    def exchange(self, arrays: Sequence[np.ndarray]) -> None:
+        g = self.grid
+        G, ym, xm = g.G, g.nyl, g.nxl
+        for a in arrays:
+            g._gvec.getArray().reshape(ym, xm)[...] = a[G:G + ym, G:G + xm]
+            g.da.globalToLocal(g._gvec, g._lvec)
+            a[...] = g._lvec.getArray(readonly=True).reshape(ym + 2 * G, xm + 2 * G)
 
 
 def _direction_tag(dx: int, dy: int) -> int:

@@ -270,8 +270,7 @@ class GhostPlan:
         self.incoming = [(int(r), int(ro[r]), int(ro[r] + recv_counts[r])) for r in np.nonzero(recv_counts)[0]]
         self.outgoing = [(int(r), int(so[r]), int(so[r] + send_counts[r])) for r in np.nonzero(send_counts)[0]]
         #: the first received row of each rank received from (it carries that rank's value)
-        self.incoming_first = np.array([a for _, a, _ in self.incoming], dtype=np.int64)
-        self.incoming_first_rows = [int(a) for a in self.incoming_first]
+        self.incoming_first = [a for _, a, _ in self.incoming]
         #: per tuple of refreshed fields: (owned count, the field arrays, their 2-D views and
         #: the buffers and requests) of the last refresh, reused while the arrays are the same
         self.refresh_kept = {}
@@ -415,9 +414,7 @@ class ParticleLayer:
         ps.drop_ghosts()
         size = self.comm.size
         if size == 1:
-            gid = ps.data["gid"][: ps.n]
-            if ps.n > 1 and np.any(gid[1:] < gid[:-1]):
-                ps.reorder(np.argsort(gid, kind="stable"))
+            _sort_by_gid(ps)
             return int(tally)
         x = ps.data["x"][: ps.n]
         dest = self.owner_of(x)
@@ -437,11 +434,9 @@ class ParticleLayer:
         sc[:, 3] = len(leave)
         rc = np.empty_like(sc)
         self.comm.Alltoall(sc, rc)
-        gid = ps.data["gid"][: ps.n]
         if not rc[:, 3].any():
             # no rank sends a particle (most calls with a margin): nothing to exchange
-            if ps.n > 1 and np.any(gid[1:] < gid[:-1]):
-                ps.reorder(np.argsort(gid, kind="stable"))
+            _sort_by_gid(ps)
             return int(rc[:, 2].sum())
         names, pnames = list(ps.data), list(ps.pairs.cols)
         rows = _pack([ps.data[k][order] for k in names] + [pcount[order]])
@@ -456,10 +451,10 @@ class ParticleLayer:
             recv = dict(zip(names, parts))
             stay = np.nonzero(dest == self.comm.rank)[0]
             source = np.concatenate((stay, np.arange(ps.n, ps.n + len(rpcount), dtype=np.int64)))
-            source = source[np.argsort(np.concatenate((gid[stay], recv["gid"])), kind="stable")]
+            source = source[np.argsort(np.concatenate((ps.data["gid"][stay], recv["gid"])), kind="stable")]
             ps.rearrange(source, recv, rpcount, dict(zip(pnames, pparts)))
-        elif ps.n > 1 and np.any(gid[1:] < gid[:-1]):
-            ps.reorder(np.argsort(gid, kind="stable"))
+        else:
+            _sort_by_gid(ps)
         return int(rc[:, 2].sum())
 
     # ---------------------------------------------------------------- ghosts
@@ -559,7 +554,7 @@ class ParticleLayer:
         top = float(value)
         if top != top:                          # NaN counts as the largest
             return math.inf
-        for i in plan.incoming_first_rows:      # each neighbour's value
+        for i in plan.incoming_first:           # each neighbour's value
             got = float(recv[i, -1])
             if got != got:
                 return math.inf
@@ -651,6 +646,13 @@ class ParticleLayer:
         sc, rc = counts * row, rcounts * row
         self.comm.Alltoallv([sb, (sc, _starts(sc)), MPI.BYTE], [rb, (rc, _starts(rc)), MPI.BYTE])
         return recv
+
+
+def _sort_by_gid(ps: ParticleSet) -> None:
+    """Put the owned particles in global-id order if they are not (migration's promise)."""
+    gid = ps.data["gid"][: ps.n]
+    if ps.n > 1 and np.any(gid[1:] < gid[:-1]):
+        ps.reorder(np.argsort(gid, kind="stable"))
 
 
 def _gather(arrays, more, runs, out) -> None:
