@@ -3,7 +3,7 @@ cipedem's ``cases/dam_break.py`` and, with ``--peer``, OpenFOAM's interFoam on t
 run back to back in this one invocation (machines here differ 2x from day to day: a ratio
 holds only within one invocation; no peer time is stored anywhere).
 
-    python run/bench_dam_break.py [--sizes 80,160] [--ranks 1,2] [--peer] [--no-cold] [-- PETSc options]
+    python run/bench_dam_break.py [--sizes 80,160] [--ranks 1,2] [--peer] [--floor] [--no-cold] [-- PETSc options]
 
 For each grid N x N and rank count R: cipedem (``mpiexec -n R python cases/dam_break.py
 --cells N --end-time 0.4 --quiet --no-frames``, through ``run/dam_break_run.py``, which runs
@@ -25,6 +25,12 @@ field are prepared before the clock starts).  The table gives:
   shift dT = 0.175 and without (:func:`cipedem.validation.martin_moyce.front_error`; interFoam's
   front from its floor row every 0.01 s, found as cipedem's SurgeFront finds it);
 - ``ms/step`` and its pressure part, mean CG iterations, steps of each code.
+
+With ``--floor``, each cipedem run is followed by the same process run for one step (to
+t = 1e-4 s: the imports, MPI and PETSc start, the numba cache load, the set-up, one step and
+the results, written as in the full run): ``start`` is its wall time and, with ``--peer``,
+``floor`` = (start + the full run's pressure time) / iF wall, the ratio cipedem could reach if
+everything but its process start and its pressure solves cost nothing.
 
 Before the table, unless ``--no-cold``: the numba compile time of a first run, measured as a
 run with an empty numba cache (a new user's first command) minus the same run again with the
@@ -51,6 +57,7 @@ sys.path.insert(0, os.path.join(ROOT, "run", "peers", "openfoam"))
 
 A = 0.146
 END = 0.4
+ONE_STEP = 1e-4       # s: below the first step on 40² to 320², so the run takes one step
 
 
 def _children_cpu():
@@ -108,6 +115,8 @@ def main():
     ap.add_argument("--yield-when-idle", action="store_true",
                     help="both codes' MPI ranks yield the core while they wait (Open MPI's mpi_yield_when_idle; "
                          "kinder to a shared machine, a little slower on a quiet one)")
+    ap.add_argument("--floor", action="store_true",
+                    help="also run each case for one step: the process's start-up, and the floor ratio with --peer")
     ap.add_argument("--work", default=None, help="folder for the runs' output (default: a temporary one)")
     args = ap.parse_args(argv)
     sizes = [int(s) for s in args.sizes.split(",")]
@@ -139,6 +148,10 @@ def main():
         for r in ranks:
             c = run_cipedem(n, r, os.path.join(work, f"cipedem_{n}_{r}"), petsc)
             print(f"  cipedem   {n}² on {r}: {c['wall']:.2f} s", flush=True)
+            if args.floor:
+                one = run_cipedem(n, r, os.path.join(work, f"cipedem_{n}_{r}_one_step"), petsc, end=ONE_STEP)
+                c["start"] = one["wall"]
+                print(f"  cipedem   {n}² on {r}, one step: {one['wall']:.2f} s", flush=True)
             f = None
             if args.peer:
                 f = run_interfoam(n, r, work)
@@ -148,7 +161,7 @@ def main():
     print()
     hdr = (f"{'cells':>7} {'rk':>2} | {'wall':>6} {'loop':>6} {'cpu':>6} {'ms/step':>7} {'press':>5} {'its':>4} "
            f"{'steps':>5} {'front%':>6} {'noshf%':>6} | {'iF wall':>7} {'cpu':>6} {'steps':>5} {'front%':>6} "
-           f"{'noshf%':>6} | {'ratio':>5}")
+           f"{'noshf%':>6} | {'ratio':>5}" + (f" | {'start':>5} {'floor':>5}" if args.floor else ""))
     print(hdr)
     print("-" * len(hdr))
     for n, r, c, f in rows:
@@ -162,12 +175,17 @@ def main():
                      f"{100 * f['err_noshift']:>6.2f} | {c['wall'] / f['wall']:>5.3f}")
         else:
             line += f"{'-':>7} {'-':>6} {'-':>5} {'-':>6} {'-':>6} | {'-':>5}"
+        if args.floor:
+            floor = f"{(c['start'] + t.get('pressure', 0)) / f['wall']:>5.3f}" if f else f"{'-':>5}"
+            line += f" | {c['start']:>5.2f} {floor}"
         print(line)
     print("wall: cipedem's whole process (mpiexec on 2 ranks; --no-frames); loop: its time-stepping loop;\n"
           "cpu: all ranks' CPU seconds;\n"
           "ms/step, press: cipedem's step and its pressure part (driver timers); its: mean CG iterations;\n"
           "front%/noshf%: RMS vs Martin & Moyce Table 2 with dT = 0.175 / without; iF wall: interFoam's solver\n"
-          "process (mesh and setFields before the clock); ratio = wall / iF wall.")
+          "process (mesh and setFields before the clock); ratio = wall / iF wall."
+          + ("\nstart: the same cipedem process for one step; floor = (start + pressure time of the full run) / iF wall."
+             if args.floor else ""))
     print(os.popen("uptime").read().strip(), flush=True)
     with open(os.path.join(work, "bench_dam_break.json"), "w") as fh:
         json.dump([dict(n=n, ranks=r, cipedem=c, interfoam=f) for n, r, c, f in rows], fh, indent=1)
