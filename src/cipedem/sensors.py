@@ -110,6 +110,8 @@ class SurfaceHeight:
         self.fluid, self.name, self.interval = fluid, name, interval
         g = fluid.grid
         self.xs = [float(x) for x in xs]
+        if not self.xs:
+            raise ValueError(f"{name}: xs is empty; a surface-height sensor needs at least one gauge x (m)")
         for x in self.xs:
             if not g.x0 <= x <= g.x1:
                 raise ValueError(f"{name}: gauge x = {x} m is outside the domain [{g.x0}, {g.x1}]")

@@ -390,16 +390,18 @@ def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, w
     edem = _edem(grid, [body], walls=("left", "right", "bottom"))
     from cipedem.sensors import SurfaceHeight
     coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)
-    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
-                     sensors=[BodyMotion(edem), SurfaceHeight(fluid, [0.02 * width, 0.98 * width], name="level"),
-                              SurfaceHeight(fluid, [0.5 * width + g for g in gauges], name="gauges")],
-                     progress=False)
+    sensors = [BodyMotion(edem), SurfaceHeight(fluid, [0.02 * width, 0.98 * width], name="level")]
+    if gauges:
+        sensors.append(SurfaceHeight(fluid, [0.5 * width + g for g in gauges], name="gauges"))
+    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end, sensors=sensors, progress=False)
     sim.run()
-    b, lev, gau = sim.sensor_table("body"), sim.sensor_table("level"), sim.sensor_table("gauges")
+    b, lev = sim.sensor_table("body"), sim.sensor_table("level")
     out = {"t": b["t"], "y": b["y"], "v": b["v"], "level": 0.5 * (lev["eta_0"] + lev["eta_1"]),
            "y_rest": np.array(depth - draft + 0.5 * height), "dx": np.array(grid.dx)}
-    for k in range(len(gauges)):
-        out[f"eta_{k}"] = gau[f"eta_{k}"]
+    if gauges:
+        gau = sim.sensor_table("gauges")
+        for k, column in enumerate(sensors[-1].columns):
+            out[f"eta_{k}"] = gau[column]
     return out
 
 
