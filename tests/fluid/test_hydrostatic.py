@@ -13,25 +13,43 @@ where AMG's left it; both stop at the same relative preconditioned residual.)  W
 spurious current follows the tolerance (it was 1e-3 in the old test's bound: a 50-fold
 regression would have passed).  On 2 ranks (closed top): rel_err +2.23e-11, u_max_run
 1.451e-7 m/s.
+
+The exact solution's errors are zero, so each is bounded from above only (a better solver
+passes): by its measured value with a margin.  The water is still, so Δt follows the
+time-step rule's gravity and Δt_max limits alone (eq. 40, :func:`cipedem.fluid.timestep.fluid_dt`):
+it grows by 1.2 a step from 0.05 √(h/g) to min(Δt_max, CFL √(h/g)), and the step count lies
+between T over that cap and the ramp's steps more, plus two per output time.
 """
+import math
+
 import pytest
 
 from tests.cases.helpers import results, run_case
 
-#: measured (default solver and tolerance): |rel_err|, u_max_run (m/s), surface_error (m), |drift|
+#: measured (default solver and tolerance): |rel_err|, u_max_run (m/s), surface_error (m), |drift|;
+#: the bounds are these with a margin
 MEASURED = {"closed": (2.352e-11, 2.8163e-7, 3.80e-12, 4.78e-12),
             "open": (1.475e-11, 3.8929e-7, 6.78e-12, 1.06e-11),
             "closed, 2 ranks": (2.227e-11, 1.4511e-7, 5.62e-13, 1.47e-12)}
 
 
+def still_water_steps(T=1.0, h=0.025, g=9.81, cfl=0.25, dt_max=1e-2, start=0.05, growth=1.2, records=2):
+    """Bounds on the step count of still water to T (cases/hydrostatic_tank.py: 20 x 40 cells
+    of 25 mm, TimeStep's defaults, output every 0.5 s) from the time-step rule (eq. 40)."""
+    cap = min(dt_max, cfl * math.sqrt(h / g))
+    ramp = math.ceil(math.log(cap / (start * math.sqrt(h / g))) / math.log(growth))
+    return math.ceil(T / cap - 1e-9), math.ceil(T / cap) + ramp + 2 * records
+
+
 def _check(r, top):
     rel, umax, surface, drift = MEASURED[top]
+    lo, hi = still_water_steps()
     print(f"{top} top: rel_err {r['rel_err']:.4e} (measured |{rel:.3e}|), u_max_run {r['u_max_run']:.4e} m/s "
           f"(measured {umax:.4e}), surface_error {r['surface_error']:.3e} m, drift {r['drift']:.3e}, "
-          f"{r['steps']} steps")
-    assert r["steps"] == 104
+          f"{r['steps']} steps (the rule: {lo} to {hi})")
+    assert lo <= r["steps"] <= hi
     assert abs(r["rel_err"]) < 1.05 * rel, f"rel_err {r['rel_err']:.3e}"
-    assert abs(r["u_max_run"] / umax - 1.0) < 0.02, f"u_max_run {r['u_max_run']:.4e} m/s"
+    assert r["u_max_run"] < 1.1 * umax, f"u_max_run {r['u_max_run']:.4e} m/s"
     assert r["surface_error"] < 1.2 * surface, f"surface_error {r['surface_error']:.3e} m"
     assert abs(r["drift"]) < 1.5 * drift, f"drift {r['drift']:.3e}"
 
