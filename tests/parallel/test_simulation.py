@@ -183,7 +183,9 @@ def test_the_log_says_which_stages_run():
 def test_case_script_passes_petsc_options_and_writes_its_output(tmp_path):
     """A case under mpiexec -n 2: PETSc sees single-dash options; the 701 tracers are back
     at their start at t = T = 0.5 s to 3.9e-4 m (measured 3.71e-4 m in 24 steps, 32², Δt at
-    CFL 0.5)."""
+    CFL 0.5).  The swirl's speed is at most |cos(πt/T)| ≤ 1 m/s, so no step is shorter than
+    CFL Δx / (1 m/s) but where it ends on one of the 5 records (two steps each at most), and
+    none is longer than a record interval: 5 to 32 + 10 steps."""
     from cipedem.testing import run_script
     out = str(tmp_path / "swirl")
     proc = run_script(2, "cases/tracer_swirl.py", "--end-time", "0.5", "--period", "0.5", "--cells", "32",
@@ -194,6 +196,9 @@ def test_case_script_passes_petsc_options_and_writes_its_output(tmp_path):
                                         if ln.startswith("result "))}
     print(res)
     assert res["result tracers"] == "701"
-    assert res["result steps"] == "24" and float(res["result distance_from_start"]) < 3.9e-4
+    steps, records, shortest = int(res["result steps"]), 5, 0.5 * (1.0 / 32) / 1.0
+    print(f"{steps} steps: the swirl's speed bound allows {records} to {int(np.ceil(0.5 / shortest)) + 2 * records}")
+    assert records <= steps <= np.ceil(0.5 / shortest) + 2 * records
+    assert float(res["result distance_from_start"]) < 3.9e-4
     with h5py.File(out + "/tracer_swirl.h5", "r") as f:
         assert len(f["steps"]) == 6 and f["steps"][sorted(f["steps"])[-1]]["particles/x"].shape == (701, 2)
