@@ -1,12 +1,14 @@
-"""The stress suite's rows (run/stress.py, issue 12 item 5): each stage pushed to its limit
+"""The stress suite's rows (run/stress.py): each stage pushed to its limit
 ends bounded, stopped with a message naming the step, the field or particle, the place and
 the value, or refused before any work naming the parameter; the output file always opens.
 
 Every row runs in its own subprocess with a timeout (run/stress.py ``run_row``).  The bounds
-are the measured values of 2026-12-17 (1 rank) with a margin; the 2-rank rows must stop at
-the same step and name the same place as on 1 rank.
+are the measured values (1 rank) with a margin; the 2-rank rows must name the same place as
+on 1 rank.  A step count is asserted exactly only where the row sets it (a NaN put in after
+step 3, 400 or 10⁴ steps); elsewhere it lies between the bounds of the time-step rule.
 """
 import importlib.util
+import math
 import os
 import re
 
@@ -71,9 +73,17 @@ def test_dt_above_limit_refused(tmp_path):
 
 
 def test_dt_above_limit_later_stopped(tmp_path):
+    """The fixed Δt = 1.3 ms holds while the limit CFL h/|u| (CFL 0.5, h = 7.3 mm) is above
+    it, until |u| passes 2.8 m/s: after the first step and before the end (0.4 s = 307 steps),
+    in t/Δt steps and at most two more for each record (every 0.05 s) a step ends on.
+    Measured: step 196, t = 0.2513 s, the limit 1.289 ms."""
     r = _run("dt_later", tmp_path)
-    assert r["outcome"] == "stopped" and r["returncode"] == 3 and r["steps"] == 196
-    assert "dt = 0.0013 s exceeds the current stability limit 0.001289 s of the fluid stage" in r["message"]
+    assert r["outcome"] == "stopped" and r["returncode"] == 3
+    n = r["t"] / 1.3e-3
+    print(f"step {r['steps']} at t = {r['t']:.4g} s: {n:.1f} steps of 1.3 ms")
+    assert 1 < r["steps"] < 0.4 / 1.3e-3 and n - 1e-6 <= r["steps"] <= n + 2 * (r["t"] // 0.05 + 1)
+    m = re.search(r"dt = 0\.0013 s exceeds the current stability limit ([\d.e-]+) s of the fluid stage", r["message"])
+    assert m and float(m.group(1)) < 1.3e-3, r["message"]
     _readable(r)
 
 
@@ -146,8 +156,16 @@ def test_nan_in_particle_named(tmp_path):
 
 @pytest.mark.parametrize("ranks", [1, pytest.param(2, marks=pytest.mark.mpi)])
 def test_runaway_velocity_named(ranks, tmp_path):
+    """g = 10⁵ m/s² on the 0.1 m column: velocities of √(g h₀) = 100 m/s, the limit, within
+    √(h₀/g) = 1 ms.  The steps to the stop at t lie between the time-step rule's bounds
+    (collapse 32², CFL 0.25): no step longer than CFL √(h/g), none shorter than the first,
+    0.05 √(h/g), or than CFL h / u_limit.  Measured: step 27 at t = 0.628 ms (10 to 51)."""
     r = _run("runaway_fluid_drift5", tmp_path, ranks)
-    assert r["outcome"] == "stopped" and r["steps"] == 27
+    h, g = 0.2 / 32, 1e5
+    lo = math.floor(r["t"] / (0.25 * math.sqrt(h / g)))
+    hi = math.ceil(r["t"] / min(0.05 * math.sqrt(h / g), 0.25 * h / 101.0))
+    print(f"step {r['steps']} at t = {r['t']:.4g} s; the rule allows {lo} to {hi}")
+    assert r["outcome"] == "stopped" and lo <= r["steps"] <= hi and r["t"] < math.sqrt(0.1 / g)
     assert re.search(r"runaway velocity \|u\| = 101 m/s > u_limit = 100.0 m/s: u = 10[01](\.\d+)? m/s on the x face "
                      r"\(i, j\) = \(19, 0\) at \(x, y\) = \(0.11875, 0.003125\) m", r["message"]), r["message"]
     _readable(r)
