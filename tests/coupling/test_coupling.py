@@ -7,9 +7,10 @@
   the confinement of the tank): a missing added mass gives 1.96 m/s², a doubled inertia 0.70;
 - Archimedes' draft of floating bodies, and a neutrally buoyant body that stays put;
 - a wall clamped on the floor holds still water without a leak and carries ½ ρ g h².
-The ``test_drag_*`` tests run the paper's finite drag (``exchange="drag"``, eqs. 34–36) instead
-of the direct forcing: its exchange equal and opposite, stable for any C_D Δt, converging to
-the direct forcing as 1/C_D, and the physics above at C_D = 1, restarts bit for bit.
+The physics tests run over both exchanges (``exchange``): the direct forcing (C_D → ∞) and
+the paper's finite drag (``"drag"``, eqs. 34–36) at C_D = 1, each with its own bound where
+the two differ.  The ``test_drag_*`` tests are the drag's own: stable for any C_D Δt,
+converging to the direct forcing as 1/C_D, restarts bit for bit.
 Every test prints its measured numbers; the tolerances sit near them.
 """
 import math
@@ -21,31 +22,42 @@ from cipedem.testing import run_mpi
 from tests.coupling import scenes
 
 G = scenes.G
+EXCHANGES = ("direct", "drag")
+
+
+def _exchange(exchange):
+    """The scenes' keywords of an exchange (the drag at C_D = 1)."""
+    return dict(exchange=exchange, drag_coefficient=1.0)
 
 
 @pytest.mark.mpi
-def test_free_fall_in_air_is_g():
-    """Measured: a = 0.9942 g on 40² (air buoyancy 0.12 % and drag; 0.9946 g before the THINC
-    conservation fix of 2026-12-17); within 1 %."""
-    r = run_mpi(1, "tests.coupling.scenes:free_fall", n=40, end=0.15)
+@pytest.mark.parametrize("exchange", EXCHANGES)
+def test_free_fall_in_air_is_g(exchange):
+    """The solid's inertia counted once (the drag's slip is between the particles and the
+    grid's fluid part, never a second copy of the solid; the paper's literal reading, with the
+    grid's solid keeping its own momentum, would give 0.5 g at any C_D: not built).  Measured
+    on 40²: a = 0.9942 g direct, 0.99489 g drag (air buoyancy 0.12 % and drag); within 1 %."""
+    r = run_mpi(1, "tests.coupling.scenes:free_fall", n=40, end=0.15, **_exchange(exchange))
     t, v = r["t"], r["v"]
     a = -np.polyfit(t[t > 0.02], v[t > 0.02], 1)[0]
-    print(f"free fall: a = {a:.4f} m/s² = {a / G:.5f} g (a doubled inertia gives 0.5 g); drift {float(r['drift']):.2e}")
+    print(f"free fall, {exchange}: a = {a:.4f} m/s² = {a / G:.5f} g (a doubled inertia gives 0.5 g); "
+          f"drift {float(r['drift']):.2e}")
     assert abs(a / G - 1.0) < 0.01
     assert abs(float(r["drift"])) < 1e-3
 
 
 @pytest.mark.mpi
 @pytest.mark.slow
-def test_clamped_beam_in_air_has_the_dry_frequency():
-    """Measured: -0.92 % against the EDEM beam alone (-0.87 %, 4.6686 against 4.7097 Hz, before
-    the THINC fix of 2026-12-17), of which the air's own added mass, ρ_air π L/4 per length
-    against ρ_s H, is about -0.5 %; within 2 %."""
-    wet = run_mpi(1, "tests.coupling.scenes:cantilever", coupled=True, n=60)
+@pytest.mark.parametrize("exchange", EXCHANGES)
+def test_clamped_beam_in_air_has_the_dry_frequency(exchange):
+    """Measured against the EDEM beam alone (4.7097 Hz): direct -0.92 %, drag -0.77 % (4.6732
+    Hz), of which the air's own added mass, ρ_air π L/4 per length against ρ_s H, is about
+    -0.5 %; within 2 %."""
+    wet = run_mpi(1, "tests.coupling.scenes:cantilever", coupled=True, n=60, **_exchange(exchange))
     dry = run_mpi(1, "tests.coupling.scenes:cantilever", coupled=False, n=60)
     f_wet, k_wet = scenes.first_frequency(wet["t"], wet["y"])
     f_dry, k_dry = scenes.first_frequency(dry["t"], dry["y"])
-    print(f"first frequency: coupled {f_wet:.4f} Hz ({k_wet} crossings), EDEM alone {f_dry:.4f} Hz; "
+    print(f"{exchange}: first frequency coupled {f_wet:.4f} Hz ({k_wet} crossings), EDEM alone {f_dry:.4f} Hz; "
           f"difference {100 * (f_wet / f_dry - 1):+.2f} %")
     assert k_wet >= 3 and k_dry >= 3
     assert abs(f_wet / f_dry - 1.0) < 0.02
@@ -58,36 +70,47 @@ def _initial_acceleration(r, steps=5):
 
 
 @pytest.mark.mpi
-@pytest.mark.slow
-def test_heavy_disk_in_water_has_the_added_mass():
+@pytest.mark.parametrize("exchange, end, bound", [
+    pytest.param("direct", 0.008, 0.05, marks=pytest.mark.slow, id="direct"),   # measured -2.54 %
+    pytest.param("drag", 0.006, 0.03, id="drag"),                                 # measured -1.21 %
+])
+def test_heavy_disk_in_water_has_the_added_mass(exchange, end, bound):
     """A disk of ρ_s = 1250, radius 25 mm at the centre of a 0.4 m box of water:
     a0 = g (ρ_s - ρ_l)/(ρ_s + C_a ρ_l), C_a = 1.025 for the box (the concentric-circle value of
     its area, scenes.confined_added_mass): 1.078 m/s².  The diffuse interface (fluid and solid
     share the velocity of a mixed face) adds a little added mass, first order in Δx/a:
-    measured -2.54 % at 16 cells across the radius (320²), the test's grid."""
-    r = run_mpi(2, "tests.coupling.scenes:added_mass", n=320, rho_s=1250.0, end=0.008)
+    measured -2.54 % (direct) at 16 cells across the radius (320², the test's grid).  With the
+    drag (C_D = 1) the edge faces, part solid, let the water slip through the disk's outermost
+    particles, so the excess is smaller: -1.21 %."""
+    r = run_mpi(2, "tests.coupling.scenes:added_mass", n=320, rho_s=1250.0, end=end, **_exchange(exchange))
     a0 = _initial_acceleration(r)
     Ca = scenes.confined_added_mass(0.025, 0.2)
     theory = G * 250.0 / (1250.0 + Ca * 1000.0)
-    print(f"added mass: a0 = {a0:.4f} m/s², theory {theory:.4f} (C_a = {Ca:.4f}), {100 * (a0 / theory - 1):+.2f} %; "
-          f"no added mass would give {G * 250 / 1250:.3f}, a doubled solid inertia {G * 250 / (2500 + Ca * 1000):.3f}")
-    assert abs(a0 / theory - 1.0) < 0.05
+    print(f"added mass, {exchange}: a0 = {a0:.4f} m/s², theory {theory:.4f} (C_a = {Ca:.4f}), "
+          f"{100 * (a0 / theory - 1):+.2f} %; no added mass would give {G * 250 / 1250:.3f}, a doubled solid "
+          f"inertia {G * 250 / (2500 + Ca * 1000):.3f}")
+    assert abs(a0 / theory - 1.0) < bound
 
 
 @pytest.mark.mpi
 @pytest.mark.slow
+@pytest.mark.parametrize("exchange, bound, drift", [("direct", 2e-3, 5e-3), ("drag", 1e-2, 1e-3)], ids=EXCHANGES)
 @pytest.mark.parametrize("rho_s", [500.0, 750.0])
-def test_floating_bodies_settle_at_archimedes_draft(rho_s):
+def test_floating_bodies_settle_at_archimedes_draft(rho_s, exchange, bound, drift):
     """A 0.1 × 0.05 m body placed 5 mm above its draft settles (background damping 20/s on
     the body, which leaves the equilibrium unchanged); the mean draft over 1–2 s against
     ρ_s/ρ_l × height.  The still level beside the body is the one the liquid volume gives
     (V_l - W_b y_bottom)/(W_tank - W_b), free of the tank's sloshing.  Measured in a 0.3 m
-    tank at 90 cells (15 across the body's height): ρ_s = 750 -0.05 %, 500 -0.00 % (before the
-    THINC fix of 2026-12-17: 750 -0.48 %; at 10 cells in a 0.5 m tank: -2.4 %, 500: -1.0 %).
-    Within the issue's 2 %, and within 0.2 % (four times the measured error) so that a change
-    that spoils it is seen."""
+    tank at 90 cells (15 across the body's height), direct: ρ_s = 750 -0.05 %, 500 -0.00 %
+    (at 10 cells in a 0.5 m tank: -2.4 %, 500: -1.0 %); drag (C_D = 1): +0.09 % (500), -0.04 %
+    (750), liquid drift -6.5e-6 and -4.1e-6 (direct -6.8e-6, -4.3e-6).  The drag's solid slips
+    through the fluid at the body's edge, so the projection must leave the mixture's volume
+    flux u - φ_s s divergence-free (s the slip, :func:`cipedem.kernels.coupling.slip_divergence`):
+    without it ρ_s = 500 lost 0.51 % of the liquid volume by t = 1.06 s (the 0.5 % limit).
+    Within the acceptance's 2 %, and within 0.2 % (direct, four times the measured error) or
+    1 % (drag) so that a change that spoils it is seen."""
     r = run_mpi(2, "tests.coupling.scenes:floating", rho_s=rho_s, n=90, end=2.0, offset=0.005, damping=20.0,
-                tank=0.3)
+                tank=0.3, **_exchange(exchange))
     t, y, H = r["t"], r["y"], float(r["height"])
     W_b = float(r["area"]) / H
     bottom = y - 0.5 * H
@@ -95,43 +118,47 @@ def test_floating_bodies_settle_at_archimedes_draft(rho_s):
     draft = level - bottom
     late = t > 1.0
     err = (draft[late].mean() - rho_s / 1000.0 * H) / H
-    print(f"rho_s = {rho_s}: draft {draft[late].mean():.5f} m, Archimedes {rho_s / 1000 * H:.5f} m, "
+    print(f"{exchange}, rho_s = {rho_s}: draft {draft[late].mean():.5f} m, Archimedes {rho_s / 1000 * H:.5f} m, "
           f"error {100 * err:+.2f} % of the height; liquid drift {float(r['drift']):.2e}")
     assert abs(err) < 0.02
-    assert abs(err) < 2e-3
-    assert abs(float(r["drift"])) < 5e-3
+    assert abs(err) < bound
+    assert abs(float(r["drift"])) < drift
 
 
 @pytest.mark.mpi
 @pytest.mark.slow
-def test_neutrally_buoyant_body_stays_put():
-    """ρ_s = ρ_l, fully submerged: measured 2.0e-10 cells in 1 s (1.6e-7 before the THINC fix of
-    2026-12-17; the bricks of the hexagonal packing tile the body, so its cells weigh exactly
-    what the water they replace weighs).  The issue's bound is a tenth of a cell; 1e-5 cells
-    is the bound of this reading (a spurious force of 1e-9 of the weight would move it more)."""
-    r = run_mpi(2, "tests.coupling.scenes:floating", rho_s=1000.0, n=100, end=1.0, submerged=True)
+@pytest.mark.parametrize("exchange, bound", [("direct", 1e-5), ("drag", 1e-3)], ids=EXCHANGES)
+def test_neutrally_buoyant_body_stays_put(exchange, bound):
+    """ρ_s = ρ_l, fully submerged: measured 2.0e-10 cells in 1 s direct, 4.4e-10 drag (the
+    bricks of the hexagonal packing tile the body, so its cells weigh exactly what the water
+    they replace weighs).  The acceptance's bound is a tenth of a cell; 1e-5 cells is the
+    bound of this reading (a spurious force of 1e-9 of the weight would move it more)."""
+    r = run_mpi(2, "tests.coupling.scenes:floating", rho_s=1000.0, n=100, end=1.0, submerged=True,
+                **_exchange(exchange))
     move = np.abs(r["y"] - r["y"][0]).max() / (0.5 / 100)
-    print(f"neutral body: largest displacement {move:.3g} cells in 1 s")
+    print(f"neutral body, {exchange}: largest displacement {move:.3g} cells in 1 s")
     assert move < 0.1
-    assert move < 1e-5
+    assert move < bound
 
 
 @pytest.mark.mpi
 @pytest.mark.slow
-def test_clamped_wall_holds_still_water():
+@pytest.mark.parametrize("exchange", EXCHANGES)
+def test_clamped_wall_holds_still_water(exchange):
     """Water 0.1 m deep held by a wall clamped on the floor: the liquid on the lee side stays
-    at round-off (measured leak rate 1.2e-13 of the held volume per second; the bound 1e-3,
-    and 1e-8), and the pressure difference across the wall integrates to ½ ρ g h² (measured
-    -1.42 % on average over 0.2–1 s, the wall and the water still ringing from the start)."""
-    r = run_mpi(2, "tests.coupling.scenes:wall", n=80, end=1.0)
+    at round-off (measured leak rate 1.2e-13 of the held volume per second direct, 6.5e-10
+    drag; the bound 1e-3, and 1e-8), and the pressure difference across the wall integrates to
+    ½ ρ g h² (measured -1.42 % direct, -1.97 % drag, on average over 0.2–1 s, the wall and the
+    water still ringing from the start)."""
+    r = run_mpi(2, "tests.coupling.scenes:wall", n=80, end=1.0, **_exchange(exchange))
     t = r["t"]
     late = t > 0.2
     F0 = 0.5 * 1000.0 * G * 0.1 ** 2
     force = r["force"][late].mean() / F0 - 1.0
     leak = np.polyfit(t[late], r["V_lee"][late], 1)[0] / float(r["V_held"])
-    print(f"wall: force {r['force'][late].mean():.3f} N/m against ½ρgh² = {F0:.3f} ({100 * force:+.2f} %), "
-          f"lee volume {r['V_lee'][-1]:.2e} m², leak rate {leak:.2e} /s; on the free particles "
-          f"{r['F_particles'][late].mean():.2f} N/m (the clamped base carries the rest)")
+    print(f"wall, {exchange}: force {r['force'][late].mean():.3f} N/m against ½ρgh² = {F0:.3f} "
+          f"({100 * force:+.2f} %), lee volume {r['V_lee'][-1]:.2e} m², leak rate {leak:.2e} /s; on the free "
+          f"particles {r['F_particles'][late].mean():.2f} N/m (the clamped base carries the rest)")
     assert abs(force) < 0.03
     assert abs(leak) < 1e-3
     assert abs(leak) < 1e-8
@@ -148,8 +175,9 @@ def _momentum_balance(r):
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.parametrize("nprocs", [1, 2])
-def test_thrown_body_momentum_changes_by_the_wall_forces_only(nprocs):
+@pytest.mark.parametrize("exchange, nprocs, bound", [("direct", 1, 3e-3), ("direct", 2, 3e-3), ("drag", 1, 4e-3)],
+                         ids=["direct-1", "direct-2", "drag-1"])
+def test_thrown_body_momentum_changes_by_the_wall_forces_only(exchange, nprocs, bound):
     """A disk (ρ_s = 1250, radius 20 mm) thrown at 0.5 m/s along x through a closed box full
     of water, free-slip walls, no gravity.  The walls' pressure takes the total momentum at
     once (the water cannot move as a whole) and then as the body slows; the total's change
@@ -157,18 +185,22 @@ def test_thrown_body_momentum_changes_by_the_wall_forces_only(nprocs):
     Measured on 60 × 30 cells to 0.3 s (33 steps), the same on 1 and 2 ranks: the total
     changes by -1.0589 of the body's initial momentum, the imbalance per step is 2.48e-3 at
     most and 7.4e-4 on average, summed -1.66e-2 (it accumulates: the CIP advection of u
-    through the body's edge)."""
-    r = run_mpi(nprocs, "tests.coupling.scenes:thrown", n=60, end=0.3)
+    through the body's edge).  The drag (C_D = 1, 1 rank; 2 ranks give the same to 3 digits):
+    35 steps, the total changes by -1.0649, the imbalance per step is 3.17e-3 at most and
+    5.7e-4 on average, summed +6.5e-3 (the direct forcing in the same run, 33 steps: 1.90e-3,
+    7.2e-4, -1.67e-2).  The exchange itself is round-off (test_exchange_is_equal_and_opposite):
+    the rest is the CIP advection of u through the body's edge."""
+    r = run_mpi(nprocs, "tests.coupling.scenes:thrown", n=60, end=0.3, **_exchange(exchange))
     imbalance, change = _momentum_balance(r)
-    print(f"{nprocs} rank(s): {len(imbalance)} steps, total momentum change {change:+.4f} of the body's, "
+    print(f"{exchange}, {nprocs} rank(s): {len(imbalance)} steps, total momentum change {change:+.4f} of the body's, "
           f"imbalance per step: max {np.abs(imbalance).max():.2e}, mean {np.abs(imbalance).mean():.2e}, "
           f"summed {imbalance.sum():+.2e}")
     assert abs(change) > 0.9                   # the walls take the momentum: the test is not empty
-    assert np.abs(imbalance).max() < 3e-3
+    assert np.abs(imbalance).max() < bound
     assert abs(imbalance.sum()) < 2e-2
 
 
-# --------------------------------------------- exchange="drag": the paper's finite C_D (34)-(36)
+# --------------------------------------------- the exchanges, and the drag's finite C_D (34)-(36)
 
 def _exchange_imbalance(r):
     """Per step: the change of the total x-momentum (fluid part + particles) from entering
@@ -178,17 +210,18 @@ def _exchange_imbalance(r):
 
 
 @pytest.mark.mpi
+@pytest.mark.parametrize("exchange", EXCHANGES)
 @pytest.mark.parametrize("nprocs", [1, 2])
-def test_drag_exchange_is_equal_and_opposite(nprocs):
-    """The drag (34) on the fluid part (35) and its reaction on the particles (36), with the
-    projection in between, change the total momentum by the walls' pressure impulse only.  The
-    disk of the momentum test (ρ_s = 1250, 0.5 m/s through still water), C_D = 1, 60 × 30 cells
-    to 0.1 s (13 steps).  Measured: at most 5.5e-14 (1 rank) and 1.2e-13 (2 ranks) of the body's
-    momentum per step (the direct forcing: 1.3e-13), while the body slows from 0.5 to 0.196 m/s."""
-    r = run_mpi(nprocs, "tests.coupling.scenes:thrown_exchange", n=60, end=0.1, exchange="drag",
-                drag_coefficient=1.0)
+def test_exchange_is_equal_and_opposite(nprocs, exchange):
+    """The exchange (36) (with the drag, (34) on the fluid part (35) and its reaction on the
+    particles), with the projection in between, changes the total momentum by the walls'
+    pressure impulse only.  The disk of the momentum test (ρ_s = 1250, 0.5 m/s through still
+    water), 60 × 30 cells to 0.1 s.  Measured, of the body's momentum per step, at most: direct
+    1.5e-13 (1 rank) and 8.6e-14 (2 ranks) in 12 steps, the body slowing from 0.5 to 0.194 m/s;
+    drag (C_D = 1) 1.8e-13 and 1.1e-13 in 13 steps, to 0.196 m/s."""
+    r = run_mpi(nprocs, "tests.coupling.scenes:thrown_exchange", n=60, end=0.1, **_exchange(exchange))
     imbalance = _exchange_imbalance(r)
-    print(f"drag C_D = 1, {nprocs} rank(s): {len(imbalance)} steps, exchange imbalance per step at most "
+    print(f"{exchange}, {nprocs} rank(s): {len(imbalance)} steps, exchange imbalance per step at most "
           f"{np.abs(imbalance).max():.2e} of the body's momentum; body velocity {r['v'][-1]:.4f} m/s at the end")
     assert np.abs(imbalance).max() < 5e-12
     assert r["v"][-1] < 0.3                    # the water took the body's momentum: the test is not empty
@@ -237,115 +270,6 @@ def test_drag_converges_to_the_direct_forcing():
           f"{', '.join(f'{d:.3e}' for d in diffs)} m/s², fitted order {order:.3f}")
     assert np.all(np.abs(diffs[1:]) < np.abs(diffs[:-1]))
     assert abs(order - 1.0) < 0.2
-
-
-@pytest.mark.mpi
-def test_drag_free_fall_in_air_is_g():
-    """The drag option counts the solid's inertia once too (its slip is between the particles
-    and the grid's fluid part, never a second copy of the solid): C_D = 1, 40².  Measured
-    a = 0.99489 g (the direct forcing 0.99422 g; the paper's literal reading, with the grid's
-    solid keeping its own momentum, would give 0.5 g at any C_D; not built)."""
-    r = run_mpi(1, "tests.coupling.scenes:free_fall", n=40, end=0.15, exchange="drag", drag_coefficient=1.0)
-    t, v = r["t"], r["v"]
-    a = -np.polyfit(t[t > 0.02], v[t > 0.02], 1)[0]
-    print(f"free fall, drag C_D = 1: a = {a:.4f} m/s² = {a / G:.5f} g; drift {float(r['drift']):.2e}")
-    assert abs(a / G - 1.0) < 0.01
-    assert abs(float(r["drift"])) < 1e-3
-
-
-@pytest.mark.mpi
-def test_drag_heavy_disk_in_water_has_the_added_mass():
-    """The added-mass scene of the direct test (320², 16 cells across the radius) with C_D = 1:
-    the edge faces, part solid, let the water slip through the disk's outermost particles, so
-    the diffuse interface's excess added mass is smaller.  Measured (to 6 ms): -1.21 % at 16
-    cells across the radius (the direct forcing -2.54 %)."""
-    r = run_mpi(2, "tests.coupling.scenes:added_mass", n=320, rho_s=1250.0, end=0.006, exchange="drag",
-                drag_coefficient=1.0)
-    a0 = _initial_acceleration(r)
-    Ca = scenes.confined_added_mass(0.025, 0.2)
-    theory = G * 250.0 / (1250.0 + Ca * 1000.0)
-    print(f"added mass, drag C_D = 1: a0 = {a0:.4f} m/s², theory {theory:.4f}, {100 * (a0 / theory - 1):+.2f} %")
-    assert abs(a0 / theory - 1.0) < 0.03
-
-
-@pytest.mark.mpi
-@pytest.mark.slow
-def test_drag_clamped_beam_in_air_has_the_dry_frequency():
-    """The clamped beam of the direct test with C_D = 1.  Measured: 4.6732 Hz against 4.7097 Hz
-    for the EDEM beam alone (-0.77 %; the direct forcing -0.92 % in the same run)."""
-    wet = run_mpi(1, "tests.coupling.scenes:cantilever", coupled=True, n=60, exchange="drag", drag_coefficient=1.0)
-    dry = run_mpi(1, "tests.coupling.scenes:cantilever", coupled=False, n=60)
-    f_wet, k_wet = scenes.first_frequency(wet["t"], wet["y"])
-    f_dry, k_dry = scenes.first_frequency(dry["t"], dry["y"])
-    print(f"drag C_D = 1: first frequency coupled {f_wet:.4f} Hz ({k_wet} crossings), EDEM alone {f_dry:.4f} Hz; "
-          f"difference {100 * (f_wet / f_dry - 1):+.2f} %")
-    assert k_wet >= 3 and k_dry >= 3
-    assert abs(f_wet / f_dry - 1.0) < 0.02
-
-
-@pytest.mark.mpi
-@pytest.mark.slow
-@pytest.mark.parametrize("rho_s", [500.0, 750.0])
-def test_drag_floating_bodies_settle_at_archimedes_draft(rho_s):
-    """The floating bodies of the direct test with C_D = 1.  The solid slips through the fluid
-    at the body's edge, so the projection must leave the mixture's volume flux u - φ_s s
-    divergence-free (s the slip, :func:`cipedem.kernels.coupling.slip_divergence`): without it
-    ρ_s = 500 lost 0.51 % of the liquid volume by t = 1.06 s (the run stopped at the 0.5 % limit).
-    Measured: draft error +0.09 % (500) and -0.04 % (750) of the height, liquid drift -6.5e-6
-    and -4.1e-6 (the direct forcing in the same run: -0.00 %, -0.05 %; -6.8e-6, -4.3e-6)."""
-    r = run_mpi(2, "tests.coupling.scenes:floating", rho_s=rho_s, n=90, end=2.0, offset=0.005, damping=20.0,
-                tank=0.3, exchange="drag", drag_coefficient=1.0)
-    t, y, H = r["t"], r["y"], float(r["height"])
-    W_b = float(r["area"]) / H
-    bottom = y - 0.5 * H
-    draft = (r["V_liquid"] - W_b * bottom) / (0.3 - W_b) - bottom
-    late = t > 1.0
-    err = (draft[late].mean() - rho_s / 1000.0 * H) / H
-    print(f"drag C_D = 1, rho_s = {rho_s}: draft {draft[late].mean():.5f} m, Archimedes {rho_s / 1000 * H:.5f} m, "
-          f"error {100 * err:+.2f} % of the height; liquid drift {float(r['drift']):.2e}")
-    assert abs(err) < 0.01
-    assert abs(float(r["drift"])) < 1e-3
-
-
-@pytest.mark.mpi
-@pytest.mark.slow
-def test_drag_neutrally_buoyant_body_and_clamped_wall():
-    """The neutral body and the clamped wall of the direct tests with C_D = 1.  Measured: the
-    neutral body moves 4.4e-10 cells in 1 s (direct 2.0e-10 in the same run); the wall's force
-    -1.97 % of ½ρgh² (direct -1.42 %), leak rate 6.5e-10 of the held volume per second (direct
-    1.2e-13)."""
-    D = dict(exchange="drag", drag_coefficient=1.0)
-    r = run_mpi(2, "tests.coupling.scenes:floating", rho_s=1000.0, n=100, end=1.0, submerged=True, **D)
-    move = np.abs(r["y"] - r["y"][0]).max() / (0.5 / 100)
-    w = run_mpi(2, "tests.coupling.scenes:wall", n=80, end=1.0, **D)
-    t = w["t"]
-    late = t > 0.2
-    F0 = 0.5 * 1000.0 * G * 0.1 ** 2
-    force = w["force"][late].mean() / F0 - 1.0
-    leak = np.polyfit(t[late], w["V_lee"][late], 1)[0] / float(w["V_held"])
-    print(f"drag C_D = 1: neutral body {move:.3g} cells in 1 s; wall force {100 * force:+.2f} % of ½ρgh², "
-          f"leak rate {leak:.2e} /s")
-    assert move < 1e-3
-    assert abs(force) < 0.03
-    assert abs(leak) < 1e-3
-    assert abs(leak) < 1e-8
-
-
-@pytest.mark.mpi
-@pytest.mark.slow
-def test_drag_thrown_body_momentum_changes_by_the_wall_forces_only():
-    """The momentum test of the direct forcing with C_D = 1 (1 rank; 2 ranks give the same to
-    3 digits): 35 steps, the total changes by -1.0649 of the body's momentum, the imbalance per
-    step is 3.17e-3 at most and 5.7e-4 on average, summed +6.5e-3 (the direct forcing in the same
-    run, 33 steps: 1.90e-3, 7.2e-4, -1.67e-2).  The exchange itself is round-off (test_drag_exchange_is_equal_and_opposite):
-    the rest is the CIP advection of u through the body's edge."""
-    r = run_mpi(1, "tests.coupling.scenes:thrown", n=60, end=0.3, exchange="drag", drag_coefficient=1.0)
-    imbalance, change = _momentum_balance(r)
-    print(f"drag C_D = 1: {len(imbalance)} steps, total momentum change {change:+.4f} of the body's, imbalance "
-          f"per step: max {np.abs(imbalance).max():.2e}, mean {np.abs(imbalance).mean():.2e}, summed {imbalance.sum():+.2e}")
-    assert abs(change) > 0.9
-    assert np.abs(imbalance).max() < 4e-3
-    assert abs(imbalance.sum()) < 2e-2
 
 
 @pytest.mark.mpi
