@@ -17,8 +17,8 @@ class CaseRuns:
         key = (case.id, nprocs)
         if key not in self.done:
             out = self.factory.mktemp(f"{case.id}-{nprocs}")
-            proc = run_case(nprocs, case.script, out, *case.args, *self.solver(case),
-                            "--checkpoint-interval", case.checkpoint_interval)
+            ck = () if case.checkpoint_interval is None else ("--checkpoint-interval", case.checkpoint_interval)
+            proc = run_case(nprocs, case.script, out, *case.args, *self.solver(case), *ck)
             self.done[key] = (out, proc.stderr)
         return self.done[key]
 

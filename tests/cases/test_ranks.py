@@ -1,5 +1,5 @@
-"""Every case script through its command line on 1 and 2 ranks (issue 8 item 8; DESIGN.md §5
-Parallel): a brief run (coarse ``--cells``, ``--max-steps 40``) with the pressure solver at
+"""Every case script through its command line on 1 and 2 ranks (DESIGN.md §5 Parallel): a
+brief run (coarse ``--cells``, ``--max-steps 40``) with the pressure solver at
 ``-pressure_ksp_rtol 1e-12``, and the last HDF5 record compared.
 
 The step count and the record steps must match; each field of the last record agrees to
@@ -18,18 +18,35 @@ relative differences (1 vs 2 ranks, 1 x 2 layout):
     concave_body (a)      particles 3.6e-12 (omega; x 1.2e-14); fields within 5e-11
     elastic_plate (slow)  u 6.1e-12  v 5.1e-12  p 2.7e-13  liquid 2.2e-12; particles 4.6e-12
                           (omega; x 6.8e-15)
+    cantilever (slow)     the 1272 disks bitwise (DEM only)
+    3.3a / 3.3b (slow)    fields <= 1.1e-12 / 1.7e-12; particles x 2.4e-15 / 1.7e-15, v 6.2e-13 / 1.4e-13
+    3.4a / 3.4b (slow)    t 6.0e-8 / 7.0e-8, fields <= 2.7e-5 (liquid) / 1.1e-5 (solid_v); particles
+                          3.3e-9 / 1.2e-9 m; tip 2.8e-9 / 1.1e-9 m, tilt 1.1e-5 / 5.7e-6 deg
+                          (a threshold of the liquid bookkeeping, not round-off: registry.py)
+    3.5a / 3.5b           t 4.0e-9 / 4.3e-9, fields <= 5.1e-8 / 3.6e-7 (v); particles 1.1e-11 /
+                          4.3e-11 m; peak strain 4.8e-9 / 3.0e-8 relative
+
+This is the one 1-vs-2-ranks check of every scene: a scene joins it by an entry in the registry
+(with ``particles_atol``, ``results_atol`` and the like where it agrees to a bound, not round-off).
 """
+import numpy as np
 import pytest
 
-from tests.cases.helpers import bitwise_differences, field_differences, last_record, check_particles_within
+from tests.cases.helpers import (bitwise_differences, check_particles_within, field_differences, last_record,
+                                 relative_difference, results)
 from tests.cases.registry import params
+
+
+def _by_gid(rec, key):
+    p = rec["particles"]
+    return p[key][np.argsort(p["gid"])]
 
 
 @pytest.mark.mpi
 @pytest.mark.parametrize("case", params())
 def test_case_on_one_and_two_ranks(case, case_runs):
-    recs = {n: last_record(case_runs.uninterrupted(case, n)[0], case.name) for n in (1, 2)}
-    one, two = recs[1], recs[2]
+    outs = {n: case_runs.uninterrupted(case, n)[0] for n in (1, 2)}
+    one, two = (last_record(outs[n], case.name) for n in (1, 2))
     assert one["steps"] == two["steps"], (one["steps"], two["steps"])
     for rec in (one, two):
         assert len(rec["particles"].get("gid", ())) == case.particles
@@ -37,13 +54,27 @@ def test_case_on_one_and_two_ranks(case, case_runs):
     diffs = field_differences(one, two, case.scales)
     print(f"{case.id}: step {one['step']}, t {one['time']:.6g} s (relative difference {dt:.1e}); "
           + ", ".join(f"{k} {v:.2e}" for k, v in sorted(diffs.items())))
-    assert dt <= case.ranks_rtol, f"{case.id}: end times differ by {dt:.2e}"
+    time_rtol = case.ranks_rtol if case.time_rtol is None else case.time_rtol
+    assert dt <= time_rtol, f"{case.id}: end times differ by {dt:.2e}"
     for k, v in diffs.items():
         bound = case.ranks_bound(k)
         assert v <= bound, f"{case.id}: field {k} differs by {v:.3e} > {bound:.1e}"
     if case.particles_rtol:
         check_particles_within(one, two, case.particles_rtol, case.id)
+    if case.particles_rtol_fields or case.particles_atol:
+        assert np.array_equal(np.sort(one["particles"]["gid"]), np.sort(two["particles"]["gid"]))
+    part = {k: (relative_difference(_by_gid(one, k), _by_gid(two, k)), b) for k, b in case.particles_rtol_fields.items()}
+    part.update({k: (float(np.abs(_by_gid(one, k) - _by_gid(two, k)).max()), b)
+                 for k, b in case.particles_atol.items()})
+    res = {n: results(outs[n], case.name) for n in (1, 2)} if case.results_atol or case.results_rtol else {}
+    got = {k: (abs(res[1][k] - res[2][k]), b) for k, b in case.results_atol.items()}
+    got.update({k: (abs(res[1][k] - res[2][k]) / abs(res[1][k]), b) for k, b in case.results_rtol.items()})
+    if part or got:
+        print(f"{case.id}: particles " + ", ".join(f"{k} {v:.2e} (bound {b:.1e})" for k, (v, b) in part.items())
+              + "; results " + ", ".join(f"{k} {v:.2e} (bound {b:.1e})" for k, (v, b) in got.items()))
+    for k, (v, b) in {**part, **got}.items():
+        assert v < b, f"{case.id}: {k} differs by {v:.3e} > {b:.1e}"
     bad = [k for k in bitwise_differences(one, two)
-           if (k.startswith("particles/") and not case.particles_rtol)
+           if (k.startswith("particles/") and case.particles_bitwise)
            or (k.startswith("fields/") and case.ranks_bound(k.split("/", 1)[1]) == 0.0)]
     assert not bad, f"{case.id}: differ bitwise: {bad}"

@@ -70,7 +70,7 @@ def _sensor_differences(a, b):
 
 @pytest.mark.mpi
 @pytest.mark.parametrize("nprocs", [1, 2])
-@pytest.mark.parametrize("case", params())
+@pytest.mark.parametrize("case", params(restart=True))
 def test_restart_is_bit_identical(case, nprocs, case_runs, tmp_path):
     first, whole, again = _restart(case, case_runs, nprocs, nprocs, tmp_path)
     assert abs(whole["time"] - again["time"]) == 0.0, (whole["time"], again["time"])
@@ -81,7 +81,7 @@ def test_restart_is_bit_identical(case, nprocs, case_runs, tmp_path):
 
 
 @pytest.mark.mpi
-@pytest.mark.parametrize("case", params())
+@pytest.mark.parametrize("case", params(restart=True))
 def test_restart_on_another_rank_count(case, case_runs, tmp_path):
     _, whole, again = _restart(case, case_runs, 2, 1, tmp_path)
     diffs = field_differences(whole, again, case.scales)

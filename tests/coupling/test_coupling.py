@@ -13,8 +13,6 @@ the two differ.  The ``test_drag_*`` tests are the drag's own: stable for any C_
 converging to the direct forcing as 1/C_D, restarts bit for bit.
 Every test prints its measured numbers; the tolerances sit near them.
 """
-import math
-
 import numpy as np
 import pytest
 

@@ -1,5 +1,6 @@
-"""The DEM case scripts through their command line: 1 and 2 ranks bitwise the same, and a
-checkpoint written mid-run restarts bit for bit (slow)."""
+"""The DEM case scripts through their command line: a checkpoint written mid-run restarts
+bit for bit (slow).  1 and 2 ranks bitwise the same: the registry's entries (tests/cases/registry.py;
+tests/cases/test_ranks.py)."""
 import json
 import os
 
@@ -37,18 +38,6 @@ def final_particles(out, name):
 def results(out, name):
     with open(os.path.join(out, f"{name}_results.json")) as fh:
         return json.load(fh)
-
-
-@pytest.mark.parametrize("case", ["cantilever", "granular_collapse", "block_impact"])
-def test_case_runs_on_1_and_2_ranks(case, tmp_path):
-    out = []
-    for n in (1, 2):
-        d = str(tmp_path / f"n{n}")
-        run_script(n, f"cases/{case}.py", "--output", d, "--quiet", *SHORT[case])
-        out.append(final_particles(d, case))
-        print(case, n, "ranks:", results(d, case))
-    for k in FIELDS:
-        assert out[0][k].tobytes() == out[1][k].tobytes(), f"{case}: {k} differs on 1 and 2 ranks"
 
 
 @pytest.mark.parametrize("case, ranks", [("cantilever", 1), ("granular_collapse", 1), ("granular_collapse", 2),

@@ -15,17 +15,16 @@ resolutions):
                  and 26.7 mm by 0.3 s; run-up 11.25 mm; no overtopping (the wall runs ahead of
                  the surge): 1e-15 m² behind it; bow 1.6 mm; strain 0.31
 
-The rank comparison runs both variants briefly (``--cells 48 --max-steps 100``: the surge
-reaches the wall at step 26, t = 0.038 s, and step 100 is at 0.15 s, past the run-up) on 1
-and 2 ranks with the pressure solver at 1e-12: 12 s each (39 s and 29 s on a busy machine).
+The 1 and 2 rank comparison (both variants, ``--cells 48 --max-steps 100``: the surge reaches
+the wall at step 26, t = 0.038 s, and step 100 is at 0.15 s, past the run-up) is the
+registry's entry ``dam_break_elastic_wall-a/b`` (tests/cases/registry.py; tests/cases/test_ranks.py).
 """
 import math
 
 import numpy as np
 import pytest
 
-from tests.cases.helpers import field_differences, last_record, relative_difference, results, run_case, sensors
-from tests.cases.registry import TIGHT
+from tests.cases.helpers import results, run_case, sensors
 
 SCRIPT = "dam_break_elastic_wall"
 SCENE = ("--cells", "120")
@@ -98,28 +97,3 @@ def test_s3_3b_wall_slides_with_lower_runup_and_different_overtopping(tmp_path_f
     assert res["overtopped"] is False and res["overtopping_volume"] == 0.0
     assert math.isnan(res["overtopping_time"])
     assert abs(res["bow_peak"]) > 0.05 * res["wall_height"]              # it bows too
-
-
-@pytest.mark.slow
-@pytest.mark.mpi
-@pytest.mark.parametrize("variant", ["a", "b"])
-def test_s3_3_on_one_and_two_ranks(variant, tmp_path):
-    """1 and 2 ranks, 100 steps at 48 cells (the surge has reached the wall): the fluid fields and
-    the disks agree to round-off.  Measured relative max differences: a: fields <= 5.8e-13,
-    disks x 1.3e-15, v 4.2e-13; b: fields <= 4.7e-12 (liquid), disks x 1.0e-14, v 2.3e-13."""
-    recs = {}
-    for n in (1, 2):
-        out = tmp_path / f"n{n}"
-        run_case(n, SCRIPT, out, "--variant", variant, "--cells", "48", "--max-steps", "100",
-                 "--output-interval", "0.01", *TIGHT)
-        recs[n] = last_record(out, f"{SCRIPT}_{variant}")
-    one, two = recs[1], recs[2]
-    assert one["steps"] == two["steps"]
-    diffs = field_differences(one, two)
-    dx = relative_difference(one["particles"]["x"], two["particles"]["x"])
-    dv = relative_difference(one["particles"]["v"], two["particles"]["v"])
-    print(f"s3_3{variant} 1 vs 2 ranks at step {one['step']}, t = {one['time']:.4f} s: "
-          + ", ".join(f"{k} {v:.2e}" for k, v in sorted(diffs.items())) + f"; particles x {dx:.2e}, v {dv:.2e}")
-    for k, v in diffs.items():
-        assert v < 5e-11, f"field {k} differs by {v:.2e}"
-    assert dx < 1e-12 and dv < 1e-11, (dx, dv)

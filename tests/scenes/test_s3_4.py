@@ -17,21 +17,18 @@ below, printed by each test; about 30 s and 25 s):
 - both: the liquid volume drift (the in/outflow counted) under 0.5 %, no NaN, EDEM
   sub-stepping inside the fluid step, the coupled stages.
 
-``test_s3_4a_s3_4b_one_and_two_ranks`` runs 30 steps of each (120 cells) on 1 and 2 ranks with the
-pressure solved to 1e-12 and compares the measured numbers and the last record's fields
-(coupled runs agree to round-off for a few steps, then a threshold of the liquid bookkeeping
-amplifies it: bounds and measured values at
-RANKS; about 1 min).
+The 1 and 2 rank comparison (30 steps of each at 120 cells, the measured numbers and the
+last record's fields; coupled runs agree to round-off for a few steps, then a threshold of
+the liquid bookkeeping amplifies it) is the registry's entry ``flow_upright_wall-a/b``
+(tests/cases/registry.py, with the bounds' derivation; tests/cases/test_ranks.py).
 """
 import math
 
-import numpy as np
 import pytest
 
-from tests.cases.helpers import field_differences, last_record, results, run_case
+from tests.cases.helpers import results, run_case
 
 CELLS = {"a": 150, "b": 120}
-TIGHT = ("-pressure_ksp_rtol", "1e-12", "-pressure_ksp_atol", "1e-30")
 #: measured on CELLS, 1 rank (a: to 0.6 s; b: to 1.5 s); lengths in m, times in s
 #: 3.4b with the start-up pressure of the displaced fluid and the wall settled: the earlier start
 #: (the mixture's own balance) pushed the wall sideways with 10.5 N/m, nine times its weight, at
@@ -88,55 +85,3 @@ def test_s3_4b_wall_lifts_off_is_carried_away_and_the_surface_only_undulates(tmp
     assert r["overturned_columns_max"] == 0, "the surface overturned"
     assert r["surface_range"] < 1.5 * m["range"], "more than an undulation"
     assert r["surface_range"] < 0.5 * MEASURED["a"]["range"]
-
-
-@pytest.mark.slow
-@pytest.mark.mpi
-@pytest.mark.parametrize("variant", ["a", "b"])
-def test_s3_4a_s3_4b_one_and_two_ranks(variant, tmp_path):
-    name = f"flow_upright_wall_{variant}"
-    runs = {}
-    for n in (1, 2):
-        out = tmp_path / f"n{n}"
-        run_case(n, "flow_upright_wall", out, "--variant", variant, "--cells", 120, "--max-steps", 30,
-                 "--output-interval", 0.01, *TIGHT)
-        runs[n] = (results(out, name), last_record(out, name))
-    (r1, rec1), (r2, rec2) = runs[1], runs[2]
-    assert rec1["steps"] == rec2["steps"] and r1["steps"] == r2["steps"] == 30
-    diffs = field_differences(rec1, rec2, {"u": U_SCALE, "v": U_SCALE})
-    x1, x2 = (np.sort(rec["particles"]["gid"]) for rec in (rec1, rec2))
-    assert np.array_equal(x1, x2)
-    o1, o2 = (np.argsort(rec["particles"]["gid"]) for rec in (rec1, rec2))
-    dx = float(np.abs(rec1["particles"]["x"][o1] - rec2["particles"]["x"][o2]).max())
-    dq = {k: abs(r1[k] - r2[k]) for k in ("tip_displacement_max", "tilt_max_deg", "peak_strain", "drift_end")}
-    print(f"3.4{variant} 1 vs 2 ranks, t = {rec1['time']:.4g} s: particles max |dx| {dx:.2e} m; "
-          + ", ".join(f"{k} {v:.2e}" for k, v in sorted(diffs.items())) + "; "
-          + ", ".join(f"{k} {v:.2e}" for k, v in dq.items()))
-    bound = RANKS[variant]
-    assert dx < bound["x"], f"particle positions differ by {dx:.3e} m"
-    for k, v in diffs.items():
-        assert v < bound["fields"].get(k, bound["fields"]["*"]), f"field {k} differs by {v:.3e}"
-    for k, v in dq.items():
-        assert v < bound[k], f"{k} differs by {v:.3e}"
-
-
-#: velocity scale of the relative field differences (m/s: the inflow speed)
-U_SCALE = 0.07
-#: bounds on the 1 vs 2 rank differences (30 steps, 120 cells), from the scene's sensitivity.
-#: These are not round-off: after 2 steps the two rank counts agree to 2e-12 (liquid) and
-#: 7e-18 m (particles), then one interface cell's liquid fraction jumps by up to δC = 4e-4 on
-#: one of them (a threshold of the liquid-volume bookkeeping around the solid, THINC's rescale,
-#: turns the round-off into a step) and the rest follows.  What such a step can do: it moves a
-#: liquid mass δm = ρ_l δC Δx² (4e-7 kg/m at Δx = 1 mm) against the wall's mass M = ρ_s T H
-#: (0.12 kg/m), so over the run's t = 0.065 s at the inflow speed U the wall's particles can part
-#: by δx = (δm/M) U t = 1.5e-8 m, its tilt by δx/H, its strain by δx/(Δx/2), the drift by
-#: δm over the liquid's mass (2.4 kg/m), and a field by a few δC (relative to U for the
-#: velocities).  Measured on two machines: 3.4a particles 2.3e-9 / 3.3e-9 m, liquid 3.8e-4 /
-#: 2.7e-5, tip 4.2e-10 / 2.8e-9 m, tilt 8.6e-7 / 1.1e-5 deg; 3.4b particles 3.3e-10 / 1.2e-9 m,
-#: tilt 1.5e-6 / 5.7e-6 deg (the second figures with the walls settled at the start).
-_DC, _DX, _T_RUN = 4e-4, 1e-3, 0.065
-_DXP = 1000.0 * _DC * _DX ** 2 / (1000.0 * 0.008 * 0.015) * U_SCALE * _T_RUN       # 1.5e-8 m
-_B = {"x": _DXP, "fields": {"liquid": 2.5 * _DC, "*": 2.5 * _DC}, "tip_displacement_max": _DXP,
-      "tilt_max_deg": math.degrees(_DXP / 0.015), "peak_strain": _DXP / (0.5 * _DX),
-      "drift_end": 1000.0 * _DC * _DX ** 2 / (1000.0 * 0.12 * 0.020)}
-RANKS = {"a": _B, "b": _B}

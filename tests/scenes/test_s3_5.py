@@ -28,18 +28,15 @@ plate do not converge with resolution, docs/scenes.md):
     waves up / over end / down  34.9 / 44.0 / 50.6 µm   39.0 / 58.8 / 43.9 µm
     drift, peak strain, N_d     1.0e-4, 0.305, 17.8    1.3e-4, 0.320, 17.8
 
-The rank test runs variant a and b for 30 steps on 1 and 2 ranks (120 cells) with the tight
-pressure tolerance and compares the end time, the particles of the last record and the peak
-strain (measured: b agrees to round-off, a by 8.8e-8 in t and 1.1e-9 m: bounds at the end).
+The 1 and 2 rank comparison (30 steps of each at 120 cells) is the registry's entry
+``flow_inclined_plate-a/b`` (tests/cases/registry.py; tests/cases/test_ranks.py).
 """
 import math
 
-import numpy as np
 import pytest
 
-from tests.cases.helpers import last_record, results, run_case
+from tests.cases.helpers import results, run_case
 
-TIGHT = ("-pressure_ksp_rtol", "1e-12", "-pressure_ksp_atol", "1e-30")
 _RUNS = {}
 
 
@@ -98,31 +95,6 @@ def test_s3_5b_shallower_plate_makes_larger_waves(tmp_path_factory):
         f"b/a: upstream {up:.3f}, over the end {over:.3f}, behind it {down:.3f}"
 
 
-@pytest.mark.mpi
-@pytest.mark.parametrize("variant", ["s3_5a", "s3_5b"])
-def test_s3_5_one_and_two_ranks(variant, tmp_path):
-    v = variant[-1]
-    name = f"flow_inclined_plate_{v}"
-    got = {}
-    for n in (1, 2):
-        out = tmp_path / f"n{n}"
-        run_case(n, "flow_inclined_plate", out, "--variant", v, "--cells", 120, "--max-steps", STEPS, *TIGHT)
-        got[n] = (last_record(out, name), results(out, name))
-    (rec1, res1), (rec2, res2) = got[1], got[2]
-    assert rec1["step"] == rec2["step"] == STEPS
-    p1, p2 = (rec["particles"] for rec in (rec1, rec2))
-    o1, o2 = np.argsort(p1["gid"]), np.argsort(p2["gid"])
-    dx = float(np.abs(p1["x"][o1] - p2["x"][o2]).max())
-    dt = abs(rec1["time"] - rec2["time"]) / rec1["time"]
-    dstrain = abs(res1["peak_strain"] - res2["peak_strain"]) / res1["peak_strain"]
-    print(f"{variant}: {STEPS} steps, t {rec1['time']:.6g} s (relative difference {dt:.1e}); particles "
-          f"max |x1 - x2| {dx:.2e} m; peak strain {res1['peak_strain']:.6g} vs {res2['peak_strain']:.6g} "
-          f"({dstrain:.1e}); drift {res1['drift_end']:.3e} vs {res2['drift_end']:.3e}")
-    assert dt < RANKS_T, f"end times differ by {dt:.2e}"
-    assert dx < RANKS_X, f"particles differ by {dx:.2e} m"
-    assert dstrain < RANKS_STRAIN, f"peak strains differ by {dstrain:.2e}"
-
-
 #: bounds near the measured values (module docstring)
 CELLS = 160
 DRIFT = 2.0e-4               # measured 1.02e-4 (a), 1.29e-4 (b)
@@ -132,8 +104,3 @@ ST = (0.29, 0.37)            # f D / U: 0.332
 AMPLITUDE = 1.0e-3           # m, std of the end's deflection: 1.161e-3, 1.476e-3
 WAVE_MIN = 3.0e-5            # m, wave amplitude at a gauge: 35-51 µm (a), 39-59 µm (b)
 RATIO_UP, RATIO_END, RATIO_DOWN = 1.06, 1.2, 0.07   # b/a: 1.119, 1.335; behind |b/a - 1| 0.132
-STEPS = 30
-#: 1 vs 2 ranks after 30 steps, measured: b to round-off (t 2.2e-14, particles 5.9e-17 m, strain
-#: 2.4e-14); a: t 8.8e-8 relative, particles 1.14e-9 m, strain 1.1e-6 (a step of different
-#: length on the two rank counts: not looked into yet)
-RANKS_T, RANKS_X, RANKS_STRAIN = 2e-7, 3e-9, 3e-6
