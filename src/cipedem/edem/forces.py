@@ -13,7 +13,7 @@ from typing import Sequence, Tuple
 import numpy as np
 
 from ..kernels.analysis import bond_strain_per_particle
-from ..kernels.edem_forces import Walls, bonds_per_particle, count_pairs, pair_forces
+from ..kernels.edem_forces import Walls, bonds_per_particle, count_pairs
 from ..parallel.particles import ParticleSet
 from .materials import Material, pair_table
 
@@ -47,11 +47,6 @@ class SpringForces:
     def walls(self, ps: ParticleSet) -> Walls:
         """The kernels' wall bundle with the particles' wall-contact histories."""
         return Walls(self.active, self.box, ps["w_state"], ps["w_en"], ps["w_es"])
-
-    def compute(self, ps: ParticleSet, pairs, dt_prev: float) -> int:
-        """F and M of every owned particle; returns the bonds broken (counted on each side)."""
-        return pair_forces(ps.n, ps["x"], ps["dx"], ps["dth"], ps["r"], ps["m"], ps["mat"], pairs,
-                           self.table, self.walls(ps), dt_prev, self.F, self.M)
 
     @staticmethod
     def count(ps: ParticleSet) -> Tuple[int, int]:

@@ -45,12 +45,3 @@ def distance(t, ux, window=(0.1, 0.4), samples=301):
     mean = ref.mean(axis=0)
     run = np.interp(tc, t, ux)
     return float(np.sqrt(np.mean((run - mean) ** 2))), float(np.sqrt(np.mean((ref - mean) ** 2)))
-
-
-def inside_spread(t, ux, window=(0.1, 0.4), margin=0.0, samples=301):
-    """Fraction of the window's times at which ux lies between the smallest and the largest
-    reference (widened by ``margin`` m)."""
-    tc = np.linspace(window[0], min(window[1], float(np.max(t))), samples)
-    ref = curves(tc)
-    run = np.interp(tc, t, ux)
-    return float(np.mean((run >= ref.min(axis=0) - margin) & (run <= ref.max(axis=0) + margin)))
