@@ -87,3 +87,61 @@ def test_step_profile_bounds(bounded):
         assert over <= 1e-14, f"overshoot {over:.3e}"
     else:
         assert over > 0.05, f"overshoot {over:.3e}: the plain cubic should overshoot"
+
+
+def test_bounded_kernel_without_mask_is_the_plain_kernel():
+    """One node step (``cip._cip_node``) serves both kernels: with an all-zero mask the bounded
+    kernel's f* is the plain one's bit for bit, its gradients to round-off (fastmath contracts
+    the two paths' products differently: measured 1.4e-14 of 190, as before the two kernels
+    shared their node step); with a full mask every f* lies within the values around its node
+    (a random field and velocity, Courant numbers up to ~0.5)."""
+    from cipedem.kernels import cip
+    rng = np.random.default_rng(7)
+    ny, nx = 23, 31
+    f, fx, fy = (rng.standard_normal((ny, nx)) for _ in range(3))
+    u, v = (4.0 * rng.standard_normal((ny, nx)) for _ in range(2))
+    box = (1, ny - 1, 1, nx - 1)
+    plain, none, full = ([np.zeros((ny, nx)) for _ in range(3)] for _ in range(3))
+    cip.advect_cip(f, fx, fy, u, v, 0.005, 0.05, 0.04, *box, *plain)
+    cip.advect_cip_bounded(f, fx, fy, u, v, 0.005, 0.05, 0.04, *box, *none, np.zeros((ny, nx)))
+    cip.advect_cip_bounded(f, fx, fy, u, v, 0.005, 0.05, 0.04, *box, *full, np.ones((ny, nx)))
+    same = np.array_equal(plain[0].view(np.uint8), none[0].view(np.uint8))
+    grad = max(float(np.abs(a - b).max() / np.abs(a).max()) for a, b in zip(plain[1:], none[1:]))
+    # the corners of any cell around a node bound its upwind cell's: the 3 x 3 neighbourhood
+    win = np.lib.stride_tricks.sliding_window_view(f, (3, 3))
+    lo, hi = win.min(axis=(2, 3)), win.max(axis=(2, 3))
+    inner = full[0][1:-1, 1:-1]
+    over = max(float((inner - hi).max()), float((lo - inner).max()))
+    clipped = int(np.sum(plain[0][1:-1, 1:-1] != inner))
+    print(f"bounded with no mask: f* bitwise the plain kernel's: {same}, gradients within {grad:.1e}; with a "
+          f"full mask {clipped} of {inner.size} nodes clipped, largest excursion beyond the neighbourhood {over:.1e}")
+    assert same and grad < 1e-15
+    assert clipped > 0 and over <= 0.0
+
+
+def test_interface_cells_of_the_volume_bookkeeping():
+    """The THINC volume bookkeeping's kernels share one interface test (V > 0.1, 0.01 < L/V <
+    0.99): the room and the liquid of the interface cells sum to their fluid volume, and
+    moving liquid to the surface or taking it from there changes interface cells only (and
+    clears every excess L > V)."""
+    from cipedem.kernels import thinc
+    rng = np.random.default_rng(3)
+    ny, nx, G = 20, 26, 3
+    V = rng.random((ny, nx))
+    L = V * np.clip(1.3 * rng.random((ny, nx)) - 0.1, 0.0, 1.2)
+    box = (G, ny - G, G, nx - G)
+    own = (slice(G, ny - G), slice(G, nx - G))
+    c = np.divide(L, V, out=np.zeros_like(L), where=V > 0)
+    surface = (V > 0.1) & (c > 0.01) & (c < 0.99)
+    room, liquid = thinc.surface_room(L, V, *box), thinc.surface_liquid(L, V, *box)
+    total = float(V[own][surface[own]].sum())
+    moved, taken = L.copy(), L.copy()
+    thinc.move_excess_to_surface(moved, V, 0.37, *box)
+    thinc.take_from_surface(taken, V, 0.29, *box)
+    untouched = ~surface[own] & (L[own] <= V[own])
+    print(f"{int(surface[own].sum())} interface cells: room {room:.6f} + liquid {liquid:.6f} = "
+          f"{room + liquid:.6f}, their volume {total:.6f}")
+    assert abs(room + liquid - total) < 1e-12 * total
+    assert np.array_equal(moved[own][untouched], L[own][untouched]) and np.all(moved[own] <= V[own])
+    assert np.array_equal(taken[own][~surface[own]], L[own][~surface[own]])
+    assert np.allclose(taken[own][surface[own]], 0.71 * L[own][surface[own]], rtol=1e-15, atol=0)

@@ -24,6 +24,69 @@ import numba as nb
 import numpy as np
 
 
+@nb.njit(cache=True, fastmath=True, error_model="numpy", inline="always")
+def _cip_node(f, fx, fy, u, v, dt, dx, dy, j, i, bounded):
+    """The CIP step at node (j, i): (f*, fx*, fy*).  ``bounded``: keep f* within the values at
+    the four corners of the upwind cell, and where that acts take the cell's mean slope as the
+    gradient instead of the cubic's."""
+    # departure point to second order in time: the velocity at the midpoint of the
+    # back-trajectory, x - ½ u Δt (bilinear), not at the node.  With the node velocity
+    # alone a rotating flow samples off the circle (Zalesak's disk: -7 % area).
+    sx = -0.5 * u[j, i] * dt / dx
+    sy = -0.5 * v[j, i] * dt / dy
+    ax = abs(sx)
+    ay = abs(sy)
+    ii = i + 1 if sx > 0.0 else i - 1
+    jj = j + 1 if sy > 0.0 else j - 1
+    w00 = (1.0 - ax) * (1.0 - ay)
+    w10 = ax * (1.0 - ay)
+    w01 = (1.0 - ax) * ay
+    w11 = ax * ay
+    uu = w00 * u[j, i] + w10 * u[j, ii] + w01 * u[jj, i] + w11 * u[jj, ii]
+    vv = w00 * v[j, i] + w10 * v[j, ii] + w01 * v[jj, i] + w11 * v[jj, ii]
+    si = 1 if uu >= 0.0 else -1
+    sj = 1 if vv >= 0.0 else -1
+    iu = i - si
+    ju = j - sj
+    D = -si * dx
+    E = -sj * dy
+    f0 = f[j, i]
+    gx = fx[j, i]
+    gy = fy[j, i]
+    fi = f[j, iu]
+    fj = f[ju, i]
+    fij = f[ju, iu]
+    # 1D cubic along x and along y (Hermite in the upwind cell)
+    c30 = ((fx[j, iu] + gx) * D - 2.0 * (fi - f0)) / (D * D * D)
+    c20 = (3.0 * (fi - f0) - (2.0 * gx + fx[j, iu]) * D) / (D * D)
+    c03 = ((fy[ju, i] + gy) * E - 2.0 * (fj - f0)) / (E * E * E)
+    c02 = (3.0 * (fj - f0) - (2.0 * gy + fy[ju, i]) * E) / (E * E)
+    # cross terms from fy at (D,0), fx at (0,E) and f at (D,E)
+    S = fij - fi - fj + f0
+    c11 = (-S + (fy[j, iu] - gy) * E + (fx[ju, i] - gx) * D) / (D * E)
+    c21 = (fy[j, iu] - gy - c11 * D) / (D * D)
+    c12 = (fx[ju, i] - gx - c11 * E) / (E * E)
+    X = -uu * dt
+    Y = -vv * dt
+    fv = (((c30 * X + c21 * Y + c20) * X + c11 * Y + gx) * X
+          + ((c03 * Y + c12 * X + c02) * Y + gy) * Y + f0)
+    ax = (3.0 * c30 * X + 2.0 * c21 * Y + 2.0 * c20) * X + (c12 * Y + c11) * Y + gx
+    ay = (3.0 * c03 * Y + 2.0 * c12 * X + 2.0 * c02) * Y + (c21 * X + c11) * X + gy
+    if bounded:
+        lo = min(min(f0, fi), min(fj, fij))
+        hi = max(max(f0, fi), max(fj, fij))
+        if fv < lo or fv > hi:
+            fv = lo if fv < lo else hi
+            ax = (fi - f0) / D
+            ay = (fj - f0) / E
+    # non-advective part of the gradient equation: -(grad u)^T grad f
+    dudx = (u[j, i + 1] - u[j, i - 1]) / (2.0 * dx)
+    dudy = (u[j + 1, i] - u[j - 1, i]) / (2.0 * dy)
+    dvdx = (v[j, i + 1] - v[j, i - 1]) / (2.0 * dx)
+    dvdy = (v[j + 1, i] - v[j - 1, i]) / (2.0 * dy)
+    return fv, ax - dt * (ax * dudx + ay * dvdx), ay - dt * (ax * dudy + ay * dvdy)
+
+
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
 def advect_cip(f, fx, fy, u, v, dt, dx, dy, j0, j1, i0, i1, fo, fxo, fyo):
     """One CIP step of f (with gradient) by the velocity (u, v) sampled at f's own nodes.
@@ -32,56 +95,7 @@ def advect_cip(f, fx, fy, u, v, dt, dx, dy, j0, j1, i0, i1, fo, fxo, fyo):
     """
     for j in range(j0, j1):
         for i in range(i0, i1):
-            # departure point to second order in time: the velocity at the midpoint of the
-            # back-trajectory, x - ½ u Δt (bilinear), not at the node.  With the node velocity
-            # alone a rotating flow samples off the circle (Zalesak's disk: -7 % area).
-            sx = -0.5 * u[j, i] * dt / dx
-            sy = -0.5 * v[j, i] * dt / dy
-            ax = abs(sx)
-            ay = abs(sy)
-            ii = i + 1 if sx > 0.0 else i - 1
-            jj = j + 1 if sy > 0.0 else j - 1
-            w00 = (1.0 - ax) * (1.0 - ay)
-            w10 = ax * (1.0 - ay)
-            w01 = (1.0 - ax) * ay
-            w11 = ax * ay
-            uu = w00 * u[j, i] + w10 * u[j, ii] + w01 * u[jj, i] + w11 * u[jj, ii]
-            vv = w00 * v[j, i] + w10 * v[j, ii] + w01 * v[jj, i] + w11 * v[jj, ii]
-            si = 1 if uu >= 0.0 else -1
-            sj = 1 if vv >= 0.0 else -1
-            iu = i - si
-            ju = j - sj
-            D = -si * dx
-            E = -sj * dy
-            f0 = f[j, i]
-            gx = fx[j, i]
-            gy = fy[j, i]
-            fi = f[j, iu]
-            fj = f[ju, i]
-            fij = f[ju, iu]
-            # 1D cubic along x and along y (Hermite in the upwind cell)
-            c30 = ((fx[j, iu] + gx) * D - 2.0 * (fi - f0)) / (D * D * D)
-            c20 = (3.0 * (fi - f0) - (2.0 * gx + fx[j, iu]) * D) / (D * D)
-            c03 = ((fy[ju, i] + gy) * E - 2.0 * (fj - f0)) / (E * E * E)
-            c02 = (3.0 * (fj - f0) - (2.0 * gy + fy[ju, i]) * E) / (E * E)
-            # cross terms from fy at (D,0), fx at (0,E) and f at (D,E)
-            S = fij - fi - fj + f0
-            c11 = (-S + (fy[j, iu] - gy) * E + (fx[ju, i] - gx) * D) / (D * E)
-            c21 = (fy[j, iu] - gy - c11 * D) / (D * D)
-            c12 = (fx[ju, i] - gx - c11 * E) / (E * E)
-            X = -uu * dt
-            Y = -vv * dt
-            fo[j, i] = (((c30 * X + c21 * Y + c20) * X + c11 * Y + gx) * X
-                        + ((c03 * Y + c12 * X + c02) * Y + gy) * Y + f0)
-            ax = (3.0 * c30 * X + 2.0 * c21 * Y + 2.0 * c20) * X + (c12 * Y + c11) * Y + gx
-            ay = (3.0 * c03 * Y + 2.0 * c12 * X + 2.0 * c02) * Y + (c21 * X + c11) * X + gy
-            # non-advective part of the gradient equation: -(grad u)^T grad f
-            dudx = (u[j, i + 1] - u[j, i - 1]) / (2.0 * dx)
-            dudy = (u[j + 1, i] - u[j - 1, i]) / (2.0 * dy)
-            dvdx = (v[j, i + 1] - v[j, i - 1]) / (2.0 * dx)
-            dvdy = (v[j + 1, i] - v[j - 1, i]) / (2.0 * dy)
-            fxo[j, i] = ax - dt * (ax * dudx + ay * dvdx)
-            fyo[j, i] = ay - dt * (ax * dudy + ay * dvdy)
+            fo[j, i], fxo[j, i], fyo[j, i] = _cip_node(f, fx, fy, u, v, dt, dx, dy, j, i, False)
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
@@ -92,63 +106,7 @@ def advect_cip_bounded(f, fx, fy, u, v, dt, dx, dy, j0, j1, i0, i1, fo, fxo, fyo
     Where the bound acts the gradient is the upwind cell's mean slope instead of the cubic's."""
     for j in range(j0, j1):
         for i in range(i0, i1):
-            # departure point to second order in time: the velocity at the midpoint of the
-            # back-trajectory, x - ½ u Δt (bilinear), not at the node.  With the node velocity
-            # alone a rotating flow samples off the circle (Zalesak's disk: -7 % area).
-            sx = -0.5 * u[j, i] * dt / dx
-            sy = -0.5 * v[j, i] * dt / dy
-            ax = abs(sx)
-            ay = abs(sy)
-            ii = i + 1 if sx > 0.0 else i - 1
-            jj = j + 1 if sy > 0.0 else j - 1
-            w00 = (1.0 - ax) * (1.0 - ay)
-            w10 = ax * (1.0 - ay)
-            w01 = (1.0 - ax) * ay
-            w11 = ax * ay
-            uu = w00 * u[j, i] + w10 * u[j, ii] + w01 * u[jj, i] + w11 * u[jj, ii]
-            vv = w00 * v[j, i] + w10 * v[j, ii] + w01 * v[jj, i] + w11 * v[jj, ii]
-            si = 1 if uu >= 0.0 else -1
-            sj = 1 if vv >= 0.0 else -1
-            iu = i - si
-            ju = j - sj
-            D = -si * dx
-            E = -sj * dy
-            f0 = f[j, i]
-            gx = fx[j, i]
-            gy = fy[j, i]
-            fi = f[j, iu]
-            fj = f[ju, i]
-            fij = f[ju, iu]
-            # 1D cubic along x and along y (Hermite in the upwind cell)
-            c30 = ((fx[j, iu] + gx) * D - 2.0 * (fi - f0)) / (D * D * D)
-            c20 = (3.0 * (fi - f0) - (2.0 * gx + fx[j, iu]) * D) / (D * D)
-            c03 = ((fy[ju, i] + gy) * E - 2.0 * (fj - f0)) / (E * E * E)
-            c02 = (3.0 * (fj - f0) - (2.0 * gy + fy[ju, i]) * E) / (E * E)
-            # cross terms from fy at (D,0), fx at (0,E) and f at (D,E)
-            S = fij - fi - fj + f0
-            c11 = (-S + (fy[j, iu] - gy) * E + (fx[ju, i] - gx) * D) / (D * E)
-            c21 = (fy[j, iu] - gy - c11 * D) / (D * D)
-            c12 = (fx[ju, i] - gx - c11 * E) / (E * E)
-            X = -uu * dt
-            Y = -vv * dt
-            fv = (((c30 * X + c21 * Y + c20) * X + c11 * Y + gx) * X
-                  + ((c03 * Y + c12 * X + c02) * Y + gy) * Y + f0)
-            ax = (3.0 * c30 * X + 2.0 * c21 * Y + 2.0 * c20) * X + (c12 * Y + c11) * Y + gx
-            ay = (3.0 * c03 * Y + 2.0 * c12 * X + 2.0 * c02) * Y + (c21 * X + c11) * X + gy
-            lo = min(min(f0, fi), min(fj, fij))
-            hi = max(max(f0, fi), max(fj, fij))
-            if mask[j, i] != 0.0 and (fv < lo or fv > hi):
-                fv = lo if fv < lo else hi
-                ax = (fi - f0) / D
-                ay = (fj - f0) / E
-            fo[j, i] = fv
-            # non-advective part of the gradient equation: -(grad u)^T grad f
-            dudx = (u[j, i + 1] - u[j, i - 1]) / (2.0 * dx)
-            dudy = (u[j + 1, i] - u[j - 1, i]) / (2.0 * dy)
-            dvdx = (v[j, i + 1] - v[j, i - 1]) / (2.0 * dx)
-            dvdy = (v[j + 1, i] - v[j - 1, i]) / (2.0 * dy)
-            fxo[j, i] = ax - dt * (ax * dudx + ay * dvdx)
-            fyo[j, i] = ay - dt * (ax * dudy + ay * dvdy)
+            fo[j, i], fxo[j, i], fyo[j, i] = _cip_node(f, fx, fy, u, v, dt, dx, dy, j, i, mask[j, i] != 0.0)
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")

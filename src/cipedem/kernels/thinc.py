@@ -256,18 +256,39 @@ def excess_volume(L, V, j0, j1, i0, i1):
     return e
 
 
-@nb.njit(cache=True, fastmath=True, error_model="numpy")
-def surface_room(L, V, j0, j1, i0, i1):
-    """Σ of the free room V - L of the interface cells (0.01 < L/V < 0.99, V > 0.1)."""
-    r = 0.0
+@nb.njit(cache=True, fastmath=True, error_model="numpy", inline="always")
+def _interface(l, v):
+    """Whether a cell of liquid volume ``l`` in fluid volume ``v`` (per cell volume) is an
+    interface cell of the volume bookkeeping: V > 0.1 and 0.01 < L/V < 0.99."""
+    if v > 0.1:
+        c = l / v
+        return 0.01 < c < 0.99
+    return False
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy", inline="always")
+def _surface_sum(L, V, j0, j1, i0, i1, room):
+    """Σ over the interface cells (:func:`_interface`) of the free room V - L (``room``) or of
+    the liquid L."""
+    s = 0.0
     for j in range(j0, j1):
         for i in range(i0, i1):
             v = V[j, i]
-            if v > 0.1:
-                c = L[j, i] / v
-                if 0.01 < c < 0.99:
-                    r += v - L[j, i]
-    return r
+            if _interface(L[j, i], v):
+                s += (v - L[j, i]) if room else L[j, i]
+    return s
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def surface_room(L, V, j0, j1, i0, i1):
+    """Σ of the free room V - L of the interface cells (0.01 < L/V < 0.99, V > 0.1)."""
+    return _surface_sum(L, V, j0, j1, i0, i1, True)
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def surface_liquid(L, V, j0, j1, i0, i1):
+    """Σ L of the interface cells (0.01 < L/V < 0.99, V > 0.1)."""
+    return _surface_sum(L, V, j0, j1, i0, i1, False)
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
@@ -282,10 +303,8 @@ def move_excess_to_surface(L, V, fraction, j0, j1, i0, i1):
             l = L[j, i]
             if l > v:
                 L[j, i] = v
-            elif v > 0.1:
-                c = l / v
-                if 0.01 < c < 0.99:
-                    L[j, i] = l + fraction * (v - l)
+            elif _interface(l, v):
+                L[j, i] = l + fraction * (v - l)
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
@@ -315,30 +334,13 @@ def fill_opened(L, V_new, V_trans, C, j0, j1, i0, i1):
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
-def surface_liquid(L, V, j0, j1, i0, i1):
-    """Σ L of the interface cells (0.01 < L/V < 0.99, V > 0.1)."""
-    s = 0.0
-    for j in range(j0, j1):
-        for i in range(i0, i1):
-            v = V[j, i]
-            if v > 0.1:
-                c = L[j, i] / v
-                if 0.01 < c < 0.99:
-                    s += L[j, i]
-    return s
-
-
-@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def take_from_surface(L, V, fraction, j0, j1, i0, i1):
     """Remove ``fraction`` of the liquid of every interface cell (the liquid a solid's wake
     took, given back by the free surface)."""
     for j in range(j0, j1):
         for i in range(i0, i1):
-            v = V[j, i]
-            if v > 0.1:
-                c = L[j, i] / v
-                if 0.01 < c < 0.99:
-                    L[j, i] -= fraction * L[j, i]
+            if _interface(L[j, i], V[j, i]):
+                L[j, i] -= fraction * L[j, i]
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
