@@ -27,7 +27,7 @@ SHARED = ("cells", "end_time", "output_interval", "output", "dt", "checkpoint", 
 EXIT_STOPPED = 3
 
 #: the most output records (or checkpoints) a run may write; more is refused before any work
-#: (issue 23: ``--output-interval 1e-9`` wrote 1,920 records, 83 MB, in a minute)
+#: (unbounded, ``--output-interval 1e-9`` writes 1,920 records, 83 MB, in a minute)
 MAX_RECORDS = 10_000
 #: an output or checkpoint interval may shorten Δt below the stages' own limit by at most this
 DT_SHORTENING = 100.0
@@ -142,7 +142,7 @@ _CLAIMED = []
 
 
 def _claim(p, args) -> None:
-    """Make ``--output`` this run's (issue 23; :mod:`cipedem.io.folder`): take its lock (a
+    """Make ``--output`` this run's (:mod:`cipedem.io.folder`): take its lock (a
     live run's lock refuses, a stale one is named and taken over), and for a new run (not a
     ``--restart``) refuse a folder that holds another run's files, naming them, unless
     ``--overwrite`` (delete or move them).  Rank 0 decides, every rank exits alike; the lock
@@ -309,7 +309,7 @@ def report(sim, units=None, definitions=None, **results):
     ``OUTPUT/NAME_results.json`` (with ``units`` and ``definitions`` as two more entries).
 
     ``units``: ``{key: unit}`` ("1" for a ratio, "count", "m", "m²" ...); ``definitions``:
-    ``{key: text}``, what a yes/no word or a derived time means, with its threshold (issue 26:
+    ``{key: text}``, what a yes/no word or a derived time means, with its threshold (so
     "overtopped" is defined by a volume above round-off, not by any liquid at all); printed
     after the value."""
     units, definitions = dict(units or {}), dict(definitions or {})
@@ -331,7 +331,7 @@ def report(sim, units=None, definitions=None, **results):
 
 
 def scene_report(sim, monitor="monitor", units=None, definitions=None, **results):
-    """:func:`report` with what every coupled scene prints (issue 10): the largest liquid
+    """:func:`report` with what every coupled scene prints: the largest liquid
     volume drift over the run, the EDEM sub-steps per fluid step (mean and largest), the peak
     pore-spring strain and the particles removed through open sides, and the stages that
     ran.  These come from a :class:`~cipedem.sensors.SceneMonitor` named ``monitor`` among

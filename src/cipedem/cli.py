@@ -109,8 +109,8 @@ def _parser(root):
 
 
 class _Parser(argparse.ArgumentParser):
-    """Errors in one line, with the closest match for a misspelt command or option
-    (issue 26): the usage text would bury it; ``--help`` has it."""
+    """Errors in one line, with the closest match for a misspelt command or option (the
+    usage text would bury it; ``--help`` has it)."""
 
     def error(self, message):
         from .suggest import hint
@@ -181,7 +181,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         return 2
     name = args.name[:-3] if args.name.endswith(".py") else args.name
     if os.sep in name or "/" in name or name.startswith("."):
-        # a case name only: a path would run any script, outside cases/ too (issue 23 row 20)
+        # a case name only: a path would run any script, outside cases/ too
         print(f"cipedem run: {args.name!r} is a path; give a case name (cases/NAME.py)\n{_cases_text(root)}",
               file=sys.stderr)
         return 2
@@ -215,7 +215,7 @@ PATH_OPTIONS = ("--output", "--restart")
 def absolute_paths(argv: List[str], cwd: Optional[str] = None) -> List[str]:
     """``argv`` with the values of :data:`PATH_OPTIONS` made absolute against ``cwd`` (the
     caller's working directory): the case runs in the checkout, where a relative
-    ``--output`` would otherwise land (issue 23 row 19)."""
+    ``--output`` would otherwise land."""
     cwd = cwd or os.getcwd()
     out, i = [], 0
     while i < len(argv):
@@ -233,7 +233,7 @@ def absolute_paths(argv: List[str], cwd: Optional[str] = None) -> List[str]:
 def _supervise(cmd: List[str], cwd: str, env: Dict[str, str]) -> int:
     """Run ``cmd`` (mpiexec) and pass SIGTERM, SIGINT and SIGHUP on to it, so that the job
     ends with this command (before, ``kill`` of `cipedem run` left mpiexec and its ranks
-    running, orphaned: issue 23 row 13); the ranks then write their last record and a
+    running, orphaned); the ranks then write their last record and a
     checkpoint.  Returns the job's status, or 128 + the signal's number after a signal, as
     a shell reports it (Open MPI itself exits 1 then)."""
     import signal

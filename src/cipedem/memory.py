@@ -1,5 +1,5 @@
 """Memory estimates of a run, checked against the machine before anything is allocated
-(issue 23 row 16: ``--cells 20000`` under a 6 GB limit gave no estimate, then a PETSc malloc
+(without them ``--cells 20000`` under a 6 GB limit gives no estimate, then a PETSc malloc
 failure reported as a decomposition problem on 1 rank and PETSc error 34 after 66 s on 2).
 
 The estimates are measured, not derived: the peak resident memory of ``cases/dam_break.py

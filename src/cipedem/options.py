@@ -1,4 +1,4 @@
-"""PETSc options given on the command line that nothing used (issue 12 item 4).
+"""PETSc options given on the command line that nothing used.
 
 PETSc takes any ``-name value`` silently: a typo (``-pressure_ksp_rtoll 1e-3``) or an option
 of a solver the scene does not build would otherwise change nothing and say nothing.  At the
@@ -49,7 +49,7 @@ def unused(prefixes: Sequence[str] = PREFIXES) -> List[str]:
 def given(argv: Sequence[str] = None, prefixes: Sequence[str] = PREFIXES) -> dict:
     """The PETSc options under ``prefixes`` on the command line, ``{'-name': 'value'}`` ('' for
     a flag): recorded in a checkpoint, so that a resumed run can say in its output file which
-    solver settings it changed (issue 23)."""
+    solver settings it changed."""
     import sys
     argv = list(sys.argv[1:] if argv is None else argv)
     out = {}

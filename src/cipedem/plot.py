@@ -110,7 +110,7 @@ def surface_field(c, phi_s):
     """The free surface's field for the contour c = ½, masked where the cell is mostly solid
     (φ_s > ½): there the fluid part is a sliver whose c (the fluid part's liquid fraction,
     which reaches 1 in solid cells) says nothing of the water, and the line would draw
-    blotches inside the bodies (issue 26)."""
+    blotches inside the bodies."""
     return np.ma.masked_where(phi_s > 0.5, c)
 
 

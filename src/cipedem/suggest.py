@@ -1,4 +1,4 @@
-"""The closest match to a misspelt name, for one-line error messages (issue 26).
+"""The closest match to a misspelt name, for one-line error messages.
 
 ``cipedem run dambreak`` or a case's ``--cels 60`` should say what was probably meant in
 one line, not list everything or bury the hint under a usage text.  :func:`closest` is

@@ -1,4 +1,4 @@
-"""Bad input is refused before any work, once, naming the parameter (issue 12 item 4).
+"""Bad input is refused before any work, once, naming the parameter.
 
 Each row runs a case script on 1 rank through its command line with one bad input and checks
 the exit status (2 for the option parser, 1 for an error raised while building the run),
@@ -41,7 +41,7 @@ BAD = [
     ("dam_break", ["--interface", "vof"], "--interface"),
     ("concave_body", ["--variant", "c"], "--variant"),
     ("concave_body", ["--cells", "10"], "--cells 10"),
-    # issue 23: inputs that make a run pointless
+    # inputs that make a run pointless
     ("dam_break", ["--cells", "16", "--output-interval", "1e-9"], "--output-interval 1e-09: 4e+08 records"),
     ("dam_break", ["--cells", "16", "--checkpoint-interval", "1e-9"], "--checkpoint-interval 1e-09: 4e+08 checkpoints"),
     ("dam_break", ["--cells", "16", "--end-time", "0.05", "--output-interval", "1e-5"],
@@ -50,11 +50,11 @@ BAD = [
      "--checkpoint-interval 1e-05: below the fluid stage's own time step"),
     ("dam_break", ["--max-steps", "0"], "--max-steps 0: must be >= 1"),
     ("dam_break", ["--overwrite", "--restart", "README.md"], "--overwrite with --restart"),
-    # 4e8 cells: refused by the memory estimate before the DMDA allocates (row 16 of issue 23)
+    # 4e8 cells: refused by the memory estimate before the DMDA allocates
     ("dam_break", ["--cells", "20000"], "n = (20000, 20000): the memory estimate"),
 ]
 
-#: the cases that offer --cells, with their smallest grid (issue 23 row 18: every case refuses
+#: the cases that offer --cells, with their smallest grid (every case refuses
 #: a grid too coarse for its geometry; hydrostatic_tank ran on a 1 x 2 grid)
 MIN_CELLS = {"body_and_particles": 40, "concave_body": 40, "dam_break": 8, "dam_break_elastic_wall": 48,
              "elastic_plate": 60, "flow_inclined_plate": 120, "flow_upright_wall": 80, "hydrostatic_tank": 4,

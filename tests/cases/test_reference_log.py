@@ -1,4 +1,4 @@
-"""Stored reference logs (issue 8 item 8; STYLE.md §10-11): the diagnostics lines of a short
+"""Stored reference logs (STYLE.md §10-11): the diagnostics lines of a short
 run, kept under ``tests/reference/``, against a rerun, key by key within stated tolerances.
 
 Dam break, ``cases/dam_break.py --cells 40 --max-steps 30 --log-every 1`` with the pressure

@@ -1,4 +1,4 @@
-"""Checkpoint and restart of every case script (issue 8 acceptance).
+"""Checkpoint and restart of every case script.
 
 Each case of :data:`tests.cases.registry.CASES` runs briefly with ``--checkpoint-interval``;
 the driver rewrites ``OUTPUT/NAME_checkpoint.h5`` at the first step on or past each multiple

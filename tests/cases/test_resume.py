@@ -1,4 +1,4 @@
-"""``kill -9`` in the middle of a run, then resume (issue 12 item 3).
+"""``kill -9`` in the middle of a run, then resume.
 
 A run writes a checkpoint every ``--checkpoint-interval`` of simulated time; it is killed
 (SIGKILL to every rank: nothing of the driver runs) after it has written records past its
@@ -110,8 +110,8 @@ def test_kill_then_resume_is_bit_identical(script, nprocs, tmp_path):
 
 def _sensor_prefix(cut, whole, last_step):
     """After the kill, each sensor of the cut file holds the samples of the uninterrupted
-    run up to at least the last record's step, bit for bit (issue 23 row 7: they were written
-    only at the end before); returns ``{sensor: samples}``."""
+    run up to at least the last record's step, bit for bit (not only at the
+    end: a killed run keeps its gauges); returns ``{sensor: samples}``."""
     out = {}
     with h5py.File(cut, "r") as a, h5py.File(whole, "r") as b:
         assert "sensors" in a, "no sensors in the file after the kill"

@@ -1,4 +1,4 @@
-"""A run never loses or mixes results (issue 23): the output folder is the run's, a resume
+"""A run never loses or mixes results: the output folder is the run's, a resume
 continues its own run or refuses, and the gauges are on disk up to the last record.
 
 Each test is a row of the issue's table, tried as a user would (a dam break on 16² on one

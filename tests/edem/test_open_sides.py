@@ -1,5 +1,5 @@
 """Particles leaving through an open side are removed and counted, and a fluid force
-``f_fluid`` acts on every sub-step and travels with its particle (issue 9 item 6)."""
+``f_fluid`` acts on every sub-step and travels with its particle."""
 import numpy as np
 import pytest
 

@@ -1,4 +1,4 @@
-"""Sub-step rules per body (cipedem.edem.timestep; issue 11 item 3): loose contacts a tenth
+"""Sub-step rules per body (cipedem.edem.timestep): loose contacts a tenth
 of the contact duration, bonded lattices their lattice bound, the smallest over the bodies."""
 import math
 

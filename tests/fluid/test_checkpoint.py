@@ -1,4 +1,4 @@
-"""The fluid stage's checkpoint holds its complete state (issue 8 item 2): a run checkpointed
+"""The fluid stage's checkpoint holds its complete state: a run checkpointed
 after 13 steps and restarted in a freshly built solver ends its 24 steps bit for bit like
 the uninterrupted run, for each interface and each kind of side that carries state of its
 own: THINC (its sweep order alternates, so an odd step count shows it), the level set (its

@@ -4,7 +4,7 @@ import h5py
 import numpy as np
 
 #: root attributes that may differ between two runs of the same case
-VOLATILE = ("ranks", "created", "run_id")   # run_id: each run its own (issue 23)
+VOLATILE = ("ranks", "created", "run_id")   # run_id: each run its own
 
 
 def contents(path):

@@ -1,4 +1,4 @@
-"""The ``cipedem`` command (issue 13, items 5 and 6): ``cases``, ``--help``, ``run`` from a
+"""The ``cipedem`` command: ``cases``, ``--help``, ``run`` from a
 shell that has not sourced run/env.sh, ``plot`` of an output folder, and the console entry
 point in the built wheel."""
 import ast
@@ -66,9 +66,8 @@ def test_run_sets_the_environment_and_passes_options(tmp_path):
 
 
 def test_plot_turns_an_output_folder_into_frames_sensor_plots_and_an_animation(tmp_path):
-    """``cipedem plot DIR`` writes into DIR/plots/, so the frames a case wrote into DIR stay
-    (issue 26), with a strip of the records (``tank_strip.png``); ``--overwrite`` writes into
-    DIR itself."""
+    """``cipedem plot DIR`` writes into DIR/plots/, so the frames a case wrote into DIR stay,
+    with a strip of the records (``tank_strip.png``); ``--overwrite`` writes into DIR itself."""
     from PIL import Image
     out = str(tmp_path / "tank")
     run_mpi(1, "tests.io.scenes:still_tank", out=out, t_end=0.3)

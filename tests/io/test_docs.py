@@ -1,4 +1,4 @@
-"""The README is a front door, and the pages it opens onto exist (STYLE.md point 20; issue 24).
+"""The README is a front door, and the pages it opens onto exist (STYLE.md point 20).
 
 Fast checks on the text alone (no run):
 

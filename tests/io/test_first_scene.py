@@ -1,4 +1,4 @@
-"""docs/first_scene.md, "your first scene" (issue 26, must-have 8): the page's code block is
+"""docs/first_scene.md, "your first scene": the page's code block is
 run as it stands, at 40 cells (its default; 3-8 s on 1 rank), and the block does what the
 page says: it is released above the water, dips into it, comes up and floats at its
 Archimedes draft.

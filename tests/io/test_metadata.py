@@ -1,4 +1,4 @@
-"""Output files describe themselves (issue 13, item 3; STYLE.md §15).
+"""Output files describe themselves (STYLE.md §15).
 
 ``h5dump -H`` (Debian's hdf5-tools, the tool a user without Python has) of a dam-break run
 and of a particle scene shows a ``units`` attribute (with ``long_name``, ``location`` and
@@ -151,7 +151,7 @@ def test_registry_names_and_unknowns():
 
 
 def test_coupled_scene_describes_every_dataset_sensor_and_result_with_units(tmp_path):
-    """Issue 26: a coupled scene (3.3b at its smallest size, a few steps, before the water
+    """A coupled scene (3.3b at its smallest size, a few steps, before the water
     reaches the wall) writes no dataset or sensor column with units ``unknown`` (the solid
     velocity on the grid, the particles' body index, the monitor's drift / N_d / strain, a
     tracked particle's x, y included), a ``velocity`` vector field, no infinity in any CSV

@@ -1,4 +1,4 @@
-"""What a scene's pictures show (issue 26, must-have 2), read from a short coupled run of
+"""What a scene's pictures show, read from a short coupled run of
 §3.3a (48 cells, 0.08 s: the surge has hit the wall and runs up it; about 10 s on one
 core): the strip of the scene's moments and the GIF the case writes, colour bars and a
 legend on a frame, mm axes with round ticks for a mm-sized scene, the particles as disks at

@@ -1,5 +1,5 @@
 """Output records land on the times asked for, and the gauges in the file give the case's
-Martin & Moyce numbers (issue 13, item 2).
+Martin & Moyce numbers.
 
 The dam break (40², to 0.4 s, 2 ranks) with a record every 0.05 s: the records are at
 k · 0.05 s to 1e-12 s and the XDMF index carries those times exactly; the front and column

@@ -1,4 +1,4 @@
-"""Probes and wave gauges run through the driver, into the CSVs and the HDF5 file (issue 13, item 4).
+"""Probes and wave gauges run through the driver, into the CSVs and the HDF5 file.
 
 Still water in an open tank (0.5 m x 1 m, 20 x 40 cells, water to h = 0.6 m under air, 0.5 s,
 samples every 0.05 s), THINC and level set, 1 and 2 ranks (on 2 the ranks split at y = 0.5 m,
@@ -73,7 +73,7 @@ def test_samples_land_on_their_times_and_reach_the_files(tank):
 
 
 def test_every_sensor_states_its_columns_units():
-    """Issue 26: each sensor class names the units and meaning of each column it can return
+    """Each sensor class names the units and meaning of each column it can return
     (the HDF5 file's attributes and the plots' labels come from them), and a column that can
     lack a reading says what its NaN means."""
     import inspect

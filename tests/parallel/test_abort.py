@@ -1,4 +1,4 @@
-"""No hang when one rank fails (issue 12 item 1): an exception on any rank ends every rank
+"""No hang when one rank fails: an exception on any rank ends every rank
 within seconds, the message printed once, through :mod:`cipedem.parallel.abort`.
 
 Measured (2 ranks, this machine): a rank raising mid-run while the other waits in the

@@ -1,4 +1,4 @@
-"""SIGTERM and SIGINT (issue 12 item 3): the driver stops every rank at the same step, writes
+"""SIGTERM and SIGINT: the driver stops every rank at the same step, writes
 the last record and a checkpoint, closes the file and exits with 128 + the signal's number.
 
 Sent to ``mpiexec`` itself (2 ranks, a 60² dam break that would run for minutes): Open MPI

@@ -1,9 +1,9 @@
-"""Paper §3.1, the concave (U-shaped) elastic body dropped onto still water (issue 10):
+"""Paper §3.1, the concave (U-shaped) elastic body dropped onto still water:
 ``cases/concave_body.py`` at its default resolution (60 × 44 cells, Δx = 0.67 mm, 312 disks of
 d = Δx/2) to its default end time 1.5 s on 2 ranks, through its command line; the behaviours
 asserted from its results JSON.  About 70 s per variant on a quiet 2-core machine.
 
-Measured (2 ranks, 2026-12-17, after the THINC conservation fix of that day):
+Measured (2 ranks, with THINC's liquid volume conserved around the solid):
 
     a (ρ_s = 750)   top clearance over the water, min over the run +0.058 mm (never
                     submerged), peak bond strain 0.224 (at impact), final speed 2.2 mm/s,

@@ -1,9 +1,9 @@
-"""Paper §3.2, the concave body and a group of grains falling into its hollow (issue 10):
+"""Paper §3.2, the concave body and a group of grains falling into its hollow:
 ``cases/body_and_particles.py`` at its default resolution (60 × 44 cells, 312 bonded disks,
 30 grains of d = 0.6 mm) to 1.5 s on 2 ranks, through its command line.  About 90 s on a
 quiet 2-core machine.
 
-Measured (2 ranks, 2026-12-17, after the THINC conservation fix of that day): 48 pore springs
+Measured (2 ranks, with THINC's liquid volume conserved around the solid): 48 pore springs
 broken, the body in 3 pieces (of >= 3 disks): one afloat, one suspended, one on the floor;
 25 of the 30 grains on the floor at the end, the grains' splash 4.5 mm above the initial
 surface, peak strain 0.21 (β = 1.15 breaks at 0.15: the strain of the springs still intact),

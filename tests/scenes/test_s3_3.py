@@ -1,4 +1,4 @@
-"""Paper §3.3, the dam break against an elastic wall (issue 10): ``cases/dam_break_elastic_wall.py``
+"""Paper §3.3, the dam break against an elastic wall: ``cases/dam_break_elastic_wall.py``
 run through its command line on 2 ranks, the behaviours asserted from its results JSON and
 sensors.
 
@@ -65,7 +65,7 @@ def test_s3_3a_wall_bows_runs_up_overtops_and_holds_water(tmp_path_factory):
     assert res["runup_max"] > 1.3 * res["column_height"]            # 13.25 mm on a 9 mm column
     assert res["runup_max"] > res["wall_height"]
     assert res["overtopped"] and res["overtopping_volume"] > 0.01 * res["column_volume"]   # 2.6 %
-    # overtopping is water landing behind the wall, after the jet has passed the crest (issue 26)
+    # overtopping is water landing behind the wall, after the jet has passed the crest
     assert res["jet_over_crest_time"] < res["overtopping_time"]
     assert res["units"]["overtopping_volume"] == "m²" and res["units"]["overtopping_time"] == "s"
     # nothing passes through the wall: the lee side is dry until the jet passes the crest
@@ -92,7 +92,7 @@ def test_s3_3b_wall_slides_with_lower_runup_and_different_overtopping(tmp_path_f
     assert res["base_slide_end"] > 0.5 * res["wall_height"]
     assert res["runup_max"] < res_a["runup_max"] - 2 * 0.5e-3           # lower run-up (by > 2 cells)
     assert abs(res["overtopping_volume"] - res_a["overtopping_volume"]) > 0.5 * res_a["overtopping_volume"]
-    # round-off behind the wall is not overtopping (issue 26: 2.5e-12 m² once printed "overtopped")
+    # round-off behind the wall is not overtopping (2.5e-12 m² must not print "overtopped")
     assert res["lee_volume_max"] <= res["zero_volume"]
     assert res["overtopped"] is False and res["overtopping_volume"] == 0.0
     assert math.isnan(res["overtopping_time"])

@@ -1,4 +1,4 @@
-"""Scene 3.4 of the paper (issue 10): a uniform flow against an upright elastic wall,
+"""Scene 3.4 of the paper: a uniform flow against an upright elastic wall,
 ``cases/flow_upright_wall.py`` run through its command line.
 
 The scene tests run the case on coarser grids than its default 180 cells, on 1 rank: 3.4a on

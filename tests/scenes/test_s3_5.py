@@ -1,4 +1,4 @@
-"""Scene 3.5 of the paper (issue 10): uniform flow past an inclined, submerged elastic plate
+"""Scene 3.5 of the paper: uniform flow past an inclined, submerged elastic plate
 clamped at one third of its length, ``cases/flow_inclined_plate.py``, variants a (h = 0.3 L)
 and b (h = 0.2 L).
 
@@ -16,10 +16,10 @@ sub-steps per fluid step and the stages.  Bounds sit near the measured values
 (docs/scenes.md); the flutter is a self-excited, not exactly periodic motion and the
 runs on 1 and 2 ranks part after a second or so, so the bounds allow for that spread.
 
-Measured (1 rank, 160 cells, 1864 steps, about 2 min each on the loaded machine), after the
-THINC conservation fix of 2026-12-17 (the drift was 2.2e-3 before it, and the waves behind
-the plate were larger for b than for a; now they are smaller: the waves over and behind the
-plate do not converge with resolution, docs/scenes.md):
+Measured (1 rank, 160 cells, 1864 steps, about 2 min each on the loaded machine), with
+THINC's liquid volume conserved around the solid (without it the drift was 2.2e-3 and the
+waves behind the plate larger for b than for a; the waves over and behind the plate do not
+converge with resolution, docs/scenes.md):
 
     variant                     a (h = 4.8 mm)     b (h = 3.2 mm)
     end frequency FFT / cross.  1.077 / 0.991 Hz   1.077 / 0.991 Hz

@@ -26,7 +26,7 @@ over a row sorted by partner gid, so a
 DEM-only run gives bitwise the same positions and velocities on any number of ranks
 (:mod:`cipedem.kernels.edem_forces`); the hinge groups' sums run in gid order too.
 
-For the coupling (issue 9): the fluid force on each particle goes into the field ``f_fluid``
+For the coupling: the fluid force on each particle goes into the field ``f_fluid``
 (N per m depth, (n, 2)), which every sub-step adds to the spring forces, the user load
 ``f_ext`` and gravity; ``area`` is the lattice area each disk occupies (for phi_s, eq. 33);
 ``dx`` is the last sub-step's displacement.

@@ -11,7 +11,8 @@ Krylov solver has the options prefix ``pressure_``: CG preconditioned by geometr
 multigrid on the grid (PCMG: the grid halved per level, cell-centred bilinear prolongation,
 Galerkin coarse operators, one SSOR sweep per level each way) unless the options database
 says otherwise:
-``-pressure_pc_type hypre`` is BoomerAMG (the default before issue 11), and any
+``-pressure_pc_type hypre`` is BoomerAMG (which left 80 times the spurious current
+of the still tank at the same rtol: tests/fluid/test_hydrostatic.py), and any
 ``-pressure_ksp_*``, ``-pressure_pc_*``, ``-pressure_mg_*`` option reaches PETSc.
 Measured choices: ``docs/performance.md`` (the pressure solver).
 """
@@ -60,7 +61,7 @@ class PressureSettings:
     has more than this many cells.  0 by default: stopping at 120 x 50's 60 x 25 level costs
     an 8 ms LU a set-up in scene 3.3 (which sets 64: KSPSolve -45 %), but going on changed
     the 1-vs-2-rank agreement of scene 3.4 (up to 100x) and the sensitive wave ratio of 3.5b
-    (1.12 -> 1.03), both validated with the old hierarchy (notes, issue 11, third session).
+    (1.12 -> 1.03), both validated with the hierarchy that stops at the first odd size.
     The options ``-pressure_pc_type``, ``-pressure_pc_lag``, ``-pressure_pc_rebuild_its``,
     ``-pressure_initial_guess_extrapolate``, ``-pressure_mg_odd_coarsest``,
     ``-pressure_mg_max_levels`` and any other ``-pressure_ksp_*`` / ``-pressure_pc_*`` /
@@ -432,7 +433,7 @@ class PressureSolver:
         self.nsolves += 1
         if reason < 0:
             # a stop by a limit (the reason is the same on every rank): the driver writes the
-            # last record and the run exits with status 3, not a traceback (issue 23 row 8)
+            # last record and the run exits with status 3, not a traceback
             from ..errors import SimulationStopped
             raise SimulationStopped(f"pressure KSP diverged (reason {reason}) after {self.iterations} iterations, "
                                f"residual {self.residual:.3e}")

@@ -1,4 +1,4 @@
-"""A run owns its output folder (issue 23): a lock file while it lives, and no other run's
+"""A run owns its output folder: a lock file while it lives, and no other run's
 files mixed with its own.
 
 Before this, a second run into a folder replaced the first one's results without a word

@@ -45,7 +45,7 @@ from . import meta
 
 #: files whose write failed (a full disk): never closed again, for HDF5 crashes when it closes
 #: a file whose flush failed (a segfault, in the write's clean-up or at exit); the driver
-#: ends the process without Python's exit handlers then (issue 23 row 10)
+#: ends the process without Python's exit handlers then
 _ABANDONED = []
 
 
@@ -258,7 +258,7 @@ class Writer:
         root["layout"] = "cipedem output 1"
         root["README"] = meta.README
         # the run's identity: its checkpoints carry the same id, and a --restart refuses an
-        # output file of another run (issue 23)
+        # output file of another run
         root["run_id"] = run_id or ""
         if resume is not None:
             # resumed, but the run's output file was missing: a new one from the checkpoint's
@@ -291,7 +291,7 @@ class Writer:
         self._xdmf_text = {}  # (step, time, vertex count) -> the record's serialised XDMF grids
 
     def _resume(self, step: int, time: float, resumed: Optional[dict] = None) -> None:
-        """Reopen the output of the run a checkpoint came from, to append to it (issue 12):
+        """Reopen the output of the run a checkpoint came from, to append to it:
         the records after the checkpoint's ``step`` (written before a crash or a kill, and
         about to be computed again) are removed, the others kept and indexed again, and the
         root attribute ``resumed`` lists each restart (step, time, when)."""
@@ -382,7 +382,7 @@ class Writer:
         units, holding the samples ``series[NAME]`` so far (rows of t, step, values; a resumed
         run's, from its checkpoint: samples past it, written before a kill, are cut).  Then
         :meth:`append_sensors` adds the new samples at each record, so that a run that ends
-        any way (kill -9, a full disk) leaves its gauges up to its last record (issue 23).
+        any way (kill -9, a full disk) leaves its gauges up to its last record.
         Collective: every rank holds the same series; rank 0 writes it."""
         top = self.f.require_group("sensors")
         for s in sensors:
@@ -476,7 +476,7 @@ class Writer:
             with open(tmp, "w") as fh:
                 fh.write("".join(out))
             os.replace(tmp, self.xmf)
-        except OSError as err:      # rank 0 only: raised collectively by the driver (issue 23)
+        except OSError as err:      # rank 0 only: raised collectively by the driver
             self._deferred = self._deferred or err
 
     def _xdmf_record(self, record, nvertex):
@@ -536,7 +536,7 @@ def output_problem(path: str, name: Optional[str], grid: Grid, run_id: Optional[
     """``(problem, found)``: why the output file ``path`` cannot be appended to by a resumed
     run (None if it can) and whether it exists.  Another case's, another grid's or (when the
     checkpoint names its run, ``run_id``) another run's output is refused rather than mixed
-    with this one (issue 23: a newer run's records followed by the resumed one's).  Rank 0
+    with this one (a newer run's records followed by the resumed one's).  Rank 0
     reads, every rank gets the answer."""
     problem, found = None, False
     if grid.comm.rank == 0 and os.path.exists(path):

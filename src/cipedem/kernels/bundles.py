@@ -5,7 +5,7 @@ named tuples of one dtype it types in C from a cached fingerprint (about 1 us); 
 whose arrays have different dtypes (``Particles``, ``Pairs``, ``Walls``, ``Hinges``) it types
 in Python, member by member, building the tuple type anew: 0.17 ms for six arrays on this
 machine (numba 0.60), so 0.5-0.7 ms per call of a sub-step kernel, which on two ranks runs
-once per sub-step (measured on 2026-12-17: a third of the EDEM's time in the dam break on an
+once per sub-step (measured: a third of the EDEM's time in the dam break on an
 elastic wall, 1 rank).  :func:`register` gives numba a typing function for those classes
 that keys the type on what numba's own typing reads from each array (dtype, ndim, C/F
 contiguity, writeable: :func:`numba.core.typing.typeof._typeof_ndarray`) and returns the

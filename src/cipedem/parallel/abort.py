@@ -1,4 +1,4 @@
-"""One rank's unhandled exception ends every rank (issue 12): no run hangs in a collective
+"""One rank's unhandled exception ends every rank: no run hangs in a collective
 call that the failing rank will never reach.
 
 :func:`install` replaces ``sys.excepthook``: the failing rank prints its traceback and calls

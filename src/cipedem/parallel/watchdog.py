@@ -1,5 +1,5 @@
-"""A rank that hears nothing from the others ends the run instead of waiting forever (issue 23
-row 11: SIGSTOP to one rank of 2 left the other spinning at 100 % CPU in a collective call).
+"""A rank that hears nothing from the others ends the run instead of waiting forever
+(without it, SIGSTOP to one rank of 2 left the other spinning at 100 % CPU in a collective call).
 
 MPI has no time-out on its collective calls, and a rank stopped (SIGSTOP, a hung file system)
 is not a rank that failed: :mod:`cipedem.parallel.abort` never hears of it.  So on more than

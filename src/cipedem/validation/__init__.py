@@ -29,8 +29,8 @@ def data_path(name: str) -> str:
 
 def missing(names) -> str:
     """'' if every file of ``names`` is in :func:`data_dir`, else a message naming the missing
-    ones and the setting: a case asks at start-up and skips its comparison, saying so (before,
-    a run without the data failed at its very end, in the report: issue 23 row 21)."""
+    ones and the setting: a case asks at start-up and skips its comparison, saying so (rather
+    than fail at its very end, in the report)."""
     gone = [n for n in names if not os.path.exists(os.path.join(data_dir(), n))]
     if not gone:
         return ""
