@@ -54,15 +54,24 @@ def test_drop_light_gas_stops_on_drift(tmp_path):
     _readable(r)
 
 
-@pytest.mark.parametrize("name, nd_mean", [("E_1e4", 73.1), ("E_1.2e7", 2341.0)])
-def test_stiff_body_substeps(name, nd_mean, tmp_path):
-    """The same coupled scene from E = 10⁴ to 1.2·10⁷ Pa: N_d grows as √E (sub-step ∝ 1/√E),
-    into the thousands, and the body stays intact and bounded."""
-    r = _run(name, tmp_path)
-    assert r["outcome"] == "bounded" and abs(r["t"] - 0.04) < 1e-12
-    assert abs(r["N_d_mean"] / nd_mean - 1) < 0.1, r["N_d_mean"]
-    assert r["bonds_end"] == r["bonds_0"] == 383 and r["vmax_p_max"] < 0.4 and r["drift_max"] < 5e-5
-    _readable(r)
+def test_stiff_body_substeps(tmp_path):
+    """The same coupled scene from E = 10⁴ to 1.2·10⁷ Pa: the EDEM sub-step goes as
+    √(m/k) ∝ 1/√E, so the sub-steps over the run (N_d per fluid step, into the thousands,
+    summed over the steps: the fluid's Δt differs between the two runs, 27 and 29 steps)
+    grow as √E, and the body stays intact and bounded.  Measured: N_d 73.0 and 2341 on
+    average, 1970 and 67880 sub-steps, a ratio of 34.46 against √1200 = 34.64 (-0.5 %);
+    within 2 % of the √E law."""
+    rows = {E: _run(name, tmp_path) for name, E in (("E_1e4", 1e4), ("E_1.2e7", 1.2e7))}
+    for r in rows.values():
+        assert r["outcome"] == "bounded" and abs(r["t"] - 0.04) < 1e-12
+        assert r["bonds_end"] == r["bonds_0"] == 383 and r["vmax_p_max"] < 0.4 and r["drift_max"] < 5e-5
+        _readable(r)
+    total = {E: r["N_d_mean"] * r["steps"] for E, r in rows.items()}   # N_d sampled once a step
+    ratio, law = total[1.2e7] / total[1e4], math.sqrt(1.2e7 / 1e4)
+    print(f"N_d {rows[1e4]['N_d_mean']:.1f} (E = 1e4, {rows[1e4]['steps']} steps) and {rows[1.2e7]['N_d_mean']:.1f} "
+          f"(E = 1.2e7, {rows[1.2e7]['steps']} steps): {total[1e4]:.0f} and {total[1.2e7]:.0f} sub-steps, ratio "
+          f"{ratio:.2f} against sqrt(E ratio) {law:.2f} ({100 * (ratio / law - 1):+.1f} %)")
+    assert abs(ratio / law - 1) < 0.02 and rows[1.2e7]["N_d_mean"] > 1000
 
 
 def test_dt_above_limit_refused(tmp_path):
