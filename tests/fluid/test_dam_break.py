@@ -44,7 +44,8 @@ def step_bounds(cells, u_max, records):
     """Bounds on the number of steps to T_END from the time-step rule (eq. 40): no step is
     longer than min(Δt_max, CFL √(h/g)), none shorter than min(start √(h/g), CFL h/|u|_max)
     (the growth cap only lengthens a step from the first one), and each of the ``records``
-    output times may shorten at most two steps."""
+    output times adds at most two steps (the two even steps that end on it, less than one,
+    and the growth back from them by 1.2 a step, less than another)."""
     h = 4 * A / cells
     longest = min(DT_MAX, CFL * np.sqrt(h / G_MM))
     shortest = min(START * np.sqrt(h / G_MM), CFL * h / u_max)

@@ -18,7 +18,8 @@ The exact solution's errors are zero, so each is bounded from above only (a bett
 passes): by its measured value with a margin.  The water is still, so Δt follows the
 time-step rule's gravity and Δt_max limits alone (eq. 40, :func:`cipedem.fluid.timestep.fluid_dt`):
 it grows by 1.2 a step from 0.05 √(h/g) to min(Δt_max, CFL √(h/g)), and the step count lies
-between T over that cap and the ramp's steps more, plus two per output time.
+between T over that cap and the ramp's steps more, plus two per output time (the two even
+steps that end on it and the growth back from them).
 """
 import math
 
