@@ -1,4 +1,4 @@
-"""Checkpoint and restart of every case script (issue 8 acceptance).
+"""Checkpoint and restart of every case script.
 
 Each case of :data:`tests.cases.registry.CASES` runs briefly with ``--checkpoint-interval``;
 the driver rewrites ``OUTPUT/NAME_checkpoint.h5`` at the first step on or past each multiple
@@ -70,7 +70,7 @@ def _sensor_differences(a, b):
 
 @pytest.mark.mpi
 @pytest.mark.parametrize("nprocs", [1, 2])
-@pytest.mark.parametrize("case", params())
+@pytest.mark.parametrize("case", params(restart=True))
 def test_restart_is_bit_identical(case, nprocs, case_runs, tmp_path):
     first, whole, again = _restart(case, case_runs, nprocs, nprocs, tmp_path)
     assert abs(whole["time"] - again["time"]) == 0.0, (whole["time"], again["time"])
@@ -81,7 +81,7 @@ def test_restart_is_bit_identical(case, nprocs, case_runs, tmp_path):
 
 
 @pytest.mark.mpi
-@pytest.mark.parametrize("case", params())
+@pytest.mark.parametrize("case", params(restart=True))
 def test_restart_on_another_rank_count(case, case_runs, tmp_path):
     _, whole, again = _restart(case, case_runs, 2, 1, tmp_path)
     diffs = field_differences(whole, again, case.scales)
