@@ -374,12 +374,13 @@ def disk_on_floor(n=160, rho_s=500.0, end=0.008, L=0.4, R=0.025):
 
 
 def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, width=1.0, depth=0.2,
-               air=0.1, E=1e5, damping_ratio=0.1, exchange="direct", drag_coefficient=1.0, gauges=()):
+               air=0.1, E=1e5, damping_ratio=0.1, exchange="direct", drag_coefficient=1.0, gauges=(), lift=0.0):
     """A floating rectangle beam × 2 draft (ρ_s = 500, E = 0.1 MPa: its own modes far above the
     heave's) in still water of ``depth`` in a tank ``width`` wide open at the top, released
     ``offset`` × draft below its Archimedes position (the water level is undisturbed: the
-    body displaces the liquid it is placed in); returns its centroid's height and velocity
-    and the water level at the walls and at the ``gauges`` (x from the tank's centre, m)."""
+    body displaces the liquid it is placed in), with a steady upward force ``lift`` (N/m)
+    shared by its particles; returns its centroid's height and velocity and the water level
+    at the walls and at the ``gauges`` (x from the tank's centre, m)."""
     n = int(round(cells_per_beam * width / beam))
     height = 2.0 * draft
     grid, fluid = _tank(n, ((0.0, width), (0.0, depth + air)), sides={"top": boundary.Open()}, level=depth)
@@ -387,6 +388,7 @@ def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, w
     mat = Material(E=E, nu=0.25, density=500.0, beta=10.0, damping_ratio=damping_ratio)
     y0 = depth - draft - offset * draft
     body = Body.rectangle(0.5 * (width - beam), y0, 0.5 * (width + beam), y0 + height, d, mat)
+    body.f_ext[:, 1] = lift / body.n
     edem = _edem(grid, [body], walls=("left", "right", "bottom"))
     from cipedem.sensors import SurfaceHeight
     coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)

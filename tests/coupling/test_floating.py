@@ -62,23 +62,38 @@ def _damped_fit(t, y):
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.xfail(reason="heave over-damped: the measured decrement is 1.7-2.0 times linear theory's "
-                          "(cause not found yet, see the docstring)", strict=False)
+@pytest.mark.xfail(reason="heave over-damped at 20 cells across the beam: the decrement is 1.7-2.1 times "
+                          "linear theory's, converging at first order in dx and dt (see the docstring)",
+                   strict=False)
 @pytest.mark.parametrize("beam_over_draft", [2.0, 4.0])
 def test_free_heave_of_a_floating_rectangle(beam_over_draft):
     """A rectangle of beam 50 mm, ρ_s = 500 (draft 25 / 12.5 mm), released 0.2 drafts below its
     equilibrium in water 0.2 m deep in a 1 m tank (its radiated waves come back after ~2.9 s;
     the fit takes the first 0.9 s), 20 cells across the beam.  Theory
     (:func:`radiation.free_heave`): period 0.4262 / 0.3508 s, decrement 0.591 / 0.994.
-    Measured: period 0.438 / 0.367 s (+2.7 / +4.7 %), decrement 1.23 / 1.69 (+109 / +70 %); at 30
-    cells across the beam (B/T = 4) 0.380 s (+8.3 %) and 1.46 (+47 %).  The targets are 3 % and
-    20 %.  Ruled out as the cause of the excess damping, each by a run of
-    the B/T = 4 case: the fluid step (CFL 0.25 instead of 0.5 changes the first overshoot by
-    8 %, the wrong way for a per-step relaxation), the no-slip of the body's partly solid faces
-    (letting them slip along the body's surface: decrement 1.64), the lattice's damping (ζ = 0.01:
-    1.58) and stiffness (E = 1 MPa: 1.65); the bonded body's divergence source is a part
-    (off: 1.41).  The radiated waves 75-125 mm from the body are about a third of theory's, so
-    the excess is dissipated near the body (docs/validation.md, known limits)."""
+    Measured: period 0.438 / 0.367 s (+2.7 / +4.7 %), decrement 1.23 / 1.69 (+109 / +70 %).
+
+    The errors are the discretisation's, first order in Δx and (B/T = 4) in Δt, measured with
+    the fluid's CFL number (the step is the gravity-wave limit, ~50 steps a period at 0.5):
+    - B/T = 4, 20 cells: decrement 1.69 / 1.38 / 1.28 at CFL 0.5 / 0.25 / 0.125; at 0.125 and
+      10 / 20 / 30 cells: 1.43 / 1.28 / 1.17 (+43 / +29 / +18 %), period +15.7 / +9.2 / +8.3 %;
+    - B/T = 2, 20 → 40 cells: decrement +109 → +59 % (CFL 0.5), +107 → +33 % (0.125), period
+      +2.7 → +0.7 % (0.5), +15.5 → +2.8 % (0.125).
+    A part of the Δt error is the step's own: the particles move with the previous pressure's
+    acceleration over the step (Δt²/2 a_p^n) while their velocity takes the new one in full
+    (Δt a_p^{n+1}); for an oscillator that is |λ|² = 1 - (ωΔt)²/2 a step, a decrement of
+    π ω Δt / 2 (0.20 at CFL 0.5).  Averaging the two accelerations in the velocity (velocity
+    Verlet) took B/T = 4 from 1.69 to 1.40 at CFL 0.5 but B/T = 2 from 1.23 to 1.33, so it was
+    not kept.  The static stiffness is right (next test); the period's error is the added
+    mass's (the initial acceleration gives a(t → 0) about 18 % above theory's 1.35 kg/m).
+    Ruled out as the cause of the excess damping, each by a run of the B/T = 4 case: the
+    no-slip of the body's partly solid faces (letting them slip along the body's surface:
+    decrement 1.64), the lattice's damping (ζ = 0.01: 1.58) and stiffness (E = 1 MPa: 1.65),
+    the viscous stress (none: 1.31 against 1.28 at CFL 0.125), the lattice's internal motion
+    (every particle given the body's mean exchange increment: 1.64, and 1.31 at CFL 0.125);
+    the bonded body's divergence source is a part (off: 1.41 at CFL 0.5, 1.22 at 0.125).  The
+    radiated waves 75-125 mm from the body are about a third of theory's, so the excess is
+    dissipated near the body (docs/validation.md, known limits)."""
     B = 0.05
     T = B / beam_over_draft
     theory = radiation.free_heave(B, T, 0.2)
@@ -89,3 +104,33 @@ def test_free_heave_of_a_floating_rectangle(beam_over_draft):
           f"{theory['log_decrement']:.3f}, {100 * (decrement / theory['log_decrement'] - 1):+.0f} %), fit rms {rms * 1e3:.3f} mm")
     assert abs(period / theory["period"] - 1.0) < 0.03
     assert abs(decrement / theory["log_decrement"] - 1.0) < 0.20
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+@pytest.mark.parametrize("cells_per_beam", [20, 30])
+def test_floating_rectangle_restoring_stiffness(cells_per_beam):
+    """The hydrostatic restoring stiffness of the floating rectangle (B = 50 mm, B/T = 4) is the
+    sharp-interface one: a steady lift ΔF = ρ g B · 0.2 T on its particles, released at its
+    Archimedes position, moves its equilibrium (the mean height over 2.0-2.5 s, when the heave
+    has decayed and before the radiated waves come back from the walls at about 3.5 s) by
+    ΔF/k, k = ρ g B W/(W - B) in a tank W wide (the level falls as the body rises).  The body
+    still rides the tank's symmetric sloshing the release excites (0.77 mm peak to peak over
+    that window, period 0.87 s), which limits the estimate to a few per cent: measured
+    k_eff/k = 0.979 (20 cells across the beam) and 1.034 (30).  It rules out the stiffness as
+    the cause of the heave's long period (+8-9 % at small Δt, which leaves the added mass
+    15-20 % high: test above); a stiffness 25 % low, as the first step's force suggested
+    (0.92 N/m for kδ = 1.23 N/m, the sharp start-up pressure shared by mass), would fail it."""
+    B, T, W = 0.05, 0.0125, 1.0
+    k = RHO_W * 9.81 * B * W / (W - B)
+    lift = RHO_W * 9.81 * B * 0.2 * T
+    r = run_mpi(1, "tests.coupling.scenes:free_heave", beam=B, draft=T, cells_per_beam=cells_per_beam, end=2.5,
+                width=W, offset=0.0, lift=lift)
+    t, y = r["t"], r["y"] - r["y"][0]
+    late = t >= 2.0
+    shift = float(y[late].mean())
+    ratio = (lift / k) / shift
+    print(f"restoring stiffness at {cells_per_beam} cells across the beam: shift {shift * 1e3:.4f} mm "
+          f"(sharp interface {lift / k * 1e3:.4f} mm; range over 2.0-2.5 s {np.ptp(y[late]) * 1e3:.4f} mm), "
+          f"k_eff/k = {ratio:.4f}")
+    assert abs(ratio - 1.0) < 0.05
