@@ -26,6 +26,7 @@ from typing import Dict, Iterable, Optional, Sequence
 from .errors import OutputFailed, SimulationInterrupted, SimulationStopped
 from .io import Writer, read_checkpoint, write_checkpoint
 from .io.hdf5 import output_problem
+from .progress import RecentRate
 from .stage import NO_FLUID, NO_SOLID, NO_SOLID_STAGE, Record, State
 
 #: the parameters a resumed run may change (issue 23): the end, the output and checkpoint
@@ -316,6 +317,7 @@ class Simulation:
         self._open_output()
         t_loop, t_sim0, step0 = _time.perf_counter(), self.t, self.step_count
         last_print = 0.0
+        self._rate = RecentRate()   # the progress line's rate and ETA: the last 20 s, not the average
         signals = _Signals()
         from .parallel.watchdog import TIMEOUT, Watchdog
         size = self.grid.comm.size
@@ -347,9 +349,10 @@ class Simulation:
                 if signum:
                     self._interrupted(signum)
                 now = _time.perf_counter()
+                self._rate.add(now, self.t, self.step_count)
                 if self.progress and self.rank0 and now - last_print > self._progress_every:
                     last_print = now
-                    self._progress(now - t_loop, self.t - t_sim0, self.step_count - step0)
+                    self._progress(now - t_loop, self.step_count - step0)
         except SimulationStopped as err:
             self.say(f"\nstopped at t = {self.t:.6g} s, step {self.step_count}: {err}")
             self._write_due(True, False, close=True)
@@ -359,7 +362,7 @@ class Simulation:
             signals.__exit__()
         wall = _time.perf_counter() - t_loop
         if self.progress and self.rank0:
-            self._progress(wall, self.t - t_sim0, self.step_count - step0, end="\n")
+            self._progress(wall, self.step_count - step0, end="\n")
         self._write_due(True, self.checkpoint, close=True)   # the end state is always in the output
         self.say(self.summary(wall, self.step_count - step0))
         self._report_unused_options()
@@ -482,13 +485,20 @@ class Simulation:
             parts.append(f"{k}={v:.9g}" if isinstance(v, float) else f"{k}={v}")
         return "  ".join(parts)
 
-    def _progress(self, wall, done, steps, end=None):
+    def _progress(self, wall, steps, end=None):
+        """The progress line: steps per second and the time left at the rate of the last
+        window (:class:`~cipedem.progress.RecentRate`: "--" until it has a few steps after the
+        first, which compiles); the last line, at the end, the whole run's average."""
         end = end or ("\r" if self._tty else "\n")
-        rate = steps / wall if wall > 0 else 0.0
-        left = self.end_time - self.t
-        eta = wall * left / done if done > 0 else math.inf
+        done = self.t >= self.end_time or _close_to(self.t, self.end_time)
+        rate = self._rate.steps_per_second()
+        if done or rate is None:
+            rate = steps / wall if wall > 0 else 0.0
+        left = 0.0 if done else self.end_time - self.t
+        eta = self._rate.eta(left)
         print(f"t = {self.t:.5g}/{self.end_time:.5g} s  dt = {self.last_dt:.3e} s  step {self.step_count}  "
-              f"{rate:.1f} steps/s  ETA {eta:.0f} s   ", end=end, file=self.stream, flush=True)
+              f"{rate:.1f} steps/s  ETA {'--' if eta is None else f'{eta:.0f} s'}   ", end=end,
+              file=self.stream, flush=True)
 
     def summary(self, wall: float, steps: int) -> str:
         total = sum(self.timers.values()) or 1.0
