@@ -192,3 +192,35 @@ def test_setup_links_cipedem_onto_a_bare_path(tmp_path):
     got = subprocess.run(["bash", "-c", "cipedem cases"], capture_output=True, text=True, env=bare, timeout=120)
     assert got.returncode == 0, got.stderr
     assert "dam_break_elastic_wall" in got.stdout
+
+
+def _main_sh(tmp_path, extra_env, *args):
+    env = {k: v for k, v in os.environ.items() if k != "RANKS"}
+    env.update(CIPEDEM_BIN_DIR=str(tmp_path / "bin"), **extra_env)   # the machine's link left alone
+    return subprocess.run(["bash", os.path.join(ROOT, "run", "main.sh"), *args], capture_output=True, text=True,
+                          env=env, cwd=ROOT, timeout=300)
+
+
+@pytest.mark.parametrize("ranks", ["0", "two", "-1"])
+def test_main_sh_refuses_a_bad_rank_count_naming_it(tmp_path, ranks):
+    proc = _main_sh(tmp_path, {"RANKS": ranks})
+    assert proc.returncode == 2
+    assert _one_line(proc) == f"run/main.sh: RANKS={ranks}: the number of ranks must be a whole number >= 1"
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("ranks", [None, "2"])
+def test_main_sh_says_its_rank_count_and_why(tmp_path, ranks):
+    """Without RANKS, 2 ranks only where nproc minus the load average leaves 3 idle cores, else 1
+    (the line it prints gives the cores and the load it read); RANKS=2 is taken as given.  A
+    misspelt option then stops the case before any work, so nothing runs."""
+    proc = _main_sh(tmp_path, {"RANKS": ranks} if ranks else {}, "--cels", "60")
+    line = next(ln for ln in proc.stdout.splitlines() if ln.startswith("[main]"))
+    print(f"main.sh: {line}")
+    if ranks:
+        assert line == "[main] the main scene (§3.3a) on 2 rank(s) (RANKS=2)"
+    else:
+        cores, load = line.split("(")[-1].split(" cores, load average ")
+        load = float(load.split(";")[0])
+        assert f"on {2 if int(cores) - load >= 3 else 1} rank(s)" in line
+    assert proc.returncode != 0 and "did you mean --cells?" in proc.stdout + proc.stderr
