@@ -19,7 +19,17 @@ components of the intact bonds, pieces of at least 3 particles), how many pieces
 highest point above the initial surface (splash) and how many end on the floor; every scene
 also prints the liquid volume drift, the peak strain, the sub-steps per fluid step and the
 stages.  With the paper's ρ_s = 1000 = ρ_water the body's pieces are neutrally buoyant: what
-sinks is the grains (ρ_p = 1500), the pieces stay suspended where the impact left them.
+sinks is the grains (ρ_p = 1500), the pieces drift with the sloshing water.
+
+Where the pieces end is not reproducible, and the counts afloat / suspended / on the floor
+with it: the breakage is over by 0.07 s (the last spring breaks at 0.0683 s on 1 and 2 ranks
+alike), but then the drifting pieces amplify round-off about a hundredfold every 50 ms (the
+body's centroid on 1 and 2 ranks: 3e-14 m apart at 0.05 s, 1e-11 m at 0.1 s, 5e-7 m at 0.2 s,
+6 mm at 1.5 s).  At 60 cells on 2026-12-24 the 103-disk piece ended 3.0 mm above the floor on
+1 rank, 9.4 mm on 2 ranks, and 0.05 mm (on the floor) on 1 rank with -pressure_ksp_rtol 1e-10
+instead of 1e-8.  Reproducible: the broken springs, the pieces, the grains on the floor and
+their splash (before 0.2 s); `pieces_lowest_gap` says how far the lowest piece ended from the
+floor.
 
 Run:   mpiexec -n 2 python cases/body_and_particles.py      (about a minute on 2 cores)
 """
@@ -73,6 +83,7 @@ level = 0.5 * (lev["eta_0"][-1] + lev["eta_1"][-1])
 r = 0.25 * grid.dx                                   # the body's disk radius (d = dx/2)
 afloat = int(np.sum(body_pieces & (pieces["top"] + r > level)))          # breaks the surface
 on_bottom = int(np.sum(body_pieces & (pieces["bottom"] - r < 0.5 * WALL)))  # rests on the floor
+lowest_gap = float((pieces["bottom"][body_pieces] - r).min()) if body_pieces.any() else float("nan")
 loose = pieces["body"] == 1                          # each grain is a piece of one
 grains_on_floor = int(np.sum(loose & (pieces["bottom"] < D_GRAIN)))   # centre within a radius of resting
 g = sim.sensor_table("grains")
@@ -80,18 +91,21 @@ wet = np.nonzero(g["y_bottom"] < DEPTH)[0]          # the grains reach the water
 splash = float(g["y_top"][wet[0]:].max() - DEPTH) if wet.size else float("nan")
 case.scene_report(sim, bonds_broken=int(sim.sensor_table("bonds")["broken"][-1]),
                   body_pieces=int(body_pieces.sum()), pieces_afloat=afloat, pieces_on_bottom=on_bottom,
-                  pieces_suspended=int(body_pieces.sum()) - afloat - on_bottom, grains=int(loose.sum()),
+                  pieces_suspended=int(body_pieces.sum()) - afloat - on_bottom, pieces_lowest_gap=lowest_gap,
+                  grains=int(loose.sum()),
                   grains_on_floor=grains_on_floor,
                   grains_splash_above_surface=splash, grains_lowest_end=float(g["y_bottom"][-1]),
                   units=dict(bonds_broken="count", body_pieces="count", pieces_afloat="count",
-                             pieces_on_bottom="count", pieces_suspended="count", grains="count",
+                             pieces_on_bottom="count", pieces_suspended="count", pieces_lowest_gap="m", grains="count",
                              grains_on_floor="count", grains_splash_above_surface="m", grains_lowest_end="m"),
                   definitions=dict(
                       body_pieces="connected pieces of intact pore springs of the body, 3 disks or more",
                       pieces_afloat="pieces whose highest disk's top edge is above the final mean water level",
                       pieces_on_bottom="pieces whose lowest disk's bottom edge is within half the body's wall "
                                        "thickness of the floor",
-                      pieces_suspended="the other pieces: neither breaking the surface nor on the floor",
+                      pieces_suspended="the other pieces: neither breaking the surface nor on the floor (where "
+                                       "the pieces end depends on round-off: the rank count, the solver tolerance)",
+                      pieces_lowest_gap="the lowest piece's lowest disk's bottom edge above the floor at the end",
                       grains_on_floor="grains whose centre is within one grain diameter of the floor at the end",
                       grains_splash_above_surface="the highest grain centre above the still water depth after "
                                                   "the grains reach the water; NaN: they never do"))

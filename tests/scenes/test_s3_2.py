@@ -1,43 +1,86 @@
 """Paper §3.2, the concave body and a group of grains falling into its hollow:
 ``cases/body_and_particles.py`` at its default resolution (60 × 44 cells, 312 bonded disks,
-30 grains of d = 0.6 mm) to 1.5 s on 2 ranks, through its command line.  About 90 s on a
-quiet 2-core machine.
+30 grains of d = 0.6 mm) to 1.5 s on 1 and on 2 ranks, through its command line.  70 s for the two
+on the 2-core machine with another simulation running (2026-12-24).
 
-Measured (2 ranks, with THINC's liquid volume conserved around the solid): 48 pore springs
-broken, the body in 3 pieces (of >= 3 disks): one afloat, one suspended, one on the floor;
-25 of the 30 grains on the floor at the end, the grains' splash 4.5 mm above the initial
-surface, peak strain 0.21 (β = 1.15 breaks at 0.15: the strain of the springs still intact),
-drift +0.007 %, N_d 33 mean, 42 s.  (Before the fix the liquid volume fell by 0.46 % and the
-three pieces ended suspended; the pieces' fate is sensitive, as in any breakage.)
+What the run shows, and what of it does not depend on the rank count: the grains' impact
+breaks the body (48 pore springs, the last at 0.0683 s on both rank counts), into 3 pieces of
+3 disks or more; the heavy grains (ρ_p = 1500) splash about 4 mm above the surface at 0.17 s
+and sink to the floor (all 30 at the end).  Where the body's pieces end does depend on it:
+they have the water's density (ρ_s = 1000, the paper's) and drift with the sloshing water
+(the tank's symmetric mode, period about 0.2 s, amplitude 2 mm), which amplifies round-off
+about a hundredfold every 50 ms after the breakage.  The test prints that growth (the body's
+centroid on the two rank counts at the common output times).  Measured 2026-12-24: 1e-11 m
+apart at 0.1 s, 5e-7 m at 0.2 s, 6.4 mm at 1.5 s; the 103-disk piece ended 3.0 mm above the
+floor on 1 rank and 9.4 mm on 2 (and 0.05 mm, on the floor, on 1 rank with the pressure
+tolerance 1e-10 instead of 1e-8; earlier code ended with one piece on the floor on 2 ranks
+and none on 1).  So the counts afloat / suspended / on the floor are printed,
+not compared between rank counts; asserted on each is what the density says: not every piece
+sinks to the floor.
 
-The paper's "of what is scattered some floats and some sinks": the grains (ρ_p = 1500) sink to
-the floor; the body's pieces have the water's density (ρ_s = 1000, the paper's), so where
-each ends is a matter of the impact; the test asserts that not all of them sink.  The water
-surface goes on sloshing after the impact (the tank's symmetric mode, period about 0.2 s,
-amplitude 2 mm, lightly damped at this size).
+The agreement asserted between the rank counts: the broken springs and the pieces exactly
+(the breakage ends at 0.07 s, when the runs agree to 1e-13 m, far below any spring's margin to
+β), the grains on the floor exactly, and the splash (at 0.17 s, before the runs part by more
+than 1e-6 m) within 1e-3 of a cell, 6.7e-7 m.
 """
 import math
 
+import numpy as np
 import pytest
 
-from tests.cases.helpers import results, run_case
+from tests.cases.helpers import results, run_case, sensors
+
+CELLS, W = 60, 0.04
+DX = W / CELLS
+KEYS = ("bonds_broken", "body_pieces", "pieces_afloat", "pieces_suspended", "pieces_on_bottom", "pieces_lowest_gap",
+        "grains", "grains_on_floor", "grains_splash_above_surface", "peak_strain", "drift_max", "substeps_mean")
+
+
+def _common_times(a, b):
+    """Indices of the samples of two sensor tables taken at the same simulated time (the
+    output times, where both runs land exactly)."""
+    ta, tb = np.round(a["t"], 12), np.round(b["t"], 12)
+    common = np.intersect1d(ta, tb)
+    return common, np.searchsorted(ta, common), np.searchsorted(tb, common)
 
 
 @pytest.mark.slow
 @pytest.mark.mpi
-def test_s3_2_body_breaks_grains_splash_and_sink(tmp_path):
-    run_case(2, "body_and_particles", tmp_path)
-    r = results(tmp_path, "body_and_particles")
-    print("s3_2: " + ", ".join(f"{k} {r[k]}" for k in (
-        "bonds_broken", "body_pieces", "pieces_afloat", "pieces_suspended", "pieces_on_bottom", "grains",
-        "grains_on_floor", "grains_splash_above_surface", "peak_strain", "drift_max", "substeps_mean")))
-    for k, v in r.items():
-        if isinstance(v, float):
-            assert math.isfinite(v), f"{k} = {v}"
-    assert abs(r["drift_max"]) < 0.005, f"drift {r['drift_max']:.3e}"
-    assert r["stages"] == "fluid + edem + coupling"
-    assert r["bonds_broken"] >= 45                        # the grains' impact breaks it
-    assert r["body_pieces"] >= 2                          # several pieces
-    assert r["grains_splash_above_surface"] > 0.003       # the grains splash above the surface
-    assert r["grains_on_floor"] >= 24            # the heavy grains sink to the floor
-    assert r["pieces_suspended"] + r["pieces_afloat"] >= 1  # and the body's pieces do not
+def test_s3_2_body_breaks_grains_splash_and_sink_on_1_and_2_ranks(tmp_path):
+    r, s = {}, {}
+    for n in (1, 2):
+        out = tmp_path / f"ranks{n}"
+        run_case(n, "body_and_particles", out)
+        r[n], s[n] = results(out, "body_and_particles"), sensors(out, "body_and_particles")
+        print(f"s3_2, {n} rank(s): " + ", ".join(f"{k} {r[n][k]}" for k in KEYS))
+
+    for n, res in r.items():
+        for k, v in res.items():
+            if isinstance(v, float):
+                assert math.isfinite(v), f"{n} ranks: {k} = {v}"
+        assert abs(res["drift_max"]) < 0.005, f"{n} ranks: drift {res['drift_max']:.3e}"
+        assert res["stages"] == "fluid + edem + coupling"
+        assert res["bonds_broken"] >= 45                          # the grains' impact breaks it
+        assert res["body_pieces"] >= 2                            # into several pieces
+        assert res["grains_splash_above_surface"] > 0.003         # the grains splash above the surface
+        assert res["grains_on_floor"] >= 27                       # the heavy grains sink to the floor
+        assert res["pieces_suspended"] + res["pieces_afloat"] >= 1   # the body's pieces do not all sink
+
+    # what the rank count does not change
+    for k in ("bonds_broken", "body_pieces", "grains", "grains_on_floor"):
+        assert r[1][k] == r[2][k], f"{k}: {r[1][k]} on 1 rank, {r[2][k]} on 2"
+    d_splash = abs(r[1]["grains_splash_above_surface"] - r[2]["grains_splash_above_surface"])
+    print(f"s3_2: splash differs by {d_splash:.2e} m between 1 and 2 ranks (bound {1e-3 * DX:.2e} m)")
+    assert d_splash < 1e-3 * DX
+
+    # what it does: the pieces' drift amplifies round-off (printed; the counts above are not compared)
+    a, b = s[1]["body"], s[2]["body"]
+    common, ia, ib = _common_times(a, b)
+    apart = np.hypot(a["x"][ia] - b["x"][ib], a["y"][ia] - b["y"][ib])
+    at = {t: apart[np.argmin(np.abs(common - t))] for t in (0.05, 0.1, 0.15, 0.2, 0.5, 1.0, 1.5)}
+    print("s3_2: the body's centroid on 1 and 2 ranks apart by " +
+          ", ".join(f"{v:.1e} m at {t} s" for t, v in at.items()))
+    broke = [float(tab["t"][np.nonzero(np.diff(tab["broken"]))[0][-1] + 1]) for tab in (s[1]["bonds"], s[2]["bonds"])]
+    print(f"s3_2: the last spring breaks at {broke[0]:.6f} s (1 rank) and {broke[1]:.6f} s (2 ranks)")
+    assert abs(broke[0] - broke[1]) < 1e-6
+    assert at[0.1] < 1e-3 * DX        # the runs agree through the breakage
