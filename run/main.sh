@@ -12,8 +12,11 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 if [ -n "${RANKS:-}" ]; then
-  case "$RANKS" in *[!0-9]*|0) echo "run/main.sh: RANKS=$RANKS: the number of ranks must be a whole number >= 1" >&2; exit 2;; esac
-  ranks="$RANKS"; why="RANKS=$RANKS"
+  case "$RANKS" in *[!0-9]*) ranks=0;; *) ranks=$((10#$RANKS));; esac
+  if [ "$ranks" -lt 1 ]; then
+    echo "run/main.sh: RANKS=$RANKS: the number of ranks must be a whole number >= 1" >&2; exit 2
+  fi
+  why="RANKS=$RANKS"
 else
   cores="$(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)"   # nproc counts OMP_NUM_THREADS (run/env.sh sets 1)
   load="$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo 0)"

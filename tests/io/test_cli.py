@@ -201,7 +201,7 @@ def _main_sh(tmp_path, extra_env, *args):
                           env=env, cwd=ROOT, timeout=300)
 
 
-@pytest.mark.parametrize("ranks", ["0", "two", "-1"])
+@pytest.mark.parametrize("ranks", ["0", "00", "two", "-1", "1.5"])
 def test_main_sh_refuses_a_bad_rank_count_naming_it(tmp_path, ranks):
     proc = _main_sh(tmp_path, {"RANKS": ranks})
     assert proc.returncode == 2
