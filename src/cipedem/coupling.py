@@ -93,14 +93,12 @@ import math
 import numpy as np
 
 from .errors import SimulationStopped
+from .exchange import exchange_law
 from .kernels import coupling as coupling_kernels
 from .kernels import forces as force_kernels
 from .kernels import pressure as pressure_kernels
 from .kernels.edem_integration import CLAMPED, FREE
 from .stage import BaseStage, Record, State
-
-EXCHANGES = ("direct", "drag")
-
 
 class _ClosedFaces:
     """The solid phase the start-up pressure sees (:meth:`Coupling._initial_pressure`): only the
@@ -121,7 +119,8 @@ class Coupling(BaseStage):
     ``exchange``: ``"direct"`` (default, the consistent C_D → ∞ reading, module docstring)
     or ``"drag"`` (the paper's finite drag (34)-(36) between the faces' fluid part and the
     particles, with ``drag_coefficient`` C_D, finite and > 0; what each gives on the tests: the
-    module docstring).  ``particle_cfl``:
+    module docstring), or an exchange object (:class:`cipedem.exchange.DirectForcing`,
+    :class:`cipedem.exchange.Drag`).  ``particle_cfl``:
     a particle moves at most that fraction of a cell in a fluid step (the Δt limit of this
     stage, eq. 40).  ``bodies``: the DEM's body list, to orient each body's lattice bricks
     (a lattice turned by 90°, e.g. rows along an upright plate, has its bricks turned too;
@@ -137,13 +136,9 @@ class Coupling(BaseStage):
 
     name = "coupling"
 
-    def __init__(self, fluid, edem, exchange: str = "direct", drag_coefficient: float = 1.0,
+    def __init__(self, fluid, edem, exchange="direct", drag_coefficient: float = 1.0,
                  particle_cfl: float = 0.5, bodies=None, close_clamped: bool = True):
-        if exchange not in EXCHANGES:
-            raise ValueError(f"exchange must be one of {EXCHANGES}, got {exchange!r}")
-        if exchange == "drag" and not (drag_coefficient > 0 and math.isfinite(drag_coefficient)):
-            raise ValueError(f"drag_coefficient must be finite and > 0 (its limit is exchange='direct'), "
-                             f"got {drag_coefficient}")
+        law = exchange_law(exchange, drag_coefficient)
         if not 0 < particle_cfl <= 1:
             raise ValueError(f"particle_cfl must be in (0, 1], got {particle_cfl}")
         if not hasattr(fluid.interface, "couple"):
@@ -151,7 +146,7 @@ class Coupling(BaseStage):
                              f"interface=Thinc(), not {fluid.interface.name!r}")
         g = self.grid = fluid.grid
         self.fluid, self.edem = fluid, edem
-        self.exchange_kind, self.drag_coefficient = exchange, float(drag_coefficient)
+        self.law = law
         self.particle_cfl = float(particle_cfl)
         self.S_net = 0.0
         self.close_clamped = bool(close_clamped)
@@ -167,9 +162,7 @@ class Coupling(BaseStage):
                            for n in ("solid_face_mass", "solid_momentum", "solid_momentum_wo",
                                      "solid_increment", "fluid_pressure_acc", "fluid_viscous_acc")]
         self.faces = faces
-        if exchange == "drag":   # the particles' projected lengths Σ W d_p and the slip the drag leaves
-            self.drag_faces = {axis: [g.field(f"{n}_{loc}", loc=loc, kind="scalar") for n in ("solid_length", "solid_slip")]
-                               for axis, loc in ((0, "x"), (1, "y"))}
+        law.bind(self)
         self.solid_u = g.field("solid_u", loc="x", kind="scalar")
         self.solid_v = g.field("solid_v", loc="y", kind="scalar")
         # the solid's divergence (6): the next step's THINC sweeps use it before it is
@@ -178,8 +171,8 @@ class Coupling(BaseStage):
         self.source = self._source_field.a
         self.chi = (np.zeros(shp), np.zeros(shp))
         self._bonded = bool(g.max(int(np.any(edem.ps["bonded"][: edem.ps.n]))))
-        # the divergence source (6): the bonded solid's own, and the drag's slip (slip_divergence)
-        self._has_source = self._bonded or exchange == "drag"
+        # the divergence source (6): the bonded solid's own, and the exchange law's (the drag's slip)
+        self._has_source = self._bonded or law.has_source
         self._closed_faces()
         # particle work arrays (rebuilt when the particle count changes)
         self._work_n = -1
@@ -447,12 +440,7 @@ class Coupling(BaseStage):
                                            g.nx, g.ny, i_off, j_off, self.active[axis], Mf.a, Pf.a, Qf.a)
             g.accumulate(Mf, Pf, Qf, fold=False)
             g.halo(Mf, Pf, Qf)
-            if self.exchange_kind == "drag":   # owned faces only: correct_momentum reads them there
-                L = self.drag_faces[axis][0]
-                L.a[...] = 0.0
-                coupling_kernels.deposit_face_sum(axis, n, x, self._size(), 2.0 * ps["r"][:n], coupled, g.x0, g.y0,
-                                                  g.dx, g.dy, g.nx, g.ny, i_off, j_off, self.active[axis], L.a)
-                g.accumulate(L, fold=False)
+            self.law.deposit(self, axis, n, x, self._size(), ps["r"][:n], coupled, i_off, j_off)
 
     # ------------------------------------------------ (34)-(35) the solid's share of u**
     def correct_momentum(self, fluid, dt):
@@ -465,15 +453,7 @@ class Coupling(BaseStage):
         gx, gy = fluid.gravity
         for axis, vel, box, gravity in ((0, fluid.u, fluid.u_box, gx), (1, fluid.v, fluid.v_box, gy)):
             Mf, _, Qf, _, _, visc = self.faces[axis]
-            j0, j1, i0, i1 = box
-            if self.exchange_kind == "direct":
-                coupling_kernels.face_mixing(axis, vel.f.a, fluid.mixture.rho, Mf.a, Qf.a, dV, j0, j1, i0, i1,
-                                             visc.a, vel.star, gravity, dt, self.chi[axis])
-            else:
-                L, slip = self.drag_faces[axis]
-                coupling_kernels.face_drag(axis, vel.f.a, fluid.mixture.rho, fluid.phi_s.a, Mf.a, Qf.a, L.a,
-                                           self.drag_coefficient, dV, j0, j1, i0, i1, visc.a, vel.star, gravity, dt,
-                                           self.chi[axis], slip.a)
+            self.law.relax(axis, vel, fluid, Mf, Qf, dV, box, visc, gravity, dt, self.chi[axis])
         force_kernels.hold_solid(fluid.u.f.a, fluid.v.f.a, self.wx, self.wy, fluid.u_box, fluid.v_box)
         G = g.G
         if self._bonded:
@@ -483,11 +463,7 @@ class Coupling(BaseStage):
                                               G, G + g.nyl, G, G + g.nxl, self.source)
         elif self._has_source:
             self.source[...] = 0.0
-        if self.exchange_kind == "drag":   # the mixture's volume flux: the solid moves at u - slip
-            (_, slip_x), (_, slip_y) = self.drag_faces[0], self.drag_faces[1]
-            g.halo(slip_x, slip_y)
-            coupling_kernels.slip_divergence(self.faces[0][0].a, slip_x.a, self.faces[1][0].a, slip_y.a,
-                                             fluid.phi_s.a, g.dx, g.dy, G, G + g.nyl, G, G + g.nxl, self.source)
+        self.law.add_source(self, fluid)
         if self._has_source:
             self._net_source(fluid)
 
@@ -496,7 +472,7 @@ class Coupling(BaseStage):
         solid area Σ φ_s ΔV is the particles' fixed lattice area, so a net source is the edge
         cells' error (where a face carries no solid the kernel takes the fluid's u**):
         measured in scene 3.2, -1.4e-4 to +2e-4 m²/s (the liquid is 6e-4 m²).  Removing it
-        (its φ_s-weighted mean subtracted, tried on 2026-12-17) changed neither the drift nor
+        (its φ_s-weighted mean subtracted, tried) changed neither the drift nor
         the surface, so it is only reported."""
         g, G = self.grid, self.grid.G
         S = self.source[G:G + g.nyl, G:G + g.nxl]
@@ -518,12 +494,7 @@ class Coupling(BaseStage):
         g = self.grid
         ps, n, coupled = self._particles()
         free = ps["fixed"][:n] == FREE
-        if self.exchange_kind == "direct":
-            self._face_quantity(fluid, 3, lambda axis, vel, M, P, box, out: coupling_kernels.face_increment(
-                vel.f.a, M.a, P.a, *box, out))
-        else:
-            self._face_quantity(fluid, 3, lambda axis, vel, M, P, box, out: coupling_kernels.face_increment_slip(
-                vel.f.a, M.a, P.a, self.drag_faces[axis][1].a, *box, out))
+        self._face_quantity(fluid, 3, self.law.increment)
         self._interpolate(3)
         ps["v"][:n][free] += self._gather[free]
         self._fluid_force(fluid)
@@ -609,9 +580,7 @@ class Coupling(BaseStage):
                 "N_d": int(getattr(self.edem, "last_n_d", 0)), "S_net": float(self.S_net)}
 
     def describe(self):
-        ex = ("direct forcing (C_D -> inf, one inertia)" if self.exchange_kind == "direct"
-              else f"paper's drag C_D = {self.drag_coefficient}")
-        return (f"CIP-EDEM coupling: exchange {ex}; {self.n_closed} faces closed by clamped particles; "
+        return (f"CIP-EDEM coupling: exchange {self.law.describe()}; {self.n_closed} faces closed by clamped particles; "
                 f"dilatation source {'on' if self._bonded else 'off (no bonded body)'}; "
                 f"particle CFL {self.particle_cfl}"
                 + (f"; bodies settled on their supports ({self.settled[0]:.3g} s of relaxation, "

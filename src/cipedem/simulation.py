@@ -29,9 +29,10 @@ from .io.hdf5 import output_problem
 from .progress import RecentRate
 from .stage import NO_FLUID, NO_SOLID, NO_SOLID_STAGE, Record, State
 
-#: the parameters a resumed run may change (issue 23): the end, the output and checkpoint
-#: schedule, the log, and how the run is laid out and launched.  Any other parameter defines
-#: the physics or the grid: a resume with another value is refused, naming it.  What changed
+#: the parameters a resumed run may change: the end, the output and checkpoint schedule, the
+#: log, and how the run is laid out and launched.  Any other parameter defines the physics or
+#: the grid (a resume with another value would mix two runs in one file): it is refused,
+#: naming it.  What changed
 #: is recorded in the output file's ``resumed`` attribute (PETSc solver options too).
 CHANGEABLE = ("end_time", "output_interval", "checkpoint_interval", "checkpoint", "log_every", "max_steps",
               "quiet", "restart", "output", "overwrite", "animate", "frames", "proc_sizes")
@@ -380,8 +381,8 @@ class Simulation:
     def _write_due(self, record: bool, checkpoint: bool, close: bool = False) -> None:
         """Write a record and/or a checkpoint (collective).  An ``OSError`` (a full disk) or
         an HDF5 error on any rank stops every rank at this step (a max over the ranks after
-        the writes, only at steps that write): :meth:`_output_failed` (issue 23 rows 9, 10;
-        before, a raw traceback on one rank, ``.tmp`` files left, a segfault at exit)."""
+        the writes, only at steps that write): :meth:`_output_failed`, instead of a raw
+        traceback on one rank, ``.tmp`` files left behind and a segfault at exit."""
         if not (record or checkpoint or close):
             return
         failure = None
@@ -515,7 +516,7 @@ class Simulation:
             driver = {"t_start": self.t_origin, "end_time": self.end_time, "output_interval": self.output_interval,
                       "dt": self.dt_fixed, "checkpoint_interval": self.checkpoint_interval,
                       "max_steps": self.max_steps, "sensors": [s.name for s in self.sensors]}
-            # a resumed run appends to the output of the run it resumes (issue 12)
+            # a resumed run appends to the output of the run it resumes (one file per run)
             resume = (self.step_count, self.t) if self._restarted_from else None
             self.writer = Writer(path, self.grid, vectors=self._vectors, name=self.name,
                                  parameters=self.parameters, driver=driver, stages=self.describe(),
@@ -632,7 +633,7 @@ class Simulation:
         from .options import given
         scalars.update({"driver/shortened": self.shortened, "driver/last_dt": self.last_dt,
                         "driver/t_origin": self.t_origin, "driver/name": self.name,
-                        # the run's identity (issue 23): a resume compares them
+                        # the run's identity: a resume compares them
                         "driver/run_id": self.run_id, "driver/parameters": json.dumps(self.parameters, sort_keys=True),
                         "driver/petsc": json.dumps(given(), sort_keys=True)})
         tmp = path + ".tmp"
@@ -702,7 +703,7 @@ class Simulation:
         return self
 
     def _check_identity(self, path: str) -> None:
-        """A resume continues its own run or refuses (issue 23): the checkpoint's parameters
+        """A resume continues its own run or refuses: the checkpoint's parameters
         that define the physics and the grid must be this run's (each differing one named);
         the output file it would append to must be of the checkpoint's run (its run id).  The
         run id is taken over from the checkpoint; what may change and did (end time,
