@@ -9,7 +9,9 @@ water 25 mm deep entering on the left at U = 0.03 m/s (uniform inflow, outflow o
 free-slip bed, open top); plate L = 16 mm × T = 4 mm, rising at 20° in the flow direction,
 its upstream end at x = 30 mm, its highest corner h below the still surface (a: 4.8 mm,
 b: 3.2 mm).  Scale: the paper's plate length is not given; taking it as 1 m (the size its
-h = 0.3 / 0.2 m suggest), the ratio h/L = 0.3 / 0.2 is kept at a scale factor of 0.016.  Why
+h = 0.3 / 0.2 m suggest), the ratio h/L = 0.3 / 0.2 is kept at a scale factor of 0.016 (at the
+full scale, E = 10² Pa leaves the plate a strain of 1-2 under the 1-2 % of its weight the water
+does not carry, and it tears apart: measured in docs/scenes.md, "where the scenes differ").  Why
 so small and slow: the drag bends the free 2/3 of the plate by δ/l ≈ 0.75 C_N (ρU²/E) (l/T)³,
 with E = 10² Pa only a slow current and a stubby plate (l/T = 2.7) keep it a bent plate, not
 a streamer (at 3 cm/s the end flutters by ±2 mm on its 10.7 mm arm, peak strain 0.3).  Re = U
