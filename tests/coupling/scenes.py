@@ -350,6 +350,23 @@ def cylinder_near_wall_added_mass(R, gap, terms=200000):
     return float(2.0 * np.sum((math.sinh(alpha) / np.sinh(n * alpha)) ** 2) - 1.0)
 
 
+def submerged_rectangle(n=160, rho_s=1250.0, end=0.012, L=0.4, beam=0.05, height=0.025):
+    """A bonded rectangle beam × height (E = 1 MPa, ρ_s = 1250) released from rest at the centre
+    of a closed L × L box full of water, its beam horizontal; returns its velocity history and
+    the rectangle's mass as the particles have it."""
+    grid, fluid = _tank(n, ((0.0, L), (0.0, L)), level=10.0)
+    d = 0.5 * grid.dx
+    mat = Material(E=1e6, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
+    body = Body.rectangle(0.5 * (L - beam), 0.5 * (L - height), 0.5 * (L + beam), 0.5 * (L + height), d, mat)
+    edem = _edem(grid, [body])
+    coupling = Coupling(fluid, edem)
+    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
+                     sensors=[BodyMotion(edem)], progress=False)
+    sim.run()
+    tab = sim.sensor_table("body")
+    return {"t": tab["t"], "v": tab["v"], "mass": np.array(float(body.n * body.cell_area * rho_s))}
+
+
 def disk_on_floor(n=160, rho_s=500.0, end=0.008, L=0.4, R=0.025):
     """A bonded disk of radius R (E = 1 MPa) resting on the floor of a closed L × L box full of
     water, its lowest particle touching the floor, released from rest (a light one rises, a

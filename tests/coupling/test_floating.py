@@ -134,3 +134,33 @@ def test_floating_rectangle_restoring_stiffness(cells_per_beam):
           f"(sharp interface {lift / k * 1e3:.4f} mm; range over 2.0-2.5 s {np.ptp(y[late]) * 1e3:.4f} mm), "
           f"k_eff/k = {ratio:.4f}")
     assert abs(ratio - 1.0) < 0.05
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+def test_submerged_rectangle_added_mass():
+    """The added mass of a rectangle B × H = 50 × 25 mm (ρ_s = 1250) released from rest at the
+    centre of a 0.4 m box of water, moving across its beam: from its acceleration over
+    4-12 ms, a = (ρ_s - ρ_w) g A / a0 - m, against C_A = 1.36 of a rectangle a/b = 2 (DNV-RP-H103,
+    Table A-1; Newman's C for the half-immersed B/T = 4 body, the radiation test above) plus the
+    box's confinement (that of the circle of the same a + ρA: 0.049 kg/m).  The diffuse
+    interface's excess added mass, which the far-field disk has too (+4.7 % at 32 cells across
+    its diameter), converges: measured +28 / +8.8 / +5.6 % at 10 / 20 / 40 cells across the
+    beam.  It is the part of the floating rectangle's long period (+8-9 % at 20-30 cells) the
+    free surface does not add."""
+    from tests.coupling.scenes import confined_added_mass
+    B, H, L = 0.05, 0.025, 0.4
+    a_free = 1.36 * RHO_W * math.pi * (0.5 * B) ** 2
+    r_eq = math.sqrt((a_free + RHO_W * B * H) / (2 * math.pi * RHO_W))   # the circle of the same dipole
+    a_ref = a_free + RHO_W * math.pi * r_eq ** 2 * (confined_added_mass(r_eq, 0.5 * L) - 1.0)
+    errors = []
+    for n in (160, 320):
+        r = run_mpi(1, "tests.coupling.scenes:submerged_rectangle", n=n)
+        sel = r["t"] > 0.004
+        a0 = -np.polyfit(r["t"][sel], r["v"][sel], 1)[0]
+        added = (1250.0 - RHO_W) * 9.81 * B * H / a0 - float(r["mass"])
+        errors.append(added / a_ref - 1.0)
+        print(f"submerged rectangle, {B * n / L:.0f} cells across the beam: a0 {a0:.4f} m/s², added mass "
+              f"{added:.4f} kg/m against {a_ref:.4f} ({100 * errors[-1]:+.1f} %)")
+    assert 0.0 < errors[1] < errors[0] < 0.10   # an excess that shrinks with the cell
+    assert errors[1] < 0.07
