@@ -146,8 +146,12 @@ def test_submerged_rectangle_added_mass():
     box's confinement (that of the circle of the same a + ρA: 0.049 kg/m).  The diffuse
     interface's excess added mass, which the far-field disk has too (+4.7 % at 32 cells across
     its diameter), converges: measured +28 / +8.8 / +5.6 % at 10 / 20 / 40 cells across the
-    beam.  It is the part of the floating rectangle's long period (+8-9 % at 20-30 cells) the
-    free surface does not add."""
+    beam.  It grows with the body's density away from the water's, 20 cells across the beam
+    (one run each of the scene with ``rho_s``): +6.9 / +4.2 / +8.8 / +10.4 / +15.6 % at
+    ρ_s = 500 / 800 / 1250 / 2000 / 4000, as the solid's share χ of the faces the body's edge
+    cuts moves from its volume share (a face's velocity is one, shared by mass).  It is the
+    part of the floating rectangle's long period (+8-9 % at 20-30 cells) the free surface
+    does not add."""
     from tests.coupling.scenes import confined_added_mass
     B, H, L = 0.05, 0.025, 0.4
     a_free = 1.36 * RHO_W * math.pi * (0.5 * B) ** 2
