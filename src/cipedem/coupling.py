@@ -89,6 +89,7 @@ its block between migrations) is checked against the ghost width at start-up.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -98,7 +99,25 @@ from .kernels import coupling as coupling_kernels
 from .kernels import forces as force_kernels
 from .kernels import pressure as pressure_kernels
 from .kernels.edem_integration import CLAMPED, FREE
+from .parallel.grid import Field
 from .stage import BaseStage, Record, State
+
+class Faces(NamedTuple):
+    """The coupling's grid fields on the faces normal to one axis, by name (the grid names them
+    ``<grid name>_x`` / ``_y``, :data:`FACE_FIELDS`)."""
+
+    mass: Field          # M_s, the deposited solid mass
+    momentum: Field      # P_s = Σ W m v, the particles' momentum
+    momentum_wo: Field   # Q_s, the same without the previous step's pressure (ū'_d = Q_s/M_s)
+    increment: Field     # the grid's change handed to the particles (36)
+    pressure_acc: Field  # the pressure acceleration at the faces
+    viscous_acc: Field   # the viscous acceleration at the faces
+
+
+#: each face field's name on the grid (checkpoints and output name them), in creation order
+FACE_FIELDS = dict(zip(Faces._fields, ("solid_face_mass", "solid_momentum", "solid_momentum_wo",
+                                       "solid_increment", "fluid_pressure_acc", "fluid_viscous_acc")))
+
 
 class _ClosedFaces:
     """The solid phase the start-up pressure sees (:meth:`Coupling._initial_pressure`): only the
@@ -156,12 +175,8 @@ class Coupling(BaseStage):
         shp = g.shape_local
         centre = [g.field(n, loc="c", kind="scalar") for n in ("solid_area", "solid_mass", "solid_dilatation")]
         self.A, self.M, self.D = centre
-        faces = {}
-        for axis, loc in ((0, "x"), (1, "y")):
-            faces[axis] = [g.field(f"{n}_{loc}", loc=loc, kind="scalar")
-                           for n in ("solid_face_mass", "solid_momentum", "solid_momentum_wo",
-                                     "solid_increment", "fluid_pressure_acc", "fluid_viscous_acc")]
-        self.faces = faces
+        self.faces = tuple(Faces(*[g.field(f"{n}_{loc}", loc=loc, kind="scalar") for n in FACE_FIELDS.values()])
+                           for loc in ("x", "y"))
         law.bind(self)
         self.solid_u = g.field("solid_u", loc="x", kind="scalar")
         self.solid_v = g.field("solid_v", loc="y", kind="scalar")
@@ -300,7 +315,7 @@ class Coupling(BaseStage):
         """The grid's velocity in the solid = the particles' (the same mixing as eq. 35)."""
         fl, g = self.fluid, self.grid
         for axis, vel, box in ((0, fl.u, fl.u_box), (1, fl.v, fl.v_box)):
-            M, P = self.faces[axis][0], self.faces[axis][1]
+            M, P = self.faces[axis].mass, self.faces[axis].momentum
             rho = fl.mixture.rho
             dV = g.dx * g.dy
             j0, j1, i0, i1 = box
@@ -433,7 +448,8 @@ class Coupling(BaseStage):
         i_off, j_off = g.own[0][0] - g.G, g.own[1][0] - g.G
         x, v, mass = ps["x"][:n], ps["v"][:n], ps["m"][:n]
         for axis in (0, 1):
-            Mf, Pf, Qf = (f for f in self.faces[axis][:3])
+            fa = self.faces[axis]
+            Mf, Pf, Qf = fa.mass, fa.momentum, fa.momentum_wo
             for f in (Mf, Pf, Qf):
                 f.a[...] = 0.0
             coupling_kernels.deposit_faces(axis, n, x, self._size(), mass, v, self._vel_wo, coupled, g.x0, g.y0, g.dx, g.dy,
@@ -452,13 +468,15 @@ class Coupling(BaseStage):
         dV = g.dx * g.dy
         gx, gy = fluid.gravity
         for axis, vel, box, gravity in ((0, fluid.u, fluid.u_box, gx), (1, fluid.v, fluid.v_box, gy)):
-            Mf, _, Qf, _, _, visc = self.faces[axis]
-            self.law.relax(axis, vel, fluid, Mf, Qf, dV, box, visc, gravity, dt, self.chi[axis])
+            fa = self.faces[axis]
+            self.law.relax(axis, vel, fluid, fa.mass, fa.momentum_wo, dV, box, fa.viscous_acc, gravity, dt,
+                           self.chi[axis])
         force_kernels.hold_solid(fluid.u.f.a, fluid.v.f.a, self.wx, self.wy, fluid.u_box, fluid.v_box)
         G = g.G
         if self._bonded:
-            coupling_kernels.solid_divergence(fluid.u.f.a, fluid.v.f.a, self.faces[0][0].a, self.faces[0][2].a,
-                                              self.faces[1][0].a, self.faces[1][2].a, self.wall_faces[0],
+            fx, fy = self.faces
+            coupling_kernels.solid_divergence(fluid.u.f.a, fluid.v.f.a, fx.mass.a, fx.momentum_wo.a,
+                                              fy.mass.a, fy.momentum_wo.a, self.wall_faces[0],
                                               self.wall_faces[1], fluid.phi_s.a, g.dx, g.dy,
                                               G, G + g.nyl, G, G + g.nxl, self.source)
         elif self._has_source:
@@ -494,27 +512,32 @@ class Coupling(BaseStage):
         g = self.grid
         ps, n, coupled = self._particles()
         free = ps["fixed"][:n] == FREE
-        self._face_quantity(fluid, 3, self.law.increment)
-        self._interpolate(3)
+        self._face_quantity(fluid, "increment", self.law.increment)
+        self._interpolate("increment")
         ps["v"][:n][free] += self._gather[free]
         self._fluid_force(fluid)
 
-    def _face_quantity(self, fluid, slot, fill):
+    def _face_quantity(self, fluid, name, fill):
+        """The face field ``name`` (a :class:`Faces` attribute) on both axes from
+        ``fill(axis, vel, M, P, box, out)``, then its halo."""
         g = self.grid
         for axis, vel, box in ((0, fluid.u, fluid.u_box), (1, fluid.v, fluid.v_box)):
-            Mf, Pf = self.faces[axis][0], self.faces[axis][1]
-            out = self.faces[axis][slot]
+            fa = self.faces[axis]
+            out = getattr(fa, name)
             out.a[...] = 0.0
-            fill(axis, vel, Mf, Pf, box, out.a)
-        g.halo(self.faces[0][slot], self.faces[1][slot])
+            fill(axis, vel, fa.mass, fa.momentum, box, out.a)
+        g.halo(*(getattr(fa, name) for fa in self.faces))
 
-    def _interpolate(self, slot):
+    def _interpolate(self, name):
+        """The face field ``name`` (a :class:`Faces` attribute) at the particles, with the
+        deposit's weights."""
         g = self.grid
         ps, n, coupled = self._particles()
         i_off, j_off = g.own[0][0] - g.G, g.own[1][0] - g.G
         for axis in (0, 1):
             coupling_kernels.gather_faces(axis, n, ps["x"][:n], self._size(), coupled, g.x0, g.y0, g.dx, g.dy, g.nx, g.ny,
-                                          i_off, j_off, self.active[axis], self.faces[axis][slot].a, self._gather)
+                                          i_off, j_off, self.active[axis], getattr(self.faces[axis], name).a,
+                                          self._gather)
         return self._gather
 
     def _fluid_force(self, fluid, initial=False):
@@ -528,13 +551,13 @@ class Coupling(BaseStage):
         def pressure_acc(axis, vel, M, P, box, out):
             coupling_kernels.face_pressure_acceleration(axis, fluid.p.a, fluid.mixture.rho, spacing[axis], *box, out)
 
-        self._face_quantity(fluid, 4, pressure_acc)
-        a_p = self._interpolate(4).copy()
+        self._face_quantity(fluid, "pressure_acc", pressure_acc)
+        a_p = self._interpolate("pressure_acc").copy()
         if initial:
             a_v = np.zeros_like(a_p)
         else:
-            g.halo(self.faces[0][5], self.faces[1][5])
-            a_v = self._interpolate(5)
+            g.halo(*(fa.viscous_acc for fa in self.faces))
+            a_v = self._interpolate("viscous_acc")
         ps["f_pressure"][:n] = mass[:, None] * a_p
         ps["f_fluid"][:n] = mass[:, None] * (a_p + a_v)
         self.F_total = g.sum(ps["f_fluid"][:n].sum(axis=0))
@@ -569,7 +592,7 @@ class Coupling(BaseStage):
     def output(self):
         g = self.grid
         for f, axis in ((self.solid_u, 0), (self.solid_v, 1)):
-            M, P = self.faces[axis][0].a, self.faces[axis][1].a
+            M, P = self.faces[axis].mass.a, self.faces[axis].momentum.a
             f.a[...] = np.where(M > 0, P / np.where(M > 0, M, 1.0), 0.0)
         g.halo(self.solid_u, self.solid_v)
         return Record(fields={"solid_u": self.solid_u, "solid_v": self.solid_v})

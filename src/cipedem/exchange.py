@@ -107,7 +107,7 @@ class Drag:
         """The source += ∇·(φ_s s): the solid moves at u - s."""
         g, G = coupling.grid, coupling.grid.G
         g.halo(self.slip[0], self.slip[1])
-        coupling_kernels.slip_divergence(coupling.faces[0][0].a, self.slip[0].a, coupling.faces[1][0].a,
+        coupling_kernels.slip_divergence(coupling.faces[0].mass.a, self.slip[0].a, coupling.faces[1].mass.a,
                                          self.slip[1].a, fluid.phi_s.a, g.dx, g.dy, G, G + g.nyl, G, G + g.nxl,
                                          coupling.source)
 

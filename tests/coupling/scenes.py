@@ -223,7 +223,7 @@ class Momentum:
         j0, j1, i0, i1 = fl.u_box
         rho = fl.mixture.rho
         rho_face = 0.5 * (rho[j0:j1, i0 - 1:i1 - 1] + rho[j0:j1, i0:i1])
-        M = self.coupling.faces[0][0].a[j0:j1, i0:i1]
+        M = self.coupling.faces[0].mass.a[j0:j1, i0:i1]
         p_fluid = float(((rho_face * g.dx * g.dy - M) * fl.u.f.a[j0:j1, i0:i1]).sum())
         ps = self.edem.ps
         p_part = float((ps["m"][: ps.n] * ps["v"][: ps.n, 0]).sum())
@@ -278,7 +278,7 @@ def thrown_exchange(n=60, end=0.05, speed=0.5, rho_s=1250.0, exchange="drag", dr
         j0, j1, i0, i1 = fluid.u_box
         rho = fluid.mixture.rho
         rho_face = 0.5 * (rho[j0:j1, i0 - 1:i1 - 1] + rho[j0:j1, i0:i1])
-        M = coupling.faces[0][0].a[j0:j1, i0:i1]
+        M = coupling.faces[0].mass.a[j0:j1, i0:i1]
         return float(((rho_face * grid.dx * grid.dy - M) * fluid.u.f.a[j0:j1, i0:i1]).sum())
 
     correct_momentum, exchange_ = coupling.correct_momentum, coupling.exchange
