@@ -199,16 +199,23 @@ class Coupling(BaseStage):
             fluid.interface.source = self.source
         self.F_total = np.zeros(2)
         self.settled = None   # (relaxation time, speed left) once settle() ran
-        # start: φ_s and the mixture with the solid, the reference liquid volume, p^0 and the
-        # fluid force on the particles in it, the grid's velocity in the solid = the particles'
-        self.redefine(fluid, 0.0)
-        fluid.update_mixture()
-        fluid.V0 = fluid.liquid_volume()
-        self._initial_pressure()
-        self._start_velocity()
-        self._fluid_force(fluid, initial=True)
+        self._start(initial_pressure=True)
 
     # ------------------------------------------------------------ set-up
+    def _start(self, initial_pressure):
+        """The grid takes the particles as they are: φ_s and the mixture with the solid, the
+        reference liquid volume, p^0 (``initial_pressure``: at construction; :meth:`settle`
+        keeps the start-up pressure), the grid's velocity in the solid = the particles', and
+        the fluid force on the particles."""
+        fl = self.fluid
+        self.redefine(fl, 0.0)
+        fl.update_mixture()
+        fl.V0 = fl.liquid_volume()
+        if initial_pressure:
+            self._initial_pressure()
+        self._start_velocity()
+        self._fluid_force(fl, initial=True)
+
     def _check_footprint(self):
         """An owned particle lies at most half the DEM skin outside its rank's block (the DEM
         migrates beyond that); its occupied rectangle (at most 1.1 d wide) reaches
@@ -389,12 +396,7 @@ class Coupling(BaseStage):
             edem.gamma = gamma0
         ps["v"][: ps.n] = 0.0
         ps["omega"][: ps.n] = 0.0
-        fl = self.fluid
-        self.redefine(fl, 0.0)
-        fl.update_mixture()
-        fl.V0 = fl.liquid_volume()
-        self._start_velocity()
-        self._fluid_force(fl, initial=True)   # the start-up pressure stays: the bodies barely moved
+        self._start(initial_pressure=False)   # the start-up pressure stays: the bodies barely moved
         self.settled = (elapsed, vmax)
         return self.settled
 
