@@ -173,8 +173,7 @@ class Coupling(BaseStage):
         self._sizes = None   # the particles' occupied rectangles of this step (_size)
         self._check_footprint()
         shp = g.shape_local
-        centre = [g.field(n, loc="c", kind="scalar") for n in ("solid_area", "solid_mass", "solid_dilatation")]
-        self.A, self.M, self.D = centre
+        self.A, self.M = (g.field(n, loc="c", kind="scalar") for n in ("solid_area", "solid_mass"))
         self.faces = tuple(Faces(*[g.field(f"{n}_{loc}", loc=loc, kind="scalar") for n in FACE_FIELDS.values()])
                            for loc in ("x", "y"))
         law.bind(self)
@@ -244,8 +243,8 @@ class Coupling(BaseStage):
         A = g.field("clamped_area", loc="c", kind="scalar")
         scratch = np.zeros(g.shape_local)
         i_off, j_off = g.own[0][0] - g.G, g.own[1][0] - g.G
-        coupling_kernels.deposit_centres(n, ps["x"][:n], self._size(), np.where(clamped, area, 0.0), np.zeros(n), np.zeros(n),
-                                         g.x0, g.y0, g.dx, g.dy, g.nx, g.ny, i_off, j_off, A.a, scratch, scratch)
+        coupling_kernels.deposit_centres(n, ps["x"][:n], self._size(), np.where(clamped, area, 0.0), np.zeros(n),
+                                         g.x0, g.y0, g.dx, g.dy, g.nx, g.ny, i_off, j_off, A.a, scratch)
         g.accumulate(A, fold=False)
         g.halo(A)
         phi_clamp = np.minimum(A.a / (g.dx * g.dy), 1.0) if self.close_clamped else np.zeros(g.shape_local)
@@ -407,7 +406,6 @@ class Coupling(BaseStage):
         if n != self._work_n:
             self._vel_wo = np.zeros((n, 2))
             self._gather = np.zeros((n, 2))
-            self._dil = np.zeros(n)
             self._work_n = n
         # every particle deposits its mass and velocity (a clamped one its zero velocity: the
         # solid's share of a face it covers is held still); only free ones take the exchange
@@ -416,23 +414,23 @@ class Coupling(BaseStage):
 
     # ------------------------------------------------ (33) solid -> grid
     def redefine(self, fluid, dt):
-        """φ_s, ρ_s, the dilatation source and the face masses and momenta from the particles."""
+        """φ_s, ρ_s and the face masses and momenta from the particles; the divergence source is
+        cleared (:meth:`correct_momentum` computes this step's)."""
         g, edem = self.grid, self.edem
         self._sizes = None
         ps, n, coupled = self._particles()
         i_off, j_off = g.own[0][0] - g.G, g.own[1][0] - g.G
         x = ps["x"][:n]
         area, mass = self._area(), ps["m"][:n]
-        self._dil[:] = 0.0
-        for f in (self.A, self.M, self.D):
+        for f in (self.A, self.M):
             f.a[...] = 0.0
-        coupling_kernels.deposit_centres(n, x, self._size(), area, mass, self._dil, g.x0, g.y0, g.dx, g.dy, g.nx, g.ny,
-                                         i_off, j_off, self.A.a, self.M.a, self.D.a)
-        g.accumulate(self.A, self.M, self.D, fold=False)
-        g.halo(self.A, self.M, self.D)
+        coupling_kernels.deposit_centres(n, x, self._size(), area, mass, g.x0, g.y0, g.dx, g.dy, g.nx, g.ny,
+                                         i_off, j_off, self.A.a, self.M.a)
+        g.accumulate(self.A, self.M, fold=False)
+        g.halo(self.A, self.M)
         mix = fluid.mixture
-        coupling_kernels.solid_density(self.A.a, self.M.a, self.D.a, g.dx * g.dy, mix.solid.rho,
-                                       fluid.phi_s.a, mix.rho_s, self.source)
+        coupling_kernels.solid_density(self.A.a, self.M.a, g.dx * g.dy, mix.solid.rho, fluid.phi_s.a, mix.rho_s)
+        self.source[...] = 0.0
         mix.K_s[...] = mix.rho_s * mix.solid.c ** 2
         fluid.update_weight()
         if dt > 0:   # after an advection: C from the transported liquid volume on the new fluid part

@@ -115,10 +115,9 @@ def _weights(lattice, px, py, hx, hy, x0, y0, dx, dy, nx, ny, i_off, j_off, acti
 
 
 @nb.njit(cache=True)
-def deposit_centres(n, x, size, area, mass, dilatation, x0, y0, dx, dy, nx, ny, i_off, j_off,
-                    A, M, D):
-    """A += Σ w V_d, M += Σ w m, D += Σ w V_d ε̇_v at the cell centres (eq. 33), owned
-    particles ``0:n`` only (the reverse halo adds what fell into ghost cells)."""
+def deposit_centres(n, x, size, area, mass, x0, y0, dx, dy, nx, ny, i_off, j_off, A, M):
+    """A += Σ w V_d, M += Σ w m at the cell centres (eq. 33), owned particles ``0:n`` only (the
+    reverse halo adds what fell into ghost cells)."""
     FI = np.empty(4, np.int64)
     FJ = np.empty(4, np.int64)
     FW = np.empty(4)
@@ -131,7 +130,6 @@ def deposit_centres(n, x, size, area, mass, dilatation, x0, y0, dx, dy, nx, ny, 
             j = FJ[q]
             A[j, i] += FW[q] * area[p]
             M[j, i] += FW[q] * mass[p]
-            D[j, i] += FW[q] * area[p] * dilatation[p]
 
 
 @nb.njit(cache=True)
@@ -175,10 +173,9 @@ def gather_faces(axis, n, x, size, coupled, x0, y0, dx, dy, nx, ny, i_off, j_off
 
 
 @nb.njit(cache=True)
-def solid_density(A, M, D, dV, rho_default, phi_s, rho_s, source):
-    """φ_s = min(1, A/ΔV) (eq. 33, clipped), the per-cell solid density ρ_s = M/(φ_s ΔV) (so
-    φ_s ρ_s ΔV is the particles' mass even where φ_s is clipped) and the dilatation source
-    S = D/ΔV (1/s), on every node of the arrays."""
+def solid_density(A, M, dV, rho_default, phi_s, rho_s):
+    """φ_s = min(1, A/ΔV) (eq. 33, clipped) and the per-cell solid density ρ_s = M/(φ_s ΔV) (so
+    φ_s ρ_s ΔV is the particles' mass even where φ_s is clipped), on every node of the arrays."""
     ny, nx = A.shape
     for j in range(ny):
         for i in range(nx):
@@ -187,7 +184,6 @@ def solid_density(A, M, D, dV, rho_default, phi_s, rho_s, source):
                 f = 1.0
             phi_s[j, i] = f
             rho_s[j, i] = M[j, i] / (f * dV) if f > 1e-12 else rho_default
-            source[j, i] = D[j, i] / dV
 
 
 @nb.njit(cache=True)
@@ -334,44 +330,6 @@ def face_increment(u, Mf, Pf, j0, j1, i0, i1, out):
         for i in range(i0, i1):
             m = Mf[j, i]
             out[j, i] = u[j, i] - Pf[j, i] / m if m > 0.0 else 0.0
-
-
-@nb.njit(cache=True)
-def dilatation_rate(n, x, dxp, dt, ptr, pj, kind, state, out):
-    """Area dilatation rate ε̇_v = tr(L) of each owned particle from its intact pore springs:
-    the least-squares velocity gradient L = (Σ Δv ⊗ Δx)(Σ Δx ⊗ Δx)⁻¹ over its bonded partners
-    (Δv from the last sub-step's displacements dx / dt).  Rigid motion gives exactly 0; a
-    particle with fewer than two independent bonds (or a loose one) gets 0."""
-    inv_dt = 1.0 / dt
-    for i in range(n):
-        sxx = 0.0
-        sxy = 0.0
-        syy = 0.0
-        bxx = 0.0
-        bxy = 0.0
-        byx = 0.0
-        byy = 0.0
-        for q in range(ptr[i], ptr[i + 1]):
-            if kind[q] != 1 or state[q] != 1:
-                continue
-            j = pj[q]
-            rx = x[j, 0] - x[i, 0]
-            ry = x[j, 1] - x[i, 1]
-            vx = (dxp[j, 0] - dxp[i, 0]) * inv_dt
-            vy = (dxp[j, 1] - dxp[i, 1]) * inv_dt
-            sxx += rx * rx
-            sxy += rx * ry
-            syy += ry * ry
-            bxx += vx * rx
-            bxy += vx * ry
-            byx += vy * rx
-            byy += vy * ry
-        det = sxx * syy - sxy * sxy
-        if det <= 1e-12 * (sxx * syy + 1e-300):
-            out[i] = 0.0
-            continue
-        # L = B S⁻¹, S⁻¹ = [[syy, -sxy], [-sxy, sxx]] / det; trace(L) = L_xx + L_yy
-        out[i] = ((bxx * syy - bxy * sxy) + (-byx * sxy + byy * sxx)) / det
 
 
 @nb.njit(cache=True)
