@@ -474,9 +474,15 @@ class Coupling(BaseStage):
         force_kernels.hold_solid(fluid.u.f.a, fluid.v.f.a, self.wx, self.wy, fluid.u_box, fluid.v_box)
         G = g.G
         if self._bonded:
+            # the solid's strain rate from the particles' own velocity, not from the velocity
+            # without the previous pressure (ū'_d): the pressure's acceleration differs from
+            # particle to particle (a body's buoyancy acts on its edge rows), so ∇·ū'_d is not
+            # a deformation; taken as the source it gave a rigid body a divergent velocity
+            # increment that its springs then dissipated (the free heave's decrement +70 % of
+            # linear theory at B/T = 4, CFL 0.5, 20 cells; +37 % with the particles' velocity)
             fx, fy = self.faces
-            coupling_kernels.solid_divergence(fluid.u.f.a, fluid.v.f.a, fx.mass.a, fx.momentum_wo.a,
-                                              fy.mass.a, fy.momentum_wo.a, self.wall_faces[0],
+            coupling_kernels.solid_divergence(fluid.u.f.a, fluid.v.f.a, fx.mass.a, fx.momentum.a,
+                                              fy.mass.a, fy.momentum.a, self.wall_faces[0],
                                               self.wall_faces[1], fluid.phi_s.a, g.dx, g.dy,
                                               G, G + g.nyl, G, G + g.nxl, self.source)
         elif self._has_source:
