@@ -22,12 +22,12 @@ stages.  With the paper's ρ_s = 1000 = ρ_water the body's pieces are neutrally
 sinks is the grains (ρ_p = 1500), the pieces drift with the sloshing water.
 
 Where the pieces end is not reproducible, and the counts afloat / suspended / on the floor
-with it: the breakage is over by 0.07 s (the last spring breaks at 0.0683 s on 1 and 2 ranks
+with it: the breakage is over by 0.07 s (the last spring breaks at 0.0689 s on 1 and 2 ranks
 alike), but then the drifting pieces amplify round-off about a hundredfold every 50 ms (the
-body's centroid on 1 and 2 ranks: 3e-14 m apart at 0.05 s, 1e-11 m at 0.1 s, 5e-7 m at 0.2 s,
-6 mm at 1.5 s).  At 60 cells on 2026-12-24 the 103-disk piece ended 3.0 mm above the floor on
-1 rank, 9.4 mm on 2 ranks, and 0.05 mm (on the floor) on 1 rank with -pressure_ksp_rtol 1e-10
-instead of 1e-8.  Reproducible: the broken springs, the pieces, the grains on the floor and
+body's centroid on 1 and 2 ranks: 4e-14 m apart at 0.05 s, 3e-11 m at 0.1 s, 1.1e-5 m at
+0.2 s, 1.2 mm at 1.5 s).  At 60 cells no piece ends on the floor, none afloat and three
+suspended on 1 rank, two afloat and one suspended on 2; with another pressure tolerance
+(-pressure_ksp_rtol 1e-10 instead of 1e-8) a piece has ended on the floor.  Reproducible: the broken springs, the pieces, the grains on the floor and
 their splash (before 0.2 s); `pieces_lowest_gap` says how far the lowest piece ended from the
 floor.
 

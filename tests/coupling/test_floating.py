@@ -62,7 +62,7 @@ def _damped_fit(t, y):
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.xfail(reason="heave over-damped at 20 cells across the beam: the decrement is 1.7-2.1 times "
+@pytest.mark.xfail(reason="heave over-damped at 20 cells across the beam: the decrement is 1.4-2.2 times "
                           "linear theory's, converging at first order in dx and dt (see the docstring)",
                    strict=False)
 @pytest.mark.parametrize("beam_over_draft", [2.0, 4.0])
@@ -71,10 +71,14 @@ def test_free_heave_of_a_floating_rectangle(beam_over_draft):
     equilibrium in water 0.2 m deep in a 1 m tank (its radiated waves come back after ~2.9 s;
     the fit takes the first 0.9 s), 20 cells across the beam.  Theory
     (:func:`radiation.free_heave`): period 0.4262 / 0.3508 s, decrement 0.591 / 0.994.
-    Measured: period 0.438 / 0.367 s (+2.7 / +4.7 %), decrement 1.23 / 1.69 (+109 / +70 %).
+    Measured: period 0.440 / 0.377 s (+3.2 / +7.6 %), decrement 1.28 / 1.36 (+116 / +37 %);
+    with the bonded body's divergence source taken from ū'_d (the velocity without the previous
+    pressure, which is no deformation) it was +2.7 / +4.7 % and 1.23 / 1.69 (+109 / +70 %).
 
     The errors are the discretisation's, first order in Δx and (B/T = 4) in Δt, measured with
-    the fluid's CFL number (the step is the gravity-wave limit, ~50 steps a period at 0.5):
+    the fluid's CFL number (the step is the gravity-wave limit, ~50 steps a period at 0.5);
+    with the source from the particles' velocity, at CFL 0.125 and 20 cells: B/T = 4 +23 %
+    (period +8.8 %), B/T = 2 +94 % (+6.6 %).  Before that change:
     - B/T = 4, 20 cells: decrement 1.69 / 1.38 / 1.28 at CFL 0.5 / 0.25 / 0.125; at 0.125 and
       10 / 20 / 30 cells: 1.43 / 1.28 / 1.17 (+43 / +29 / +18 %), period +15.7 / +9.2 / +8.3 %;
     - B/T = 2, 20 → 40 cells: decrement +109 → +59 % (CFL 0.5), +107 → +33 % (0.125), period
@@ -91,9 +95,10 @@ def test_free_heave_of_a_floating_rectangle(beam_over_draft):
     decrement 1.64), the lattice's damping (ζ = 0.01: 1.58) and stiffness (E = 1 MPa: 1.65),
     the viscous stress (none: 1.31 against 1.28 at CFL 0.125), the lattice's internal motion
     (every particle given the body's mean exchange increment: 1.64, and 1.31 at CFL 0.125);
-    the bonded body's divergence source is a part (off: 1.41 at CFL 0.5, 1.22 at 0.125).  The
-    radiated waves 75-125 mm from the body are about a third of theory's, so the excess is
-    dissipated near the body (docs/validation.md, known limits)."""
+    the bonded body's divergence source was a part (off: 1.41 at CFL 0.5, 1.22 at 0.125; from
+    the particles' own velocity, now, 1.36 and 1.22).  At t = 0.5 s the waves outside a B/T = 2
+    body hold 53 % of the energy it lost, at 20 and at 40 cells (theory: all of it), so the
+    excess is dissipated near the body (docs/validation.md, known limits)."""
     B = 0.05
     T = B / beam_over_draft
     theory = radiation.free_heave(B, T, 0.2)

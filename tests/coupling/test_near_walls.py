@@ -42,8 +42,9 @@ def test_light_disk_leaves_the_floor_with_the_added_mass_near_the_wall(n):
     """ρ_s = 500, R = 25 mm on the floor of a 0.4 m box of water, 7.5 / 10 / 20 cells across
     the radius.  Measured a0 (slope of v over the first 8 ms) against the wall value, the
     box's side walls adding ΔC_a = 0.025 (the concentric-circle confinement of the centred
-    disk, scenes.confined_added_mass, an estimate): -3.6 / +6.9 / +2.7 % (before the fix
-    +35 / +44 / +35 % against the wall value without it); within 10 %, the issue's bound.  The
+    disk, scenes.confined_added_mass, an estimate): -9.5 / +0.4 / +0.2 % (-3.6 / +6.9 / +2.7 %
+    with the bonded body's divergence source from the velocity without the previous pressure;
+    +35 / +44 / +35 % with the wall's zero velocity in it); within 10 %, the issue's bound.  The
     lattice's gap to the floor (0.024 / 0 / 0.004 R) moves C_a between 1.94 and 2.31.  It then leaves the floor: by 60 ms
     its lowest particle has risen at least 0.9 × ½ a0 t² (the added mass falls as the gap
     opens, so it rises faster than that)."""
@@ -66,15 +67,16 @@ def test_light_disk_leaves_the_floor_with_the_added_mass_near_the_wall(n):
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.parametrize("n, bound", [(160, 0.03), (320, 0.02)])
+@pytest.mark.parametrize("n, bound", [(160, 0.02), (320, 0.015)])
 def test_heavy_disk_resting_on_the_floor_feels_its_buoyancy(n, bound):
     """ρ_s = 2000, R = 25 mm resting on the floor of a 0.4 m box of water (10 / 20 cells across
     the radius): the fluid force on it, averaged over the last 40 % of the run once the disk
     has settled on its contact springs, against ρ_w g A (A the particles' area).  Measured
-    +2.3 % / +1.5 % (before the fix +8.0 % at 10 cells, over 0.1-0.3 s).  What is left is first order in Δx/R:
+    +1.75 % / +1.14 % (+2.3 / +1.5 % with the divergence source from the velocity without the
+    previous pressure; +8.0 % at 10 cells with the free-fall start-up pressure).  What is left is first order in Δx/R:
     on the faces at the body's edge the solid takes the share of the pressure force its *mass*
     has (what keeps both parts of a face moving together), where at rest it should be the share
-    its volume has; a 1 % buoyancy needs about 30 cells per radius.  Bounds 3 % and 2 %."""
+    its volume has; a 1 % buoyancy needs about 30 cells per radius.  Bounds 2 % and 1.5 %."""
     r = run_mpi(1, "tests.coupling.scenes:disk_on_floor", n=n, rho_s=2000.0, end=0.2 if n <= 160 else 0.1)
     t, F = r["t"], r["F_y"]
     late = t > 0.6 * t[-1]
