@@ -8,13 +8,15 @@ d = 0.25 mm, 888 disks, instead of 160) to its default end time 0.3 s: measured 
 Measured at 120 cells (thresholds are set near these; docs/scenes.md has both
 resolutions):
 
-    a (clamped)  bow peak 1.65 mm (of an 8 mm wall) at 0.096 s; run-up 13.25 mm (column 9 mm,
-                 wall 8 mm); the jet passes the crest at 0.067 s; lee side up to then 5.5e-20 m²;
-                 overtopping volume 2.8e-6 m² (2.6 % of the column); drift 1.3e-3; strain 0.38
-    b (free)     the base slides 0.65 mm in the first 20 ms after the water reaches the wall
-                 and 26.7 mm by 0.3 s; run-up 11.25 mm; no overtopping (the wall runs ahead of
-                 the surge): 1e-15 m² behind it; bow 1.6 mm; strain 0.31
-
+    a (clamped)  bow peak 1.56 mm (of an 8 mm wall) at 0.101 s; run-up 14.25 mm (column 9 mm,
+                 wall 8 mm); the jet passes the crest at 0.063 s; lee side up to then 2.8e-30 m²;
+                 overtopping volume 3.0e-6 m² (2.8 % of the column); drift 5e-6; strain 0.32
+    b (free)     the base slides 0.58 mm in the first 20 ms after the water reaches the wall
+                 and 27.3 mm by 0.3 s; run-up 12.25 mm; no overtopping (the wall runs ahead of
+                 the surge); bow 0.59 mm; strain 0.17
+    (before the bonded wall's divergence source was taken from the particles' own velocity:
+    a 1.65 mm at 0.096 s, run-up 13.25 mm, crest 0.067 s, 2.8e-6 m², strain 0.38; b 0.65 mm,
+    26.7 mm, run-up 11.25 mm, bow 1.6 mm, strain 0.31)
 The 1 and 2 rank comparison (both variants, ``--cells 48 --max-steps 100``: the surge reaches
 the wall at step 26, t = 0.038 s, and step 100 is at 0.15 s, past the run-up) is the
 registry's entry ``dam_break_elastic_wall-a/b`` (tests/cases/registry.py; tests/cases/test_ranks.py).
