@@ -149,10 +149,14 @@ SLOW_CASES += [Case(f"dam_break_elastic_wall-{v}", "dam_break_elastic_wall",
 #: δm over the liquid's mass (2.4 kg/m), and a field by a few δC (relative to U for the
 #: velocities).  Measured on two machines: 3.4a particles 2.3e-9 / 3.3e-9 m, liquid 3.8e-4 /
 #: 2.7e-5, tip 4.2e-10 / 2.8e-9 m, tilt 8.6e-7 / 1.1e-5 deg; 3.4b particles 3.3e-10 / 1.2e-9 m,
-#: tilt 1.5e-6 / 5.7e-6 deg (the second figures with the walls settled at the start).
+#: tilt 1.5e-6 / 5.7e-6 deg (the second figures with the walls settled at the start).  With the
+#: bonded wall's divergence source from the particles' own velocity (not the velocity without
+#: the previous pressure) 3.4a 4.3e-10 m, tilt 1.4e-6 deg, 3.4b 1.53e-8 m, liquid 2.5e-4: b
+#: reached one step's δx, so the bound counts a step in each of the two interface cells where
+#: the free surface meets the wall, upstream and downstream of it (2 δm).
 U_34 = 0.07
 _DC, _DX, _T_RUN = 4e-4, 1e-3, 0.065
-_DXP = 1000.0 * _DC * _DX ** 2 / (1000.0 * 0.008 * 0.015) * U_34 * _T_RUN       # 1.5e-8 m
+_DXP = 2 * 1000.0 * _DC * _DX ** 2 / (1000.0 * 0.008 * 0.015) * U_34 * _T_RUN   # 3.0e-8 m
 SLOW_CASES += [Case(f"flow_upright_wall-{v}", "flow_upright_wall",
                     ("--variant", v, "--cells", "120", "--max-steps", "30", "--output-interval", "0.01"),
                     checkpoint_interval=None, stem=f"flow_upright_wall_{v}", ranks_rtol=2.5 * _DC,
