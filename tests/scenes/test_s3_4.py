@@ -33,8 +33,11 @@ CELLS = {"a": 150, "b": 120}
 #: 3.4b with the start-up pressure of the displaced fluid and the wall settled: the earlier start
 #: (the mixture's own balance) pushed the wall sideways with 10.5 N/m, nine times its weight, at
 #: the first step, and it lifted off 6.26 mm, left at 0.946 s, surface range 1.16 mm
-MEASURED = {"a": {"tip": 0.00770, "tilt": 31.5, "t_over": 0.205, "range": 0.00459},
-            "b": {"lift": 0.00219, "carried": 0.0679, "t_leave": 1.039, "range": 0.00139}}
+#: measured with the bonded wall's divergence source from the particles' own velocity (with it
+#: from their velocity without the previous pressure: a tip 7.70 mm, tilt 31.5 deg, overturning
+#: 0.205 s, range 4.59 mm; b lift 2.19 mm, carried 67.9 mm, leaves at 1.039 s, range 1.39 mm)
+MEASURED = {"a": {"tip": 0.00772, "tilt": 31.6, "t_over": 0.2025, "range": 0.00490},
+            "b": {"lift": 0.00712, "carried": 0.0681, "t_leave": 1.02, "range": 0.00064}}
 
 
 def _common(r):
