@@ -409,8 +409,7 @@ class Coupling(BaseStage):
             self._work_n = n
         # every particle deposits its mass and velocity (a clamped one its zero velocity: the
         # solid's share of a face it covers is held still); only free ones take the exchange
-        coupled = np.ones(n, np.int8)
-        return ps, n, coupled
+        return ps, n
 
     # ------------------------------------------------ (33) solid -> grid
     def redefine(self, fluid, dt):
@@ -418,7 +417,7 @@ class Coupling(BaseStage):
         cleared (:meth:`correct_momentum` computes this step's)."""
         g, edem = self.grid, self.edem
         self._sizes = None
-        ps, n, coupled = self._particles()
+        ps, n = self._particles()
         i_off, j_off = g.own[0][0] - g.G, g.own[1][0] - g.G
         x = ps["x"][:n]
         area, mass = self._area(), ps["m"][:n]
@@ -444,7 +443,7 @@ class Coupling(BaseStage):
 
     def _deposit_faces(self):
         g = self.grid
-        ps, n, coupled = self._particles()
+        ps, n = self._particles()
         i_off, j_off = g.own[0][0] - g.G, g.own[1][0] - g.G
         x, v, mass = ps["x"][:n], ps["v"][:n], ps["m"][:n]
         for axis in (0, 1):
@@ -452,11 +451,11 @@ class Coupling(BaseStage):
             Mf, Pf, Qf = fa.mass, fa.momentum, fa.momentum_wo
             for f in (Mf, Pf, Qf):
                 f.a[...] = 0.0
-            coupling_kernels.deposit_faces(axis, n, x, self._size(), mass, v, self._vel_wo, coupled, g.x0, g.y0, g.dx, g.dy,
+            coupling_kernels.deposit_faces(axis, n, x, self._size(), mass, v, self._vel_wo, g.x0, g.y0, g.dx, g.dy,
                                            g.nx, g.ny, i_off, j_off, self.active[axis], Mf.a, Pf.a, Qf.a)
             g.accumulate(Mf, Pf, Qf, fold=False)
             g.halo(Mf, Pf, Qf)
-            self.law.deposit(self, axis, n, x, self._size(), ps["r"][:n], coupled, i_off, j_off)
+            self.law.deposit(self, axis, n, x, self._size(), ps["r"][:n], i_off, j_off)
 
     # ------------------------------------------------ (34)-(35) the solid's share of u**
     def correct_momentum(self, fluid, dt):
@@ -516,7 +515,7 @@ class Coupling(BaseStage):
         forcing), less the slip the finite drag left (``"drag"``), with the deposit's weights;
         and the fluid force for the next step's sub-steps."""
         g = self.grid
-        ps, n, coupled = self._particles()
+        ps, n = self._particles()
         free = ps["fixed"][:n] == FREE
         self._face_quantity(fluid, "increment", self.law.increment)
         self._interpolate("increment")
@@ -538,10 +537,10 @@ class Coupling(BaseStage):
         """The face field ``name`` (a :class:`Faces` attribute) at the particles, with the
         deposit's weights."""
         g = self.grid
-        ps, n, coupled = self._particles()
+        ps, n = self._particles()
         i_off, j_off = g.own[0][0] - g.G, g.own[1][0] - g.G
         for axis in (0, 1):
-            coupling_kernels.gather_faces(axis, n, ps["x"][:n], self._size(), coupled, g.x0, g.y0, g.dx, g.dy, g.nx, g.ny,
+            coupling_kernels.gather_faces(axis, n, ps["x"][:n], self._size(), g.x0, g.y0, g.dx, g.dy, g.nx, g.ny,
                                           i_off, j_off, self.active[axis], getattr(self.faces[axis], name).a,
                                           self._gather)
         return self._gather
@@ -550,7 +549,7 @@ class Coupling(BaseStage):
         """f_pressure = m a_p and f_fluid = m (a_p + a_visc) at each particle, for the next
         step's EDEM sub-steps (eq. 36); the total is a diagnostic."""
         g = self.grid
-        ps, n, coupled = self._particles()
+        ps, n = self._particles()
         mass = ps["m"][:n]
         spacing = (g.dx, g.dy)
 

@@ -35,7 +35,7 @@ class DirectForcing:
     def bind(self, coupling) -> None:
         """Allocate what the law keeps on the coupling's grid (nothing)."""
 
-    def deposit(self, coupling, axis, n, x, size, r, coupled, i_off, j_off) -> None:
+    def deposit(self, coupling, axis, n, x, size, r, i_off, j_off) -> None:
         """What the law needs deposited on the faces normal to ``axis`` (nothing)."""
 
     def relax(self, axis, vel, fluid, Mf, Qf, dV, box, visc, gravity, dt, chi) -> None:
@@ -87,12 +87,12 @@ class Drag:
             self.length[axis] = g.field(f"solid_length_{loc}", loc=loc, kind="scalar")
             self.slip[axis] = g.field(f"solid_slip_{loc}", loc=loc, kind="scalar")
 
-    def deposit(self, coupling, axis, n, x, size, r, coupled, i_off, j_off) -> None:
+    def deposit(self, coupling, axis, n, x, size, r, i_off, j_off) -> None:
         """L_f = Σ W d_p on the owned faces normal to ``axis`` (:meth:`relax` reads them there)."""
         g = coupling.grid
         L = self.length[axis]
         L.a[...] = 0.0
-        coupling_kernels.deposit_face_sum(axis, n, x, size, 2.0 * r, coupled, g.x0, g.y0, g.dx, g.dy, g.nx, g.ny,
+        coupling_kernels.deposit_face_sum(axis, n, x, size, 2.0 * r, g.x0, g.y0, g.dx, g.dy, g.nx, g.ny,
                                           i_off, j_off, coupling.active[axis], L.a)
         g.accumulate(L, fold=False)
 

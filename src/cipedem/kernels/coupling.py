@@ -133,17 +133,15 @@ def deposit_centres(n, x, size, area, mass, x0, y0, dx, dy, nx, ny, i_off, j_off
 
 
 @nb.njit(cache=True)
-def deposit_faces(axis, n, x, size, mass, vel, vel_wo, coupled, x0, y0, dx, dy, nx, ny, i_off, j_off,
+def deposit_faces(axis, n, x, size, mass, vel, vel_wo, x0, y0, dx, dy, nx, ny, i_off, j_off,
                   active, Mf, Pf, Qf):
     """On the faces normal to ``axis``: Mf += Σ W m, Pf += Σ W m v, Qf += Σ W m v' for the
-    coupled owned particles (``coupled[p]`` != 0); v, v' the component ``axis`` of ``vel``
+    owned particles (all of them: a clamped one deposits its zero velocity); v, v' the component ``axis`` of ``vel``
     (the predicted velocity) and ``vel_wo`` (the same without the previous step's pressure)."""
     FI = np.empty(16, np.int64)
     FJ = np.empty(16, np.int64)
     FW = np.empty(16)
     for p in range(n):
-        if coupled[p] == 0:
-            continue
         m = _weights(axis + 1, x[p, 0], x[p, 1], size[p, 0], size[p, 1], x0, y0, dx, dy, nx, ny, i_off, j_off,
                      active, FI, FJ, FW)
         for q in range(m):
@@ -154,16 +152,14 @@ def deposit_faces(axis, n, x, size, mass, vel, vel_wo, coupled, x0, y0, dx, dy, 
 
 
 @nb.njit(cache=True)
-def gather_faces(axis, n, x, size, coupled, x0, y0, dx, dy, nx, ny, i_off, j_off, active, qf, out):
+def gather_faces(axis, n, x, size, x0, y0, dx, dy, nx, ny, i_off, j_off, active, qf, out):
     """out[p, axis] = Σ W q_f over the faces normal to ``axis`` (the transpose of
-    :func:`deposit_faces`); particles with ``coupled[p]`` == 0 get 0."""
+    :func:`deposit_faces`)."""
     FI = np.empty(16, np.int64)
     FJ = np.empty(16, np.int64)
     FW = np.empty(16)
     for p in range(n):
         out[p, axis] = 0.0
-        if coupled[p] == 0:
-            continue
         m = _weights(axis + 1, x[p, 0], x[p, 1], size[p, 0], size[p, 1], x0, y0, dx, dy, nx, ny, i_off, j_off,
                      active, FI, FJ, FW)
         acc = 0.0
@@ -212,15 +208,13 @@ def face_mixing(axis, u, rho, Mf, Qf, dV, j0, j1, i0, i1, visc, u_star, g, dt, c
 
 
 @nb.njit(cache=True)
-def deposit_face_sum(axis, n, x, size, qp, coupled, x0, y0, dx, dy, nx, ny, i_off, j_off, active, out):
-    """out += Σ W q_p on the faces normal to ``axis`` for the coupled owned particles, with the
+def deposit_face_sum(axis, n, x, size, qp, x0, y0, dx, dy, nx, ny, i_off, j_off, active, out):
+    """out += Σ W q_p on the faces normal to ``axis`` for the owned particles, with the
     weights of :func:`deposit_faces` (the drag's projected lengths Σ W d_p, eq. 34)."""
     FI = np.empty(16, np.int64)
     FJ = np.empty(16, np.int64)
     FW = np.empty(16)
     for p in range(n):
-        if coupled[p] == 0:
-            continue
         m = _weights(axis + 1, x[p, 0], x[p, 1], size[p, 0], size[p, 1], x0, y0, dx, dy, nx, ny, i_off, j_off,
                      active, FI, FJ, FW)
         for q in range(m):
