@@ -136,8 +136,9 @@ def deposit_centres(n, x, size, area, mass, x0, y0, dx, dy, nx, ny, i_off, j_off
 def deposit_faces(axis, n, x, size, mass, vel, vel_wo, x0, y0, dx, dy, nx, ny, i_off, j_off,
                   active, Mf, Pf, Qf):
     """On the faces normal to ``axis``: Mf += Σ W m, Pf += Σ W m v, Qf += Σ W m v' for the
-    owned particles (all of them: a clamped one deposits its zero velocity); v, v' the component ``axis`` of ``vel``
-    (the predicted velocity) and ``vel_wo`` (the same without the previous step's pressure)."""
+    owned particles (all of them: a clamped one deposits its zero velocity); v, v' the
+    component ``axis`` of ``vel`` (the predicted velocity) and ``vel_wo`` (the same without the
+    previous step's pressure)."""
     FI = np.empty(16, np.int64)
     FJ = np.empty(16, np.int64)
     FW = np.empty(16)
