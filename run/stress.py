@@ -94,12 +94,12 @@ class Inject(object):
     def __init__(self, at, action):
         self.at, self.action, self.count = at, action, 0
 
-    def advance(self, dt):
+    def advance(self, dt, clock):
         self.count += 1
         if self.count == self.at:
             self.action()
 
-    def dt_limit(self):
+    def dt_limit(self, clock):
         return math.inf
 
     def output(self):

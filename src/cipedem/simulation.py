@@ -23,6 +23,7 @@ import sys
 import time as _time
 from typing import Dict, Iterable, Optional, Sequence
 
+from .clock import Clock
 from .errors import OutputFailed, SimulationInterrupted, SimulationStopped
 from .io import Writer, read_checkpoint, write_checkpoint
 from .io.hdf5 import output_problem
@@ -201,7 +202,7 @@ class Simulation:
         self.coupling = coupling if coupling is not None else getattr(self.fluid, "solid_phase", NO_SOLID)
         self.passive = list(passive)
         self.stages = [s for s in (fluid, solid, coupling, *self.passive) if s is not None]
-        self.t, self.step_count, self.end_time = float(t_start), 0, float(end_time)
+        self.clock, self.end_time = Clock(t=float(t_start)), float(end_time)
         self.dt_fixed, self.max_steps = dt, max_steps
         self.name, self.output_dir, self.parameters = name, output, dict(parameters or {})
         self.output_interval, self.sensors = output_interval, list(sensors)
@@ -215,7 +216,6 @@ class Simulation:
         self._progress_every = 2.0 if self._tty else 10.0
         self.timers: Dict[str, float] = {}
         self.shortened = 0
-        self.last_dt = 0.0
         self._vectors = vectors
         self.writer = None
         self._restarted_from = None   # the checkpoint this run resumed from
@@ -236,6 +236,10 @@ class Simulation:
             if dt > limit:
                 raise ValueError(f"dt = {dt:.4g} s is above the stability limit {limit:.4g} s of the {who} stage")
 
+    t = property(lambda self: self.clock.t, doc="time (s) at the end of the last step")
+    step_count = property(lambda self: self.clock.step, doc="steps taken")
+    last_dt = property(lambda self: self.clock.last_dt, doc="Δt of the last step (s)")
+
     def _schedules(self):
         t0, t = self.t_origin, self.t
         self._out = Schedule(t0, self.output_interval, t)
@@ -255,7 +259,7 @@ class Simulation:
         """One time step in the order of Fig. 3 of the paper (DESIGN.md §2.4)."""
         edem, fluid, solid_phase, timed = self.solid, self.fluid, self.coupling, self._timed
         with timed("EDEM"):
-            edem.advance(dt)                           # (1) N_d EDEM sub-steps with the fluid force (36), eq. (40)
+            edem.advance(dt, self.clock)               # (1) N_d EDEM sub-steps with the fluid force (36), eq. (40)
         with timed("advection"):
             fluid.advect(dt)                           # (2) CIP advection of u, v (1) and of the liquid (3)
         with timed("coupling"):
@@ -272,13 +276,15 @@ class Simulation:
             fluid.finish(dt)                           # (5) gradient correction, diagnostics
         for stage in self.passive:
             with timed(stage.name):
-                stage.advance(dt)
+                stage.advance(dt, self.clock)
 
     # ---------------------------------------------------------------- time step
     def _dt_limit(self):
         limit, who = math.inf, None
         for s in self.stages:
-            lim = s.dt_limit()
+            # the grid's solid phase limits Δt by its particles' speed alone: no clock
+            lim = s.dt_limit() if s is self.coupling else s.dt_limit(self.clock)
+            self.clock.propose(s.name, lim)
             if lim < limit:
                 limit, who = lim, s.name
         return limit, who
@@ -336,9 +342,7 @@ class Simulation:
                     break
                 dt = self.next_dt()
                 self.step(dt)
-                self.t += dt
-                self.step_count += 1
-                self.last_dt = dt
+                self.clock.tick(dt)
                 for s in self.stages:
                     s.check()
                 self._sample()
@@ -631,7 +635,8 @@ class Simulation:
         path = path or self.checkpoint_path()
         fields, particles, scalars = self._flatten(self._states())
         from .options import given
-        scalars.update({"driver/shortened": self.shortened, "driver/last_dt": self.last_dt,
+        scalars.update({f"clock/{k}": v for k, v in self.clock.scalars().items()})
+        scalars.update({"driver/shortened": self.shortened,
                         "driver/t_origin": self.t_origin, "driver/name": self.name,
                         # the run's identity: a resume compares them
                         "driver/run_id": self.run_id, "driver/parameters": json.dumps(self.parameters, sort_keys=True),
@@ -687,7 +692,8 @@ class Simulation:
         if problem:
             raise ValueError(f"--restart {path}: {problem}")
         self._check_identity(path)
-        self.t, self.step_count, scalars = read_checkpoint(path, self.grid, fields, particles, with_attrs=True)
+        t, step, scalars = read_checkpoint(path, self.grid, fields, particles, with_attrs=True)
+        self.clock.restore(t, step, {k[len("clock/"):]: v for k, v in scalars.items() if k.startswith("clock/")})
         if self.t >= self.end_time or _close_to(self.t, self.end_time):
             raise ValueError(f"--end-time {self.end_time:g}: the --restart checkpoint {path} is at t = {self.t:.6g} s "
                              f"already; give a later end time")
@@ -696,7 +702,6 @@ class Simulation:
             mine = {k.split("/", 1)[1]: v for k, v in scalars.items() if k.startswith(name + "/")}
             next(s for s in self.stages if s.name == name).restore(mine)
         self.shortened = int(scalars.get("driver/shortened", 0))
-        self.last_dt = float(scalars.get("driver/last_dt", 0.0))
         self.t_origin = float(scalars.get("driver/t_origin", 0.0))
         self._series_restored = self._read_series(path) if self.sensors else True
         self._schedules()

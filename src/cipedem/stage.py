@@ -1,14 +1,17 @@
 """The stage protocol: what the driver (:mod:`cipedem.simulation`) asks of every part of a scene.
 
 A scene is made of *stages*: the CIP-CUP fluid, the EDEM solid, the coupling between them
-(or a fixed obstacle), and passive parts such as tracers.  The driver owns the clock (time
-and step count) and passes Δt to every call; no stage keeps Δt between calls.  What each
-kind of stage offers:
+(or a fixed obstacle), and passive parts such as tracers.  The driver owns the clock
+(:class:`~cipedem.clock.Clock`: time, step count, the last Δt and the stages' last proposals)
+and passes Δt to every call and the clock to the calls that depend on time; no stage keeps
+a time or a previous Δt of its own.  What each kind of stage offers:
 
 Every stage (:class:`Stage`)
     ``name``            short name: prefix of its checkpoint entries, its timers and log keys
     ``describe()``      one line for the log: what it runs, with its parameters
-    ``dt_limit()``      its largest stable Δt now (already reduced over ranks; ``inf`` if none)
+    ``dt_limit(clock)`` its largest stable Δt now (already reduced over ranks; ``inf`` if none):
+                        a function of its state and the clock (the grid's solid phase, whose
+                        limit is its particles' CFL, is asked ``dt_limit()``, without a clock)
     ``output()``        a :class:`Record` (grid fields and particles) for an output record
     ``diagnostics()``   numbers for the diagnostics line (``{key: value}``, same on every rank)
     ``check()``         raise :class:`~cipedem.errors.SimulationStopped` if the run went wrong
@@ -18,7 +21,7 @@ Every stage (:class:`Stage`)
                         restarted run continues bit for bit on the same rank count
 
 A stage run whole (:class:`WholeStage`: the EDEM with its N_d sub-steps, tracers)
-    ``advance(dt)``     advance by Δt
+    ``advance(dt, clock)``  advance by Δt from ``clock.t``
 
 The fluid (:class:`FluidStage`) offers the split steps of Fig. 3 of the paper, so that the
 coupling can act between them:
@@ -78,7 +81,7 @@ class Stage(Protocol):
 
     def describe(self) -> str: ...
 
-    def dt_limit(self) -> float: ...
+    def dt_limit(self, clock) -> float: ...
 
     def output(self) -> Record: ...
 
@@ -93,7 +96,7 @@ class Stage(Protocol):
 
 @runtime_checkable
 class WholeStage(Stage, Protocol):
-    def advance(self, dt: float) -> None: ...
+    def advance(self, dt: float, clock) -> None: ...
 
 
 @runtime_checkable
@@ -132,7 +135,7 @@ class BaseStage:
     def describe(self) -> str:
         return type(self).__name__
 
-    def dt_limit(self) -> float:
+    def dt_limit(self, clock=None) -> float:
         return math.inf
 
     def output(self) -> Record:
@@ -174,7 +177,7 @@ class NoSolidStage(BaseStage):
 
     name = "no solid"
 
-    def advance(self, dt):
+    def advance(self, dt, clock=None):
         pass
 
 

@@ -25,8 +25,9 @@ from .stage import BaseStage, Record, State
 class Tracers(BaseStage):
     """A set of tracers advanced in the velocity fields ``u`` (x faces) and ``v`` (y faces).
 
-    A passive stage of the driver (:mod:`cipedem.stage`).  ``t`` is the time of the
-    prescribed flow ``velocity(t)`` (part of the state: a restart continues the same flow).
+    A passive stage of the driver (:mod:`cipedem.stage`): the prescribed flow ``velocity(t)``
+    is evaluated at the driver's clock (:class:`~cipedem.clock.Clock`), so a restart, which
+    restores the clock, continues the same flow.
     """
 
     name = "tracers"
@@ -39,7 +40,6 @@ class Tracers(BaseStage):
             raise ValueError(f"cfl must be in (0, 1], got {cfl}")
         self.grid, self.u, self.v, self.ps = grid, u, v, particles
         self.velocity, self.cfl = velocity, float(cfl)
-        self.t = 0.0
         self.layer = ParticleLayer.from_grid(grid)
         self.layer.migrate(self.ps)
         g = grid
@@ -57,9 +57,9 @@ class Tracers(BaseStage):
             out[:, comp] = col
         return out
 
-    def dt_limit(self) -> float:
-        """Largest Δt that moves no tracer more than ``cfl`` cells (global)."""
-        self.velocity(self.t)
+    def dt_limit(self, clock) -> float:
+        """Largest Δt that moves no tracer more than ``cfl`` cells in the flow at ``clock.t`` (global)."""
+        self.velocity(clock.t)
         self.grid.halo(self.u, self.v)
         vmax = 0.0
         if self.ps.n:
@@ -67,9 +67,9 @@ class Tracers(BaseStage):
         vmax = self.grid.max(vmax)
         return np.inf if vmax == 0 else self.cfl * min(self.grid.dx, self.grid.dy) / vmax
 
-    def advance(self, dt: float) -> None:
-        """One midpoint step from t to t + dt, then migration."""
-        t = self.t
+    def advance(self, dt: float, clock) -> None:
+        """One midpoint step from t = ``clock.t`` to t + dt, then migration."""
+        t = clock.t
         x = self.ps.owned("x")
         self.velocity(t)
         self.grid.halo(self.u, self.v)
@@ -77,7 +77,6 @@ class Tracers(BaseStage):
         self.velocity(t + 0.5 * dt)
         self.grid.halo(self.u, self.v)
         x += dt * self._interp(xs)
-        self.t = t + dt
         self.layer.migrate(self.ps)
 
     def diagnostics(self) -> dict:
@@ -92,10 +91,7 @@ class Tracers(BaseStage):
         return Record(fields={"u": self.u, "v": self.v}, particles=self.ps, particle_fields=("gid", "x"))
 
     def state(self):
-        return State(particles=self.ps, scalars={"t": self.t})
-
-    def restore(self, scalars):
-        self.t = float(scalars["t"])
+        return State(particles=self.ps)
 
     def describe(self) -> str:
         return f"tracers: {self.ps.global_count()} passive tracers, midpoint rule, CFL {self.cfl}"

@@ -72,7 +72,7 @@ def test_fluid_restart_is_bit_identical(kind, tmp_path):
     print(f"{kind}: t {whole.t!r} / {again.t!r}; fields that differ: {bad}; "
           + ", ".join(f"{k} {np.abs(a[k] - b[k]).max():.1e}" for k in bad))
     assert again.step_count == whole.step_count == 24
-    assert again.t == whole.t and fs3.dt_limit() == fs.dt_limit()
+    assert again.t == whole.t and fs3.dt_limit(again.clock) == fs.dt_limit(whole.clock)
     assert not bad
     assert fs3.last["drift"] == fs.last["drift"] and fs3.V_in == fs.V_in
 

@@ -56,14 +56,17 @@ def _dam_break(n=24):
 def test_driver_step_is_the_split_steps(tmp_path):
     from cipedem.simulation import Simulation
     from cipedem.stage import NO_SOLID
+    from cipedem.clock import Clock
     g1, own = _dam_break()
-    t = 0.0
+    t, clock = 0.0, Clock()
     for _ in range(15):
-        dt = own.dt_limit()
+        dt = own.dt_limit(clock)
+        clock.propose(own.name, dt)
         own.advect(dt)
         own.explicit_forces(dt)
         own.pressure(dt, NO_SOLID)
         own.finish(dt)
+        clock.tick(dt)
         t += dt
     g2, fs = _dam_break()
     sim = Simulation(g2, fluid=fs, end_time=1.0, max_steps=15, progress=False).run()

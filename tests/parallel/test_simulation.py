@@ -54,10 +54,10 @@ class _Counter(BaseStage):
         self.grid, self.f, self.k, self.nan_at, self.limit = grid, grid.field("q"), 0, nan_at, limit
         self.f.a[...] = 1.0
 
-    def dt_limit(self):
+    def dt_limit(self, clock):
         return self.limit
 
-    def advance(self, dt):
+    def advance(self, dt, clock):
         self.k += 1
         self.f.a *= 2.0
         if self.k == self.nan_at:

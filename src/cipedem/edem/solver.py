@@ -300,7 +300,7 @@ class DEMSolver(BaseStage):
         self._ready()
 
     # ------------------------------------------------------------------ steps
-    def advance(self, dt: float) -> None:
+    def advance(self, dt: float, clock=None) -> None:
         """Advance by a fluid step Δt in N_d = ceil(Δt/Δt_d) equal sub-steps (eq. 40)."""
         n_d = max(1, math.ceil(dt / self.dt_d * (1.0 - 1e-12)))
         self.substeps(n_d, dt / n_d)
@@ -423,7 +423,7 @@ class DEMSolver(BaseStage):
         return self.layer.gather(self.ps, names)
 
     # ------------------------------------------------------- stage protocol
-    def dt_limit(self) -> float:
+    def dt_limit(self, clock=None) -> float:
         """No limit on the fluid step: the EDEM sub-steps inside it (eq. 40)."""
         return math.inf
 

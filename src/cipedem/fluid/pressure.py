@@ -140,7 +140,8 @@ class PressureSolver:
         self.nsetups = 0
         self._since_setup = 0
         self.extrapolate = bool(opts.getBool(prefix + "initial_guess_extrapolate", settings.extrapolate))
-        self._p_last, self._dt_last, self._dt = None, None, None
+        # the extrapolation's memory: the last solution and the Δt it was solved for
+        self._p_last, self._dt_last = None, None
         self.nassembly = 0
         self._no_source = np.zeros((1, 1))
         self.iterations = 0
@@ -195,7 +196,6 @@ class PressureSolver:
         ``wx``, ``wy``: optional face weights (0 = face closed by a fixed obstacle).
         """
         g = self.grid
-        self._dt = dt
         if wx is None:
             if not hasattr(self, "_ones"):
                 self._ones = np.ones(g.shape_local)
@@ -413,18 +413,20 @@ class PressureSolver:
         """Right-hand side given directly on the owned cells (tests: manufactured solutions)."""
         self.b.getArray()[:] = np.asarray(values).ravel()
 
-    def solve(self, p):
-        """Solve with p's owned values as the initial guess; writes the solution into p."""
+    def solve(self, p, dt=None):
+        """Solve with p's owned values as the initial guess; writes the solution into p.
+        ``dt``: the Δt of the step solved for, which scales the extrapolated guess (None: a
+        solve outside the time loop, not extrapolated)."""
         g = self.grid
         x = self.x.getArray()
         x[:] = p.a[g.interior].ravel()
-        if self.extrapolate:
+        if self.extrapolate and dt is not None:
             # p^n + (Δt/Δt_prev)(p^n - p^{n-1}): a guess one step ahead (fewer iterations);
             # from the third solve on (the first two start from the initial pressure).
             if self._p_last is not None and self.nsolves >= 2 and self._dt_last:
-                x += (self._dt / self._dt_last) * (x - self._p_last)
+                x += (dt / self._dt_last) * (x - self._p_last)
             self._p_last = p.a[g.interior].ravel().copy()
-            self._dt_last = self._dt
+            self._dt_last = dt
         self.ksp.solve(self.b, self.x)
         reason = self.ksp.getConvergedReason()
         self.iterations = self.ksp.getIterationNumber()

@@ -137,8 +137,6 @@ class FluidSolver(BaseStage):
         self.pressure_solver = PressureSolver(g, settings=pressure, rules=self.p.rules)
         self.u_box, self.v_box = np.array(self.u.box), np.array(self.v.box)
         self.V0, self.V_in = None, 0.0   # reference liquid volume, net volume in through the sides
-        self.dt_prev = None              # the last Δt this stage proposed (growth limit)
-        self._proposed = None
         self._kept = None                # the open sides' boundary faces for a checkpoint
         self.last = {}
         self.last_viscous_substeps = 1
@@ -209,24 +207,24 @@ class FluidSolver(BaseStage):
                                         + diagnostics.first_nonfinite((self.u.f, self.v.f)))
         return um, vm
 
-    def dt_limit(self) -> float:
-        """Δt_c for the coming step (eq. 40: CFL, viscous and gravity limits; global)."""
+    def dt_limit(self, clock=None) -> float:
+        """Δt_c for the coming step (eq. 40: CFL, viscous and gravity limits; global), at most
+        1.2 times this stage's proposal for the last step (``clock.proposal``; none without a
+        clock or before the first step)."""
         g = self.grid
         um, vm = self._velocity_max()
         nu = 0.0
         if self.viscous:   # the stencil's own largest μ/ρ_f (the mixture of the last step)
             G, mix = g.G, self.mixture
             nu = g.max(float(force_kernels.viscous_nu_max(mix.mu, mix.rho, G, G + g.nyl, G, G + g.nxl)))
-        self._proposed = fluid_dt(um, vm, nu / self.time_step.viscous_substeps, g.dx, g.dy, self.gravity,
-                                  cfl=self.time_step.cfl, dt_max=self.time_step.dt_max, dt_prev=self.dt_prev)
-        return self._proposed
+        dt_prev = clock.proposal(self.name) if clock is not None else None
+        return fluid_dt(um, vm, nu / self.time_step.viscous_substeps, g.dx, g.dy, self.gravity,
+                        cfl=self.time_step.cfl, dt_max=self.time_step.dt_max, dt_prev=dt_prev)
 
     # ------------------------------------------------ the split steps (Fig. 3)
     def advect(self, dt):
         """Advection phase (Fig. 3 step 2): the liquid and u, v with their gradients, by u^n."""
         g = self.grid
-        self.dt_prev = self._proposed if self._proposed is not None else dt
-        self._proposed = None
         g.halo(*self.u.fields(), *self.v.fields(), *self.interface.halo_fields())
         cip_kernels.staggered_velocities(self.u.f.a, self.v.f.a, self.uc, self.vc, self.v_at_u, self.u_at_v)
         self.V_in += self.interface.advect(self.u.f.a, self.v.f.a, self.uc, self.vc, dt, self.weight)
@@ -289,7 +287,7 @@ class FluidSolver(BaseStage):
         ps = self.pressure_solver
         ps.assemble(mix.rho, kinv, dt, wx, wy)
         ps.set_rhs(p_old, kinv, mix.rho, self.u.f.a, self.v.f.a, dt, source=solid.divergence_source)
-        ps.solve(self.p)
+        ps.solve(self.p, dt)
         g.halo(self.p)
         pressure_kernels.project(self.u.f.a, self.v.f.a, self.p.a, mix.rho, wx, wy, dt, g.dx, g.dy,
                                  self.u_box, self.v_box)
@@ -379,7 +377,7 @@ class FluidSolver(BaseStage):
         fields.update({"p": self.p, "phi_s": self.phi_s})
         ifields, iscalars = self.interface.state()
         fields.update(ifields)
-        scalars = {"V0": self.V0, "V_in": self.V_in, "dt_prev": -1.0 if self.dt_prev is None else self.dt_prev,
+        scalars = {"V0": self.V0, "V_in": self.V_in,
                    "pressure_assemblies": self.pressure_solver.nassembly,
                    # the solve count decides whether the initial guess is extrapolated
                    "pressure_solves": self.pressure_solver.nsolves}
@@ -403,7 +401,6 @@ class FluidSolver(BaseStage):
         if kept:
             g.halo(*[f for f, _, _ in kept])
         self.V0, self.V_in = float(scalars["V0"]), float(scalars["V_in"])
-        self.dt_prev = None if scalars["dt_prev"] < 0 else float(scalars["dt_prev"])
         self.interface.restore({k[len("interface_"):]: v for k, v in scalars.items() if k.startswith("interface_")})
         self.last = {k[len("last_"):]: v for k, v in scalars.items() if k.startswith("last_")}
         # the AMG hierarchy's rebuild schedule (pc_lag) goes on; the one in hand is the start-up

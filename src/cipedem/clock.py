@@ -1,0 +1,97 @@
+"""The run's clock: the one place that holds time, the step count and the time steps.
+
+The driver (:mod:`cipedem.simulation`) owns one :class:`Clock` and hands it to the stages'
+calls that depend on time: ``dt_limit(clock)`` (a proposal of Δt is a function of the stage's
+state and the clock alone, e.g. the fluid's growth limit on its own last proposal) and
+``advance(dt, clock)`` (a prescribed flow evaluated at ``clock.t``).  No stage keeps a time or
+a previous Δt of its own, so a checkpoint of the stages and the clock is the whole run.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Dict, Optional
+
+
+@dataclass
+class Clock:
+    """Time ``t`` (s) at the start of the coming step, the number of steps taken, the Δt of the
+    last step (``last_dt``, s; 0 before the first), and each stage's proposal of Δt for the last
+    step (``proposals``, by stage name): what a growth limit (Δt ≤ 1.2 Δt_prev) reads.
+
+    ``propose`` notes a stage's proposal for the coming step; ``tick`` ends the step, making
+    those proposals the last step's.  A proposal taken and then discarded (a check of a fixed
+    Δt before the run) is replaced by the next ``propose``, as no step was taken in between.
+    """
+
+    t: float = 0.0
+    step: int = 0
+    last_dt: float = 0.0
+    proposals: Dict[str, float] = field(default_factory=dict)
+    _coming: Dict[str, float] = field(default_factory=dict, repr=False)
+
+    def proposal(self, name: str) -> Optional[float]:
+        """The Δt that stage ``name`` proposed for the last step (None before its first)."""
+        return self.proposals.get(name)
+
+    def propose(self, name: str, dt: float) -> None:
+        self._coming[name] = dt
+
+    def tick(self, dt: float) -> None:
+        """The step of Δt = ``dt`` is done: t + Δt, one more step, the proposals it was chosen from."""
+        self.t += dt
+        self.step += 1
+        self.last_dt = dt
+        self.proposals, self._coming = self._coming, {}
+
+    def scalars(self) -> Dict[str, float]:
+        """The clock for a checkpoint (t and the step go into the file's own attributes)."""
+        return {"last_dt": self.last_dt, **{f"proposal/{k}": v for k, v in self.proposals.items()}}
+
+    def restore(self, t: float, step: int, scalars: Dict[str, float]) -> None:
+        self.t, self.step = float(t), int(step)
+        self.last_dt = float(scalars.get("last_dt", 0.0))
+        self.proposals = {k[len("proposal/"):]: float(v) for k, v in scalars.items() if k.startswith("proposal/")}
+        self._coming = {}
+
+
+def close_to(a: float, b: float) -> bool:
+    """``a`` and ``b`` equal to round-off (1e-12 relative), both finite: a time that lands on
+    a schedule's or the end's time up to the rounding of t + Δt."""
+    return math.isfinite(a) and math.isfinite(b) and abs(a - b) <= 1e-12 * max(1.0, abs(a), abs(b))
+
+
+def chosen_dt(fixed: Optional[float], limit: float, who: Optional[str]) -> float:
+    """Δt from the stages' smallest ``limit`` (of the stage ``who``), or the ``fixed`` Δt if it
+    is within that limit; a stop when no limit is left to take."""
+    from .errors import SimulationStopped
+    if fixed is not None:
+        if fixed > limit * (1 + 1e-12):
+            raise SimulationStopped(f"dt = {fixed:.4g} s exceeds the current stability limit "
+                                    f"{limit:.4g} s of the {who} stage")
+        dt = fixed
+    else:
+        dt = limit
+    if not math.isfinite(dt):
+        raise ValueError("no stage limits the time step: give dt")
+    if not dt > 0:
+        raise SimulationStopped(f"the {who} stage limits the time step to {dt:.3g} s")
+    return dt
+
+
+def landing(t: float, dt: float, target: float, end_time: float):
+    """``(Δt, shortened)``: Δt from ``t`` cut to end on ``target`` (the next record, sample or
+    end time) when it would reach or pass it, or halved into two even steps instead of leaving
+    a sliver; ``shortened`` says whether a step was cut short of its limit (landing on the end
+    is not counted)."""
+    from .errors import SimulationStopped
+    shortened = False
+    if t + dt >= target - 1e-12 * max(1.0, abs(target)):
+        shortened = target - t < dt * (1 - 1e-12) and target != end_time
+        dt = target - t
+    elif t + 2 * dt > target:
+        dt = 0.5 * (target - t)   # two even steps instead of a sliver
+        shortened = True
+    if not t + dt > t:
+        raise SimulationStopped(f"the time step {dt:.3g} s no longer advances t = {t:.17g} s")
+    return dt, shortened
