@@ -93,8 +93,8 @@ def _main(argv):
     if ROOT not in sys.path:
         sys.path.insert(0, ROOT)
     result = getattr(importlib.import_module(mod), func)(**kwargs)
-    from mpi4py import MPI
-    if MPI.COMM_WORLD.rank == 0:
+    from .parallel.collectives import world_rank
+    if world_rank() == 0:
         np.savez(out, **{k: np.asarray(v) for k, v in (result or {}).items()})
 
 

@@ -36,8 +36,8 @@ from typing import Dict, Iterable, Optional
 
 import h5py
 import numpy as np
-from mpi4py import MPI
 
+from ..parallel.collectives import exchange_rows, offset_and_total
 from ..parallel.grid import Field, Grid
 from ..parallel.particles import ParticleLayer, ParticleSet
 from . import meta
@@ -100,13 +100,6 @@ def _collective_read(ds, start, shape) -> np.ndarray:
     return out
 
 
-def _exscan(comm, n: int) -> (int, int):
-    """(offset of this rank, total) for ``n`` items per rank."""
-    off = comm.exscan(int(n), op=MPI.SUM)
-    total = comm.allreduce(int(n), op=MPI.SUM)
-    return (off or 0) if comm.rank else 0, total
-
-
 def _write_block(group, name, grid: Grid, block: np.ndarray):
     ds = group.create_dataset(name, (grid.ny, grid.nx) + block.shape[2:], dtype=block.dtype)
     (i0, _), (j0, _) = grid.own
@@ -140,18 +133,6 @@ def _with_z(a: np.ndarray) -> np.ndarray:
     return out
 
 
-def _alltoallv(comm, send: np.ndarray, counts: np.ndarray, rcounts: np.ndarray) -> np.ndarray:
-    """Rows of ``send`` (grouped by destination, ``counts`` per rank) to their ranks."""
-    send = np.ascontiguousarray(send)
-    row = int(np.prod(send.shape[1:], dtype=np.int64)) * send.dtype.itemsize
-    recv = np.empty((int(rcounts.sum()),) + send.shape[1:], dtype=send.dtype)
-    sb = send.view(np.uint8).reshape(-1) if send.size else np.zeros(0, np.uint8)
-    rb = recv.view(np.uint8).reshape(-1) if recv.size else np.zeros(0, np.uint8)
-    sc, rc = counts * row, rcounts * row
-    comm.Alltoallv([sb, (sc, np.cumsum(sc) - sc), MPI.BYTE], [rb, (rc, np.cumsum(rc) - rc), MPI.BYTE])
-    return recv
-
-
 class _GidBlocks:
     """Where the owned particles go in a file sorted by gid: rank r writes rows
     [total·r/size, total·(r+1)/size), receiving them from their owners.
@@ -180,14 +161,14 @@ class _GidBlocks:
         self.scounts = np.bincount(dest, minlength=size).astype(np.int64)
         self.rcounts = np.zeros(size, dtype=np.int64)
         comm.Alltoall(self.scounts, self.rcounts)
-        got = _alltoallv(comm, row[self.send_order], self.scounts, self.rcounts)
+        got = exchange_rows(comm, row[self.send_order], self.scounts, self.rcounts)
         self.recv_order = np.argsort(got, kind="stable")
 
     def rows(self, a: np.ndarray) -> np.ndarray:
         """This rank's block of the sorted file rows of the owned array ``a``."""
         if self.comm.size == 1:
             return a[self.order]
-        return _alltoallv(self.comm, a[self.send_order], self.scounts, self.rcounts)[self.recv_order]
+        return exchange_rows(self.comm, a[self.send_order], self.scounts, self.rcounts)[self.recv_order]
 
 
 def code_version() -> str:
@@ -615,13 +596,13 @@ def _write_state(f, comm, grid, fields, particles, time, step, extra) -> None:
         ds.attrs["loc"], ds.attrs["kind"] = fld.loc, fld.kind
     if particles is not None:
         pg = f.create_group("particles")
-        off, total = _exscan(comm, particles.n)
+        off, total = offset_and_total(comm, particles.n)
         for name in particles.names:
             _write_rows(pg, name, comm, particles.owned(name), off, total)
         counts = particles.pairs.counts()
         _write_rows(pg, "pair_count", comm, counts, off, total)
         qg = f.create_group("pairs")
-        poff, ptotal = _exscan(comm, particles.pairs.m)
+        poff, ptotal = offset_and_total(comm, particles.pairs.m)
         for name, col in particles.pairs.cols.items():
             _write_rows(qg, name, comm, col, poff, ptotal)
 
@@ -660,7 +641,7 @@ def read_checkpoint(path: str, grid: Grid, fields: Dict[str, Field],
             # Pair rows of particles [lo, hi): the ranks' shares are contiguous and in rank
             # order, so the start is the exclusive scan of the row counts.
             m = int(counts.sum())
-            plo, _ = _exscan(comm, m)
+            plo, _ = offset_and_total(comm, m)
             cols = {name: _collective_read(qg[name], (plo,) + (0,) * (qg[name].ndim - 1), (m,) + qg[name].shape[1:])
                     for name in particles.pairs.cols}
             particles.reorder(np.zeros(0, np.int64))   # empty it, ghosts and pair rows too
