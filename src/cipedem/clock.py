@@ -95,3 +95,16 @@ def landing(t: float, dt: float, target: float, end_time: float):
     if not t + dt > t:
         raise SimulationStopped(f"the time step {dt:.3g} s no longer advances t = {t:.17g} s")
     return dt, shortened
+
+
+def smallest_limit(stages, clock: Clock, without_clock=None):
+    """``(limit, name)``: the stages' smallest proposal of Δt and whose it is, each proposal
+    noted in the clock (:meth:`Clock.propose`).  ``without_clock``: a stage asked
+    ``dt_limit()`` with no clock (the grid's solid phase, whose limit is its particles' CFL)."""
+    limit, who = math.inf, None
+    for s in stages:
+        lim = s.dt_limit() if s is without_clock else s.dt_limit(clock)
+        clock.propose(s.name, lim)
+        if lim < limit:
+            limit, who = lim, s.name
+    return limit, who

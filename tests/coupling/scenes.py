@@ -281,15 +281,11 @@ def thrown_exchange(n=60, end=0.05, speed=0.5, rho_s=1250.0, exchange="drag", dr
         M = coupling.faces[0].mass.a[j0:j1, i0:i1]
         return float(((rho_face * grid.dx * grid.dy - M) * fluid.u.f.a[j0:j1, i0:i1]).sum())
 
-    correct_momentum, exchange_ = coupling.correct_momentum, coupling.exchange
-
-    def correct_momentum_recorded(fl, dt):
+    def before_correct_momentum(sim, dt):
         n = ps.n
         rec["before"].append(grid.sum(fluid_part() + float((ps["m"][:n] * coupling._vel_wo[:n, 0]).sum())))
-        correct_momentum(fl, dt)
 
-    def exchange_recorded(fl, dt):
-        exchange_(fl, dt)
+    def after_exchange(sim, dt):
         P_fluid, P_particles, F_wall = momentum.sample()
         n = ps.n
         rec["after"].append(P_fluid + P_particles)
@@ -297,7 +293,8 @@ def thrown_exchange(n=60, end=0.05, speed=0.5, rho_s=1250.0, exchange="drag", dr
         rec["v"].append(grid.sum(float((ps["m"][:n] * ps["v"][:n, 0]).sum())) / grid.sum(float(ps["m"][:n].sum())))
         rec["t"].append(sim.t + dt)
 
-    coupling.correct_momentum, coupling.exchange = correct_momentum_recorded, exchange_recorded
+    sim.hooks.add("before_correct_momentum", before_correct_momentum)
+    sim.hooks.add("after_exchange", after_exchange)
     P0 = grid.sum(float((ps["m"][:ps.n] * ps["v"][:ps.n, 0]).sum()))
     sim.run()
     out = {k: np.array(v) for k, v in rec.items()}

@@ -32,15 +32,13 @@ SCRIPT = textwrap.dedent("""
     fluid.set_state(Below(0.5).signed_distance(X, Y))
     sim = Simulation(grid, fluid=fluid, end_time=10.0, progress=False)
     failing = int(sys.argv[1])
-    step = sim.step
 
-    def step_that_fails(dt):
+    def fail(sim, dt):
         if sim.step_count == 3 and MPI.COMM_WORLD.rank == failing:
             print(f"failing at {time.time()!r}", flush=True)
             raise RuntimeError(f"injected failure on rank {failing}")
-        step(dt)
 
-    sim.step = step_that_fails
+    sim.hooks.add("before_step", fail)
     sim.run()
 """)
 
