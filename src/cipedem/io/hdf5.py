@@ -37,7 +37,8 @@ from typing import Dict, Iterable, Optional
 import h5py
 import numpy as np
 
-from ..parallel.collectives import exchange_rows, offset_and_total
+from ..parallel.collectives import (exchange_rows, exchanged_counts, from_root, gathered, gathered_rows,
+                                    offset_and_total)
 from ..parallel.grid import Field, Grid
 from ..parallel.particles import ParticleLayer, ParticleSet
 from . import meta
@@ -143,14 +144,13 @@ class _GidBlocks:
     def __init__(self, comm, gid: np.ndarray):
         self.comm, size = comm, comm.size
         n = len(gid)
-        counts = np.array(comm.allgather(n), dtype=np.int64)
+        counts = np.array(gathered(comm, n), dtype=np.int64)
         self.total = int(counts.sum())
         self.offset = int(self.total * comm.rank // size)
         if size == 1:
             self.order = np.argsort(gid, kind="stable")
             return
-        all_gid = np.empty(self.total, dtype=np.int64)
-        comm.Allgatherv(np.ascontiguousarray(gid, dtype=np.int64), [all_gid, (counts, np.cumsum(counts) - counts)])
+        all_gid = gathered_rows(comm, gid, counts)
         rank_of = np.empty(self.total, dtype=np.int64)
         rank_of[np.argsort(all_gid, kind="stable")] = np.arange(self.total)
         start = int(counts[: comm.rank].sum())
@@ -159,8 +159,7 @@ class _GidBlocks:
         dest = np.searchsorted(bounds, row, side="right") - 1
         self.send_order = np.argsort(dest, kind="stable")
         self.scounts = np.bincount(dest, minlength=size).astype(np.int64)
-        self.rcounts = np.zeros(size, dtype=np.int64)
-        comm.Alltoall(self.scounts, self.rcounts)
+        self.rcounts = exchanged_counts(comm, self.scounts)
         got = exchange_rows(comm, row[self.send_order], self.scounts, self.rcounts)
         self.recv_order = np.argsort(got, kind="stable")
 
@@ -225,7 +224,7 @@ class Writer:
             version = code_version()
             created = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
         # attribute values must be the same on every rank (metadata writes are collective)
-        version, created = self.comm.bcast((version, created), root=0)
+        version, created = from_root(self.comm, (version, created))
         self.f = _open(self.path, "w", self.comm)
         root = self.f.attrs
         root["case"] = name or os.path.splitext(os.path.basename(self.path))[0]
@@ -277,7 +276,7 @@ class Writer:
         about to be computed again) are removed, the others kept and indexed again, and the
         root attribute ``resumed`` lists each restart (step, time, when)."""
         when = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
-        when = self.comm.bcast(when, root=0)
+        when = from_root(self.comm, when)
         self.f = _open(self.path, "a", self.comm)
         steps = self.f.require_group("steps")
         self.records = []
@@ -535,7 +534,7 @@ def output_problem(path: str, name: Optional[str], grid: Grid, run_id: Optional[
                                f"{f.attrs.get('created', '?')}), the checkpoint is of run {run_id}")
         except (OSError, KeyError) as e:
             problem = f"it is not a readable cipedem output ({e})"
-    return grid.comm.bcast((problem, found), root=0)
+    return from_root(grid.comm, (problem, found))
 
 
 def _resumable(path: str, name: Optional[str], grid: Grid, run_id: Optional[str] = None) -> bool:

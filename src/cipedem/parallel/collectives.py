@@ -1,5 +1,5 @@
 """The collective operations of the output and the driver: counts and offsets over the ranks,
-an exchange of rows, one value from rank 0, a barrier.
+gathers and exchanges of rows, one value from rank 0, a barrier.
 
 Output (:mod:`cipedem.io`) and the driver (:mod:`cipedem.simulation`) call these functions
 and never MPI itself, so that the parallel layer is the only one that communicates.
@@ -32,6 +32,21 @@ def exchange_rows(comm, send: np.ndarray, counts: np.ndarray, rcounts: np.ndarra
     sc, rc = counts * row, rcounts * row
     comm.Alltoallv([sb, (sc, np.cumsum(sc) - sc), MPI.BYTE], [rb, (rc, np.cumsum(rc) - rc), MPI.BYTE])
     return recv
+
+
+def gathered_rows(comm, a: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """Every rank's int64 array ``a`` (``counts[r]`` items on rank r), concatenated in rank
+    order, on every rank."""
+    out = np.empty(int(counts.sum()), dtype=np.int64)
+    comm.Allgatherv(np.ascontiguousarray(a, dtype=np.int64), [out, (counts, np.cumsum(counts) - counts)])
+    return out
+
+
+def exchanged_counts(comm, counts: np.ndarray) -> np.ndarray:
+    """How many items each rank sends to this one, given how many this one sends to each."""
+    received = np.zeros(comm.size, dtype=np.int64)
+    comm.Alltoall(np.ascontiguousarray(counts, dtype=np.int64), received)
+    return received
 
 
 def from_root(comm, value):
