@@ -256,6 +256,7 @@ class ProgressWriter(ScheduledWriter):
 
     def start(self, sim, now: float) -> None:
         self.rate, self.wall0, self.step0 = RecentRate(), now, sim.clock.step
+        self.schedule.last_wall = 0.0   # the first step of a run prints
 
     def due(self, sim, now: float) -> bool:
         self.rate.add(now, sim.clock.t, sim.clock.step)   # every step: the rate's window
