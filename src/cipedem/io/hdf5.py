@@ -36,8 +36,9 @@ from typing import Dict, Iterable, Optional
 
 import h5py
 import numpy as np
-from mpi4py import MPI
 
+from ..parallel.collectives import (exchange_rows, exchanged_counts, from_root, gathered, gathered_rows,
+                                    offset_and_total)
 from ..parallel.grid import Field, Grid
 from ..parallel.particles import ParticleLayer, ParticleSet
 from . import meta
@@ -100,13 +101,6 @@ def _collective_read(ds, start, shape) -> np.ndarray:
     return out
 
 
-def _exscan(comm, n: int) -> (int, int):
-    """(offset of this rank, total) for ``n`` items per rank."""
-    off = comm.exscan(int(n), op=MPI.SUM)
-    total = comm.allreduce(int(n), op=MPI.SUM)
-    return (off or 0) if comm.rank else 0, total
-
-
 def _write_block(group, name, grid: Grid, block: np.ndarray):
     ds = group.create_dataset(name, (grid.ny, grid.nx) + block.shape[2:], dtype=block.dtype)
     (i0, _), (j0, _) = grid.own
@@ -140,18 +134,6 @@ def _with_z(a: np.ndarray) -> np.ndarray:
     return out
 
 
-def _alltoallv(comm, send: np.ndarray, counts: np.ndarray, rcounts: np.ndarray) -> np.ndarray:
-    """Rows of ``send`` (grouped by destination, ``counts`` per rank) to their ranks."""
-    send = np.ascontiguousarray(send)
-    row = int(np.prod(send.shape[1:], dtype=np.int64)) * send.dtype.itemsize
-    recv = np.empty((int(rcounts.sum()),) + send.shape[1:], dtype=send.dtype)
-    sb = send.view(np.uint8).reshape(-1) if send.size else np.zeros(0, np.uint8)
-    rb = recv.view(np.uint8).reshape(-1) if recv.size else np.zeros(0, np.uint8)
-    sc, rc = counts * row, rcounts * row
-    comm.Alltoallv([sb, (sc, np.cumsum(sc) - sc), MPI.BYTE], [rb, (rc, np.cumsum(rc) - rc), MPI.BYTE])
-    return recv
-
-
 class _GidBlocks:
     """Where the owned particles go in a file sorted by gid: rank r writes rows
     [total·r/size, total·(r+1)/size), receiving them from their owners.
@@ -162,14 +144,13 @@ class _GidBlocks:
     def __init__(self, comm, gid: np.ndarray):
         self.comm, size = comm, comm.size
         n = len(gid)
-        counts = np.array(comm.allgather(n), dtype=np.int64)
+        counts = np.array(gathered(comm, n), dtype=np.int64)
         self.total = int(counts.sum())
         self.offset = int(self.total * comm.rank // size)
         if size == 1:
             self.order = np.argsort(gid, kind="stable")
             return
-        all_gid = np.empty(self.total, dtype=np.int64)
-        comm.Allgatherv(np.ascontiguousarray(gid, dtype=np.int64), [all_gid, (counts, np.cumsum(counts) - counts)])
+        all_gid = gathered_rows(comm, gid, counts)
         rank_of = np.empty(self.total, dtype=np.int64)
         rank_of[np.argsort(all_gid, kind="stable")] = np.arange(self.total)
         start = int(counts[: comm.rank].sum())
@@ -178,16 +159,15 @@ class _GidBlocks:
         dest = np.searchsorted(bounds, row, side="right") - 1
         self.send_order = np.argsort(dest, kind="stable")
         self.scounts = np.bincount(dest, minlength=size).astype(np.int64)
-        self.rcounts = np.zeros(size, dtype=np.int64)
-        comm.Alltoall(self.scounts, self.rcounts)
-        got = _alltoallv(comm, row[self.send_order], self.scounts, self.rcounts)
+        self.rcounts = exchanged_counts(comm, self.scounts)
+        got = exchange_rows(comm, row[self.send_order], self.scounts, self.rcounts)
         self.recv_order = np.argsort(got, kind="stable")
 
     def rows(self, a: np.ndarray) -> np.ndarray:
         """This rank's block of the sorted file rows of the owned array ``a``."""
         if self.comm.size == 1:
             return a[self.order]
-        return _alltoallv(self.comm, a[self.send_order], self.scounts, self.rcounts)[self.recv_order]
+        return exchange_rows(self.comm, a[self.send_order], self.scounts, self.rcounts)[self.recv_order]
 
 
 def code_version() -> str:
@@ -244,7 +224,7 @@ class Writer:
             version = code_version()
             created = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
         # attribute values must be the same on every rank (metadata writes are collective)
-        version, created = self.comm.bcast((version, created), root=0)
+        version, created = from_root(self.comm, (version, created))
         self.f = _open(self.path, "w", self.comm)
         root = self.f.attrs
         root["case"] = name or os.path.splitext(os.path.basename(self.path))[0]
@@ -296,7 +276,7 @@ class Writer:
         about to be computed again) are removed, the others kept and indexed again, and the
         root attribute ``resumed`` lists each restart (step, time, when)."""
         when = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
-        when = self.comm.bcast(when, root=0)
+        when = from_root(self.comm, when)
         self.f = _open(self.path, "a", self.comm)
         steps = self.f.require_group("steps")
         self.records = []
@@ -554,7 +534,7 @@ def output_problem(path: str, name: Optional[str], grid: Grid, run_id: Optional[
                                f"{f.attrs.get('created', '?')}), the checkpoint is of run {run_id}")
         except (OSError, KeyError) as e:
             problem = f"it is not a readable cipedem output ({e})"
-    return grid.comm.bcast((problem, found), root=0)
+    return from_root(grid.comm, (problem, found))
 
 
 def _resumable(path: str, name: Optional[str], grid: Grid, run_id: Optional[str] = None) -> bool:
@@ -615,13 +595,13 @@ def _write_state(f, comm, grid, fields, particles, time, step, extra) -> None:
         ds.attrs["loc"], ds.attrs["kind"] = fld.loc, fld.kind
     if particles is not None:
         pg = f.create_group("particles")
-        off, total = _exscan(comm, particles.n)
+        off, total = offset_and_total(comm, particles.n)
         for name in particles.names:
             _write_rows(pg, name, comm, particles.owned(name), off, total)
         counts = particles.pairs.counts()
         _write_rows(pg, "pair_count", comm, counts, off, total)
         qg = f.create_group("pairs")
-        poff, ptotal = _exscan(comm, particles.pairs.m)
+        poff, ptotal = offset_and_total(comm, particles.pairs.m)
         for name, col in particles.pairs.cols.items():
             _write_rows(qg, name, comm, col, poff, ptotal)
 
@@ -660,7 +640,7 @@ def read_checkpoint(path: str, grid: Grid, fields: Dict[str, Field],
             # Pair rows of particles [lo, hi): the ranks' shares are contiguous and in rank
             # order, so the start is the exclusive scan of the row counts.
             m = int(counts.sum())
-            plo, _ = _exscan(comm, m)
+            plo, _ = offset_and_total(comm, m)
             cols = {name: _collective_read(qg[name], (plo,) + (0,) * (qg[name].ndim - 1), (m,) + qg[name].shape[1:])
                     for name in particles.pairs.cols}
             particles.reorder(np.zeros(0, np.int64))   # empty it, ghosts and pair rows too
