@@ -97,13 +97,12 @@ def landing(t: float, dt: float, target: float, end_time: float):
     return dt, shortened
 
 
-def smallest_limit(stages, clock: Clock, without_clock=None):
+def smallest_limit(stages, clock: Clock):
     """``(limit, name)``: the stages' smallest proposal of Δt and whose it is, each proposal
-    noted in the clock (:meth:`Clock.propose`).  ``without_clock``: a stage asked
-    ``dt_limit()`` with no clock (the grid's solid phase, whose limit is its particles' CFL)."""
+    noted in the clock (:meth:`Clock.propose`)."""
     limit, who = math.inf, None
     for s in stages:
-        lim = s.dt_limit() if s is without_clock else s.dt_limit(clock)
+        lim = s.dt_limit(clock)
         clock.propose(s.name, lim)
         if lim < limit:
             limit, who = lim, s.name

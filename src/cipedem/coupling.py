@@ -582,8 +582,9 @@ class Coupling(BaseStage):
         self.source[...] = source
         self.fluid.update_mixture()
 
-    def dt_limit(self):
-        """A particle moves at most ``particle_cfl`` cells per fluid step (eq. 40's CFL)."""
+    def dt_limit(self, clock=None):
+        """A particle moves at most ``particle_cfl`` cells per fluid step (eq. 40's CFL): a
+        function of the particles' velocities alone (the clock is not read)."""
         ps = self.edem.ps
         n = ps.n
         vmax = float(np.abs(ps["v"][:n]).max()) if n else 0.0

@@ -106,7 +106,7 @@ class Simulation:
 
     def _dt_limit(self):
         """The stages' smallest proposal of Δt and whose it is (:func:`~cipedem.clock.smallest_limit`)."""
-        return smallest_limit(self.stages, self.clock, without_clock=self.coupling)
+        return smallest_limit(self.stages, self.clock)
 
     def next_dt(self) -> float:
         """Δt for the coming step: the stages' smallest limit (or the fixed dt), shortened to end

@@ -10,8 +10,7 @@ Every stage (:class:`Stage`)
     ``name``            short name: prefix of its checkpoint entries, its timers and log keys
     ``describe()``      one line for the log: what it runs, with its parameters
     ``dt_limit(clock)`` its largest stable Δt now (already reduced over ranks; ``inf`` if none):
-                        a function of its state and the clock (the grid's solid phase, whose
-                        limit is its particles' CFL, is asked ``dt_limit()``, without a clock)
+                        a function of its state and the clock
     ``output()``        a :class:`Record` (grid fields and particles) for an output record
     ``diagnostics()``   numbers for the diagnostics line (``{key: value}``, same on every rank)
     ``check()``         raise :class:`~cipedem.errors.SimulationStopped` if the run went wrong
