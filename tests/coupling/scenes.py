@@ -387,17 +387,33 @@ def disk_on_floor(n=160, rho_s=500.0, end=0.008, L=0.4, R=0.025):
             "m": np.array(m), "area": np.array(area), "r": np.array(0.5 * d), "dx": np.array(grid.dx)}
 
 
+class MovedLiquid:
+    """The liquid volume the redefinition has moved to (> 0) or from (< 0) the free surface since
+    the start (m², :meth:`cipedem.fluid.thinc.ThincInterface.rescale`), every step."""
+
+    name, columns, interval = "moved", ("moved",), None
+
+    def __init__(self, fluid):
+        self.fluid = fluid
+
+    def sample(self):
+        return (self.fluid.interface.moved,)
+
+
 def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, width=1.0, depth=0.2,
-               air=0.1, E=1e5, damping_ratio=0.1, exchange="direct", drag_coefficient=1.0, gauges=(), lift=0.0):
+               air=0.1, E=1e5, damping_ratio=0.1, exchange="direct", drag_coefficient=1.0, gauges=(), lift=0.0,
+               cfl=0.5):
     """A floating rectangle beam × 2 draft (ρ_s = 500, E = 0.1 MPa: its own modes far above the
     heave's) in still water of ``depth`` in a tank ``width`` wide open at the top, released
     ``offset`` × draft below its Archimedes position (the water level is undisturbed: the
     body displaces the liquid it is placed in), with a steady upward force ``lift`` (N/m)
-    shared by its particles; returns its centroid's height and velocity and the water level
-    at the walls and at the ``gauges`` (x from the tank's centre, m)."""
+    shared by its particles; returns its centroid's height and velocity, the water level at the
+    walls and at the ``gauges`` (x from the tank's centre, m), the liquid moved from the free
+    surface (:class:`MovedLiquid`) and, on one rank, the liquid height of every column at the
+    end (``x``, ``column``).  ``cfl``: the fluid's CFL number."""
     n = int(round(cells_per_beam * width / beam))
     height = 2.0 * draft
-    grid, fluid = _tank(n, ((0.0, width), (0.0, depth + air)), sides={"top": boundary.Open()}, level=depth)
+    grid, fluid = _tank(n, ((0.0, width), (0.0, depth + air)), sides={"top": boundary.Open()}, level=depth, cfl=cfl)
     d = 0.5 * grid.dx
     mat = Material(E=E, nu=0.25, density=500.0, beta=10.0, damping_ratio=damping_ratio)
     y0 = depth - draft - offset * draft
@@ -406,14 +422,18 @@ def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, w
     edem = _edem(grid, [body], walls=("left", "right", "bottom"))
     from cipedem.sensors import SurfaceHeight
     coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)
-    sensors = [BodyMotion(edem), SurfaceHeight(fluid, [0.02 * width, 0.98 * width], name="level")]
+    sensors = [BodyMotion(edem), SurfaceHeight(fluid, [0.02 * width, 0.98 * width], name="level"), MovedLiquid(fluid)]
     if gauges:
         sensors.append(SurfaceHeight(fluid, [0.5 * width + g for g in gauges], name="gauges"))
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end, sensors=sensors, progress=False)
     sim.run()
     b, lev = sim.sensor_table("body"), sim.sensor_table("level")
     out = {"t": b["t"], "y": b["y"], "v": b["v"], "level": 0.5 * (lev["eta_0"] + lev["eta_1"]),
-           "y_rest": np.array(depth - draft + 0.5 * height), "dx": np.array(grid.dx)}
+           "y_rest": np.array(depth - draft + 0.5 * height), "dx": np.array(grid.dx),
+           "moved": sim.sensor_table("moved")["moved"]}
+    if grid.comm.size == 1:
+        out["x"] = np.asarray(grid.xc[grid.G:grid.G + grid.nxl])
+        out["column"] = fluid.interface.L.interior.sum(axis=0) * grid.dy
     if gauges:
         gau = sim.sensor_table("gauges")
         for k, column in enumerate(sensors[-1].columns):
