@@ -42,21 +42,21 @@ def heave(beam_over_draft, cells, cfl, end, energy_at):
     T = B / beam_over_draft
     theory = radiation.free_heave(B, T, DEPTH)
     t0 = time.perf_counter()
-    r = scenes.free_heave(beam=B, draft=T, cells_per_beam=cells, end=end, width=WIDTH, depth=DEPTH, cfl=cfl)
+    r = scenes.free_heave(beam=B, draft=T, cells_per_beam=cells, end=end, width=WIDTH, depth=DEPTH, cfl=cfl,
+                          profile_at=energy_at or None)
     wall = time.perf_counter() - t0
     period, decrement, _ = _damped_fit(r["t"], r["y"])
     share = math.nan
     if energy_at:
-        e = scenes.free_heave(beam=B, draft=T, cells_per_beam=cells, end=energy_at, width=WIDTH, depth=DEPTH,
-                              cfl=cfl)
         m = RHO_S * B * 2 * T
         k = scenes.RHO_WATER * scenes.G * B * WIDTH / (WIDTH - B)       # the tank's restoring stiffness
         a = k / (2 * math.pi / theory["period"]) ** 2 - m               # theory's added mass at its period
-        E = 0.5 * (m + a) * e["v"] ** 2 + 0.5 * k * (e["y"] - float(e["y_rest"])) ** 2
-        eta = e["column"] - DEPTH
-        outside = np.abs(e["x"] - 0.5 * WIDTH) > 0.5 * B + 3 * float(e["dx"])
-        waves = scenes.RHO_WATER * scenes.G * float(((eta[outside] - eta[outside].mean()) ** 2).sum()) * float(e["dx"])
-        share = waves / (E[0] - E[-1])
+        E = 0.5 * (m + a) * r["v"] ** 2 + 0.5 * k * (r["y"] - float(r["y_rest"])) ** 2
+        lost = E[0] - np.interp(float(r["t_profile"]), r["t"], E)
+        eta = r["column"] - DEPTH
+        outside = np.abs(r["x"] - 0.5 * WIDTH) > 0.5 * B + 3 * float(r["dx"])
+        waves = scenes.RHO_WATER * scenes.G * float(((eta[outside] - eta[outside].mean()) ** 2).sum()) * float(r["dx"])
+        share = waves / lost
     return {"period": period, "P_err": period / theory["period"] - 1, "dec": decrement,
             "D_err": decrement / theory["log_decrement"] - 1, "moved": float(np.abs(r["moved"]).max()),
             "stroke": B * OFFSET * T, "share": share, "wall": wall, "theory": theory}
@@ -88,7 +88,7 @@ def main(argv=None):
                     help="comma-separated B/T:CELLS:CFL entries")
     ap.add_argument("--end", type=float, default=0.9, help="the fit's window from the release (s)")
     ap.add_argument("--energy-at", type=float, default=0.0,
-                    help="also the waves' share of the body's lost energy at this time (s; 0: skip)")
+                    help="also the waves' share of the body's lost energy at this time (s, within --end; 0: skip)")
     ap.add_argument("--slosh", action="store_true", help="add the standing wave without a body")
     args = ap.parse_args(argv)
     print("| B/T | cells | CFL | period (s) | theory | error | decrement | theory | error | moved liquid / stroke "

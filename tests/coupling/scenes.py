@@ -402,7 +402,7 @@ class MovedLiquid:
 
 def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, width=1.0, depth=0.2,
                air=0.1, E=1e5, damping_ratio=0.1, exchange="direct", drag_coefficient=1.0, gauges=(), lift=0.0,
-               cfl=0.5):
+               cfl=0.5, profile_at=None):
     """A floating rectangle beam × 2 draft (ρ_s = 500, E = 0.1 MPa: its own modes far above the
     heave's) in still water of ``depth`` in a tank ``width`` wide open at the top, released
     ``offset`` × draft below its Archimedes position (the water level is undisturbed: the
@@ -410,7 +410,8 @@ def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, w
     shared by its particles; returns its centroid's height and velocity, the water level at the
     walls and at the ``gauges`` (x from the tank's centre, m), the liquid moved from the free
     surface (:class:`MovedLiquid`) and, on one rank, the liquid height of every column at the
-    end (``x``, ``column``).  ``cfl``: the fluid's CFL number."""
+    end of the first step past ``profile_at`` (s; default the end) and that step's time
+    (``x``, ``column``, ``t_profile``).  ``cfl``: the fluid's CFL number."""
     n = int(round(cells_per_beam * width / beam))
     height = 2.0 * draft
     grid, fluid = _tank(n, ((0.0, width), (0.0, depth + air)), sides={"top": boundary.Open()}, level=depth, cfl=cfl)
@@ -426,6 +427,16 @@ def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, w
     if gauges:
         sensors.append(SurfaceHeight(fluid, [0.5 * width + g for g in gauges], name="gauges"))
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end, sensors=sensors, progress=False)
+    profile = {}
+
+    def take_profile(sim, dt):   # after the step, before the clock moves on: the step ends at t + Δt
+        t = sim.clock.t + dt
+        if "column" not in profile and t >= (end if profile_at is None else profile_at) - 1e-12:
+            profile["t_profile"] = np.array(t)
+            profile["column"] = fluid.interface.L.interior.sum(axis=0) * grid.dy
+
+    if grid.comm.size == 1:
+        sim.hooks.add("after_step", take_profile)
     sim.run()
     b, lev = sim.sensor_table("body"), sim.sensor_table("level")
     out = {"t": b["t"], "y": b["y"], "v": b["v"], "level": 0.5 * (lev["eta_0"] + lev["eta_1"]),
@@ -433,7 +444,7 @@ def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, w
            "moved": sim.sensor_table("moved")["moved"]}
     if grid.comm.size == 1:
         out["x"] = np.asarray(grid.xc[grid.G:grid.G + grid.nxl])
-        out["column"] = fluid.interface.L.interior.sum(axis=0) * grid.dy
+        out.update(profile)
     if gauges:
         gau = sim.sensor_table("gauges")
         for k, column in enumerate(sensors[-1].columns):
