@@ -37,13 +37,13 @@ from tests.coupling.test_floating import _damped_fit  # noqa: E402
 B, DEPTH, WIDTH, OFFSET, RHO_S = 0.05, 0.2, 1.0, 0.2, 500.0
 
 
-def heave(beam_over_draft, cells, cfl, end, energy_at):
+def heave(beam_over_draft, cells, cfl, end, energy_at, rigid=False):
     """One case: the fitted heave, the moved liquid, and the wave energy's share at ``energy_at``."""
     T = B / beam_over_draft
     theory = radiation.free_heave(B, T, DEPTH)
     t0 = time.perf_counter()
     r = scenes.free_heave(beam=B, draft=T, cells_per_beam=cells, end=end, width=WIDTH, depth=DEPTH, cfl=cfl,
-                          profile_at=energy_at or None)
+                          profile_at=energy_at or None, rigid=rigid)
     wall = time.perf_counter() - t0
     period, decrement, _ = _damped_fit(r["t"], r["y"])
     share = math.nan
@@ -85,20 +85,22 @@ def slosh(cells, cfl, end=1.5, mode=7, height=1e-3):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0], allow_abbrev=False)
     ap.add_argument("--cases", default="4:20:0.5,4:20:0.125,2:20:0.5,2:20:0.125",
-                    help="comma-separated B/T:CELLS:CFL entries")
+                    help="comma-separated B/T:CELLS:CFL[:rigid] entries (rigid: Body(rigid=True) instead of "
+                         "the bonded lattice)")
     ap.add_argument("--end", type=float, default=0.9, help="the fit's window from the release (s)")
     ap.add_argument("--energy-at", type=float, default=0.0,
                     help="also the waves' share of the body's lost energy at this time (s, within --end; 0: skip)")
     ap.add_argument("--slosh", action="store_true", help="add the standing wave without a body")
     args = ap.parse_args(argv)
-    print("| B/T | cells | CFL | period (s) | theory | error | decrement | theory | error | moved liquid / stroke "
+    print("| B/T | body | cells | CFL | period (s) | theory | error | decrement | theory | error | moved liquid / stroke "
           "| waves' share of the lost energy | wall (s) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for entry in args.cases.split(","):
-        bt, cells, cfl = entry.split(":")
-        r = heave(float(bt), int(cells), float(cfl), args.end, args.energy_at)
+        bt, cells, cfl, *kind = entry.split(":")
+        rigid = kind == ["rigid"]
+        r = heave(float(bt), int(cells), float(cfl), args.end, args.energy_at, rigid=rigid)
         th = r["theory"]
-        print(f"| {float(bt):g} | {cells} | {float(cfl):g} | {r['period']:.4f} | {th['period']:.4f} | "
+        print(f"| {float(bt):g} | {'rigid' if rigid else 'bonded'} | {cells} | {float(cfl):g} | {r['period']:.4f} | {th['period']:.4f} | "
               f"{100 * r['P_err']:+.1f} % | {r['dec']:.3f} | {th['log_decrement']:.3f} | {100 * r['D_err']:+.0f} % | "
               f"{r['moved'] / r['stroke']:.2f} | {r['share']:.2f} | {r['wall']:.0f} |", flush=True)
     if args.slosh:

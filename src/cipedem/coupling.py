@@ -98,7 +98,7 @@ from .exchange import exchange_law
 from .kernels import coupling as coupling_kernels
 from .kernels import forces as force_kernels
 from .kernels import pressure as pressure_kernels
-from .kernels.edem_integration import CLAMPED, FREE
+from .kernels.edem_integration import CLAMPED
 from .parallel.grid import Field
 from .stage import BaseStage, Record, State
 
@@ -393,8 +393,7 @@ class Coupling(BaseStage):
                     break
         finally:
             edem.gamma = gamma0
-        ps["v"][: ps.n] = 0.0
-        ps["omega"][: ps.n] = 0.0
+        edem.stop_motion()
         self._start(initial_pressure=False)   # the start-up pressure stays: the bodies barely moved
         self.settled = (elapsed, vmax)
         return self.settled
@@ -512,14 +511,13 @@ class Coupling(BaseStage):
     # ------------------------------------------------ (36) grid -> particles
     def exchange(self, fluid, dt):
         """(36) Each free particle takes the grid's change of the solid's velocity (direct
-        forcing), less the slip the finite drag left (``"drag"``), with the deposit's weights;
-        and the fluid force for the next step's sub-steps."""
+        forcing), less the slip the finite drag left (``"drag"``), with the deposit's weights
+        (a rigid body the linear and angular momentum of its particles' changes,
+        :meth:`DEMSolver.add_velocity`); and the fluid force for the next step's sub-steps."""
         g = self.grid
         ps, n = self._particles()
-        free = ps["fixed"][:n] == FREE
         self._face_quantity(fluid, "increment", self.law.increment)
-        self._interpolate("increment")
-        ps["v"][:n][free] += self._gather[free]
+        self.edem.add_velocity(self._interpolate("increment"))
         self._fluid_force(fluid)
 
     def _face_quantity(self, fluid, name, fill):

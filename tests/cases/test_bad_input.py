@@ -134,6 +134,7 @@ API = [
      "hinge: the mask holds no particle"),
     ("a pin outside the body", lambda: _block().pin((0.9, 0.9)), "pin: point"),
     ("a hinge on clamped particles", _hinge_on_clamped, "already clamped"),
+    ("a clamp on a rigid body", lambda: _block(rigid=True).clamp(lambda x: x[:, 0] < 0.23), "clamp: body 'block' is rigid"),
     ("an inflow deeper than the domain", _inflow_deeper, "Inflow depth 0.6 m exceeds the domain height"),
     ("grid of 0 cells", lambda: _grid(n=(0, 8)), "n must be positive"),
     ("grid of 50000² cells", lambda: _grid(n=(50000, 50000)), "exceed the 32-bit indices"),

@@ -53,14 +53,15 @@ def _edem(grid, bodies, walls=("left", "right", "bottom", "top"), gravity=(0.0, 
                      gravity=gravity, mass="cell")
 
 
-def free_fall(n=40, end=0.15, exchange="direct", drag_coefficient=1.0):
+def free_fall(n=40, end=0.15, exchange="direct", drag_coefficient=1.0, rigid=False):
     """A bonded 0.08 m square (ρ_s = 1000, E = 0.1 MPa) released in air in a 0.4 × 0.6 m box
     open at the top: it must fall at g (1 - ρ_air/ρ_s) less a small drag; a doubled solid
-    inertia gives g/2.  ``exchange``, ``drag_coefficient``: the coupling's options."""
+    inertia gives g/2.  ``exchange``, ``drag_coefficient``: the coupling's options; ``rigid``: a
+    rigid body instead of the lattice."""
     grid, fluid = _tank(n, ((0.0, 0.4), (0.0, 0.6)), sides={"top": boundary.Open()})
     d = 0.5 * grid.dx
     mat = Material(E=1e5, nu=0.25, density=1000.0, beta=10.0, damping_ratio=0.1)
-    body = Body.rectangle(0.16, 0.40, 0.24, 0.48, d, mat)
+    body = Body.rectangle(0.16, 0.40, 0.24, 0.48, d, mat, rigid=rigid)
     edem = _edem(grid, [body], walls=("left", "right", "bottom"))
     coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
@@ -115,14 +116,16 @@ def confined_added_mass(a, half_width):
     return (R * R + a * a) / (R * R - a * a)
 
 
-def added_mass(n=160, rho_s=1250.0, end=0.01, L=0.4, a=0.025, exchange="direct", drag_coefficient=1.0):
+def added_mass(n=160, rho_s=1250.0, end=0.01, L=0.4, a=0.025, exchange="direct", drag_coefficient=1.0,
+               rigid=False):
     """A bonded disk of radius a (E = 1 MPa) released from rest at the centre of a closed
     L × L box full of water; returns its velocity history (the initial acceleration is
-    g (ρ_s - ρ_l)/(ρ_s + C_a ρ_l)).  ``exchange``, ``drag_coefficient``: the coupling's options."""
+    g (ρ_s - ρ_l)/(ρ_s + C_a ρ_l)).  ``exchange``, ``drag_coefficient``: the coupling's options;
+    ``rigid``: a rigid body instead of the lattice."""
     grid, fluid = _tank(n, ((0.0, L), (0.0, L)), level=10.0)
     d = 0.5 * grid.dx
     mat = Material(E=1e6, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
-    body = Body(Disk((0.5 * L, 0.5 * L), a).polygon(256), d, mat)
+    body = Body(Disk((0.5 * L, 0.5 * L), a).polygon(256), d, mat, rigid=rigid)
     edem = _edem(grid, [body])
     coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
@@ -133,19 +136,19 @@ def added_mass(n=160, rho_s=1250.0, end=0.01, L=0.4, a=0.025, exchange="direct",
 
 
 def floating(rho_s=500.0, n=100, end=2.0, width=0.1, height=0.05, depth=0.15, offset=0.0, damping=0.0,
-             drift_limit=0.005, submerged=False, tank=0.5, exchange="direct", drag_coefficient=1.0):
+             drift_limit=0.005, submerged=False, tank=0.5, exchange="direct", drag_coefficient=1.0, rigid=False):
     """A bonded rectangle width × height (E = 0.1 MPa) placed ``offset`` (m) above its
     Archimedes draft ρ_s/ρ_l × height in the still water (depth 0.15 m) of a
     tank (``tank`` wide) open at the top (``damping``: the EDEM's background damping rate, 1/s, to settle
     faster; it leaves the equilibrium unchanged); returns the body's centroid and the water
-    level far from it."""
+    level far from it; ``rigid``: a rigid body instead of the lattice."""
     grid, fluid = _tank(n, ((0.0, tank), (0.0, 0.3 if tank >= 0.5 else 0.2)), sides={"top": boundary.Open()},
                         level=depth, drift_limit=drift_limit)
     d = 0.5 * grid.dx
     mat = Material(E=1e5, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
     # the body displaces the liquid it is placed in (φ_l = (1 - φ_s) C): the level stays at depth
     y0 = depth - rho_s / RHO_WATER * height + offset if not submerged else 0.5 * (depth - height)
-    body = Body.rectangle(0.5 * (tank - width), y0, 0.5 * (tank + width), y0 + height, d, mat)
+    body = Body.rectangle(0.5 * (tank - width), y0, 0.5 * (tank + width), y0 + height, d, mat, rigid=rigid)
     h_lattice = body.x[:, 1].max() - body.x[:, 1].min() + d * math.sqrt(3.0) / 2.0   # rows · √3/2 d
     # the water-plane width of the occupied area (particle squares of side √(√3/2) d)
     w_lattice = body.x[:, 0].max() - body.x[:, 0].min() + d * math.sqrt(math.sqrt(3.0) / 2.0)
@@ -236,13 +239,13 @@ class Momentum:
         return tuple(g.sum(np.array([p_fluid, p_part, f_wall])))
 
 
-def _thrown_scene(n, end, speed, rho_s, exchange, drag_coefficient, **driver):
+def _thrown_scene(n, end, speed, rho_s, exchange, drag_coefficient, rigid=False, **driver):
     free = boundary.FreeSlip()
     grid, fluid = _tank(n, ((0.0, 0.3), (0.0, 0.15)), sides={s: free for s in ("left", "right", "bottom", "top")},
                         level=10.0, gravity=(0.0, 0.0))
     d = 0.5 * grid.dx
     mat = Material(E=1e6, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
-    body = Body(Disk((0.1, 0.075), 0.02).polygon(256), d, mat, velocity=(speed, 0.0))
+    body = Body(Disk((0.1, 0.075), 0.02).polygon(256), d, mat, velocity=(speed, 0.0), rigid=rigid)
     edem = _edem(grid, [body], gravity=(0.0, 0.0))
     coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
@@ -250,18 +253,18 @@ def _thrown_scene(n, end, speed, rho_s, exchange, drag_coefficient, **driver):
     return sim, fluid, edem, coupling
 
 
-def thrown(n=60, end=0.1, speed=0.5, rho_s=1250.0, exchange="direct", drag_coefficient=1.0):
+def thrown(n=60, end=0.1, speed=0.5, rho_s=1250.0, exchange="direct", drag_coefficient=1.0, rigid=False):
     """A bonded disk (radius 20 mm, E = 1 MPa) thrown at ``speed`` along x through a closed
     0.3 × 0.15 m box full of water with free-slip walls, no gravity; returns the momentum
     balance (:class:`Momentum`) every step.  ``exchange``, ``drag_coefficient``: the coupling's
-    options."""
-    sim, fluid, edem, coupling = _thrown_scene(n, end, speed, rho_s, exchange, drag_coefficient)
+    options; ``rigid``: a rigid disk instead of the lattice."""
+    sim, fluid, edem, coupling = _thrown_scene(n, end, speed, rho_s, exchange, drag_coefficient, rigid)
     sim.run()
     tab = sim.sensor_table("momentum")
     return {k: tab[k] for k in ("t", "P_fluid", "P_particles", "F_wall")}
 
 
-def thrown_exchange(n=60, end=0.05, speed=0.5, rho_s=1250.0, exchange="drag", drag_coefficient=1.0):
+def thrown_exchange(n=60, end=0.05, speed=0.5, rho_s=1250.0, exchange="drag", drag_coefficient=1.0, rigid=False):
     """The thrown disk of :func:`thrown`, with the momentum balance of the coupling's exchange
     alone, every step: the total x-momentum (fluid part + particles, as :class:`Momentum`)
     entering :meth:`Coupling.correct_momentum` (the particles at their velocity without the
@@ -269,7 +272,7 @@ def thrown_exchange(n=60, end=0.05, speed=0.5, rho_s=1250.0, exchange="drag", dr
     and the walls' impulse F Δt of the step's pressure in between (the projection's only
     external force: its interior pressure forces cancel face by face).  Also the body's
     velocity (the particles' mean) at the end of every step."""
-    sim, fluid, edem, coupling = _thrown_scene(n, end, speed, rho_s, exchange, drag_coefficient)
+    sim, fluid, edem, coupling = _thrown_scene(n, end, speed, rho_s, exchange, drag_coefficient, rigid)
     grid, ps = fluid.grid, edem.ps
     momentum = Momentum(fluid, edem, coupling)
     rec = {"before": [], "after": [], "impulse": [], "v": [], "t": []}
@@ -302,7 +305,7 @@ def thrown_exchange(n=60, end=0.05, speed=0.5, rho_s=1250.0, exchange="drag", dr
     return out
 
 
-def thrown_restart(n=60, end=0.1, checkpoint_interval=0.035, exchange="drag", drag_coefficient=1.0):
+def thrown_restart(n=60, end=0.1, checkpoint_interval=0.035, exchange="drag", drag_coefficient=1.0, rigid=False):
     """The thrown disk of :func:`thrown` run to ``end`` with a checkpoint mid-run, then again from
     that checkpoint in a fresh set-up; returns both ends' velocity, pressure and particle
     velocity and position (sorted by global id), and the checkpoint's step."""
@@ -312,7 +315,7 @@ def thrown_restart(n=60, end=0.1, checkpoint_interval=0.035, exchange="drag", dr
     ends = {}
     with tempfile.TemporaryDirectory() as tmp:
         for run in ("whole", "again"):
-            sim, fluid, edem, coupling = _thrown_scene(n, end, 0.5, 1250.0, exchange, drag_coefficient,
+            sim, fluid, edem, coupling = _thrown_scene(n, end, 0.5, 1250.0, exchange, drag_coefficient, rigid,
                                                        output=f"{tmp}/{run}", name="thrown",
                                                        checkpoint_interval=checkpoint_interval)
             if run == "again":
@@ -402,7 +405,7 @@ class MovedLiquid:
 
 def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, width=1.0, depth=0.2,
                air=0.1, E=1e5, damping_ratio=0.1, exchange="direct", drag_coefficient=1.0, gauges=(), lift=0.0,
-               cfl=0.5, profile_at=None):
+               cfl=0.5, profile_at=None, rigid=False):
     """A floating rectangle beam × 2 draft (ρ_s = 500, E = 0.1 MPa: its own modes far above the
     heave's) in still water of ``depth`` in a tank ``width`` wide open at the top, released
     ``offset`` × draft below its Archimedes position (the water level is undisturbed: the
@@ -411,14 +414,15 @@ def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, w
     walls and at the ``gauges`` (x from the tank's centre, m), the liquid moved from the free
     surface (:class:`MovedLiquid`) and, on one rank, the liquid height of every column at the
     end of the first step past ``profile_at`` (s; default the end) and that step's time
-    (``x``, ``column``, ``t_profile``).  ``cfl``: the fluid's CFL number."""
+    (``x``, ``column``, ``t_profile``).  ``cfl``: the fluid's CFL number; ``rigid``: the body
+    rigid (``Body(rigid=True)``) instead of a bonded lattice."""
     n = int(round(cells_per_beam * width / beam))
     height = 2.0 * draft
     grid, fluid = _tank(n, ((0.0, width), (0.0, depth + air)), sides={"top": boundary.Open()}, level=depth, cfl=cfl)
     d = 0.5 * grid.dx
     mat = Material(E=E, nu=0.25, density=500.0, beta=10.0, damping_ratio=damping_ratio)
     y0 = depth - draft - offset * draft
-    body = Body.rectangle(0.5 * (width - beam), y0, 0.5 * (width + beam), y0 + height, d, mat)
+    body = Body.rectangle(0.5 * (width - beam), y0, 0.5 * (width + beam), y0 + height, d, mat, rigid=rigid)
     body.f_ext[:, 1] = lift / body.n
     edem = _edem(grid, [body], walls=("left", "right", "bottom"))
     from cipedem.sensors import SurfaceHeight

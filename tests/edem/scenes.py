@@ -175,3 +175,41 @@ def fluid_force_run(steps=2000):
     out = s.gather(("x", "v", "f_fluid", "f_ext", "m"))
     out.update(t=np.array(steps * s.dt_d), a=a, n_local=np.array(MPI.COMM_WORLD.allgather(s.ps.n)))
     return out
+
+
+def rigid_block(rigid=True, end=0.35, dt=1e-3, spin=2.0, grains=False, E=1e6):
+    """A block 50 x 24 mm (d = 1.25 mm, ρ = 800, E = ``E``, ζ = 0.1) thrown at (0.3, 0) m/s
+    and spinning at ``spin`` rad/s from 0.1 m above the floor of a 0.4 m box (walls left,
+    right, bottom; gravity), its centre on the rank boundary x = 0.2 of two ranks; it falls,
+    hits the floor and bounces.  ``rigid``: ``Body(rigid=True)``, else a bonded lattice;
+    ``grains``: a layer of loose disks on the floor where it lands.  Advanced in steps of
+    ``dt`` as a coupled scene's fluid steps; returns the particles at the end, the centre of
+    mass and its velocity every step, the sub-steps per step and the wall force on the block
+    (N/m, its particles' spring forces summed)."""
+    d, rho = 0.00125, 800.0
+    mat = Material(E=E, nu=0.25, density=rho, beta=10.0, damping_ratio=0.1)
+    box = ((0.0, 0.4), (0.0, 0.4))
+    block = Body.rectangle(0.175, 0.1, 0.225, 0.124, d, mat, rigid=rigid, velocity=(0.3, 0.0), name="block")
+    if spin:
+        block.spin(spin)
+    bodies = [block]
+    if grains:
+        bodies.append(Body.granular(0.15, 0.0, 0.3, 4 * d, d, granular_material(d, rho=2500.0, k_n=2e5),
+                                    name="grains"))
+    s = DEMSolver(layer_for(box), box, bodies, walls=("left", "right", "bottom"), gravity=(0.0, -9.81),
+                  mass="cell")
+    m = s.gather(("m", "body"))
+    mine = m["body"] == 0
+    M = float(m["m"][mine].sum())
+    t, c, v, n_d = [], [], [], []
+    for k in range(int(round(end / dt))):
+        s.advance(dt)
+        g = s.gather(("x", "v"))
+        t.append((k + 1) * dt)
+        c.append((m["m"][mine, None] * g["x"][mine]).sum(axis=0) / M)
+        v.append((m["m"][mine, None] * g["v"][mine]).sum(axis=0) / M)
+        n_d.append(s.last_n_d)
+    out = s.gather(("x", "v", "omega"))
+    out.update(t=np.array(t), centre=np.array(c), velocity=np.array(v), n_d=np.array(n_d), mass=np.array(M),
+               substeps=np.array(s.n_substeps), mine=mine)
+    return out

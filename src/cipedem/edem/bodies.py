@@ -17,7 +17,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ..geometry import inside_polygon, plate, rectangle, u_shape
-from ..kernels.edem_integration import CLAMPED, FREE, HINGED, PINNED
+from ..kernels.edem_integration import CLAMPED, FREE, HINGED, PINNED, RIGID
 from .materials import Material
 
 
@@ -71,6 +71,11 @@ class Body:
     """Equal disks of diameter ``d`` of one ``material`` filling ``polygon``.
 
     ``bonded``: pore springs between touching neighbours at start (hexagonal only).
+    ``rigid``: the body moves as one rigid body (2-D: x, y, θ) under the sum of its particles'
+    forces and moments (fluid, contacts, gravity; :mod:`cipedem.kernels.edem_integration`):
+    no pore springs, so no lattice to sub-step (a body stiff enough not to deform, "skip what a
+    scene does not need"); its particles still touch walls and other bodies through their
+    element springs, and the coupling sees it as a solid like a bonded body (any packing).
     ``velocity``: initial (vx, vy) of every particle (:meth:`spin` adds a rigid rotation).
     Supports (DESIGN.md §2.2, §3): :meth:`clamp` (no translation nor rotation, e.g. a wall
     glued to the floor), :meth:`pin` (the particle nearest a point keeps its place but
@@ -80,8 +85,11 @@ class Body:
 
     def __init__(self, polygon, d: float, material: Material, bonded: bool = True,
                  packing: str = "hexagonal", angle: float = 0.0, origin=None,
-                 velocity=(0.0, 0.0), seed: int = 0, name: str = "body"):
-        material.check_packing(packing, bonded)
+                 velocity=(0.0, 0.0), seed: int = 0, name: str = "body", rigid: bool = False):
+        material.check_packing(packing, bonded and not rigid)
+        self.rigid = bool(rigid)
+        # a rigid body is a solid for the coupling (its own divergence source, eq. 6), not grains
+        bonded = bool(bonded) or self.rigid
         self.polygon = np.asarray(polygon, dtype=float)
         self.d, self.material, self.bonded, self.packing = float(d), material, bool(bonded), packing
         self.name, self.angle = name, float(angle)
@@ -91,7 +99,7 @@ class Body:
         self.r = np.full(len(self.x), 0.5 * d)
         self.v = np.tile(np.asarray(velocity, dtype=float), (len(self.x), 1))
         self.omega = np.zeros(len(self.x))
-        self.fixed = np.full(len(self.x), FREE, dtype=np.int8)
+        self.fixed = np.full(len(self.x), RIGID if self.rigid else FREE, dtype=np.int8)
         self.f_ext = np.zeros((len(self.x), 2))
         self.hinges = []   # (particle indices, point) of each rigid hinge group
 
@@ -120,6 +128,9 @@ class Body:
         return np.full(self.n, self.cell_area)
 
     def _select(self, mask, what: str) -> np.ndarray:
+        if self.rigid:
+            raise ValueError(f"{what}: body {self.name!r} is rigid; a support of part of it would "
+                             "hold all of it (clamp or hinge a bonded body instead)")
         m = mask(self.x) if callable(mask) else np.asarray(mask, dtype=bool)
         if m.shape != (self.n,):
             raise ValueError(f"{what}: mask must select among the {self.n} particles of body "
@@ -193,7 +204,7 @@ class Body:
         b.r = np.full(len(x), 0.5 * d)
         b.v = np.tile(v0, (len(x), 1))
         b.omega = np.zeros(len(x))
-        b.fixed = np.full(len(x), FREE, dtype=np.int8)
+        b.fixed = np.full(len(x), RIGID if b.rigid else FREE, dtype=np.int8)
         b.f_ext = np.zeros((len(x), 2))
         b.hinges = []
         return b

@@ -1,17 +1,19 @@
-"""Explicit integration of the EDEM (eqs. 22-30): gravity, damping, supports, hinge groups.
+"""Explicit integration of the EDEM (eqs. 22-30): gravity, damping, supports, rigid groups.
 
 The arithmetic is in :mod:`cipedem.kernels.edem_integration`.  This module holds what the
 update needs besides the particles and their forces: gravity, the background damping rate,
-the open sides of the box (where leaving particles are removed) and the rigid hinge groups
-of :meth:`cipedem.edem.bodies.Body.hinge`.
+the open sides of the box (where leaving particles are removed) and the rigid groups: the
+hinge groups of :meth:`cipedem.edem.bodies.Body.hinge` and the rigid bodies of
+``Body(rigid=True)``.
 
-A hinge group turns as one rigid body about its fixed point: omega' = tau/I with tau the
-torque about the point of every force on its particles (springs, walls, user load f_ext,
-fluid force f_fluid, gravity) and I = sum (m |x - x_p|^2 + I_particle).  The group's
-particles can lie on several ranks: each owner writes its particles' contributions into
-their slots of a buffer (one slot per hinged particle, in gid order) that is summed over
-ranks (an exact sum: one nonzero per slot), and every rank adds the slots in order, so the
-group turns bitwise the same on any rank count.
+A rigid group moves as one body: a hinge group turns about its fixed point,
+omega' = tau/I with tau the torque about the point of every force on its particles (springs,
+walls, user load f_ext, fluid force f_fluid, gravity) and I = sum (m |x - x_p|^2 + I_particle);
+a rigid body also translates, V' = sum F / sum m, about its centre of mass.  The group's
+particles can lie on several ranks: each owner writes its particles' contributions into their
+slots of a buffer (one slot per grouped particle, in gid order) that is summed over ranks (an
+exact sum: one nonzero per slot), and every rank adds the slots in order, so the group moves
+bitwise the same on any rank count.
 """
 from __future__ import annotations
 
@@ -19,51 +21,87 @@ from typing import Sequence
 
 import numpy as np
 
-from ..kernels.edem_integration import Hinges, Particles, no_hinges
+from ..kernels.edem_integration import Groups, Particles, apply_impulses, impulse_contributions, no_groups
 from ..parallel.particles import ParticleLayer, ParticleSet
 
 
-def hinge_groups(bodies: Sequence, offsets: Sequence[int]):
-    """(bundle, gids of each group's particles, per-particle group and slot) from the bodies'
-    :meth:`~cipedem.edem.bodies.Body.hinge` calls; ``offsets[k]`` the first gid of body k."""
-    points, gids = [], []
+def rigid_groups(bodies: Sequence, offsets: Sequence[int], masses: Sequence[np.ndarray]):
+    """(bundle, gids of each group's particles) from the bodies' :meth:`~cipedem.edem.bodies.Body.hinge`
+    calls, then one free group per rigid body (``Body.rigid``), its point the centre of mass
+    of its particles of masses ``masses[k]``, its initial velocity and spin the particles'
+    momentum and angular momentum over the body's mass and moment of inertia; ``offsets[k]``
+    the first gid of body k."""
+    points, gids, free, vel, omega = [], [], [], [], []
     for b, off in zip(bodies, offsets):
         for idx, point in b.hinges:
             points.append(point)
             gids.append(off + np.asarray(idx, dtype=np.int64))
+            free.append(0)
+            vel.append((0.0, 0.0))
+            omega.append(0.0)
+    for b, off, m in zip(bodies, offsets, masses):
+        if b.rigid:
+            c = (m[:, None] * b.x).sum(axis=0) / m.sum()
+            rel = b.x - c
+            inertia = float((m * (rel ** 2).sum(axis=1) + 0.5 * m * b.r ** 2).sum())
+            points.append(c)
+            gids.append(off + np.arange(b.n, dtype=np.int64))
+            free.append(1)
+            vel.append((m[:, None] * b.v).sum(axis=0) / m.sum())
+            omega.append(float((m * (rel[:, 0] * b.v[:, 1] - rel[:, 1] * b.v[:, 0])).sum()
+                               + (0.5 * m * b.r ** 2 * b.omega).sum()) / inertia)
     if not points:
-        return no_hinges(), []
+        return no_groups(), []
     sizes = [len(g) for g in gids]
-    bundle = Hinges(point=np.array(points, dtype=float), offsets=np.concatenate(([0], np.cumsum(sizes))).astype(np.int64),
-                    omega=np.zeros(len(points)), phi=np.zeros(len(points)), dphi=np.zeros(len(points)),
-                    contributions=np.zeros((sum(sizes), 2)))
+    H = len(points)
+    bundle = Groups(point=np.array(points, dtype=float), velocity=np.array(vel, dtype=float).reshape(H, 2),
+                    shift=np.zeros((H, 2)), free=np.array(free, dtype=np.int8),
+                    offsets=np.concatenate(([0], np.cumsum(sizes))).astype(np.int64),
+                    omega=np.array(omega, dtype=float), phi=np.zeros(H), dphi=np.zeros(H),
+                    contributions=np.zeros((sum(sizes), 5)))
     return bundle, gids
 
 
 class Integrator:
-    """Gravity (gx, gy) [m/s^2], background damping ``gamma`` [1/s], hinge groups, open sides."""
+    """Gravity (gx, gy) [m/s^2], background damping ``gamma`` [1/s], rigid groups, open sides."""
 
-    def __init__(self, layer: ParticleLayer, gravity, gamma: float, hinges: Hinges, open_sides):
+    def __init__(self, layer: ParticleLayer, gravity, gamma: float, groups: Groups, open_sides):
         if not (gamma >= 0):
             raise ValueError(f"damping must be >= 0, got {gamma}")
         self.layer = layer
         self.gravity = np.zeros(2) if gravity is None else np.asarray(gravity, dtype=float).reshape(2)
         self.gamma = float(gamma)
-        self.hinges = hinges
+        self.groups = groups
         self.open_sides = np.asarray(open_sides, dtype=np.int8)
 
     @property
-    def n_hinges(self) -> int:
-        return len(self.hinges.omega)
+    def n_groups(self) -> int:
+        return len(self.groups.omega)
 
-    def sum_hinge_contributions(self) -> None:
-        """The hinge groups' torque and inertia slots summed over ranks (exact)."""
-        if self.n_hinges:
-            self.layer.sum_slots(self.hinges.contributions)
+    @property
+    def n_rigid(self) -> int:
+        """Free rigid bodies among the groups."""
+        return int(self.groups.free.sum())
+
+    def sum_group_contributions(self) -> None:
+        """The rigid groups' contribution slots summed over ranks (exact)."""
+        if self.n_groups:
+            self.layer.sum_slots(self.groups.contributions)
+
+    def add_velocity(self, ps: ParticleSet, p: Particles, dv: np.ndarray) -> None:
+        """Free particles take ``dv`` (owned rows, m/s); each rigid body takes the linear and
+        angular momentum the increments of its particles carry (:func:`apply_impulses`)."""
+        n = ps.n
+        free = ps["fixed"][:n] == 0
+        ps["v"][:n][free] += dv[free]
+        if self.n_rigid:
+            impulse_contributions(n, p, dv, self.groups)
+            self.layer.sum_slots(self.groups.contributions)
+            apply_impulses(n, p, self.groups)
 
     @staticmethod
     def particles(ps: ParticleSet) -> Particles:
         """The kernels' per-particle bundle (valid until the next rebuild)."""
         return Particles(ps["x"], ps["v"], ps["theta"], ps["omega"], ps["dx"], ps["dth"], ps["m"],
                          ps["inertia"], ps["fixed"], ps["f_ext"], ps["f_fluid"], ps["x_build"],
-                         ps["hinge"], ps["hinge_slot"])
+                         ps["group"], ps["group_slot"])

@@ -67,11 +67,13 @@ class NeighbourList:
         self.plan = None
 
     # ---------------------------------------------------------------- set-up
-    def create_bonds(self, ps: ParticleSet, tolerance: float) -> None:
+    def create_bonds(self, ps: ParticleSet, tolerance: float, makes_bonds: np.ndarray) -> None:
         """Pore springs between touching neighbours of the same bonded body (eqs. 31-32:
-        natural length = initial distance); the ghosts must be built."""
+        natural length = initial distance); ``makes_bonds[k]``: whether body k has pore
+        springs (a rigid body has none); the ghosts must be built."""
+        bonds = (ps["bonded"] != 0) & np.asarray(makes_bonds, dtype=bool)[ps["body"]]
         ptr, pgid, L0 = create_bonds(ps.n, ps.n_total, ps["x"], ps["r"], ps["gid"], ps["body"],
-                                     ps["bonded"], tolerance)
+                                     bonds.astype(np.int8), tolerance)
         ps.set_pairs(ptr, gid=pgid, kind=np.full(len(pgid), BOND, np.int8),
                      state=np.ones(len(pgid), np.int8), L0=L0)
 

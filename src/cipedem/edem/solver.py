@@ -4,7 +4,8 @@ One sub-step of length Δt_d (DESIGN.md §2.2, §2.4; paper eqs. 12-30):
 
 1. forces: pore springs (bonds) and element springs (contacts) of every owned particle
    against owned and ghost partners, and the domain walls (:mod:`cipedem.edem.forces`);
-2. explicit update: velocity, then displacement and rotation, supports and hinge groups
+2. explicit update: velocity, then displacement and rotation, supports and rigid groups
+   (hinge groups and rigid bodies)
    (:mod:`cipedem.edem.integration`);
 3. neighbours: either refresh the ghosts' x, dx, dth (LAMMPS "forward"), or - when some
    particle has moved more than half the skin since the last build, or left the box through
@@ -14,7 +15,7 @@ One sub-step of length Δt_d (DESIGN.md §2.2, §2.4; paper eqs. 12-30):
 :meth:`DEMSolver.advance` runs N_d = ceil(Δt/Δt_d) equal sub-steps of a fluid step Δt
 (eq. 40); the sub-step is passed to the kernels, never kept.  On one rank the sub-steps run
 inside one numba call until a rebuild is due (no message is needed between them); on several
-ranks each sub-step is one numba call (two and a sum over ranks with hinge groups) and one
+ranks each sub-step is one numba call (two and a sum over ranks with rigid groups) and one
 ghost message, which carries the rebuild decision (each rank's largest displacement) when
 every rank is a neighbour of every other; otherwise a one-element reduction takes it.  Δt_d comes from the rules of
 :mod:`cipedem.edem.timestep`, per body.
@@ -24,7 +25,7 @@ copy of the pair history (a pair of two owned particles is computed once and bot
 written: from either side the numbers are bitwise the same), and each owned particle sums
 over a row sorted by partner gid, so a
 DEM-only run gives bitwise the same positions and velocities on any number of ranks
-(:mod:`cipedem.kernels.edem_forces`); the hinge groups' sums run in gid order too.
+(:mod:`cipedem.kernels.edem_forces`); the rigid groups' sums run in gid order too.
 
 For the coupling: the fluid force on each particle goes into the field ``f_fluid``
 (N per m depth, (n, 2)), which every sub-step adds to the spring forces, the user load
@@ -39,14 +40,14 @@ from typing import Dict, Iterable, Optional, Sequence
 import numpy as np
 
 from ..errors import SimulationStopped
-from ..kernels.edem_integration import (kinetic_energy, run_substeps, substep, substep_forces, substep_motion,
-                                        worst_motion)
+from ..kernels.edem_integration import (kinetic_energy, rigid_approach, rigid_velocities, run_substeps, substep,
+                                        substep_forces, substep_motion, worst_motion)
 from ..kernels.edem_neighbours import worst_overlap
 from ..parallel.particles import ParticleLayer, ParticleSet
 from ..stage import BaseStage, Record, State
 from .bodies import Body
 from .forces import SIDES, SpringForces
-from .integration import Integrator, hinge_groups
+from .integration import Integrator, rigid_groups
 from .neighbours import NeighbourList
 from .timestep import body_limits
 
@@ -57,7 +58,7 @@ FIELDS = {
     "r": F8, "rho": F8, "m": F8, "inertia": F8, "area": F8, "mat": I32, "body": I32,
     "bonded": I8, "fixed": I8, "f_ext": (F8, (2,)), "f_fluid": (F8, (2,)),
     "w_state": (I8, (4,)), "w_en": (F8, (4,)), "w_es": (F8, (4,)),
-    "n_bonds": F8, "strain": F8, "x_build": (F8, (2,)), "hinge": I32, "hinge_slot": I64,
+    "n_bonds": F8, "strain": F8, "x_build": (F8, (2,)), "group": I32, "group_slot": I64,
 }
 PAIR_FIELDS = {"kind": I8, "state": I8, "e_n": F8, "e_s": F8, "L0": F8}
 #: a disk may overlap a wall (or a disk of another body) at start by this fraction of its
@@ -138,8 +139,6 @@ class DEMSolver(BaseStage):
         if mass not in ("disk", "cell"):
             raise ValueError(f"mass must be 'disk' or 'cell', got {mass!r}")
         offsets = np.concatenate(([0], np.cumsum([b.n for b in bodies]))).astype(np.int64)
-        hinges, hinge_gids = hinge_groups(bodies, offsets[:-1])
-        self.integrator = Integrator(layer, gravity, damping, hinges, open_sides)
 
         r_all = np.concatenate([b.r for b in bodies])
         rho_all = np.concatenate([np.full(b.n, b.material.density) for b in bodies])
@@ -150,13 +149,20 @@ class DEMSolver(BaseStage):
             m_all = rho_all * area_all
         r_max, r_min = float(r_all.max()), float(r_all.min())
         self.r_max = r_max
+        masses = [m_all[offsets[k]:offsets[k + 1]] for k in range(len(bodies))]
+        groups, group_gids = rigid_groups(bodies, offsets[:-1], masses)
+        self.integrator = Integrator(layer, gravity, damping, groups, open_sides)
 
         # --- sub-step: the rule of every body and pair of bodies (timestep.py)
         mat_index = [mats.index(b.material) for b in bodies]
-        self.limits = body_limits(bodies, [m_all[offsets[k]:offsets[k + 1]] for k in range(len(bodies))],
-                                  self.forces.table, mat_index, safety)
+        self.limits = body_limits(bodies, masses, self.forces.table, mat_index, safety)
         binding = min(self.limits, key=lambda lim: lim.limit)
         self.dt_d_limit = binding.limit
+        # a rigid body's contact rules apply while a contact may act (advance): the sub-step is
+        # chosen per fluid step unless the user fixed it
+        self.adaptive = dt_d is None and any(lim.contact_only for lim in self.limits)
+        self.dt_d_always = min((lim.default for lim in self.limits if not lim.contact_only), default=math.inf)
+        self.dt_d_contact = min((lim.default for lim in self.limits if lim.contact_only), default=math.inf)
         if dt_d is None:
             dt_d = min(lim.default for lim in self.limits)
         if not (0 < dt_d <= self.dt_d_limit):
@@ -167,7 +173,7 @@ class DEMSolver(BaseStage):
         skin = float(skin) if skin is not None else r_min
         if not (skin > 0):
             raise ValueError(f"skin must be > 0, got {skin}")
-        beta_max = max((b.material.beta for b in bodies if b.bonded), default=1.0)
+        beta_max = max((b.material.beta for b in bodies if b.bonded and not b.rigid), default=1.0)
         self.bond_tolerance = float(bond_tolerance)
         reach = max(2.0 * r_max, beta_max * (1.0 + bond_tolerance) * 2.0 * r_max)
         self.ghost_needed = reach + skin
@@ -199,10 +205,10 @@ class DEMSolver(BaseStage):
         if layer.comm.rank == 0:
             x = np.concatenate([b.x for b in bodies])
             n = len(x)
-            hinge, slot = np.full(n, -1, np.int32), np.full(n, -1, np.int64)
-            for h, g in enumerate(hinge_gids):
-                hinge[g] = h
-                slot[g] = hinges.offsets[h] + np.arange(len(g))
+            group, slot = np.full(n, -1, np.int32), np.full(n, -1, np.int64)
+            for h, g in enumerate(group_gids):
+                group[g] = h
+                slot[g] = groups.offsets[h] + np.arange(len(g))
             ps.append(gid=np.arange(n, dtype=np.int64), x=x,
                       v=np.concatenate([b.v for b in bodies]),
                       omega=np.concatenate([b.omega for b in bodies]), r=r_all, rho=rho_all, m=m_all,
@@ -212,15 +218,16 @@ class DEMSolver(BaseStage):
                       bonded=np.concatenate([np.full(b.n, b.bonded) for b in bodies]),
                       fixed=np.concatenate([b.fixed for b in bodies]),
                       f_ext=np.concatenate([b.f_ext for b in bodies]), x_build=x,
-                      hinge=hinge, hinge_slot=slot)
+                      group=group, group_slot=slot)
         self.ps = ps
-        self.bodies = [(b.name, b.n, "bonded" if b.bonded else "loose") for b in bodies]
+        self.bodies = [(b.name, b.n, "rigid" if b.rigid else "bonded" if b.bonded else "loose") for b in bodies]
         self.n_global = int(offsets[-1])
         layer.migrate(ps)
         self.neighbours.build_ghosts(ps)
-        self.neighbours.create_bonds(ps, self.bond_tolerance)   # eqs. 31-32 at start
+        self.neighbours.create_bonds(ps, self.bond_tolerance, [not b.rigid for b in bodies])   # eqs. 31-32
         self.neighbours.build_pairs(ps)
         self._ready()
+        rigid_velocities(ps.n, self._particles, groups)   # a rigid body starts in rigid motion
         self.n_bonds0 = self.count()[0]
         self.n_substeps = 0
         self.last_n_d = 0            # N_d of the last advance(dt), and its sub-step (s)
@@ -259,7 +266,7 @@ class DEMSolver(BaseStage):
         runaway particle (one that moved more than its radius in a sub-step: contacts would
         be missed).  Collective; the message names the particle."""
         ps = self.ps
-        k, worst = worst_motion(ps.n, ps["x"], ps["v"], ps["dx"], ps["r"])
+        k, worst = worst_motion(ps.n, ps["x"], ps["v"], ps["dx"], ps["r"], ps["fixed"])
         if self.layer.max_float(worst) <= 1.0:
             return
         row = np.array([worst, -1.0, np.nan, np.nan, np.nan])
@@ -301,10 +308,50 @@ class DEMSolver(BaseStage):
 
     # ------------------------------------------------------------------ steps
     def advance(self, dt: float, clock=None) -> None:
-        """Advance by a fluid step Δt in N_d = ceil(Δt/Δt_d) equal sub-steps (eq. 40)."""
-        n_d = max(1, math.ceil(dt / self.dt_d * (1.0 - 1e-12)))
+        """Advance by a fluid step Δt in N_d = ceil(Δt/Δt_d) equal sub-steps (eq. 40), Δt_d
+        from :meth:`substep_for`."""
+        n_d = max(1, math.ceil(dt / self.substep_for(dt) * (1.0 - 1e-12)))
         self.substeps(n_d, dt / n_d)
         self.last_n_d, self.last_substep = n_d, dt / n_d
+
+    def substep_for(self, dt: float) -> float:
+        """Δt_d of the coming fluid step Δt.
+
+        Without rigid bodies (or with a sub-step the user gave) it is ``dt_d``.  A rigid body
+        has no lattice: its contact rules (``timestep``) apply when a contact may act within
+        Δt, i.e. when some disk of a rigid body is closer to a wall or to a disk of another
+        body than twice the distance the two can close in Δt, D = 2 (v_max + a_max Δt) Δt
+        (v_max, a_max the largest particle speed and acceleration, springs, fluid, load and
+        gravity; the factor 2 is a safety).  The walls are always seen; of the other bodies'
+        disks the listed partners are, and one not listed was farther than the skin at the
+        last build, so it is at least skin - 2 s_max away (s_max the largest move since): when
+        that bound is below 2 D the lists are rebuilt first (s_max = 0).  The other bodies'
+        rules always apply.  A floating body away from walls and other bodies then moves in
+        one sub-step per fluid step."""
+        if not self.adaptive:
+            return self.dt_d
+        v_max, a_max, gap, moved = self._approach()
+        closing = 4.0 * (v_max + a_max * dt) * dt
+        if len(self.bodies) > 1:
+            skin = self.neighbours.skin
+            if skin - 2.0 * moved < closing and moved > 0.0:
+                self.rebuild()
+                v_max, a_max, gap, moved = self._approach()
+            gap = min(gap, skin - 2.0 * moved)
+        h = self.dt_d_always
+        if gap < closing:
+            h = min(h, self.dt_d_contact)
+        return min(h, dt)
+
+    def _approach(self):
+        """(v_max, a_max, the smallest gap of a rigid body's disk to a wall or a listed
+        partner of another body, the largest move since the last build) over all ranks."""
+        ps, ig, nb = self.ps, self.integrator, self.neighbours
+        gx, gy = ig.gravity
+        v_max, a_max, gap, moved = rigid_approach(ps.n, self._particles, self.F, ps["r"], ps["body"],
+                                                  ps.pairs.ptr, nb.partner, self.forces.active, self.box, gx, gy)
+        v_max, a_max, minus_gap, moved = self.layer.max(np.array([v_max, a_max, -gap, moved]))
+        return float(v_max), float(a_max), float(-minus_gap), float(moved)
 
     def substeps(self, n: int, dt_d: Optional[float] = None) -> None:
         """``n`` sub-steps of length ``dt_d`` (default the solver's Δt_d)."""
@@ -322,7 +369,7 @@ class DEMSolver(BaseStage):
         while done < n:
             k, broken, due = run_substeps(n - done, ps.n, ps["x"], ps["r"], ps["mat"], self._particles,
                                           self._pairs, fc.table, self._walls, h, self.dt_prev, fc.F, fc.M,
-                                          gx, gy, ig.gamma, ig.hinges, ig.open_sides, self.neighbours.reach2)
+                                          gx, gy, ig.gamma, ig.groups, ig.open_sides, self.neighbours.reach2)
             done += k
             self.n_substeps += k
             self.n_broken += broken
@@ -331,25 +378,25 @@ class DEMSolver(BaseStage):
                 self.rebuild()
 
     def _substeps_exchanging(self, n: int, h: float) -> None:
-        """Several ranks: per sub-step, the forces, the hinges' sums, the update (one numba
-        call without hinge groups), then the rebuild decision and the ghost refresh or the
+        """Several ranks: per sub-step, the forces, the rigid groups' sums, the update (one numba
+        call without groups), then the rebuild decision and the ghost refresh or the
         rebuild.  The decision needs every rank's largest displacement: when every rank is a
         neighbour of every other (two ranks sharing a body) it travels with the ghost refresh
         (one round of messages per sub-step, no reduction; a rebuild then follows a refresh,
         which it drops), otherwise a one-float reduction takes it first."""
         ps, fc, ig, nb = self.ps, self.forces, self.integrator, self.neighbours
         gx, gy = ig.gravity
-        hinged = ig.n_hinges > 0
+        grouped = ig.n_groups > 0
         for _ in range(n):
-            if hinged:
+            if grouped:
                 self.n_broken += substep_forces(ps.n, ps["x"], ps["r"], ps["mat"], self._particles, self._pairs,
-                                                fc.table, self._walls, self.dt_prev, fc.F, fc.M, gx, gy, ig.hinges)
-                ig.sum_hinge_contributions()
-                d2 = substep_motion(ps.n, self._particles, fc.F, fc.M, gx, gy, ig.gamma, h, ig.hinges,
+                                                fc.table, self._walls, self.dt_prev, fc.F, fc.M, gx, gy, ig.groups)
+                ig.sum_group_contributions()
+                d2 = substep_motion(ps.n, self._particles, fc.F, fc.M, gx, gy, ig.gamma, h, ig.groups,
                                     self.box, ig.open_sides)
             else:
                 broken, d2 = substep(ps.n, ps["x"], ps["r"], ps["mat"], self._particles, self._pairs, fc.table,
-                                     self._walls, h, self.dt_prev, fc.F, fc.M, gx, gy, ig.gamma, ig.hinges,
+                                     self._walls, h, self.dt_prev, fc.F, fc.M, gx, gy, ig.gamma, ig.groups,
                                      ig.open_sides)
                 self.n_broken += broken
             self.dt_prev = h
@@ -408,6 +455,20 @@ class DEMSolver(BaseStage):
             raise ValueError(f"damping must be >= 0, got {value}")
         self.integrator.gamma = float(value)
 
+    def add_velocity(self, dv: np.ndarray) -> None:
+        """The coupling's velocity increment ``dv`` (owned rows, m/s, eq. 36): free particles
+        take it; a rigid body takes the linear and angular momentum its particles' increments
+        carry; supported and hinged particles ignore it.  Collective with rigid bodies."""
+        self.integrator.add_velocity(self.ps, self._particles, dv)
+
+    def stop_motion(self) -> None:
+        """Every particle and rigid group at rest (after a relaxation, :meth:`Coupling.settle`)."""
+        ps, gr = self.ps, self.integrator.groups
+        ps["v"][: ps.n] = 0.0
+        ps["omega"][: ps.n] = 0.0
+        gr.velocity[...] = 0.0
+        gr.omega[...] = 0.0
+
     def kinetic_energy(self) -> float:
         ps = self.ps
         return float(self.layer.sum(kinetic_energy(ps.n, ps["v"], ps["omega"], ps["m"], ps["inertia"])))
@@ -444,7 +505,10 @@ class DEMSolver(BaseStage):
                  f"(limit {self.dt_d_limit:.4g} s), {self.n_bonds0} pore springs at start, ghost width "
                  f"{self.neighbours.ghost_width:.4g} m (+ migration margin {self.neighbours.margin:.4g} m), "
                  f"skin {self.neighbours.skin:.4g} m, walls "
-                 f"{', '.join(walls) or 'none'}, {self.integrator.n_hinges} hinge groups"]
+                 f"{', '.join(walls) or 'none'}, {self.integrator.n_groups - self.integrator.n_rigid} hinge groups, "
+                 f"{self.integrator.n_rigid} rigid bodies"
+                 + (" (sub-step chosen per fluid step: a rigid body's contact rule only while a contact may act)"
+                    if self.adaptive else "")]
         for lim in self.limits:
             lines.append(f"    sub-step rule of {lim.describe()}")
         return "\n".join(lines)
@@ -454,15 +518,17 @@ class DEMSolver(BaseStage):
         scalars = {"n_substeps": self.n_substeps, "last_n_d": self.last_n_d, "last_substep": self.last_substep,
                    "n_broken": self.n_broken, "n_bonds0": self.n_bonds0, "dt_prev": self.dt_prev,
                    "n_rebuilds": nb.n_rebuilds, "n_removed": nb.n_removed, "damping": ig.gamma}
-        for h in range(ig.n_hinges):
-            scalars[f"hinge{h}_omega"] = float(ig.hinges.omega[h])
-            scalars[f"hinge{h}_phi"] = float(ig.hinges.phi[h])
-            scalars[f"hinge{h}_dphi"] = float(ig.hinges.dphi[h])
+        gr = ig.groups
+        for h in range(ig.n_groups):
+            for name, value in (("omega", gr.omega[h]), ("phi", gr.phi[h]), ("dphi", gr.dphi[h]),
+                                ("x", gr.point[h, 0]), ("y", gr.point[h, 1]), ("vx", gr.velocity[h, 0]),
+                                ("vy", gr.velocity[h, 1]), ("shift_x", gr.shift[h, 0]), ("shift_y", gr.shift[h, 1])):
+                scalars[f"group{h}_{name}"] = float(value)
         return State(particles=self.ps, scalars=scalars)
 
     def restore(self, scalars) -> None:
         """After the checkpoint's particles (with their pair rows) were read: counters, the
-        dashpots' previous sub-step, the hinges' motion, then migration, ghosts and pair lists.
+        dashpots' previous sub-step, the rigid groups' motion, then migration, ghosts and pair lists.
         The reference positions of the rebuild decision (``x_build``) are the checkpoint's,
         so the restarted run rebuilds on the same sub-steps: bit for bit on the same ranks."""
         ig, nb = self.integrator, self.neighbours
@@ -473,10 +539,14 @@ class DEMSolver(BaseStage):
         self.dt_prev = float(scalars["dt_prev"])
         nb.n_rebuilds, nb.n_removed = int(scalars["n_rebuilds"]), int(scalars["n_removed"])
         ig.gamma = float(scalars["damping"])
-        for h in range(ig.n_hinges):
-            ig.hinges.omega[h] = float(scalars[f"hinge{h}_omega"])
-            ig.hinges.phi[h] = float(scalars[f"hinge{h}_phi"])
-            ig.hinges.dphi[h] = float(scalars[f"hinge{h}_dphi"])
+        gr = ig.groups
+        for h in range(ig.n_groups):
+            g = {k: float(scalars[f"group{h}_{k}"]) for k in ("omega", "phi", "dphi", "x", "y", "vx", "vy",
+                                                              "shift_x", "shift_y")}
+            gr.omega[h], gr.phi[h], gr.dphi[h] = g["omega"], g["phi"], g["dphi"]
+            gr.point[h] = (g["x"], g["y"])
+            gr.velocity[h] = (g["vx"], g["vy"])
+            gr.shift[h] = (g["shift_x"], g["shift_y"])
         self.layer.migrate(self.ps)
         nb.build_ghosts(self.ps)
         nb.build_pairs(self.ps)

@@ -27,6 +27,13 @@ Loose body (element springs only: contacts that cannot pull, shear bounded by fr
 Contacts between two bodies
     the same two numbers for the pair's stiffness (harmonic mean, ``materials.pair_table``)
     and m_eff = m_a m_b/(m_a + m_b) of the two bodies' lightest disks.
+Rigid body (``Body(rigid=True)``: no lattice)
+    its walls' contacts and the contacts with other bodies have the loose body's rule (the
+    contact of one of its disks, m_eff of the disks: safe for any number of touching disks,
+    each carrying at most its share of the body), but only while a contact may act in the
+    fluid step (``contact_only``); otherwise nothing in the EDEM limits the sub-step, and the
+    solver takes the fewest sub-steps that keep the neighbour lists valid
+    (:meth:`cipedem.edem.solver.DEMSolver.advance`).
 
 The sub-step of a fluid step is the smallest default over the bodies and pairs present
 (eq. 40: N_d = ceil(Δt/Δt_d)); a sub-step above the smallest limit is refused.
@@ -54,9 +61,11 @@ class StepLimit:
     limit: float
     default: float
     rule: str
+    #: the rule of a rigid body's contacts: it applies only while a contact may act
+    contact_only: bool = False
 
     def describe(self) -> str:
-        return f"{self.name} ({self.kind}): {self.rule}"
+        return f"{self.name} ({self.kind}): {self.rule}" + (", while in contact" if self.contact_only else "")
 
 
 def damped_bound(omega: float, xi: float) -> float:
@@ -95,7 +104,13 @@ def body_limits(bodies: Sequence, masses: Sequence[np.ndarray], table, material_
     m_min = [float(np.min(m)) for m in masses]
     for b, m, a in zip(bodies, m_min, material_index):
         mt = b.material
-        if b.bonded:
+        if b.rigid:
+            lim = normal_network_bound(mt.k_n, mt.damping_ratio, m)
+            tc = contact_duration_tenth(mt.k_n, 0.5 * m)
+            out.append(StepLimit(b.name, "rigid", lim, min(tc, lim),
+                                 f"no lattice; its disks' contacts t_c/10 = {tc:.4g} s, accepted up to the "
+                                 f"normal-spring bound {lim:.4g} s", contact_only=True))
+        elif b.bonded:
             lim = lattice_bound(mt, m)
             out.append(StepLimit(b.name, "bonded", lim, safety * lim,
                                  f"lattice bound {lim:.4g} s (Gershgorin, z = 6, k_n + 2 k_s, zeta "
@@ -115,5 +130,6 @@ def body_limits(bodies: Sequence, masses: Sequence[np.ndarray], table, material_
             lim = normal_network_bound(k_n, zeta, min(m_min[i], m_min[j]))
             tc = contact_duration_tenth(k_n, m_eff)
             out.append(StepLimit(f"{bodies[i].name}-{bodies[j].name}", "contacts", lim, min(tc, lim),
-                                 f"contact t_c/10 = {tc:.4g} s, accepted up to {lim:.4g} s"))
+                                 f"contact t_c/10 = {tc:.4g} s, accepted up to {lim:.4g} s",
+                                 contact_only=bodies[i].rigid or bodies[j].rigid))
     return out

@@ -2,7 +2,7 @@
 
 Numba's dispatcher types each argument at every call.  Arrays, scalars, plain tuples and
 named tuples of one dtype it types in C from a cached fingerprint (about 1 us); a named tuple
-whose arrays have different dtypes (``Particles``, ``Pairs``, ``Walls``, ``Hinges``) it types
+whose arrays have different dtypes (``Particles``, ``Pairs``, ``Walls``, ``Groups``) it types
 in Python, member by member, building the tuple type anew: 0.17 ms for six arrays on this
 machine (numba 0.60), so 0.5-0.7 ms per call of a sub-step kernel, which on two ranks runs
 once per sub-step (measured: a third of the EDEM's time in the dam break on an

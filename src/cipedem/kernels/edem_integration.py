@@ -1,20 +1,27 @@
-"""EDEM explicit integration (eqs. 22-30), supports, rigid hinge groups, sub-step loops.
+"""EDEM explicit integration (eqs. 22-30), supports, rigid groups, sub-step loops.
 
 Pure numba functions on local arrays (owned particles ``0:n`` first, ghosts after) and
 scalars; no MPI, no objects (DESIGN.md §4.1).  Bundles are named tuples of arrays:
 
 :class:`Particles`  what the update reads and writes per particle (owned rows are updated)
-:class:`Hinges`     the rigid groups turning about a fixed point (``Body.hinge``): their
-                    points, angular velocities and a per-slot buffer of torque and moment
-                    of inertia contributions (one slot per hinged particle, slots of a group
-                    in increasing gid)
+:class:`Groups`     the rigid groups: hinge groups turning about a fixed point
+                    (``Body.hinge``) and free rigid bodies (``Body(rigid=True)``, moving in
+                    x, y and θ); their points, velocities and a per-slot buffer of the
+                    contributions to their sums (one slot per particle of a group, slots of a
+                    group in increasing gid)
 
 One sub-step (DESIGN.md §2.4) is :func:`substep_forces` (spring forces, eqs. 12-21, and the
-hinges' torque contributions), then, once the contributions of every rank are summed (an
-exact sum: each slot has one nonzero contribution), :func:`substep_motion` (the hinges' turn,
-eqs. 22-30 for everybody else); :func:`substep` is both in one call when there is no hinge
-group (no message between the halves).  :func:`run_substeps` loops over sub-steps without
-leaving numba when no message is needed between them (one rank).
+groups' contributions), then, once the contributions of every rank are summed (an exact sum:
+each slot has one nonzero contribution), :func:`substep_motion` (the groups' motion, eqs.
+22-30 for everybody else); :func:`substep` is both in one call when there is no group (no
+message between the halves).  :func:`run_substeps` loops over sub-steps without leaving
+numba when no message is needed between them (one rank).
+
+A rigid group is one body of mass M = Σ m_i and moment of inertia I = Σ (m_i |x_i - x_p|² + I_i)
+about its point x_p (a hinge's fixed point, or a free body's centre of mass): eqs. 22-27 for
+the group, M dV/dt = Σ (F_i + f_ext,i + f_fluid,i + m_i g), I dω/dt = Σ ((x_i - x_p) × (...) + M_i),
+and its particles follow exactly, x_i ← x_p + ΔX + R(ω Δt)(x_i - x_p), v_i = V + ω × (x_i - x_p):
+the distances inside the group never change, so it has no lattice and no lattice sub-step.
 """
 import math
 from collections import namedtuple
@@ -29,66 +36,165 @@ from .edem_forces import pair_forces
 FREE = 0
 CLAMPED = 1   # no translation, no rotation (a supported base)
 PINNED = 2    # no translation, free rotation
-HINGED = 3    # moves with its rigid hinge group about the group's point
+HINGED = 3    # moves with its rigid hinge group about the group's fixed point
+RIGID = 4     # moves with its free rigid body (translation and rotation)
 
 Particles = namedtuple("Particles", ("x", "v", "theta", "omega", "dx", "dth", "m", "inertia",
-                                     "fixed", "f_ext", "f_fluid", "x_build", "hinge", "hinge_slot"))
-#: ``point`` (H, 2) m, ``offsets`` (H+1) slot ranges, ``omega`` (H) rad/s, ``phi`` (H) rad turned
-#: since the start, ``dphi`` (H) the turn of the last sub-step, ``contributions`` (slots, 2):
-#: torque [N m per m] and moment of inertia [kg m^2 per m] about the point of each hinged particle
-Hinges = namedtuple("Hinges", ("point", "offsets", "omega", "phi", "dphi", "contributions"))
+                                     "fixed", "f_ext", "f_fluid", "x_build", "group", "group_slot"))
+#: ``point`` (H, 2) m: a hinge's fixed point or a free body's centre of mass; ``velocity`` (H, 2)
+#: m/s of the point (zero for a hinge); ``shift`` (H, 2) m the point's move in the last
+#: sub-step; ``free`` (H) 1 for a free rigid body, 0 for a hinge; ``offsets`` (H+1) slot ranges;
+#: ``omega`` (H) rad/s, ``phi`` (H) rad turned since the start, ``dphi`` (H) the turn of the
+#: last sub-step; ``contributions`` (slots, 5) per particle: torque [N m per m] and moment of
+#: inertia [kg m² per m] about the point, force x, y [N per m], mass [kg per m]
+Groups = namedtuple("Groups", ("point", "velocity", "shift", "free", "offsets", "omega", "phi", "dphi",
+                               "contributions"))
+#: columns of ``Groups.contributions``
+TORQUE, INERTIA, FORCE_X, FORCE_Y, MASS = 0, 1, 2, 3, 4
 
 
-def no_hinges() -> Hinges:
-    """The bundle of a scene without hinge groups."""
-    return Hinges(np.zeros((0, 2)), np.zeros(1, np.int64), np.zeros(0), np.zeros(0), np.zeros(0),
-                  np.zeros((0, 2)))
+def no_groups() -> Groups:
+    """The bundle of a scene without rigid groups."""
+    return Groups(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0, np.int8),
+                  np.zeros(1, np.int64), np.zeros(0), np.zeros(0), np.zeros(0), np.zeros((0, 5)))
 
 
 @njit(cache=True)
-def hinge_contributions(n, p, F, M, gx, gy, hinges):
-    """Torque and moment of inertia about its group's point of each owned hinged particle.
+def group_contributions(n, p, F, M, gx, gy, groups):
+    """Each owned grouped particle's share of its group's sums about the group's point.
 
-    tau_i = (x_i - x_p) x (F_i + f_ext,i + f_fluid,i + m_i g) + M_i, I_i = m_i |x_i - x_p|^2 + I_i
-    (the particle turns with the group, so its own inertia and moment count).  The buffer is
-    zeroed first, so slots of particles owned elsewhere stay 0 for the sum over ranks.
+    F_i + f_ext,i + f_fluid,i + m_i g, τ_i = (x_i - x_p) × (that force) + M_i,
+    I_i = m_i |x_i - x_p|² + I_i (the particle turns with the group, so its own inertia and
+    moment count), m_i.  The buffer is zeroed first, so slots of particles owned elsewhere
+    stay 0 for the sum over ranks.
     """
-    c = hinges.contributions
+    c = groups.contributions
     c[:, :] = 0.0
     for i in range(n):
-        if p.fixed[i] != HINGED:
+        if p.fixed[i] != HINGED and p.fixed[i] != RIGID:
             continue
-        h = p.hinge[i]
-        rx = p.x[i, 0] - hinges.point[h, 0]
-        ry = p.x[i, 1] - hinges.point[h, 1]
+        h = p.group[i]
+        rx = p.x[i, 0] - groups.point[h, 0]
+        ry = p.x[i, 1] - groups.point[h, 1]
         fx = F[i, 0] + (p.f_ext[i, 0] + p.f_fluid[i, 0]) + p.m[i] * gx
         fy = F[i, 1] + (p.f_ext[i, 1] + p.f_fluid[i, 1]) + p.m[i] * gy
-        s = p.hinge_slot[i]
-        c[s, 0] = rx * fy - ry * fx + M[i]
-        c[s, 1] = p.m[i] * (rx * rx + ry * ry) + p.inertia[i]
+        s = p.group_slot[i]
+        c[s, TORQUE] = rx * fy - ry * fx + M[i]
+        c[s, INERTIA] = p.m[i] * (rx * rx + ry * ry) + p.inertia[i]
+        c[s, FORCE_X] = fx
+        c[s, FORCE_Y] = fy
+        c[s, MASS] = p.m[i]
 
 
 @njit(cache=True)
-def hinge_turn(hinges, gamma, dt):
-    """Angular velocity of each rigid hinge group: omega += tau/I dt (eqs. 24, 27 for the
-    group as one rigid body about its fixed point), damped like every particle; the sums run
-    over the slots in gid order, so they are the same on any rank count."""
+def group_motion(groups, gamma, dt):
+    """Each rigid group's motion over a sub-step (eqs. 22-30 for the group as one body):
+    ω += τ/I Δt, and for a free body V += F/M Δt and x_p += V Δt (its point is its centre of
+    mass), damped like every particle; the sums run over the slots in gid order, so they are
+    the same on any rank count."""
     damp = 1.0 / (1.0 + gamma * dt)
-    c = hinges.contributions
-    for h in range(hinges.omega.shape[0]):
+    c = groups.contributions
+    for h in range(groups.omega.shape[0]):
         tau = 0.0
         inertia = 0.0
-        for s in range(hinges.offsets[h], hinges.offsets[h + 1]):
-            tau += c[s, 0]
-            inertia += c[s, 1]
-        w = (hinges.omega[h] + tau / inertia * dt) * damp
-        hinges.omega[h] = w
-        hinges.dphi[h] = w * dt
-        hinges.phi[h] += w * dt
+        fx = 0.0
+        fy = 0.0
+        mass = 0.0
+        for s in range(groups.offsets[h], groups.offsets[h + 1]):
+            tau += c[s, TORQUE]
+            inertia += c[s, INERTIA]
+            fx += c[s, FORCE_X]
+            fy += c[s, FORCE_Y]
+            mass += c[s, MASS]
+        if groups.free[h]:
+            # drift, then kick: the body moves with its velocity at the start of the sub-step.
+            # With one sub-step per fluid step the position then takes none of the lagged fluid
+            # force, and the velocity the coupling's projection gives at the new position
+            # completes a symplectic Euler step (x += Δt v, v += Δt a(x)): the heave of a
+            # floating body keeps its energy.  Kick-then-drift, x += Δt (v + Δt a(x_old)), lost
+            # a fraction Δt² ω² of it per step (a log decrement π ω Δt per period: +40 % of
+            # linear theory's at 50 steps per period)
+            groups.dphi[h] = groups.omega[h] * dt
+            groups.phi[h] += groups.dphi[h]
+            groups.shift[h, 0] = groups.velocity[h, 0] * dt
+            groups.shift[h, 1] = groups.velocity[h, 1] * dt
+            groups.point[h, 0] += groups.shift[h, 0]
+            groups.point[h, 1] += groups.shift[h, 1]
+            groups.omega[h] = (groups.omega[h] + tau / inertia * dt) * damp
+            groups.velocity[h, 0] = (groups.velocity[h, 0] + fx / mass * dt) * damp
+            groups.velocity[h, 1] = (groups.velocity[h, 1] + fy / mass * dt) * damp
+        else:
+            w = (groups.omega[h] + tau / inertia * dt) * damp
+            groups.omega[h] = w
+            groups.dphi[h] = w * dt
+            groups.phi[h] += w * dt
 
 
 @njit(cache=True)
-def integrate(n, p, F, M, gx, gy, gamma, dt, hinges, box, open_sides):
+def impulse_contributions(n, p, dv, groups):
+    """Each owned particle's share of the momentum change ``dv`` (n, 2) m/s would give its
+    free rigid body: m_i Δv_i and (x_i - x_p) × m_i Δv_i, with m_i and I_i as in
+    :func:`group_contributions` (the buffer is zeroed first)."""
+    c = groups.contributions
+    c[:, :] = 0.0
+    for i in range(n):
+        if p.fixed[i] != RIGID:
+            continue
+        h = p.group[i]
+        rx = p.x[i, 0] - groups.point[h, 0]
+        ry = p.x[i, 1] - groups.point[h, 1]
+        px = p.m[i] * dv[i, 0]
+        py = p.m[i] * dv[i, 1]
+        s = p.group_slot[i]
+        c[s, TORQUE] = rx * py - ry * px
+        c[s, INERTIA] = p.m[i] * (rx * rx + ry * ry) + p.inertia[i]
+        c[s, FORCE_X] = px
+        c[s, FORCE_Y] = py
+        c[s, MASS] = p.m[i]
+
+
+@njit(cache=True)
+def apply_impulses(n, p, groups):
+    """The free rigid bodies take the summed momentum change (:func:`impulse_contributions`,
+    summed over ranks): V += ΣΔP/M, ω += ΣΔL/I, exactly the change of linear and angular
+    momentum the particles' Δv carry (their non-rigid part is dropped); then their particles'
+    velocities v_i = V + ω × (x_i - x_p)."""
+    c = groups.contributions
+    for h in range(groups.omega.shape[0]):
+        if not groups.free[h]:
+            continue
+        dl = 0.0
+        inertia = 0.0
+        px = 0.0
+        py = 0.0
+        mass = 0.0
+        for s in range(groups.offsets[h], groups.offsets[h + 1]):
+            dl += c[s, TORQUE]
+            inertia += c[s, INERTIA]
+            px += c[s, FORCE_X]
+            py += c[s, FORCE_Y]
+            mass += c[s, MASS]
+        groups.omega[h] += dl / inertia
+        groups.velocity[h, 0] += px / mass
+        groups.velocity[h, 1] += py / mass
+    rigid_velocities(n, p, groups)
+
+
+@njit(cache=True)
+def rigid_velocities(n, p, groups):
+    """v_i = V + ω × (x_i - x_p) and ω_i = ω of the owned particles of free rigid bodies."""
+    for i in range(n):
+        if p.fixed[i] != RIGID:
+            continue
+        h = p.group[i]
+        w = groups.omega[h]
+        p.v[i, 0] = groups.velocity[h, 0] - w * (p.x[i, 1] - groups.point[h, 1])
+        p.v[i, 1] = groups.velocity[h, 1] + w * (p.x[i, 0] - groups.point[h, 0])
+        p.omega[i] = w
+
+
+@njit(cache=True)
+def integrate(n, p, F, M, gx, gy, gamma, dt, groups, box, open_sides):
     """Explicit update (eqs. 22-30): velocity first, then the displacement increment.
 
     a = (F + f_ext + f_fluid)/m + g (22-23), alpha = M/I (24); v += a dt (25-27) with an
@@ -96,9 +202,9 @@ def integrate(n, p, F, M, gx, gy, gamma, dt, hinges, box, open_sides):
     v <- (v + a dt)/(1 + gamma dt) (stable for any gamma, zero at rest, so it does not
     change a static solution); dx = v dt, dth = omega dt (28-30).
     Supports: clamped and pinned particles translate with their prescribed velocity v (zero
-    unless set); clamped ones do not rotate, pinned ones rotate freely; hinged ones turn
-    rigidly about their group's point by the group's dphi (:func:`hinge_turn`), exactly
-    (x = x_p + R(dphi)(x - x_p)), with v = omega x (x - x_p).
+    unless set); clamped ones do not rotate, pinned ones rotate freely; hinged and rigid ones
+    move with their group (:func:`group_motion`), exactly: x = x_p + R(dphi)(x - x_p^old)
+    with x_p^old = x_p - shift the group's point before its move, v = V + omega x (x - x_p).
     Returns the largest squared displacement since the last neighbour build, or infinity if
     a centre has left the box through an open side (``open_sides[w]`` != 0: the particle is
     removed at the neighbour rebuild this triggers).
@@ -108,25 +214,25 @@ def integrate(n, p, F, M, gx, gy, gamma, dt, hinges, box, open_sides):
     x, v, dxp, dth = p.x, p.v, p.dx, p.dth
     for i in range(n):
         f = p.fixed[i]
-        if f == HINGED:
-            h = p.hinge[i]
-            cs = math.cos(hinges.dphi[h])
-            sn = math.sin(hinges.dphi[h])
-            px = hinges.point[h, 0]
-            py = hinges.point[h, 1]
-            rx = x[i, 0] - px
-            ry = x[i, 1] - py
+        if f == HINGED or f == RIGID:
+            h = p.group[i]
+            cs = math.cos(groups.dphi[h])
+            sn = math.sin(groups.dphi[h])
+            px = groups.point[h, 0]
+            py = groups.point[h, 1]
+            rx = x[i, 0] - (px - groups.shift[h, 0])
+            ry = x[i, 1] - (py - groups.shift[h, 1])
             nx = px + (cs * rx - sn * ry)
             ny = py + (sn * rx + cs * ry)
             dxp[i, 0] = nx - x[i, 0]
             dxp[i, 1] = ny - x[i, 1]
             x[i, 0] = nx
             x[i, 1] = ny
-            w = hinges.omega[h]
-            v[i, 0] = -w * (ny - py)
-            v[i, 1] = w * (nx - px)
+            w = groups.omega[h]
+            v[i, 0] = groups.velocity[h, 0] - w * (ny - py)
+            v[i, 1] = groups.velocity[h, 1] + w * (nx - px)
             p.omega[i] = w
-            dth[i] = hinges.dphi[h]
+            dth[i] = groups.dphi[h]
             p.theta[i] += dth[i]
         else:
             if f == FREE:
@@ -162,37 +268,37 @@ def integrate(n, p, F, M, gx, gy, gamma, dt, hinges, box, open_sides):
 
 
 @njit(cache=True)
-def substep_forces(n, x, r, mat, p, pairs, table, walls, dt_prev, F, M, gx, gy, hinges):
-    """First half of a sub-step: spring forces (eqs. 12-21) and the hinges' contributions.
+def substep_forces(n, x, r, mat, p, pairs, table, walls, dt_prev, F, M, gx, gy, groups):
+    """First half of a sub-step: spring forces (eqs. 12-21) and the groups' contributions.
     Returns the number of bonds broken (counted on each side)."""
     broken = pair_forces(n, x, p.dx, p.dth, r, p.m, mat, pairs, table, walls, dt_prev, F, M)
-    if hinges.omega.shape[0] > 0:
-        hinge_contributions(n, p, F, M, gx, gy, hinges)
+    if groups.omega.shape[0] > 0:
+        group_contributions(n, p, F, M, gx, gy, groups)
     return broken
 
 
 @njit(cache=True)
-def substep_motion(n, p, F, M, gx, gy, gamma, dt, hinges, box, open_sides):
-    """Second half of a sub-step: the hinges' turn, then eqs. 22-30 (:func:`integrate`)."""
-    if hinges.omega.shape[0] > 0:
-        hinge_turn(hinges, gamma, dt)
-    return integrate(n, p, F, M, gx, gy, gamma, dt, hinges, box, open_sides)
+def substep_motion(n, p, F, M, gx, gy, gamma, dt, groups, box, open_sides):
+    """Second half of a sub-step: the groups' motion, then eqs. 22-30 (:func:`integrate`)."""
+    if groups.omega.shape[0] > 0:
+        group_motion(groups, gamma, dt)
+    return integrate(n, p, F, M, gx, gy, gamma, dt, groups, box, open_sides)
 
 
 @njit(cache=True)
-def substep(n, x, r, mat, p, pairs, table, walls, dt, dt_prev, F, M, gx, gy, gamma, hinges, open_sides):
-    """One whole sub-step of a scene without hinge groups (:func:`substep_forces` then
+def substep(n, x, r, mat, p, pairs, table, walls, dt, dt_prev, F, M, gx, gy, gamma, groups, open_sides):
+    """One whole sub-step of a scene without rigid groups (:func:`substep_forces` then
     :func:`integrate`, no message needed between them), in one call: several ranks call it
     once per sub-step.  Returns (bonds broken (counted on each side), the largest squared
     displacement since the last neighbour build or infinity, :func:`integrate`)."""
     broken = pair_forces(n, x, p.dx, p.dth, r, p.m, mat, pairs, table, walls, dt_prev, F, M)
-    d2 = integrate(n, p, F, M, gx, gy, gamma, dt, hinges, walls.box, open_sides)
+    d2 = integrate(n, p, F, M, gx, gy, gamma, dt, groups, walls.box, open_sides)
     return broken, d2
 
 
 @njit(cache=True)
 def run_substeps(n_steps, n, x, r, mat, p, pairs, table, walls, dt, dt_prev, F, M, gx, gy,
-                 gamma, hinges, open_sides, reach2):
+                 gamma, groups, open_sides, reach2):
     """Up to ``n_steps`` sub-steps of length dt without leaving numba (no message is needed
     between them: one rank).  Stops after the sub-step in which some particle moved farther
     than sqrt(reach2) (half the skin) since the last neighbour build, or left the box through
@@ -205,16 +311,61 @@ def run_substeps(n_steps, n, x, r, mat, p, pairs, table, walls, dt, dt_prev, F, 
     due = False
     for _ in range(n_steps):
         broken += substep_forces(n, x, r, mat, p, pairs, table, walls, dt_prev, F, M, gx, gy,
-                                 hinges)
-        if hinges.omega.shape[0] > 0:
-            hinge_turn(hinges, gamma, dt)
-        d2 = integrate(n, p, F, M, gx, gy, gamma, dt, hinges, walls.box, open_sides)
+                                 groups)
+        if groups.omega.shape[0] > 0:
+            group_motion(groups, gamma, dt)
+        d2 = integrate(n, p, F, M, gx, gy, gamma, dt, groups, walls.box, open_sides)
         dt_prev = dt
         done += 1
         if not d2 <= reach2:
             due = True
             break
     return done, broken, due
+
+
+@njit(cache=True)
+def rigid_approach(n, p, F, r, body, ptr, partner, active, box, gx, gy):
+    """What the sub-step of a fluid step with rigid bodies needs (``DEMSolver.substep_for``),
+    over the owned particles: (the largest speed |v| [m/s], the largest acceleration
+    |(F + f_ext + f_fluid)/m + g| [m/s²] of free and rigid particles, the smallest gap [m]
+    between a disk of a rigid body and an active wall, |x - wall| - r, or a listed partner of
+    another body, |x_i - x_j| - r_i - r_j (+inf without rigid disks), the largest distance [m]
+    a particle has moved since the last neighbour build)."""
+    v_max = 0.0
+    a_max = 0.0
+    gap = np.inf
+    moved2 = 0.0
+    for i in range(n):
+        v_max = max(v_max, math.sqrt(p.v[i, 0] * p.v[i, 0] + p.v[i, 1] * p.v[i, 1]))
+        bx = p.x[i, 0] - p.x_build[i, 0]
+        by = p.x[i, 1] - p.x_build[i, 1]
+        moved2 = max(moved2, bx * bx + by * by)
+        f = p.fixed[i]
+        if f != FREE and f != RIGID:
+            continue
+        ax = (F[i, 0] + (p.f_ext[i, 0] + p.f_fluid[i, 0])) / p.m[i] + gx
+        ay = (F[i, 1] + (p.f_ext[i, 1] + p.f_fluid[i, 1])) / p.m[i] + gy
+        a_max = max(a_max, math.sqrt(ax * ax + ay * ay))
+        if f != RIGID:
+            continue
+        xi = p.x[i, 0]
+        yi = p.x[i, 1]
+        if active[0]:
+            gap = min(gap, xi - box[0] - r[i])
+        if active[1]:
+            gap = min(gap, box[1] - xi - r[i])
+        if active[2]:
+            gap = min(gap, yi - box[2] - r[i])
+        if active[3]:
+            gap = min(gap, box[3] - yi - r[i])
+        for q in range(ptr[i], ptr[i + 1]):
+            j = partner[q]
+            if body[j] == body[i]:
+                continue
+            ex = p.x[j, 0] - xi
+            ey = p.x[j, 1] - yi
+            gap = min(gap, math.sqrt(ex * ex + ey * ey) - r[i] - r[j])
+    return v_max, a_max, gap, math.sqrt(moved2)
 
 
 @njit(cache=True)
@@ -228,14 +379,18 @@ def kinetic_energy(n, v, omega, m, inertia):
 
 
 @njit(cache=True)
-def worst_motion(n, x, v, dx, r):
+def worst_motion(n, x, v, dx, r, fixed):
     """The owned particle that moved most in its last sub-step, relative to its radius:
     (local index, |dx|/r); a particle with a non-finite x, v or dx counts as infinitely far
-    (index -1 if n = 0)."""
+    (index -1 if n = 0).  A disk of a rigid body counts only if non-finite: its sub-step is
+    the fluid step's when no contact can act in it (``DEMSolver.substep_for``), and the
+    coupling's particle CFL bounds its move."""
     worst = -1.0
     k = -1
     for i in range(n):
         s = math.sqrt(dx[i, 0] * dx[i, 0] + dx[i, 1] * dx[i, 1]) / r[i]
+        if fixed[i] == RIGID:
+            s = 0.0
         if not (math.isfinite(s) and math.isfinite(x[i, 0]) and math.isfinite(x[i, 1])
                 and math.isfinite(v[i, 0]) and math.isfinite(v[i, 1])):
             s = np.inf
@@ -260,4 +415,4 @@ def outside_open_sides(n, x, box, open_sides, keep):
 
 
 # numba types these bundles in Python at every call unless told how (kernels/bundles.py)
-_bundles.register(Particles, Hinges)
+_bundles.register(Particles, Groups)

@@ -1,0 +1,69 @@
+"""Rigid bodies (``Body(rigid=True)``): one body in x, y and θ, no lattice.
+
+The block of :func:`tests.edem.scenes.rigid_block` (50 × 24 mm, 880 disks) is thrown and
+spun above the floor, falls, hits the floor and bounces.  In flight its motion is the
+ballistic one of the scheme, drift then kick (x += Δt v, v += Δt g), in one sub-step per
+step; at the floor it agrees with a stiff bonded lattice of the same disks; on two ranks
+(the block on the rank boundary, and a bed of grains under it) it is bitwise the one-rank
+run.
+"""
+import numpy as np
+import pytest
+
+from cipedem.testing import run_mpi
+
+from .scenes import rigid_block
+
+G = 9.81
+
+
+def test_rigid_body_flies_ballistically_in_one_substep_per_step():
+    """Before it nears the floor (the first 0.12 s), the centre of mass follows the
+    drift-kick parabola y_n = y_0 - g Δt² n (n - 1)/2 (x at 0.3 m/s), the block turns at its
+    initial 2 rad/s, its disks keep their distances, and each step is one sub-step (nothing
+    it could touch is near: DEMSolver.substep_for)."""
+    dt = 1e-3
+    r = rigid_block(end=0.12, dt=dt)
+    n = np.arange(1, len(r["t"]) + 1)
+    y_exact = r["centre"][0, 1] - G * dt * dt * (n * (n - 1) / 2.0)
+    x_exact = r["centre"][0, 0] + 0.3 * dt * (n - 1)
+    err_y = float(np.abs(r["centre"][:, 1] - y_exact).max())
+    err_x = float(np.abs(r["centre"][:, 0] - x_exact).max())
+    spin = r["omega"][r["mine"]]
+    print(f"rigid flight over {len(n)} steps: centre error x {err_x:.3g} m, y {err_y:.3g} m; spin "
+          f"{spin.min():.15g} .. {spin.max():.15g} rad/s; sub-steps per step {r['n_d'].min()} .. {r['n_d'].max()}")
+    assert err_x < 1e-14 and err_y < 1e-14
+    assert np.all(np.abs(spin - 2.0) < 1e-12)   # the spin taken from the disks' velocities, to rounding
+    assert r["n_d"].max() == 1
+
+
+@pytest.mark.slow
+def test_rigid_body_bounces_like_a_stiff_lattice():
+    """The same block as a bonded lattice of E = 100 MPa (its first mode far above the
+    contact's frequency) and rigid: the centre's largest upward speed after the impact.
+    Measured: rigid 1.088 m/s, lattice 1.096 m/s (0.8 %); a lattice of E = 1 MPa, whose
+    deformation takes part in the impact, rebounds at 0.919 m/s (16 % slower)."""
+    rigid = rigid_block(rigid=True, end=0.17)
+    stiff = rigid_block(rigid=False, E=1e8, end=0.17)
+    k = int(np.argmin(rigid["centre"][:, 1]))
+    up_rigid = float(rigid["velocity"][k:, 1].max())
+    up_stiff = float(stiff["velocity"][k:, 1].max())
+    fall = float(rigid["velocity"][k - 10, 1])
+    print(f"impact at {-fall:.4f} m/s: rebound rigid {up_rigid:.4f} m/s, stiff lattice {up_stiff:.4f} m/s "
+          f"({100 * (up_rigid / up_stiff - 1):+.2f} %); sub-steps rigid {int(rigid['substeps'])}, "
+          f"lattice {int(stiff['substeps'])}")
+    assert abs(up_rigid / up_stiff - 1.0) < 0.015
+
+
+@pytest.mark.mpi
+def test_rigid_body_bitwise_on_1_and_2_ranks():
+    """The block spans the rank boundary and lands on a bed of loose grains (contacts between
+    a rigid body and another body, the group's sums over ranks, the sub-step chosen per step
+    from every rank's gaps): the particles' x, v, ω bitwise the same on 1 and 2 ranks."""
+    r1 = run_mpi(1, "tests.edem.scenes:rigid_block", grains=True, end=0.2)
+    r2 = run_mpi(2, "tests.edem.scenes:rigid_block", grains=True, end=0.2)
+    diffs = {k: float(np.abs(r1[k] - r2[k]).max()) for k in ("x", "v", "omega", "centre")}
+    print(f"1 vs 2 ranks after {len(r1['t'])} steps ({int(r1['substeps'])} sub-steps): {diffs}")
+    assert int(r1["substeps"]) == int(r2["substeps"])
+    for k, d in diffs.items():
+        assert d == 0.0, k
