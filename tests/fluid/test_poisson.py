@@ -76,36 +76,36 @@ def test_multigrid_halves_odd_sizes_up_when_asked():
 
 def matrix_paths():
     """run_mpi target: the matrix of eq. (6) for a variable density, assembled twice (a new dt:
-    the second assembly goes into the assembled pattern) by the fast path of this rank count
-    (COO on one rank, MatUpdateMPIAIJWithArray on several) and by setValuesCSR; each rank's
-    rows as stored."""
+    the second assembly goes into the assembled pattern) by the solver, and the same values
+    inserted by setValuesCSR into a fresh matrix; each rank's rows as stored."""
+    from petsc4py import PETSc
     g = Grid(None, n=(24, 16), extent=((0, 1.5), (0, 1)), sides={s: bc.Open() if s == "top" else bc.NoSlip()
                                                                    for s in bc.SIDES})
     X, Y = g.cell_centres()
     rho = 1.0 + 999.0 * (Y < 0.4 + 0.2 * np.sin(3 * X))
     kinv = 1e-9 * (1 + X)
-    out = {}
-    for label, fast in (("fast", True), ("csr", False)):
-        ps = PressureSolver(g, fast_assembly=fast)
-        for dt in (1e-3, 7e-4):
-            ps.assemble(rho, kinv, dt)
-        indptr, cols, vals = ps.A.getValuesCSR()
-        out[label + "_cols"], out[label + "_vals"] = cols, vals
-        out[label + "_path"] = np.array(ps.assembly)
-    same = np.array_equal(out["fast_cols"], out["csr_cols"]) and np.array_equal(out["fast_vals"], out["csr_vals"])
-    return {"same": np.array([g.min(int(same))]), "fast": out["fast_path"], "csr": out["csr_path"],
-            "entries": np.array([g.sum(len(out["fast_vals"]))])}
+    ps = PressureSolver(g)
+    for dt in (1e-3, 7e-4):
+        ps.assemble(rho, kinv, dt)
+    ref = PETSc.Mat().createAIJ(size=ps.A.getSizes(), comm=g.petsc_comm)
+    ref.setPreallocationCSR((ps.indptr, ps.cols))
+    ref.setValuesCSR(ps.indptr, ps.cols, ps.vals)
+    ref.assemble()
+    (_, cols, vals), (_, ref_cols, ref_vals) = ps.A.getValuesCSR(), ref.getValuesCSR()
+    same = np.array_equal(cols, ref_cols) and np.array_equal(vals, ref_vals)
+    return {"same": np.array([g.min(int(same))]), "entries": np.array([g.sum(len(vals))])}
 
 
 @pytest.mark.mpi
 @pytest.mark.parametrize("nprocs", [1, 2])
-def test_matrix_fast_paths_bitwise(nprocs):
-    """The one-call assembly paths (COO on one rank, MatUpdateMPIAIJWithArray on two) store
-    exactly the matrix that setValuesCSR stores, also when values go into an assembled one."""
+def test_matrix_copy_is_bitwise_the_csr_insertion(nprocs):
+    """The assembly (values permuted into PETSc's row storage and copied in, the one path on
+    every rank count) stores exactly the matrix that setValuesCSR stores, also when values go
+    into an assembled one."""
     from cipedem.testing import run_mpi
     r = run_mpi(nprocs, "tests.fluid.test_poisson:matrix_paths")
-    print(nprocs, "ranks:", r["fast"], "against", r["csr"], "entries", r["entries"], "identical", r["same"])
-    assert str(r["fast"]) == ("coo" if nprocs == 1 else "update") and str(r["csr"]) == "csr"
+    print(nprocs, "ranks:", r["entries"], "entries, identical to setValuesCSR:", r["same"])
+    assert r["entries"][0] == 24 * 16 * 5 - 2 * (24 + 16)
     assert r["same"][0] == 1
 
 

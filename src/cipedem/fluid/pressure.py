@@ -1,14 +1,14 @@
 """Pressure stage of C-CUP: equation (6) assembled every step on the DMDA and solved by KSP.
 
-The matrix values come from :mod:`cipedem.kernels.pressure` (numba) and reach PETSc in one
-call per step: ``MatSetValuesCOO`` on the pattern given once at start-up
-(``MatSetPreallocationCOO``, called through ctypes: petsc4py 3.18 does not wrap them), a
-straight copy into the matrix, on one rank; on several ranks ``MatUpdateMPIAIJWithArray``
-on a pattern with sorted rows (COO preallocation breaks PCMG's Galerkin set-up on several
-ranks in PETSc 3.18), also a copy.  ``setValuesCSR``, the fallback, inserts row by row with
-a search per entry (assembly 3.5 ms a step at 160² on one rank against 0.8 ms by COO).  The
-Krylov solver has the options prefix ``pressure_``: CG preconditioned by geometric
-multigrid on the grid (PCMG: the grid halved per level, cell-centred bilinear prolongation,
+The matrix values come from :mod:`cipedem.kernels.pressure` (numba) and reach PETSc the
+same way on every rank count: the pattern, each row's columns sorted, is preallocated once
+(``setPreallocationCSR``); each step the values are permuted into that order (the order in
+which PETSc stores a row: on several ranks the off-process columns left of the owned range,
+the owned columns, those right of it) and copied into the matrix's storage
+(:class:`SortedValues`): the matrix ``setValuesCSR`` would store, to the bit, without its
+search per entry (3.5 ms a step at 160² on one rank against 0.8 ms for a copy).  The Krylov
+solver has the options prefix ``pressure_``: CG preconditioned by geometric multigrid on the
+grid (PCMG: the grid halved per level, cell-centred bilinear prolongation,
 Galerkin coarse operators, one SSOR sweep per level each way) unless the options database
 says otherwise:
 ``-pressure_pc_type hypre`` is BoomerAMG (which left 80 times the spurious current
@@ -97,14 +97,9 @@ class PressureSolver:
     ``rules``: the pressure field's ghost rules per side (default those the grid's sides
     give a 'p' field); an 'odd' side is a Dirichlet side of the matrix with the rule's
     value, so the matrix and the field's ghosts always agree.
-    ``fast_assembly``: each step's values in one copying call (COO on one rank,
-    ``MatUpdateMPIAIJWithArray`` on several) where the PETSc library can be called; False:
-    ``setValuesCSR`` (the reference the fast paths are tested against).  :attr:`assembly`
-    names the path taken.
     """
 
-    def __init__(self, grid, prefix="pressure_", settings: PressureSettings = PressureSettings(), rules=None,
-                 fast_assembly: bool = True):
+    def __init__(self, grid, prefix="pressure_", settings: PressureSettings = PressureSettings(), rules=None):
         rtol, atol, max_it, pc_lag = settings.rtol, settings.atol, settings.max_it, settings.pc_lag
         self.grid = grid
         G = grid.G
@@ -121,10 +116,7 @@ class PressureSolver:
         n = grid.nxl * grid.nyl
         N = grid.nx * grid.ny
         self.A = PETSc.Mat().createAIJ(size=((n, N), (n, N)), comm=grid.petsc_comm)
-        self._coo = fast_assembly and self._preallocate_coo()
-        self._update = fast_assembly and not self._coo and self._preallocate_sorted_csr()
-        if not self._coo and not self._update:
-            self.A.setPreallocationCSR((self.indptr, self.cols))
+        self._matrix_values = SortedValues(self.A, self.indptr, self.cols)
         self.A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, True)
         self.b = grid.create_global_vec()
         self.x = grid.create_global_vec()
@@ -202,16 +194,7 @@ class PressureSolver:
             wx = wy = self._ones
         pressure_kernels.assemble_values(rho, kinv, wx, wy, g.global_index, g.G, g.nyl, g.nxl, g.dx, g.dy, dt,
                            self.dirichlet, self.vals)
-        if self._coo:
-            self._set_values_coo()
-        elif self._update:
-            np.take(self.vals, self._sort, out=self._vals_sorted)
-            err = self._lib.MatUpdateMPIAIJWithArray(self.A.handle, self._vals_sorted.ctypes.data)
-            if err:
-                raise RuntimeError(f"MatUpdateMPIAIJWithArray failed (PETSc error {err})")
-        else:
-            self.A.setValuesCSR(self.indptr, self.cols, self.vals)
-            self.A.assemble()
+        self._matrix_values.store(self.vals)
         rebuild = (self.nsetups == 0 or self._since_setup >= self.pc_lag
                    or (self.rebuild_its and self.iterations > self.rebuild_its))
         self.ksp.getPC().setReusePreconditioner(not rebuild)
@@ -220,59 +203,6 @@ class PressureSolver:
             self._since_setup = 0
         self._since_setup += 1
         self.nassembly += 1
-
-    def _preallocate_coo(self) -> bool:
-        """The matrix's pattern as (row, column) pairs, once (``MatSetPreallocationCOO``);
-        False where the PETSc library cannot be called (then ``setValuesCSR`` every step).
-        The same pattern and values as the CSR path, so the same matrix to the bit."""
-        lib = petsc_library()
-        if not lib or not hasattr(lib, "MatSetValuesCOO"):
-            return False
-        if self.grid.comm.size > 1:
-            # On PETSc 3.18 an MPIAIJ matrix preallocated by COO fails in PCMG's Galerkin
-            # set-up on 2 ranks ("new nonzero at (1,1)" in MatDiagonalSet); not pursued.
-            return False
-        rstart = self.A.getOwnershipRange()[0]
-        counts = np.diff(self.indptr)
-        self._coo_i = (rstart + np.repeat(np.arange(len(counts)), counts)).astype(PETSc.IntType)
-        self._coo_j = np.array(self.cols, dtype=PETSc.IntType)
-        lib.MatSetPreallocationCOO.argtypes = (ctypes.c_void_p, ctypes.c_int64, ctypes.c_void_p, ctypes.c_void_p)
-        lib.MatSetValuesCOO.argtypes = (ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int)
-        err = lib.MatSetPreallocationCOO(self.A.handle, len(self._coo_i), self._coo_i.ctypes.data,
-                                         self._coo_j.ctypes.data)
-        if err:
-            raise RuntimeError(f"MatSetPreallocationCOO failed (PETSc error {err})")
-        self._lib = lib
-        return True
-
-    def _preallocate_sorted_csr(self) -> bool:
-        """Several ranks: the pattern with each row's columns sorted, so that each step's
-        values go in by ``MatUpdateMPIAIJWithArray`` (a copy into the diagonal and
-        off-diagonal blocks) instead of ``MatSetValuesCSR``'s search per entry.  The same
-        pattern and values, so the same matrix to the bit.  False on one rank (COO there) and
-        where the PETSc library cannot be called."""
-        lib = petsc_library()
-        if self.grid.comm.size == 1 or not lib or not hasattr(lib, "MatUpdateMPIAIJWithArray"):
-            return False
-        rows = np.repeat(np.arange(len(self.indptr) - 1), np.diff(self.indptr))
-        self._sort = np.lexsort((self.cols, rows))          # by row, then by column
-        self._vals_sorted = np.empty_like(self.vals)
-        self.A.setPreallocationCSR((self.indptr, self.cols[self._sort]))
-        lib.MatUpdateMPIAIJWithArray.argtypes = (ctypes.c_void_p, ctypes.c_void_p)
-        self._lib = lib
-        return True
-
-    @property
-    def assembly(self) -> str:
-        """How each step's values reach PETSc: 'coo', 'update' or 'csr'."""
-        return "coo" if self._coo else "update" if self._update else "csr"
-
-    def _set_values_coo(self):
-        """``MatSetValuesCOO(A, vals, INSERT_VALUES)``: the step's values into the pattern (the
-        matrix is assembled by the call)."""
-        err = self._lib.MatSetValuesCOO(self.A.handle, self.vals.ctypes.data, int(PETSc.InsertMode.INSERT_VALUES))
-        if err:
-            raise RuntimeError(f"MatSetValuesCOO failed (PETSc error {err})")
 
     def refresh(self):
         """A new KSP whose preconditioner is built at the next assembly (called when a
@@ -441,3 +371,53 @@ class PressureSolver:
                                f"residual {self.residual:.3e}")
         p.a[g.interior] = self.x.getArray(readonly=True).reshape(g.nyl, g.nxl)
         return self.iterations, self.residual
+
+
+class SortedValues:
+    """Each step's values of a fixed-pattern AIJ matrix, copied into PETSc's own storage.
+
+    The pattern (``indptr``, ``cols``: CSR in any column order within a row) is preallocated
+    once with each row's columns sorted.  Sorted global columns are the order in which PETSc
+    stores a row whatever the number of ranks (parallel AIJ: the off-process columns left of
+    the owned range, the owned ones, those right of it; sequential AIJ, a one-rank
+    communicator's type: the row itself), so :meth:`store` is one permutation and one copy on
+    every rank count.  The copy is PETSc's for the type: ``MatUpdateMPIAIJWithArray`` for
+    MPIAIJ, the value array (``MatSeqAIJGetArrayWrite``) for SeqAIJ; both leave the matrix
+    assembled, and equal to the bit to the one ``setValuesCSR`` builds from the same values."""
+
+    def __init__(self, A, indptr, cols):
+        lib = petsc_library()
+        if not lib:
+            raise RuntimeError("the PETSc shared library petsc4py loaded was not found: the pressure matrix "
+                               "is filled through its C interface")
+        rows = np.repeat(np.arange(len(indptr) - 1), np.diff(indptr))
+        self._sort = np.lexsort((cols, rows))          # by row, then by column
+        self._sorted = np.empty(len(cols))
+        A.setPreallocationCSR((indptr, cols[self._sort]))
+        self.A, self._lib = A, lib
+        self._parallel = A.getType() == PETSc.Mat.Type.MPIAIJ
+        if self._parallel:
+            lib.MatUpdateMPIAIJWithArray.argtypes = (ctypes.c_void_p, ctypes.c_void_p)
+        else:
+            for name in ("MatSeqAIJGetArrayWrite", "MatSeqAIJRestoreArrayWrite"):
+                getattr(lib, name).argtypes = (ctypes.c_void_p, ctypes.c_void_p)
+
+    def store(self, vals):
+        """The matrix with values ``vals`` (in the pattern's given order), assembled."""
+        np.take(vals, self._sort, out=self._sorted)
+        lib, handle = self._lib, self.A.handle
+        if self._parallel:
+            _check(lib.MatUpdateMPIAIJWithArray(handle, self._sorted.ctypes.data), "MatUpdateMPIAIJWithArray")
+            return
+        ptr = ctypes.c_void_p()
+        _check(lib.MatSeqAIJGetArrayWrite(handle, ctypes.byref(ptr)), "MatSeqAIJGetArrayWrite")
+        ctypes.memmove(ptr, self._sorted.ctypes.data, self._sorted.nbytes)
+        _check(lib.MatSeqAIJRestoreArrayWrite(handle, ctypes.byref(ptr)), "MatSeqAIJRestoreArrayWrite")
+        # as MatUpdateMPIAIJWithArray ends: the assembly resets what PETSc derives from the
+        # values (the inverted diagonal SOR keeps)
+        self.A.assemble()
+
+
+def _check(err, name):
+    if err:
+        raise RuntimeError(f"{name} failed (PETSc error {err})")
