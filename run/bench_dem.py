@@ -169,7 +169,7 @@ class Breakdown:
         layer.migrate = self._wrap(layer.migrate, "migrate")
         nb.build_ghosts = self._wrap(nb.build_ghosts, "ghosts")
         nb.build_pairs = self._wrap(nb.build_pairs, "pairs")
-        for name in ("max_float", "min_int", "allreduce_min"):
+        for name in ("max", "min"):
             if hasattr(layer, name):
                 setattr(layer, name, self._wrap(getattr(layer, name), "reduction"))
         s.integrator.sum_hinge_contributions = self._wrap(s.integrator.sum_hinge_contributions, "hinges")

@@ -24,27 +24,21 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
 import cipedem.case  # noqa: E402
-import cipedem.parallel.grid as _grid  # noqa: E402
+from cipedem.parallel.collectives import reductions  # noqa: E402
 import cipedem.simulation as _simulation  # noqa: E402
 
-_marks = {"reductions": 0}
+_marks = {}
 _report = cipedem.case.report
-_allreduce = _grid._allreduce
 _run = _simulation.Simulation.run
 
 
-def _counted_allreduce(*a, **k):
-    _marks["reductions"] += 1
-    return _allreduce(*a, **k)
-
-
 def _timed_run(self):
-    c0, t0, r0 = time.process_time(), time.perf_counter(), _marks["reductions"]
+    c0, t0, r0 = time.process_time(), time.perf_counter(), reductions()
     try:
         return _run(self)
     finally:
         _marks.update(loop_cpu=time.process_time() - c0, loop_wall=time.perf_counter() - t0,
-                      loop_reductions=_marks["reductions"] - r0)
+                      loop_reductions=reductions() - r0)
 
 
 def _timed_report(sim, **results):
@@ -54,7 +48,6 @@ def _timed_report(sim, **results):
 
 
 cipedem.case.report = _timed_report
-_grid._allreduce = _counted_allreduce
 _simulation.Simulation.run = _timed_run
 case_path = os.path.join(ROOT, "cases", "dam_break.py")
 sys.argv = [case_path] + sys.argv[1:]

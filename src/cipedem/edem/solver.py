@@ -260,7 +260,7 @@ class DEMSolver(BaseStage):
         be missed).  Collective; the message names the particle."""
         ps = self.ps
         k, worst = worst_motion(ps.n, ps["x"], ps["v"], ps["dx"], ps["r"])
-        if self.layer.max_float(worst) <= 1.0:
+        if self.layer.max(worst) <= 1.0:
             return
         row = np.array([worst, -1.0, np.nan, np.nan, np.nan])
         if k >= 0:
@@ -359,7 +359,7 @@ class DEMSolver(BaseStage):
             if nb.complete:
                 if nb.refresh(ps, d2) > nb.reach2:
                     self.rebuild()
-            elif self.layer.max_float(d2) > nb.reach2:
+            elif self.layer.max(d2) > nb.reach2:
                 self.rebuild()
             else:
                 nb.refresh(ps)

@@ -24,6 +24,7 @@ from petsc4py import PETSc
 
 from ..kernels import ghosts
 from . import boundary as bc
+from .collectives import allmax, allmin, allsum
 
 _RULE_CODE = {"even": ghosts.EVEN, "odd": ghosts.ODD, "copy": ghosts.COPY, "keep": ghosts.KEEP,
               "value": ghosts.VALUE}
@@ -349,16 +350,17 @@ class Grid:
 
     # ------------------------------------------------------------ reductions
     def sum(self, x):
-        """Global sum over ranks of a number or array (element-wise)."""
-        return _allreduce(self.comm, x, "sum")
+        """Σ over the ranks of a number or array: :func:`~cipedem.parallel.collectives.allsum`
+        on this grid's communicator."""
+        return allsum(self.comm, x)
 
     def max(self, x):
-        """Global maximum over ranks."""
-        return _allreduce(self.comm, x, "max")
+        """:func:`~cipedem.parallel.collectives.allmax` on this grid's communicator (NaN wins)."""
+        return allmax(self.comm, x)
 
     def min(self, x):
-        """Global minimum over ranks."""
-        return _allreduce(self.comm, x, "min")
+        """:func:`~cipedem.parallel.collectives.allmin` on this grid's communicator (NaN wins)."""
+        return allmin(self.comm, x)
 
     def where_max(self, key: np.ndarray, value: np.ndarray, loc: str = "c"):
         """Where the global maximum of ``key`` lies (collective; the same answer on every
@@ -415,20 +417,6 @@ class Grid:
         return (f"grid {self.nx}x{self.ny} cells over [{self.x0}, {self.x1}] x [{self.y0}, {self.y1}] m, "
                 f"dx = {self.dx:.4g} m, {self.comm.size} rank(s) as {self.proc_sizes[0]}x{self.proc_sizes[1]}, "
                 f"ghost width {self.G}; sides: " + ", ".join(f"{s}={v!r}" for s, v in self.sides.items()))
-
-
-def _allreduce(comm, x, op):
-    scalar = np.isscalar(x) or np.ndim(x) == 0
-    if comm.size == 1:   # what the reduction returns, without MPI's 30 us per call (25 calls a step)
-        return (x.item() if hasattr(x, "item") else x) if scalar else np.array(x, order="C")
-    from mpi4py import MPI
-    mop = {"sum": MPI.SUM, "max": MPI.MAX, "min": MPI.MIN}[op]
-    if scalar:
-        return comm.allreduce(x.item() if hasattr(x, "item") else x, op=mop)
-    x = np.ascontiguousarray(x)
-    out = np.empty_like(x)
-    comm.Allreduce(x, out, op=mop)
-    return out
 
 
 class _StripExchange:

@@ -29,7 +29,7 @@ import numpy as np
 from mpi4py import MPI
 
 from ..kernels.rows import entry_runs, gather_runs_many, pack_rows, source_runs, unpack_rows, words
-from .grid import _allreduce
+from .collectives import allmax, allmin, allsum
 
 #: fields every particle set carries
 BASE_FIELDS = {"gid": (np.int64, ()), "x": (np.float64, (2,))}
@@ -248,7 +248,7 @@ class ParticleSet:
         P.ptr, P.cols = ptr, cols
 
     def global_count(self) -> int:
-        return self.comm.allreduce(self.n, op=MPI.SUM)
+        return allsum(self.comm, self.n)
 
 
 class GhostPlan:
@@ -325,7 +325,6 @@ class ParticleLayer:
         self._boxes = [((self.edges_x[q % self.px], self.edges_x[q % self.px + 1]),
                         (self.edges_y[q // self.px], self.edges_y[q // self.px + 1]))
                        for q in range(self.comm.size)]
-        self._one_in, self._one_out = np.zeros(1), np.zeros(1)
 
     @classmethod
     def from_grid(cls, grid) -> "ParticleLayer":
@@ -495,7 +494,7 @@ class ParticleLayer:
         if size == 2:      # what one rank sends the other receives: both see the same two counts
             plan.complete = len(both) == 1
         else:
-            plan.complete = bool(self.comm.allreduce(int(len(both) == size - 1), op=MPI.MIN))
+            plan.complete = bool(allmin(self.comm, int(len(both) == size - 1)))
         ps.append_ghosts(recv, perm, plan.n_ghost)
         return plan
 
@@ -564,33 +563,22 @@ class ParticleLayer:
 
     # ------------------------------------------------------------ reductions
     def sum(self, x):
-        """Global sum over ranks of a number or array (element-wise), as :meth:`Grid.sum`."""
-        return _allreduce(self.comm, x, "sum")
+        """:func:`~cipedem.parallel.collectives.allsum` on this layer's communicator."""
+        return allsum(self.comm, x)
 
     def max(self, x):
-        return _allreduce(self.comm, x, "max")
+        """:func:`~cipedem.parallel.collectives.allmax` on this layer's communicator (NaN wins)."""
+        return allmax(self.comm, x)
 
     def min(self, x):
-        return _allreduce(self.comm, x, "min")
-
-    def max_float(self, x: float) -> float:
-        """Global maximum of one float, through preallocated one-element buffers (no pickling:
-        the DEM's rebuild decision, every sub-step)."""
-        if self.comm.size == 1:
-            return float(x)
-        from mpi4py import MPI
-        self._one_in[0] = x
-        self.comm.Allreduce(self._one_in, self._one_out, op=MPI.MAX)
-        return float(self._one_out[0])
+        """:func:`~cipedem.parallel.collectives.allmin` on this layer's communicator (NaN wins)."""
+        return allmin(self.comm, x)
 
     def sum_slots(self, buf: np.ndarray) -> np.ndarray:
         """In-place global sum of ``buf`` where each entry is nonzero on one rank at most
         (slots of particles, filled by their owner): the result is exact, so it is the same
         on any rank count."""
-        if self.comm.size > 1:
-            from mpi4py import MPI
-            self.comm.Allreduce(MPI.IN_PLACE, buf, op=MPI.SUM)
-        return buf
+        return allsum(self.comm, buf, out=buf)
 
     def gather(self, ps: ParticleSet, names: Iterable[str]) -> Dict[str, np.ndarray]:
         """All owned particles of every rank, sorted by global id (tests and diagnostics)."""
