@@ -2,9 +2,11 @@
 
 The driver (:mod:`cipedem.simulation`) owns one :class:`Clock` and hands it to the stages'
 calls that depend on time: ``dt_limit(clock)`` (a proposal of Δt is a function of the stage's
-state and the clock alone, e.g. the fluid's growth limit on its own last proposal) and
-``advance(dt, clock)`` (a prescribed flow evaluated at ``clock.t``).  No stage keeps a time or
-a previous Δt of its own, so a checkpoint of the stages and the clock is the whole run.
+state and the clock alone, e.g. the fluid's growth limit on its own last proposal),
+``advance(dt, clock)`` (a prescribed flow evaluated at ``clock.t``) and the fluid's
+``pressure(dt, solid, clock)`` (its initial guess extrapolated over ``clock.last_dt``).  No
+stage keeps a time or a previous Δt of its own, so a checkpoint of the stages and the clock
+is the whole run.
 """
 from __future__ import annotations
 

@@ -94,7 +94,7 @@ class Simulation:
         call("redefine", "coupling", dt, solid_phase.redefine, fluid, dt)  # (3) φ_s, ρ_s and ū_d from the particles (33)
         call("explicit_forces", "forces", dt, fluid.explicit_forces, dt)   # viscous stress (7) and gravity: u**
         call("correct_momentum", "coupling", dt, solid_phase.correct_momentum, fluid, dt)  # (34)-(35) solid's u**
-        call("pressure", "pressure", dt, fluid.pressure, dt, solid_phase)  # (4) pressure equation (6), projection
+        call("pressure", "pressure", dt, fluid.pressure, dt, solid_phase, clock)  # (4) pressure equation (6), projection
         call("exchange", "coupling", dt, solid_phase.exchange, fluid, dt)  # (36) the fluid force on the particles
         call("finish", "fluid", dt, fluid.finish, dt)                      # (5) gradient correction, diagnostics
         for stage in self.passive:

@@ -26,7 +26,8 @@ The fluid (:class:`FluidStage`) offers the split steps of Fig. 3 of the paper, s
 coupling can act between them:
     ``advect(dt)``            advection phase: u, v with their gradients and the liquid (eqs. 1, 3)
     ``explicit_forces(dt)``   viscous stress (7) and gravity: the predicted velocity u**
-    ``pressure(dt, solid)``   pressure equation (6) on the mixture density and the projection
+    ``pressure(dt, solid, clock)``  pressure equation (6) on the mixture density and the
+                              projection (its initial guess extrapolated over ``clock.last_dt``)
     ``finish(dt)``            gradient correction of the CIP gradients, diagnostics
 
 The grid's solid phase (:class:`SolidPhase`: none, a fixed obstacle, or the coupling with the
@@ -104,7 +105,7 @@ class FluidStage(Stage, Protocol):
 
     def explicit_forces(self, dt: float) -> None: ...
 
-    def pressure(self, dt: float, solid: "SolidPhase") -> None: ...
+    def pressure(self, dt: float, solid: "SolidPhase", clock) -> None: ...
 
     def finish(self, dt: float) -> None: ...
 
@@ -164,7 +165,7 @@ class NoFluid(BaseStage):
     def explicit_forces(self, dt):
         pass
 
-    def pressure(self, dt, solid):
+    def pressure(self, dt, solid, clock):
         pass
 
     def finish(self, dt):

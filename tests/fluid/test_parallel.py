@@ -64,7 +64,7 @@ def test_driver_step_is_the_split_steps(tmp_path):
         clock.propose(own.name, dt)
         own.advect(dt)
         own.explicit_forces(dt)
-        own.pressure(dt, NO_SOLID)
+        own.pressure(dt, NO_SOLID, clock)
         own.finish(dt)
         clock.tick(dt)
         t += dt

@@ -132,8 +132,9 @@ class PressureSolver:
         self.nsetups = 0
         self._since_setup = 0
         self.extrapolate = bool(opts.getBool(prefix + "initial_guess_extrapolate", settings.extrapolate))
-        # the extrapolation's memory: the last solution and the Δt it was solved for
-        self._p_last, self._dt_last = None, None
+        # the extrapolation's memory: the solution before the last solve (its Δt is the
+        # clock's last one, handed in by the fluid)
+        self._p_last = None
         self.nassembly = 0
         self._no_source = np.zeros((1, 1))
         self.iterations = 0
@@ -343,20 +344,21 @@ class PressureSolver:
         """Right-hand side given directly on the owned cells (tests: manufactured solutions)."""
         self.b.getArray()[:] = np.asarray(values).ravel()
 
-    def solve(self, p, dt=None):
+    def solve(self, p, dt=None, last_dt=None):
         """Solve with p's owned values as the initial guess; writes the solution into p.
-        ``dt``: the Δt of the step solved for, which scales the extrapolated guess (None: a
-        solve outside the time loop, not extrapolated)."""
+        ``dt``: the Δt of the step solved for, ``last_dt`` the clock's Δt of the step before
+        (the one the previous solve was for): they scale the extrapolated guess (``dt`` None:
+        a solve outside the time loop, not extrapolated; ``last_dt`` None or 0: not
+        extrapolated, as at the first step)."""
         g = self.grid
         x = self.x.getArray()
         x[:] = p.a[g.interior].ravel()
         if self.extrapolate and dt is not None:
             # p^n + (Δt/Δt_prev)(p^n - p^{n-1}): a guess one step ahead (fewer iterations);
             # from the third solve on (the first two start from the initial pressure).
-            if self._p_last is not None and self.nsolves >= 2 and self._dt_last:
-                x += (dt / self._dt_last) * (x - self._p_last)
+            if self._p_last is not None and self.nsolves >= 2 and last_dt:
+                x += (dt / last_dt) * (x - self._p_last)
             self._p_last = p.a[g.interior].ravel().copy()
-            self._dt_last = dt
         self.ksp.solve(self.b, self.x)
         reason = self.ksp.getConvergedReason()
         self.iterations = self.ksp.getIterationNumber()

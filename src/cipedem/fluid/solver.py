@@ -274,20 +274,23 @@ class FluidSolver(BaseStage):
             j0, j1, i0, i1 = cf.box
             cf.f.a[j0:j1, i0:i1] = new[j0:j1, i0:i1]
 
-    def pressure(self, dt, solid=NO_SOLID):
-        """C-CUP pressure equation (6) on ρ* and the projection (Fig. 3 step 4)."""
-        self._solve_pressure(self.mixture.kinv, self.p.a, dt, solid)
+    def pressure(self, dt, solid, clock):
+        """C-CUP pressure equation (6) on ρ* and the projection (Fig. 3 step 4); the solve
+        starts from p extrapolated over ``clock.last_dt`` (:meth:`PressureSolver.solve`)."""
+        self._solve_pressure(self.mixture.kinv, self.p.a, dt, solid, last_dt=clock.last_dt)
 
-    def _solve_pressure(self, kinv, p_old, dt, solid):
+    def _solve_pressure(self, kinv, p_old, dt, solid, last_dt=None):
         """Assemble and solve (6) with compressibility ``kinv`` and the previous pressure
-        ``p_old`` (the solid phase's closed faces and divergence source), then project u, v."""
+        ``p_old`` (the solid phase's closed faces and divergence source), then project u, v;
+        ``last_dt``: the previous step's Δt, for the solve's initial guess (None: a solve
+        outside the time loop)."""
         g, mix = self.grid, self.mixture
         g.halo(self.u.f, self.v.f)
         wx, wy = solid.face_weights or (self._ones, self._ones)
         ps = self.pressure_solver
         ps.assemble(mix.rho, kinv, dt, wx, wy)
         ps.set_rhs(p_old, kinv, mix.rho, self.u.f.a, self.v.f.a, dt, source=solid.divergence_source)
-        ps.solve(self.p, dt)
+        ps.solve(self.p, dt, last_dt)
         g.halo(self.p)
         pressure_kernels.project(self.u.f.a, self.v.f.a, self.p.a, mix.rho, wx, wy, dt, g.dx, g.dy,
                                  self.u_box, self.v_box)
