@@ -8,9 +8,11 @@ would run it; afterwards rank 0 prints one line ``BENCH {json}`` with:
 but the PNG frames it renders afterwards), ``total`` (to the end of the script), the driver's
 ``timers`` (s per part of the step), ``steps``, the pressure solver's ``its`` (mean Krylov
 iterations per solve) and ``setups`` (AMG hierarchies built), and per-rank ``cpu`` seconds
-(process CPU time) and ``loop_cpu`` (CPU seconds of the driver's loop: the cost model corrects
-for an oversubscribed core with it), ``loop_wall``, ``loop_reductions`` (the grid's global
-reductions in the loop; PETSc counts its own messages under ``-log_view``) and peak ``rss_mb``.  Used by ``run/bench_dam_break.py`` and the ``run/dam_break_*.py`` studies.
+(process CPU time) and ``loop_cpu`` (CPU seconds of the driver's run: the cost model corrects
+for an oversubscribed core with it), ``loop_wall``, ``loop_reductions`` (the global reductions
+in it; PETSc counts its own messages under ``-log_view``), all three the driver's own
+``Simulation.run_cost``, and peak ``rss_mb``.  Used by ``run/bench_dam_break.py`` and the
+``run/dam_break_*.py`` studies.
 """
 import json
 import os
@@ -24,21 +26,9 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
 import cipedem.case  # noqa: E402
-from cipedem.parallel.collectives import reductions  # noqa: E402
-import cipedem.simulation as _simulation  # noqa: E402
 
 _marks = {}
 _report = cipedem.case.report
-_run = _simulation.Simulation.run
-
-
-def _timed_run(self):
-    c0, t0, r0 = time.process_time(), time.perf_counter(), reductions()
-    try:
-        return _run(self)
-    finally:
-        _marks.update(loop_cpu=time.process_time() - c0, loop_wall=time.perf_counter() - t0,
-                      loop_reductions=reductions() - r0)
 
 
 def _timed_report(sim, **results):
@@ -48,7 +38,6 @@ def _timed_report(sim, **results):
 
 
 cipedem.case.report = _timed_report
-_simulation.Simulation.run = _timed_run
 case_path = os.path.join(ROOT, "cases", "dam_break.py")
 sys.argv = [case_path] + sys.argv[1:]
 g = runpy.run_path(case_path, run_name="__main__")
@@ -59,10 +48,10 @@ cpu = time.process_time()
 rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 comm = sim.grid.comm
 cpus, rsss = comm.gather(cpu, root=0), comm.gather(rss, root=0)
-loop_cpus = comm.gather(_marks.get("loop_cpu", 0.0), root=0)
+loop_cpus = comm.gather(sim.run_cost.get("cpu", 0.0), root=0)
 if comm.rank == 0:
     print("BENCH " + json.dumps(dict(
         to_results=_marks.get("to_results", total), total=total, timers=sim.timers, steps=sim.step_count,
         its=ps.total_iterations / max(ps.nsolves, 1), setups=getattr(ps, "nsetups", None),
-        cpu=cpus, rss_mb=rsss, ranks=comm.size, loop_cpu=loop_cpus, loop_wall=_marks.get("loop_wall"),
-        loop_reductions=_marks.get("loop_reductions"))), flush=True)
+        cpu=cpus, rss_mb=rsss, ranks=comm.size, loop_cpu=loop_cpus, loop_wall=sim.run_cost.get("wall"),
+        loop_reductions=sim.run_cost.get("reductions"))), flush=True)

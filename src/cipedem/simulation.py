@@ -26,7 +26,7 @@ from .hooks import Hooks, call_between_hooks
 from .io.checkpoint import Checkpointer
 from .io.log import Log, describe, diagnostics, diagnostics_line, summary, unused_options_warning
 from .io.writers import Writers, sensor_table
-from .parallel.collectives import from_root
+from .parallel.collectives import from_root, reductions
 from .parallel.watchdog import TIMEOUT, Watchdog
 from .signals import Signals
 from .stage import NO_FLUID, NO_SOLID, NO_SOLID_STAGE
@@ -70,6 +70,7 @@ class Simulation:
         self.log, self.hooks, self.timers = Log(self.rank0, stream), Hooks(), {}
         self.shortened, self.t_origin = 0, self.clock.t
         self.restarted_from, self.resumed, self._series_restored = None, {}, False
+        self.run_cost = {}
         # the run's identity, in its output file and its checkpoints (a resume keeps it)
         self.run_id = from_root(grid.comm, uuid.uuid4().hex if self.rank0 else None)
         self.checkpointer = Checkpointer(grid, name, output, self.parameters)
@@ -118,9 +119,10 @@ class Simulation:
 
     # --------------------------------------------------------------- the loop
     def run(self) -> "Simulation":
-        """Run to the end time; returns self.  Raises SimulationStopped (after writing the
-        last record) if a stage reports that the run went wrong."""
-        clock, writers, comm = self.clock, self.writers, self.grid.comm
+        """Run to the end time; returns self, its :attr:`run_cost` (process CPU s, wall s,
+        global reductions) noted.  Raises SimulationStopped (after writing the last record)
+        if a stage reports that the run went wrong."""
+        clock, writers, comm, cost0 = self.clock, self.writers, self.grid.comm, _cost()
         self.say(self.describe())
         writers.open(self)
         t_loop, step0 = _time.perf_counter(), clock.step
@@ -150,6 +152,7 @@ class Simulation:
         writers.finish(self, now)   # the end state is always in the output
         self.say(summary(self, now - t_loop, clock.step - step0))
         self.say(unused_options_warning())
+        self.run_cost = {k: v - cost0[k] for k, v in _cost().items()}
         return self
 
     def restart(self, path: str) -> "Simulation":
@@ -177,6 +180,12 @@ class Simulation:
     say = property(lambda self: self.log.say, doc="print a line on rank 0 (driver output, never physics)")
 
     describe, diagnostics, diagnostics_line = describe, diagnostics, diagnostics_line
+
+
+def _cost():
+    """This process's CPU and wall time (s) and global reductions so far (what a scaling
+    study divides by the steps: the cost model of run/dam_break_scaling.py)."""
+    return {"cpu": _time.process_time(), "wall": _time.perf_counter(), "reductions": reductions()}
 
 
 def _check_arguments(t_start, end_time, dt, output_interval, checkpoint_interval) -> None:
