@@ -74,6 +74,33 @@ def test_multigrid_halves_odd_sizes_up_when_asked():
     assert ps.iterations <= 10 and ps_two.iterations <= 9
 
 
+def test_initial_guess_is_extrapolated_over_the_given_last_dt():
+    """A pressure linear in time, p(t) = p_a + t p_b, solved at t = 0, 0.3 and 1.0 (Δt 0.3,
+    then 0.7): the third solve starts from p(0.3) + (0.7 / 0.3)(p(0.3) - p(0)), which is
+    p(1.0) to the previous solves' tolerance, when handed the last Δt 0.3 (the clock's); its
+    initial residual is then below 1e-12 |b| (measured 2.4e-14), against 0.7 |b| from the last
+    solution alone (no last Δt: not extrapolated)."""
+    g = Grid(None, n=(24, 16), extent=((0, 1.5), (0, 1)), sides={s: bc.Open() for s in bc.SIDES})
+    X, Y = g.cell_centres()
+    p_a, p_b = (np.sin(np.pi * X / 1.5) * np.sin(np.pi * Y))[g.interior], (X * Y)[g.interior]
+
+    def third_initial_residual(last_dt):
+        ps = PressureSolver(g, settings=PressureSettings(rtol=1e-13, atol=0.0))
+        ps.assemble(1.0 + 999.0 * (Y < 0.5), np.zeros(g.shape_local), 1.0)
+        ps.ksp.setConvergenceHistory(reset=True)       # each solve's own residuals
+        p, b = g.field("p", kind="p"), ps.b.duplicate()
+        for t, dt, last in ((0.0, 0.3, None), (0.3, 0.3, 0.3), (1.0, 0.7, last_dt)):
+            ps.x.getArray()[:] = (p_a + t * p_b).ravel()
+            ps.A.mult(ps.x, b)
+            ps.set_rhs_array(b.getArray(readonly=True))
+            ps.solve(p, dt, last)
+        return ps.ksp.getConvergenceHistory()[0] / b.norm()
+
+    guessed, last_only = third_initial_residual(0.3), third_initial_residual(None)
+    print(f"initial relative residual of the third solve: {guessed:.2e} extrapolated, {last_only:.2e} not")
+    assert guessed < 1e-12 and last_only > 1e-2
+
+
 def matrix_paths():
     """run_mpi target: the matrix of eq. (6) for a variable density, assembled twice (a new dt:
     the second assembly goes into the assembled pattern) by the solver, and the same values
