@@ -74,38 +74,65 @@ def test_multigrid_halves_odd_sizes_up_when_asked():
     assert ps.iterations <= 10 and ps_two.iterations <= 9
 
 
+def test_initial_guess_is_extrapolated_over_the_given_last_dt():
+    """A pressure linear in time, p(t) = p_a + t p_b, solved at t = 0, 0.3 and 1.0 (Δt 0.3,
+    then 0.7): the third solve starts from p(0.3) + (0.7 / 0.3)(p(0.3) - p(0)), which is
+    p(1.0) to the previous solves' tolerance, when handed the last Δt 0.3 (the clock's); its
+    initial residual is then below 1e-12 |b| (measured 2.4e-14), against 0.7 |b| from the last
+    solution alone (no last Δt: not extrapolated)."""
+    g = Grid(None, n=(24, 16), extent=((0, 1.5), (0, 1)), sides={s: bc.Open() for s in bc.SIDES})
+    X, Y = g.cell_centres()
+    p_a, p_b = (np.sin(np.pi * X / 1.5) * np.sin(np.pi * Y))[g.interior], (X * Y)[g.interior]
+
+    def third_initial_residual(last_dt):
+        ps = PressureSolver(g, settings=PressureSettings(rtol=1e-13, atol=0.0))
+        ps.assemble(1.0 + 999.0 * (Y < 0.5), np.zeros(g.shape_local), 1.0)
+        ps.ksp.setConvergenceHistory(reset=True)       # each solve's own residuals
+        p, b = g.field("p", kind="p"), ps.b.duplicate()
+        for t, dt, last in ((0.0, 0.3, None), (0.3, 0.3, 0.3), (1.0, 0.7, last_dt)):
+            ps.x.getArray()[:] = (p_a + t * p_b).ravel()
+            ps.A.mult(ps.x, b)
+            ps.set_rhs_array(b.getArray(readonly=True))
+            ps.solve(p, dt, last)
+        return ps.ksp.getConvergenceHistory()[0] / b.norm()
+
+    guessed, last_only = third_initial_residual(0.3), third_initial_residual(None)
+    print(f"initial relative residual of the third solve: {guessed:.2e} extrapolated, {last_only:.2e} not")
+    assert guessed < 1e-12 and last_only > 1e-2
+
+
 def matrix_paths():
     """run_mpi target: the matrix of eq. (6) for a variable density, assembled twice (a new dt:
-    the second assembly goes into the assembled pattern) by the fast path of this rank count
-    (COO on one rank, MatUpdateMPIAIJWithArray on several) and by setValuesCSR; each rank's
-    rows as stored."""
+    the second assembly goes into the assembled pattern) by the solver, and the same values
+    inserted by setValuesCSR into a fresh matrix; each rank's rows as stored."""
+    from petsc4py import PETSc
     g = Grid(None, n=(24, 16), extent=((0, 1.5), (0, 1)), sides={s: bc.Open() if s == "top" else bc.NoSlip()
                                                                    for s in bc.SIDES})
     X, Y = g.cell_centres()
     rho = 1.0 + 999.0 * (Y < 0.4 + 0.2 * np.sin(3 * X))
     kinv = 1e-9 * (1 + X)
-    out = {}
-    for label, fast in (("fast", True), ("csr", False)):
-        ps = PressureSolver(g, fast_assembly=fast)
-        for dt in (1e-3, 7e-4):
-            ps.assemble(rho, kinv, dt)
-        indptr, cols, vals = ps.A.getValuesCSR()
-        out[label + "_cols"], out[label + "_vals"] = cols, vals
-        out[label + "_path"] = np.array(ps.assembly)
-    same = np.array_equal(out["fast_cols"], out["csr_cols"]) and np.array_equal(out["fast_vals"], out["csr_vals"])
-    return {"same": np.array([g.min(int(same))]), "fast": out["fast_path"], "csr": out["csr_path"],
-            "entries": np.array([g.sum(len(out["fast_vals"]))])}
+    ps = PressureSolver(g)
+    for dt in (1e-3, 7e-4):
+        ps.assemble(rho, kinv, dt)
+    ref = PETSc.Mat().createAIJ(size=ps.A.getSizes(), comm=g.petsc_comm)
+    ref.setPreallocationCSR((ps.indptr, ps.cols))
+    ref.setValuesCSR(ps.indptr, ps.cols, ps.vals)
+    ref.assemble()
+    (_, cols, vals), (_, ref_cols, ref_vals) = ps.A.getValuesCSR(), ref.getValuesCSR()
+    same = np.array_equal(cols, ref_cols) and np.array_equal(vals, ref_vals)
+    return {"same": np.array([g.min(int(same))]), "entries": np.array([g.sum(len(vals))])}
 
 
 @pytest.mark.mpi
 @pytest.mark.parametrize("nprocs", [1, 2])
-def test_matrix_fast_paths_bitwise(nprocs):
-    """The one-call assembly paths (COO on one rank, MatUpdateMPIAIJWithArray on two) store
-    exactly the matrix that setValuesCSR stores, also when values go into an assembled one."""
+def test_matrix_copy_is_bitwise_the_csr_insertion(nprocs):
+    """The assembly (values permuted into PETSc's row storage and copied in, the one path on
+    every rank count) stores exactly the matrix that setValuesCSR stores, also when values go
+    into an assembled one."""
     from cipedem.testing import run_mpi
     r = run_mpi(nprocs, "tests.fluid.test_poisson:matrix_paths")
-    print(nprocs, "ranks:", r["fast"], "against", r["csr"], "entries", r["entries"], "identical", r["same"])
-    assert str(r["fast"]) == ("coo" if nprocs == 1 else "update") and str(r["csr"]) == "csr"
+    print(nprocs, "ranks:", r["entries"], "entries, identical to setValuesCSR:", r["same"])
+    assert r["entries"][0] == 24 * 16 * 5 - 2 * (24 + 16)
     assert r["same"][0] == 1
 
 
