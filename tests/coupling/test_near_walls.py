@@ -37,8 +37,9 @@ def _gap(r):
 
 
 @pytest.mark.mpi
+@pytest.mark.parametrize("body", ["bonded", "rigid"])
 @pytest.mark.parametrize("n", [120, 160, 320])
-def test_light_disk_leaves_the_floor_with_the_added_mass_near_the_wall(n):
+def test_light_disk_leaves_the_floor_with_the_added_mass_near_the_wall(n, body):
     """ρ_s = 500, R = 25 mm on the floor of a 0.4 m box of water, 7.5 / 10 / 20 cells across
     the radius.  Measured a0 (slope of v over the first 8 ms) against the wall value, the
     box's side walls adding ΔC_a = 0.025 (the concentric-circle confinement of the centred
@@ -47,8 +48,9 @@ def test_light_disk_leaves_the_floor_with_the_added_mass_near_the_wall(n):
     +35 / +44 / +35 % with the wall's zero velocity in it); within 10 %, the issue's bound.  The
     lattice's gap to the floor (0.024 / 0 / 0.004 R) moves C_a between 1.94 and 2.31.  It then leaves the floor: by 60 ms
     its lowest particle has risen at least 0.9 × ½ a0 t² (the added mass falls as the gap
-    opens, so it rises faster than that)."""
-    r = run_mpi(1, "tests.coupling.scenes:disk_on_floor", n=n, rho_s=500.0, end=0.06)
+    opens, so it rises faster than that).  The rigid disk: -6.5 / +3.7 / +1.8 %, risen 0.90 /
+    0.97 / 0.99 of ½ a0 t²."""
+    r = run_mpi(1, "tests.coupling.scenes:disk_on_floor", n=n, rho_s=500.0, end=0.06, rigid=body == "rigid")
     t, v = r["t"], r["v"]
     early = t <= 0.008 + 1e-12
     a0 = np.polyfit(t[early], v[early], 1)[0]
@@ -58,7 +60,7 @@ def test_light_disk_leaves_the_floor_with_the_added_mass_near_the_wall(n):
     theory = (RHO_W * A - m) * G / (m + Ca * RHO_W * A)
     far = (RHO_W * A - m) * G / (m + RHO_W * A)
     rise = float(r["y_bottom"][-1] - r["y_bottom"][0])
-    print(f"disk on the floor, {R_eq / float(r['dx']):.1f} cells per radius: gap {gap / R_eq:.4f} R, C_a {Ca:.3f}; "
+    print(f"{body} disk on the floor, {R_eq / float(r['dx']):.1f} cells per radius: gap {gap / R_eq:.4f} R, C_a {Ca:.3f}; "
           f"a0 = {a0:.4f} m/s², theory {theory:.4f} ({100 * (a0 / theory - 1):+.1f} %), far from walls {far:.4f}; "
           f"risen {rise * 1e3:.2f} mm by {t[-1]:.3f} s (½ a0 t² = {0.5 * theory * t[-1] ** 2 * 1e3:.2f} mm)")
     assert abs(a0 / theory - 1.0) < 0.10
@@ -67,8 +69,9 @@ def test_light_disk_leaves_the_floor_with_the_added_mass_near_the_wall(n):
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.parametrize("n, bound", [(160, 0.02), (320, 0.015)])
-def test_heavy_disk_resting_on_the_floor_feels_its_buoyancy(n, bound):
+@pytest.mark.parametrize("body, n, bound", [("bonded", 160, 0.02), ("bonded", 320, 0.015), ("rigid", 160, 0.025),
+                                           ("rigid", 320, 0.015)])
+def test_heavy_disk_resting_on_the_floor_feels_its_buoyancy(n, bound, body):
     """ρ_s = 2000, R = 25 mm resting on the floor of a 0.4 m box of water (10 / 20 cells across
     the radius): the fluid force on it, averaged over the last 40 % of the run once the disk
     has settled on its contact springs, against ρ_w g A (A the particles' area).  Measured
@@ -76,12 +79,14 @@ def test_heavy_disk_resting_on_the_floor_feels_its_buoyancy(n, bound):
     previous pressure; +8.0 % at 10 cells with the free-fall start-up pressure).  What is left is first order in Δx/R:
     on the faces at the body's edge the solid takes the share of the pressure force its *mass*
     has (what keeps both parts of a face moving together), where at rest it should be the share
-    its volume has; a 1 % buoyancy needs about 30 cells per radius.  Bounds 2 % and 1.5 %."""
-    r = run_mpi(1, "tests.coupling.scenes:disk_on_floor", n=n, rho_s=2000.0, end=0.2 if n <= 160 else 0.1)
+    its volume has; a 1 % buoyancy needs about 30 cells per radius.  Bounds 2 % and 1.5 %.
+    The rigid disk: +2.05 / +1.13 % (bounds 2.5 / 1.5 %)."""
+    r = run_mpi(1, "tests.coupling.scenes:disk_on_floor", n=n, rho_s=2000.0, end=0.2 if n <= 160 else 0.1,
+                rigid=body == "rigid")
     t, F = r["t"], r["F_y"]
     late = t > 0.6 * t[-1]
     B = RHO_W * G * float(r["area"])
     ratio = float(F[late].mean() / B)
-    print(f"resting disk, n = {n}: fluid force {ratio:.4f} of its buoyancy over t > {0.6 * t[-1]:.3f} s "
+    print(f"resting {body} disk, n = {n}: fluid force {ratio:.4f} of its buoyancy over t > {0.6 * t[-1]:.3f} s "
           f"(min {F[late].min() / B:.4f}, max {F[late].max() / B:.4f}); at t = 0 {F[0] / B:.4f}")
     assert abs(ratio - 1.0) < bound
