@@ -47,7 +47,7 @@ def test_rigid_body_exchange_is_equal_and_opposite(nprocs):
 def test_rigid_disk_in_water_has_the_added_mass():
     """The disk of test_heavy_disk_in_water_has_the_added_mass (ρ_s = 1250, radius 25 mm,
     320² on two ranks, direct forcing), rigid: a0 against g (ρ_s - ρ_l)/(ρ_s + C_a ρ_l),
-    C_a = 1.025 for the box.  The lattice measured -2.54 % (bound 5 %)."""
+    C_a = 1.025 for the box.  Measured -3.68 % (the lattice -3.56 %; bound 5 %)."""
     r = run_mpi(2, "tests.coupling.scenes:added_mass", n=320, rho_s=1250.0, end=0.008, rigid=True)
     t, v = r["t"][:6], r["v"][:6]
     a0 = -np.polyfit(t, v, 1)[0]
@@ -63,8 +63,8 @@ def test_rigid_disk_in_water_has_the_added_mass():
 def test_rigid_bodies_settle_at_archimedes_draft(rho_s):
     """The body of test_floating_bodies_settle_at_archimedes_draft (0.1 × 0.05 m, 5 mm above
     its draft, damping 20/s, 90 cells in a 0.3 m tank, two ranks), rigid: the mean draft over
-    1-2 s against ρ_s/ρ_l × height, within the lattice's bound of 0.2 % of the height (the
-    lattice measured -0.00 / -0.05 %)."""
+    1-2 s against ρ_s/ρ_l × height, within the lattice's bound of 0.2 % of the height.
+    Measured -0.13 / -0.10 % at ρ_s = 500 / 750 (the lattice -0.04 / -0.06 %)."""
     r = run_mpi(2, "tests.coupling.scenes:floating", rho_s=rho_s, n=90, end=2.0, offset=0.005, damping=20.0,
                 tank=0.3, rigid=True)
     t, y, H = r["t"], r["y"], float(r["height"])
