@@ -90,6 +90,21 @@ def test_heavy_disk_in_water_has_the_added_mass(exchange, end, bound):
     assert abs(a0 / theory - 1.0) < bound
 
 
+def draft_error(r, rho_s, label, tank=0.3):
+    """The floating scene's mean draft over 1-2 s against Archimedes' ρ_s/ρ_l × height, as a
+    fraction of the height (printed); the still level beside the body from the liquid volume."""
+    t, y, H = r["t"], r["y"], float(r["height"])
+    W_b = float(r["area"]) / H
+    bottom = y - 0.5 * H
+    level = (r["V_liquid"] - W_b * bottom) / (tank - W_b)
+    draft = level - bottom
+    late = t > 1.0
+    err = (draft[late].mean() - rho_s / 1000.0 * H) / H
+    print(f"{label}: draft {draft[late].mean():.5f} m, Archimedes {rho_s / 1000 * H:.5f} m, "
+          f"error {100 * err:+.3f} % of the height; liquid drift {float(r['drift']):.2e}")
+    return err
+
+
 @pytest.mark.mpi
 @pytest.mark.slow
 @pytest.mark.parametrize("exchange, bound, drift", [("direct", 2e-3, 5e-3), ("drag", 1e-2, 1e-3)], ids=EXCHANGES)
@@ -109,15 +124,7 @@ def test_floating_bodies_settle_at_archimedes_draft(rho_s, exchange, bound, drif
     1 % (drag) so that a change that spoils it is seen."""
     r = run_mpi(2, "tests.coupling.scenes:floating", rho_s=rho_s, n=90, end=2.0, offset=0.005, damping=20.0,
                 tank=0.3, **_exchange(exchange))
-    t, y, H = r["t"], r["y"], float(r["height"])
-    W_b = float(r["area"]) / H
-    bottom = y - 0.5 * H
-    level = (r["V_liquid"] - W_b * bottom) / (0.3 - W_b)
-    draft = level - bottom
-    late = t > 1.0
-    err = (draft[late].mean() - rho_s / 1000.0 * H) / H
-    print(f"{exchange}, rho_s = {rho_s}: draft {draft[late].mean():.5f} m, Archimedes {rho_s / 1000 * H:.5f} m, "
-          f"error {100 * err:+.2f} % of the height; liquid drift {float(r['drift']):.2e}")
+    err = draft_error(r, rho_s, f"{exchange}, rho_s = {rho_s}")
     assert abs(err) < 0.02
     assert abs(err) < bound
     assert abs(float(r["drift"])) < drift

@@ -11,6 +11,7 @@ import pytest
 
 from cipedem.testing import run_mpi
 from tests.coupling import scenes
+from tests.coupling.test_coupling import draft_error
 
 G = scenes.G
 
@@ -67,15 +68,7 @@ def test_rigid_bodies_settle_at_archimedes_draft(rho_s):
     Measured -0.13 / -0.10 % at ρ_s = 500 / 750 (the lattice -0.04 / -0.06 %)."""
     r = run_mpi(2, "tests.coupling.scenes:floating", rho_s=rho_s, n=90, end=2.0, offset=0.005, damping=20.0,
                 tank=0.3, rigid=True)
-    t, y, H = r["t"], r["y"], float(r["height"])
-    W_b = float(r["area"]) / H
-    bottom = y - 0.5 * H
-    level = (r["V_liquid"] - W_b * bottom) / (0.3 - W_b)
-    draft = level - bottom
-    late = t > 1.0
-    err = (draft[late].mean() - rho_s / 1000.0 * H) / H
-    print(f"rigid, rho_s = {rho_s}: draft {draft[late].mean():.5f} m, Archimedes {rho_s / 1000 * H:.5f} m, "
-          f"error {100 * err:+.3f} % of the height; liquid drift {float(r['drift']):.2e}")
+    err = draft_error(r, rho_s, f"rigid, rho_s = {rho_s}")
     assert abs(err) < 2e-3
     assert abs(float(r["drift"])) < 5e-3
 

@@ -87,25 +87,33 @@ def group_contributions(n, p, F, M, gx, gy, groups):
 
 
 @njit(cache=True)
+def _group_sums(groups, h):
+    """Group h's sums of its slots' columns (TORQUE, INERTIA, FORCE_X, FORCE_Y, MASS), in slot
+    (gid) order: the same on any rank count."""
+    c = groups.contributions
+    tau = 0.0
+    inertia = 0.0
+    fx = 0.0
+    fy = 0.0
+    mass = 0.0
+    for s in range(groups.offsets[h], groups.offsets[h + 1]):
+        tau += c[s, TORQUE]
+        inertia += c[s, INERTIA]
+        fx += c[s, FORCE_X]
+        fy += c[s, FORCE_Y]
+        mass += c[s, MASS]
+    return tau, inertia, fx, fy, mass
+
+
+@njit(cache=True)
 def group_motion(groups, gamma, dt):
     """Each rigid group's motion over a sub-step (eqs. 22-30 for the group as one body):
     ω += τ/I Δt, and for a free body V += F/M Δt and x_p += V Δt (its point is its centre of
     mass), damped like every particle; the sums run over the slots in gid order, so they are
     the same on any rank count."""
     damp = 1.0 / (1.0 + gamma * dt)
-    c = groups.contributions
     for h in range(groups.omega.shape[0]):
-        tau = 0.0
-        inertia = 0.0
-        fx = 0.0
-        fy = 0.0
-        mass = 0.0
-        for s in range(groups.offsets[h], groups.offsets[h + 1]):
-            tau += c[s, TORQUE]
-            inertia += c[s, INERTIA]
-            fx += c[s, FORCE_X]
-            fy += c[s, FORCE_Y]
-            mass += c[s, MASS]
+        tau, inertia, fx, fy, mass = _group_sums(groups, h)
         if groups.free[h]:
             # drift, then kick: the body moves with its velocity at the start of the sub-step.
             # With one sub-step per fluid step the position then takes none of the lagged fluid
@@ -159,21 +167,10 @@ def apply_impulses(n, p, groups):
     summed over ranks): V += ΣΔP/M, ω += ΣΔL/I, exactly the change of linear and angular
     momentum the particles' Δv carry (their non-rigid part is dropped); then their particles'
     velocities v_i = V + ω × (x_i - x_p)."""
-    c = groups.contributions
     for h in range(groups.omega.shape[0]):
         if not groups.free[h]:
             continue
-        dl = 0.0
-        inertia = 0.0
-        px = 0.0
-        py = 0.0
-        mass = 0.0
-        for s in range(groups.offsets[h], groups.offsets[h + 1]):
-            dl += c[s, TORQUE]
-            inertia += c[s, INERTIA]
-            px += c[s, FORCE_X]
-            py += c[s, FORCE_Y]
-            mass += c[s, MASS]
+        dl, inertia, px, py, mass = _group_sums(groups, h)
         groups.omega[h] += dl / inertia
         groups.velocity[h, 0] += px / mass
         groups.velocity[h, 1] += py / mass
