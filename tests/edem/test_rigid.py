@@ -38,21 +38,26 @@ def test_rigid_body_flies_ballistically_in_one_substep_per_step():
 
 
 @pytest.mark.slow
-def test_rigid_body_bounces_like_a_stiff_lattice():
-    """The same block as a bonded lattice of E = 100 MPa (its first mode far above the
-    contact's frequency) and rigid: the centre's largest upward speed after the impact.
-    Measured: rigid 1.088 m/s, lattice 1.096 m/s (0.8 %); a lattice of E = 1 MPa, whose
-    deformation takes part in the impact, rebounds at 0.919 m/s (16 % slower)."""
+def test_rigid_body_bounces_as_the_stiff_lattice_tends_to():
+    """The same block as a bonded lattice of E = 100 MPa and 1 GPa, and rigid: the centre's
+    largest upward speed after the impact.  The lattice's rebound tends to the rigid body's as
+    it stiffens (its elastic waves give back part of the impact): measured rigid 1.0437 m/s
+    (1.0426 with a quarter of the sub-step), lattice 1.0964 (+5.0 %) and 1.0596 m/s (+1.5 %);
+    a lattice of E = 1 MPa, whose deformation takes a part in the impact, 0.919 m/s.  (Moving
+    drift-then-kick through the contact, a forward Euler step of its springs, the rigid block
+    rebounded at 1.088 m/s: the contact rule's sub-steps are kick-then-drift.)"""
     rigid = rigid_block(rigid=True, end=0.17)
-    stiff = rigid_block(rigid=False, E=1e8, end=0.17)
     k = int(np.argmin(rigid["centre"][:, 1]))
     up_rigid = float(rigid["velocity"][k:, 1].max())
-    up_stiff = float(stiff["velocity"][k:, 1].max())
+    ups = {}
+    for E in (1e8, 1e9):
+        stiff = rigid_block(rigid=False, E=E, end=0.17)
+        ups[E] = float(stiff["velocity"][k:, 1].max())
     fall = float(rigid["velocity"][k - 10, 1])
-    print(f"impact at {-fall:.4f} m/s: rebound rigid {up_rigid:.4f} m/s, stiff lattice {up_stiff:.4f} m/s "
-          f"({100 * (up_rigid / up_stiff - 1):+.2f} %); sub-steps rigid {int(rigid['substeps'])}, "
-          f"lattice {int(stiff['substeps'])}")
-    assert abs(up_rigid / up_stiff - 1.0) < 0.015
+    print(f"impact at {-fall:.4f} m/s: rebound rigid {up_rigid:.4f} m/s ({int(rigid['substeps'])} sub-steps), lattice "
+          + ", ".join(f"E = {E:.0e}: {u:.4f} m/s ({100 * (u / up_rigid - 1):+.2f} %)" for E, u in ups.items()))
+    assert abs(ups[1e9] / up_rigid - 1.0) < abs(ups[1e8] / up_rigid - 1.0)   # the stiffer, the closer
+    assert abs(ups[1e9] / up_rigid - 1.0) < 0.02
 
 
 @pytest.mark.mpi

@@ -58,7 +58,7 @@ def rigid_groups(bodies: Sequence, offsets: Sequence[int], masses: Sequence[np.n
                     shift=np.zeros((H, 2)), free=np.array(free, dtype=np.int8),
                     offsets=np.concatenate(([0], np.cumsum(sizes))).astype(np.int64),
                     omega=np.array(omega, dtype=float), phi=np.zeros(H), dphi=np.zeros(H),
-                    contributions=np.zeros((sum(sizes), 5)))
+                    contributions=np.zeros((sum(sizes), 5)), drift_first=np.zeros(1, np.int8))
     return bundle, gids
 
 

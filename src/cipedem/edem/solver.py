@@ -315,20 +315,21 @@ class DEMSolver(BaseStage):
         self.last_n_d, self.last_substep = n_d, dt / n_d
 
     def substep_for(self, dt: float) -> float:
-        """Δt_d of the coming fluid step Δt.
+        """Δt_d of the coming fluid step Δt, and how the rigid bodies move in it.
 
-        Without rigid bodies (or with a sub-step the user gave) it is ``dt_d``.  A rigid body
-        has no lattice: its contact rules (``timestep``) apply when a contact may act within
-        Δt, i.e. when some disk of a rigid body is closer to a wall or to a disk of another
-        body than twice the distance the two can close in Δt, D = 2 (v_max + a_max Δt) Δt
-        (v_max, a_max the largest particle speed and acceleration, springs, fluid, load and
-        gravity; the factor 2 is a safety).  The walls are always seen; of the other bodies'
-        disks the listed partners are, and one not listed was farther than the skin at the
-        last build, so it is at least skin - 2 s_max away (s_max the largest move since): when
-        that bound is below 2 D the lists are rebuilt first (s_max = 0).  The other bodies'
-        rules always apply.  A floating body away from walls and other bodies then moves in
-        one sub-step per fluid step."""
-        if not self.adaptive:
+        Without rigid bodies it is ``dt_d``.  A rigid body has no lattice: its contact rules
+        (``timestep``) apply when a contact may act within Δt, i.e. when some disk of a rigid
+        body is closer to a wall or to a disk of another body than twice the distance the two
+        can close in Δt, D = 2 (v_max + a_max Δt) Δt (v_max, a_max the largest particle speed
+        and acceleration, springs, fluid, load and gravity; the factor 2 is a safety).  The
+        walls are always seen; of the other bodies' disks the listed partners are, and one not
+        listed was farther than the skin at the last build, so it is at least skin - 2 s_max
+        away (s_max the largest move since): when that bound is below 2 D the lists are
+        rebuilt first (s_max = 0).  The other bodies' rules always apply.  A floating body away
+        from walls and other bodies then moves in one sub-step per fluid step, drift then kick
+        (:func:`~cipedem.kernels.edem_integration.group_motion`); where a contact may act, kick
+        then drift.  A sub-step the user gave (``dt_d``) is kept."""
+        if not self.integrator.n_rigid:
             return self.dt_d
         v_max, a_max, gap, moved = self._approach()
         closing = 4.0 * (v_max + a_max * dt) * dt
@@ -338,10 +339,12 @@ class DEMSolver(BaseStage):
                 self.rebuild()
                 v_max, a_max, gap, moved = self._approach()
             gap = min(gap, skin - 2.0 * moved)
-        h = self.dt_d_always
-        if gap < closing:
-            h = min(h, self.dt_d_contact)
-        return min(h, dt)
+        contact = gap < closing
+        self.integrator.groups.drift_first[0] = 0 if contact else 1
+        if not self.adaptive:
+            return self.dt_d
+        h = self.dt_d_contact if contact else math.inf
+        return min(h, self.dt_d_always, dt)
 
     def _approach(self):
         """(v_max, a_max, the smallest gap of a rigid body's disk to a wall or a listed

@@ -46,9 +46,10 @@ Particles = namedtuple("Particles", ("x", "v", "theta", "omega", "dx", "dth", "m
 #: sub-step; ``free`` (H) 1 for a free rigid body, 0 for a hinge; ``offsets`` (H+1) slot ranges;
 #: ``omega`` (H) rad/s, ``phi`` (H) rad turned since the start, ``dphi`` (H) the turn of the
 #: last sub-step; ``contributions`` (slots, 5) per particle: torque [N m per m] and moment of
-#: inertia [kg m² per m] about the point, force x, y [N per m], mass [kg per m]
+#: inertia [kg m² per m] about the point, force x, y [N per m], mass [kg per m]; ``drift_first``
+#: (1,) int8: 1 while no contact can act on a free body in this fluid step (``group_motion``)
 Groups = namedtuple("Groups", ("point", "velocity", "shift", "free", "offsets", "omega", "phi", "dphi",
-                               "contributions"))
+                               "contributions", "drift_first"))
 #: columns of ``Groups.contributions``
 TORQUE, INERTIA, FORCE_X, FORCE_Y, MASS = 0, 1, 2, 3, 4
 
@@ -56,7 +57,8 @@ TORQUE, INERTIA, FORCE_X, FORCE_Y, MASS = 0, 1, 2, 3, 4
 def no_groups() -> Groups:
     """The bundle of a scene without rigid groups."""
     return Groups(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0, np.int8),
-                  np.zeros(1, np.int64), np.zeros(0), np.zeros(0), np.zeros(0), np.zeros((0, 5)))
+                  np.zeros(1, np.int64), np.zeros(0), np.zeros(0), np.zeros(0), np.zeros((0, 5)),
+                  np.zeros(1, np.int8))
 
 
 @njit(cache=True)
@@ -110,18 +112,21 @@ def group_motion(groups, gamma, dt):
     """Each rigid group's motion over a sub-step (eqs. 22-30 for the group as one body):
     ω += τ/I Δt, and for a free body V += F/M Δt and x_p += V Δt (its point is its centre of
     mass), damped like every particle; the sums run over the slots in gid order, so they are
-    the same on any rank count."""
+    the same on any rank count.
+
+    Kick then drift (the velocity first, as every particle: the symplectic Euler step of the
+    contact springs) unless ``drift_first``: while no contact can act on a free body in the
+    fluid step (``DEMSolver.substep_for``) its forces do not depend on its position within
+    the step, and it drifts first.  With one sub-step per fluid step its position then takes
+    none of the lagged fluid force, and the velocity the coupling's projection gives at the
+    new position completes a symplectic Euler step (x += Δt v, v += Δt a(x)): the heave of a
+    floating body keeps its energy.  Kick-then-drift, x += Δt (v + Δt a(x_old)), loses a
+    fraction (ωΔt)² of it per step (a log decrement π ω Δt per period: +71 % of linear
+    theory's at 50 steps per period, tests/coupling/test_floating.py)."""
     damp = 1.0 / (1.0 + gamma * dt)
     for h in range(groups.omega.shape[0]):
         tau, inertia, fx, fy, mass = _group_sums(groups, h)
-        if groups.free[h]:
-            # drift, then kick: the body moves with its velocity at the start of the sub-step.
-            # With one sub-step per fluid step the position then takes none of the lagged fluid
-            # force, and the velocity the coupling's projection gives at the new position
-            # completes a symplectic Euler step (x += Δt v, v += Δt a(x)): the heave of a
-            # floating body keeps its energy.  Kick-then-drift, x += Δt (v + Δt a(x_old)), lost
-            # a fraction Δt² ω² of it per step (a log decrement π ω Δt per period: +40 % of
-            # linear theory's at 50 steps per period)
+        if groups.free[h] and groups.drift_first[0]:
             groups.dphi[h] = groups.omega[h] * dt
             groups.phi[h] += groups.dphi[h]
             groups.shift[h, 0] = groups.velocity[h, 0] * dt
@@ -136,6 +141,15 @@ def group_motion(groups, gamma, dt):
             groups.omega[h] = w
             groups.dphi[h] = w * dt
             groups.phi[h] += w * dt
+            if groups.free[h]:
+                vx = (groups.velocity[h, 0] + fx / mass * dt) * damp
+                vy = (groups.velocity[h, 1] + fy / mass * dt) * damp
+                groups.velocity[h, 0] = vx
+                groups.velocity[h, 1] = vy
+                groups.shift[h, 0] = vx * dt
+                groups.shift[h, 1] = vy * dt
+                groups.point[h, 0] += groups.shift[h, 0]
+                groups.point[h, 1] += groups.shift[h, 1]
 
 
 @njit(cache=True)
