@@ -32,8 +32,8 @@ def test_rigid_body_falls_in_air_at_g():
 def test_rigid_body_exchange_is_equal_and_opposite(nprocs):
     """The thrown disk of test_exchange_is_equal_and_opposite, rigid: the exchange and the
     projection change the total momentum by the walls' pressure impulse only, to round-off
-    (the body takes its particles' momentum change exactly).  Measured 1.7e-15 (1 rank) and
-    1.8e-15 (2 ranks) of the body's momentum per step at most, in 12 steps (the lattice
+    (the body takes its particles' momentum change exactly).  Measured 1.8e-15 (1 rank) and
+    1.6e-15 (2 ranks) of the body's momentum per step at most, in 12 steps (the lattice
     1.5e-13)."""
     r = run_mpi(nprocs, "tests.coupling.scenes:thrown_exchange", n=60, end=0.1, exchange="direct", rigid=True)
     imbalance = (r["after"] - r["before"] - r["impulse"]) / abs(float(r["P0"]))

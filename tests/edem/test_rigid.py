@@ -41,8 +41,9 @@ def test_rigid_body_flies_ballistically_in_one_substep_per_step():
 def test_rigid_body_bounces_as_the_stiff_lattice_tends_to():
     """The same block as a bonded lattice of E = 100 MPa and 1 GPa, and rigid: the centre's
     largest upward speed after the impact.  The lattice's rebound tends to the rigid body's as
-    it stiffens (its elastic waves give back part of the impact): measured rigid 1.0437 m/s
-    (1.0426 with a quarter of the sub-step), lattice 1.0964 (+5.0 %) and 1.0596 m/s (+1.5 %);
+    it stiffens (its elastic waves give back part of the impact): measured rigid 1.0469 m/s in
+    794 sub-steps (its contact rule, timestep.rigid_contact_bound; 1.0437 and 1.0426 m/s at
+    sub-steps 4 and 16 times smaller), lattice 1.0964 (+4.7 %) and 1.0596 m/s (+1.2 %);
     a lattice of E = 1 MPa, whose deformation takes a part in the impact, 0.919 m/s.  (Moving
     drift-then-kick through the contact, a forward Euler step of its springs, the rigid block
     rebounded at 1.088 m/s: the contact rule's sub-steps are kick-then-drift.)"""

@@ -50,8 +50,10 @@ class NeighbourList:
     """
 
     def __init__(self, layer: ParticleLayer, skin: float, ghost_width: float, box, open_sides,
-                 margin: float = 0.0):
+                 margin: float = 0.0, rigid_bodies=(False,)):
         self.layer, self.skin, self.ghost_width = layer, float(skin), float(ghost_width)
+        #: per body: rigid (its disks are never each other's partners)
+        self.rigid_bodies = np.asarray(rigid_bodies, dtype=bool)
         self.margin = float(margin)
         self.box, self.open_sides = np.asarray(box, dtype=float), np.asarray(open_sides, dtype=np.int8)
         #: squared displacement since the build that makes the list stale: (skin/2)^2
@@ -88,8 +90,10 @@ class NeighbourList:
         """Pair rows from a cell list over owned and ghost particles, history carried over by
         partner gid; returns the number of intact bonds dropped (partner no longer present)."""
         P = ps.pairs
+        body = ps["body"]
+        rigid = np.where(self.rigid_bodies[body], body, -1).astype(np.int64)
         (ptr, pgid, self.partner, kind, state, e_n, e_s, L0, self.link, dropped) = build_pairs(
-            ps.n, ps.n_total, ps["x"], ps["r"], ps["gid"], self.skin, P.ptr, P["gid"],
+            ps.n, ps.n_total, ps["x"], ps["r"], ps["gid"], rigid, self.skin, P.ptr, P["gid"],
             P["kind"], P["state"], P["e_n"], P["e_s"], P["L0"])
         ps.set_pairs(ptr, take=True, gid=pgid, kind=kind, state=state, e_n=e_n, e_s=e_s, L0=L0)
         # each owned pair is computed once, from the row of its lower local index

@@ -198,7 +198,8 @@ class DEMSolver(BaseStage):
             raise ValueError(f"ghost_width + migrate_margin = {ghost_width + migrate_margin:.6g} m exceeds the "
                              f"narrowest rank block {layer.min_block:.6g} m: use a smaller migrate_margin, "
                              f"fewer ranks or smaller particles")
-        self.neighbours = NeighbourList(layer, skin, ghost_width, self.box, open_sides, margin=migrate_margin)
+        self.neighbours = NeighbourList(layer, skin, ghost_width, self.box, open_sides, margin=migrate_margin,
+                                        rigid_bodies=[b.rigid for b in bodies])
 
         # --- particles: rank 0 creates them, migration distributes them
         ps = ParticleSet.empty(layer.comm, fields=FIELDS, pair_fields=PAIR_FIELDS)

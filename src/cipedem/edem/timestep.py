@@ -28,12 +28,16 @@ Contacts between two bodies
     the same two numbers for the pair's stiffness (harmonic mean, ``materials.pair_table``)
     and m_eff = m_a m_b/(m_a + m_b) of the two bodies' lightest disks.
 Rigid body (``Body(rigid=True)``: no lattice)
-    its walls' contacts and the contacts with other bodies have the loose body's rule (the
-    contact of one of its disks, m_eff of the disks: safe for any number of touching disks,
-    each carrying at most its share of the body), but only while a contact may act in the
-    fluid step (``contact_only``); otherwise nothing in the EDEM limits the sub-step, and the
-    solver takes the fewest sub-steps that keep the neighbour lists valid
-    (:meth:`cipedem.edem.solver.DEMSolver.advance`).
+    the body is three degrees of freedom (x, y, θ) of mass M and moment of inertia I about
+    its centre; N_c contact springs (normal k_n and shear k_s, at a lever arm at most R, the
+    farthest disk's distance plus its radius) give it a stiffness whose largest frequency
+    is bounded by the trace of M⁻¹K, ω_max² ≤ N_c (k_n + k_s) (1/M + R²/I).  Only disks on
+    its outline can touch a wall or another body: N_c = 1.2 × perimeter/d + 4 (the disks
+    along the outline of a hexagonal packing), at most its number of disks.  Limit
+    2/ω_max (√(1 + ζ²) - ζ) (the dashpots' damping ratio on the body's modes is below the
+    disks' ζ), sub-step ``safety`` × that, applied only while a contact may act in the fluid
+    step (``contact_only``, :meth:`cipedem.edem.solver.DEMSolver.substep_for`); its contacts
+    with another body keep the pair's rule below (the other body's disks move on their own).
 
 The sub-step of a fluid step is the smallest default over the bodies and pairs present
 (eq. 40: N_d = ceil(Δt/Δt_d)); a sub-step above the smallest limit is refused.
@@ -93,6 +97,22 @@ def normal_network_bound(k_n: float, zeta: float, m_min: float) -> float:
     return damped_bound(omega_n, zeta * math.sqrt(Z_MAX))
 
 
+def rigid_contact_bound(body, m: np.ndarray):
+    """(the largest stable sub-step of a rigid body's contacts, N_c): the module docstring's
+    trace bound, from its disks' masses ``m`` and positions and its outline."""
+    mt = body.material
+    M = float(m.sum())
+    c = (m[:, None] * body.x).sum(axis=0) / M
+    rel2 = ((body.x - c) ** 2).sum(axis=1)
+    inertia = float((m * rel2 + 0.5 * m * body.r ** 2).sum())
+    R = math.sqrt(float(rel2.max())) + float(body.r.max())
+    poly = body.polygon
+    perimeter = float(np.sqrt((np.diff(np.vstack((poly, poly[:1])), axis=0) ** 2).sum(axis=1)).sum())
+    n_c = int(min(body.n, math.ceil(1.2 * perimeter / body.d) + 4))
+    omega = math.sqrt(n_c * (mt.k_n + mt.k_s) * (1.0 / M + R * R / inertia))
+    return damped_bound(omega, mt.damping_ratio), n_c
+
+
 def body_limits(bodies: Sequence, masses: Sequence[np.ndarray], table, material_index,
                 safety: float) -> List[StepLimit]:
     """The rule of every body, then of every pair of bodies that may touch (their contacts).
@@ -102,14 +122,14 @@ def body_limits(bodies: Sequence, masses: Sequence[np.ndarray], table, material_
     """
     out = []
     m_min = [float(np.min(m)) for m in masses]
-    for b, m, a in zip(bodies, m_min, material_index):
+    for k, (b, m, a) in enumerate(zip(bodies, m_min, material_index)):
         mt = b.material
         if b.rigid:
-            lim = normal_network_bound(mt.k_n, mt.damping_ratio, m)
-            tc = contact_duration_tenth(mt.k_n, 0.5 * m)
-            out.append(StepLimit(b.name, "rigid", lim, min(tc, lim),
-                                 f"no lattice; its disks' contacts t_c/10 = {tc:.4g} s, accepted up to the "
-                                 f"normal-spring bound {lim:.4g} s", contact_only=True))
+            lim, n_c = rigid_contact_bound(b, masses[k])
+            out.append(StepLimit(b.name, "rigid", lim, safety * lim,
+                                 f"no lattice; {n_c} contact springs on the body's three degrees of freedom, "
+                                 f"bound {lim:.4g} s, sub-step {safety:g} x that = {safety * lim:.4g} s",
+                                 contact_only=True))
         elif b.bonded:
             lim = lattice_bound(mt, m)
             out.append(StepLimit(b.name, "bonded", lim, safety * lim,

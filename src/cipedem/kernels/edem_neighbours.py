@@ -62,21 +62,24 @@ def cell_list(x, n_total, h):
 
 
 @njit(cache=True)
-def cell_sorted(x, r, gid, order):
-    """Copies of the particles' x, y, r and gid in cell-list order (``order``): the candidate
-    search then reads each cell's particles from contiguous memory."""
+def cell_sorted(x, r, gid, order, rigid):
+    """Copies of the particles' x, y, r, gid and rigid-body key in cell-list order
+    (``order``): the candidate search then reads each cell's particles from contiguous
+    memory."""
     nt = order.shape[0]
     xs = np.empty(nt)
     ys = np.empty(nt)
     rs = np.empty(nt)
     gs = np.empty(nt, np.int64)
+    ks = np.empty(nt, np.int64)
     for q in range(nt):
         j = order[q]
         xs[q] = x[j, 0]
         ys[q] = x[j, 1]
         rs[q] = r[j]
         gs[q] = gid[j]
-    return xs, ys, rs, gs
+        ks[q] = rigid[j]
+    return xs, ys, rs, gs, ks
 
 
 # The search loops index with unsigned integers: numba wraps a negative signed index around
@@ -98,10 +101,13 @@ def _block_buffers(start, w, n_total):
 
 
 @njit(cache=True, inline='always')
-def _block_candidates(xi, yi, ri, gi, skin, cx, cy, w, ncx, ncy, start, sorted_, kb, qb):
-    """Candidates of a particle at (xi, yi) of radius ri and gid gi, sorted by gid.
+def _block_candidates(xi, yi, ri, gi, ki, skin, cx, cy, w, ncx, ncy, start, sorted_, kb, qb):
+    """Candidates of a particle at (xi, yi) of radius ri, gid gi and rigid-body key ki, sorted
+    by gid.
 
-    The partners q with gid != gi and |x_q - x_i| < r_i + r_q + skin in the (2w+1) x (2w+1)
+    The partners q with gid != gi, not of the same rigid body (key ki >= 0: two disks of one
+    rigid body never touch, their distance is fixed) and |x_q - x_i| < r_i + r_q + skin in
+    the (2w+1) x (2w+1)
     block of cells around cell (cx, cy): their positions q in the cell-sorted copies
     ``sorted_`` (:func:`cell_sorted`) in qb[0:m] and their gids in kb[0:m], by increasing
     gid; returns m.  kb and qb must hold the whole block (:func:`_block_buffers`).
@@ -111,7 +117,8 @@ def _block_candidates(xi, yi, ri, gi, skin, cx, cy, w, ncx, ncy, start, sorted_,
     count advances only on a hit: no branch on the distance test, which comes out either
     way about as often (6 hits in 14 tests in a packing) and would be mispredicted.  The
     row is then sorted by insertion (stable; rows are short)."""
-    xs, ys, rs, gs = sorted_
+    xs, ys, rs, gs, ks = sorted_
+    alone = ki < 0
     m = np.uint64(0)
     for jy in range(max(cy - w, 0), min(cy + w + 1, ncy)):
         c0 = jy * ncx + max(cx - w, 0)
@@ -123,7 +130,7 @@ def _block_candidates(xi, yi, ri, gi, skin, cx, cy, w, ncx, ncy, start, sorted_,
             g = gs[q]
             kb[m] = g
             qb[m] = q
-            m += np.uint64((ddx * ddx + ddy * ddy < cut * cut) & (g != gi))
+            m += np.uint64((ddx * ddx + ddy * ddy < cut * cut) & (g != gi) & (alone | (ks[q] != ki)))
     for a in range(_U1, m):
         k = kb[a]
         v = qb[a]
@@ -138,14 +145,15 @@ def _block_candidates(xi, yi, ri, gi, skin, cx, cy, w, ncx, ncy, start, sorted_,
 
 
 @njit(cache=True)
-def build_pairs(n, n_total, x, r, gid, skin,
+def build_pairs(n, n_total, x, r, gid, rigid, skin,
                 ptr, pgid, kind, state, e_n, e_s, L0):
     """Rebuild the pair rows of the owned particles from a cell list.
 
     Bonds (kind 1) of the old rows are kept while intact and their partner is present
     locally (a partner beyond the ghost layer is farther than any unbroken bond, checked at
     start-up, so its bond is broken: it is dropped and never revived).  Contacts (kind 0)
-    are all partners within r_i + r_j + skin; their history (e_n, e_s, state) is carried
+    are all partners within r_i + r_j + skin but those of the same rigid body (``rigid``,
+    the body's index or -1 per particle); their history (e_n, e_s, state) is carried
     over from the old row by partner gid (sorted merge).  ``link`` gives, for a contact
     entry, the entry of the same partner's bond in the row (-1 if none): the element spring
     of a bonded pair is off while that bond is intact, so a breaking bond needs no rebuild.
@@ -173,7 +181,7 @@ def build_pairs(n, n_total, x, r, gid, skin,
     cut = 2.0 * rmax + skin
     x_lo, y_lo, ncx, ncy, h, start, order = cell_list(x, n_total, 0.5 * cut)
     w = 2 if h < cut else 1
-    sorted_ = cell_sorted(x, r, gid, order)
+    sorted_ = cell_sorted(x, r, gid, order, rigid)
     gs = sorted_[3]
     # global id -> local index (dense map over the local id range)
     g_lo = gid[0]
@@ -196,7 +204,7 @@ def build_pairs(n, n_total, x, r, gid, skin,
         yi = x[i, 1]
         cx = min(int((xi - x_lo) / h), ncx - 1)
         cy = min(int((yi - y_lo) / h), ncy - 1)
-        m = _block_candidates(xi, yi, r[i], gid[i], skin, cx, cy, w, ncx, ncy, start, sorted_,
+        m = _block_candidates(xi, yi, r[i], gid[i], rigid[i], skin, cx, cy, w, ncx, ncy, start, sorted_,
                               kb, qb)
         if m_tot + m > cap:
             cap = 2 * (m_tot + m)
@@ -368,7 +376,8 @@ def create_bonds(n, n_total, x, r, gid, body, bonded, tol):
     skin = 2.0 * rmax * tol
     h = 2.0 * rmax + skin
     x_lo, y_lo, ncx, ncy, h, start, order = cell_list(x, n_total, h)
-    sorted_ = cell_sorted(x, r, gid, order)
+    no_key = np.full(n_total, -1, np.int64)
+    sorted_ = cell_sorted(x, r, gid, order, no_key)
     keys, qs = _block_buffers(start, 1, n_total)
     ptr = np.zeros(n + 1, np.int64)
     out_g = np.empty(16 * n + 16, np.int64)
@@ -378,7 +387,7 @@ def create_bonds(n, n_total, x, r, gid, body, bonded, tol):
         if bonded[i]:
             cx = min(int((x[i, 0] - x_lo) / h), ncx - 1)
             cy = min(int((x[i, 1] - y_lo) / h), ncy - 1)
-            m = _block_candidates(x[i, 0], x[i, 1], r[i], gid[i], skin, cx, cy, 1, ncx, ncy,
+            m = _block_candidates(x[i, 0], x[i, 1], r[i], gid[i], -1, skin, cx, cy, 1, ncx, ncy,
                                   start, sorted_, keys, qs)
             for a in range(m):
                 j = order[qs[a]]
