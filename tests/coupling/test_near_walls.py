@@ -80,7 +80,7 @@ def test_heavy_disk_resting_on_the_floor_feels_its_buoyancy(n, bound, body):
     on the faces at the body's edge the solid takes the share of the pressure force its *mass*
     has (what keeps both parts of a face moving together), where at rest it should be the share
     its volume has; a 1 % buoyancy needs about 30 cells per radius.  Bounds 2 % and 1.5 %.
-    The rigid disk: +2.25 / +1.14 % (bounds 2.5 / 1.5 %)."""
+    The rigid disk: +2.23 / +1.14 % (bounds 2.5 / 1.5 %)."""
     r = run_mpi(1, "tests.coupling.scenes:disk_on_floor", n=n, rho_s=2000.0, end=0.2 if n <= 160 else 0.1,
                 rigid=body == "rigid")
     t, F = r["t"], r["F_y"]
