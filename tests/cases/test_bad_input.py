@@ -134,7 +134,6 @@ API = [
      "hinge: the mask holds no particle"),
     ("a pin outside the body", lambda: _block().pin((0.9, 0.9)), "pin: point"),
     ("a hinge on clamped particles", _hinge_on_clamped, "already clamped"),
-    ("a clamp on a rigid body", lambda: _block(rigid=True).clamp(lambda x: x[:, 0] < 0.23), "clamp: body 'block' is rigid"),
     ("an inflow deeper than the domain", _inflow_deeper, "Inflow depth 0.6 m exceeds the domain height"),
     ("grid of 0 cells", lambda: _grid(n=(0, 8)), "n must be positive"),
     ("grid of 50000² cells", lambda: _grid(n=(50000, 50000)), "exceed the 32-bit indices"),
@@ -146,6 +145,7 @@ API = [
     ("volume drift limit 0", lambda: _fluid_setting("Limits", drift_limit=0.0), "drift_limit"),
     ("THINC beta = 0", lambda: _fluid_setting("Thinc", beta=0.0), "Thinc: beta must be > 0"),
     ("pressure rtol = 0", lambda: _fluid_setting("PressureSettings", rtol=0.0), "rtol must be > 0"),
+    ("a clamp on a rigid body", lambda: _block(rigid=True).clamp(lambda x: x[:, 0] < 0.23), "clamp: body 'block' is rigid"),
 ]
 
 
