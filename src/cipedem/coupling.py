@@ -514,8 +514,6 @@ class Coupling(BaseStage):
         forcing), less the slip the finite drag left (``"drag"``), with the deposit's weights
         (a rigid body the linear and angular momentum of its particles' changes,
         :meth:`DEMSolver.add_velocity`); and the fluid force for the next step's sub-steps."""
-        g = self.grid
-        ps, n = self._particles()
         self._face_quantity(fluid, "increment", self.law.increment)
         self.edem.add_velocity(self._interpolate("increment"))
         self._fluid_force(fluid)
