@@ -9,6 +9,7 @@ exchange equal and opposite, the added mass, Archimedes' draft, restarts bit for
 import numpy as np
 import pytest
 
+from cipedem.fluid import PressureSettings
 from cipedem.testing import run_mpi
 from tests.coupling import scenes
 from tests.coupling.test_coupling import draft_error
@@ -84,3 +85,24 @@ def test_rigid_body_restart_is_bit_identical():
     print(f"rigid restart: checkpoint at step {step} of {whole}; differ: {bad or 'nothing'}")
     assert 0 < step < whole == int(r["again_step"])
     assert not bad
+
+
+@pytest.mark.mpi
+def test_rigid_body_on_1_and_2_ranks():
+    """The thrown rigid disk (60 × 30 cells, to 0.1 s) on 1 and 2 ranks, the rank boundary
+    through the disk's path.  The pressure solve stops at its relative tolerance (rtol = 1e-8,
+    ``PressureSettings``) from iterates that depend on the partition, so each step's pressure
+    force on the body differs by about rtol of itself between the rank counts and the
+    differences add up: the body's momentum within 2 rtol per step of its initial momentum.
+    Measured 1.7e-7 after 12 steps (bound 2.4e-7); the bonded lattice of the same disk, whose
+    springs pass the differences around, 8.8e-6."""
+    rtol = PressureSettings().rtol            # the scene's (the default)
+    r1 = run_mpi(1, "tests.coupling.scenes:thrown", n=60, end=0.1, exchange="direct", rigid=True)
+    r2 = run_mpi(2, "tests.coupling.scenes:thrown", n=60, end=0.1, exchange="direct", rigid=True)
+    P0 = abs(float(r1["P_particles"][0]))
+    diff = float(np.abs(r1["P_particles"] - r2["P_particles"]).max()) / P0
+    steps = len(r1["t"]) - 1
+    print(f"rigid thrown disk, 1 vs 2 ranks: {steps} steps, particle momentum differs by {diff:.2e} of the "
+          f"initial at most (bound 2 rtol a step: {2 * rtol * steps:.2e})")
+    assert len(r1["t"]) == len(r2["t"])
+    assert diff < 2 * rtol * steps
