@@ -152,7 +152,7 @@ class Breakdown:
     module's kernels and its neighbour and layer methods wrapped with timers (the wrappers
     cost about a microsecond a call)."""
 
-    PARTS = ("kernel", "rebuild", "refresh", "reduction", "hinges")
+    PARTS = ("kernel", "rebuild", "refresh", "reduction", "groups")
     #: the parts of a rebuild (inside "rebuild", printed on a line of their own)
     REBUILD_PARTS = ("migrate", "ghosts", "pairs")
 
@@ -160,9 +160,7 @@ class Breakdown:
         import cipedem.edem.solver as mod
         self.t = dict.fromkeys(self.PARTS + self.REBUILD_PARTS, 0.0)
         self.calls = dict.fromkeys(self.PARTS + self.REBUILD_PARTS, 0)
-        for name in ("run_substeps", "substep_forces", "substep_motion", "substep"):
-            if hasattr(mod, name):
-                setattr(mod, name, self._wrap(getattr(mod, name), "kernel"))
+        mod.run_substeps = self._wrap(mod.run_substeps, "kernel")
         s.rebuild = self._wrap(s.rebuild, "rebuild")
         nb, layer = s.neighbours, s.layer
         nb.refresh = self._wrap(nb.refresh, "refresh")
@@ -172,7 +170,7 @@ class Breakdown:
         for name in ("max", "min"):
             if hasattr(layer, name):
                 setattr(layer, name, self._wrap(getattr(layer, name), "reduction"))
-        s.integrator.sum_hinge_contributions = self._wrap(s.integrator.sum_hinge_contributions, "hinges")
+        s.integrator.sum_group_contributions = self._wrap(s.integrator.sum_group_contributions, "groups")
 
     def _wrap(self, f, part):
         def timed(*a, **kw):

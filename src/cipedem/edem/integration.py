@@ -83,6 +83,12 @@ class Integrator:
         """Free rigid bodies among the groups."""
         return int(self.groups.free.sum())
 
+    @property
+    def sums_travel(self) -> bool:
+        """The rigid groups' sums need a message between a sub-step's forces and its motion
+        (groups, and several ranks: on one rank the buffer is its own sum)."""
+        return self.n_groups > 0 and not self.layer.local
+
     def sum_group_contributions(self) -> None:
         """The rigid groups' contribution slots summed over ranks (exact)."""
         if self.n_groups:

@@ -8,7 +8,8 @@ whose centre left the box through an open side are removed, the others migrate t
 of their centre with their pair rows ("exchange"), the ghost layer is rebuilt ("borders")
 and the pair lists are rebuilt from a cell list with the history carried over by partner
 gid (``kernels.edem_neighbours.build_pairs``).  Between rebuilds only the ghosts' x, dx and
-dth are resent ("forward", one message per sub-step).
+dth are resent ("forward", one message per sub-step, carrying the rebuild decision:
+:meth:`NeighbourList.forward`).
 
 The ghost layer must reach the longest interaction plus the skin: an intact pore spring at
 its breaking length beta (r_i + r_j)(1 + bond_tolerance), or a contact candidate at
@@ -135,9 +136,23 @@ class NeighbourList:
         largest, the rebuild decision without a reduction."""
         return self.layer.refresh_ghosts(ps, self.plan, REFRESH_FIELDS, d2)
 
+    def forward(self, ps: ParticleSet, d2: float) -> bool:
+        """After a sub-step: whether the lists are stale on some rank (a rebuild is due), else
+        the ghosts refreshed.  ``d2``: this rank's largest squared displacement since the
+        build (infinity for a leaver or a NaN).  When every rank is a neighbour of every other
+        (:attr:`complete`, on one rank vacuously) the decision travels with the refresh (one
+        round of messages, no reduction; a rebuild then follows a refresh, which it drops);
+        otherwise a one-float reduction takes it first, and a rebuild skips the refresh."""
+        if self.complete:
+            return self.refresh(ps, d2) > self.reach2
+        if self.layer.max(d2) > self.reach2:
+            return True
+        self.refresh(ps)
+        return False
+
     @property
     def complete(self) -> bool:
-        """Every rank exchanges ghosts with every other (same on all ranks; False on one)."""
+        """Every rank exchanges ghosts with every other (same on all ranks; on one rank too)."""
         return self.plan is not None and self.plan.complete
 
     def pairs(self, ps: ParticleSet) -> Pairs:

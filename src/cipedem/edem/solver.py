@@ -13,12 +13,17 @@ One sub-step of length Δt_d (DESIGN.md §2.2, §2.4; paper eqs. 12-30):
    (:mod:`cipedem.edem.neighbours`).
 
 :meth:`DEMSolver.advance` runs N_d = ceil(Δt/Δt_d) equal sub-steps of a fluid step Δt
-(eq. 40); the sub-step is passed to the kernels, never kept.  On one rank the sub-steps run
-inside one numba call until a rebuild is due (no message is needed between them); on several
-ranks each sub-step is one numba call (two and a sum over ranks with rigid groups) and one
-ghost message, which carries the rebuild decision (each rank's largest displacement) when
-every rank is a neighbour of every other; otherwise a one-element reduction takes it.  Δt_d comes from the rules of
+(eq. 40); the sub-step is passed to the kernels, never kept.  Δt_d comes from the rules of
 :mod:`cipedem.edem.timestep`, per body.
+
+One algorithm on any number of ranks (:meth:`DEMSolver.substeps`), as PetClaw's solver is
+PyClaw's with the exchanges made parallel: numba runs the sub-steps up to the next message,
+then the message goes.  There are three: the rigid groups' sums over ranks, between a
+sub-step's forces and its motion; the ghost refresh after a sub-step, which carries the
+rebuild decision (each rank's largest displacement) when every rank is a neighbour of every
+other, else a one-float reduction takes it first; and the rebuild when it is due.  On one rank
+the first two are no-ops, so one numba call runs every sub-step up to a rebuild; on several
+ranks a call is one sub-step (half of one with rigid groups).
 
 Rank independence: every pair is evaluated as if from both sides, each side keeping its own
 copy of the pair history (a pair of two owned particles is computed once and both copies
@@ -40,8 +45,7 @@ from typing import Dict, Iterable, Optional, Sequence
 import numpy as np
 
 from ..errors import SimulationStopped
-from ..kernels.edem_integration import (kinetic_energy, rigid_approach, rigid_velocities, run_substeps, substep,
-                                        substep_forces, substep_motion, worst_motion)
+from ..kernels.edem_integration import kinetic_energy, rigid_approach, rigid_velocities, run_substeps, worst_motion
 from ..kernels.edem_neighbours import worst_overlap
 from ..parallel.particles import ParticleLayer, ParticleSet
 from ..stage import BaseStage, Record, State
@@ -357,62 +361,38 @@ class DEMSolver(BaseStage):
         return float(v_max), float(a_max), float(-minus_gap), float(moved)
 
     def substeps(self, n: int, dt_d: Optional[float] = None) -> None:
-        """``n`` sub-steps of length ``dt_d`` (default the solver's Δt_d)."""
+        """``n`` sub-steps of length ``dt_d`` (default the solver's Δt_d).
+
+        One algorithm on any number of ranks: numba runs the sub-steps up to the next message
+        (:func:`~cipedem.kernels.edem_integration.run_substeps`), then the message goes: the
+        rigid groups' sums over ranks between a sub-step's forces and its motion, or after a
+        sub-step the ghost refresh with the rebuild decision (:meth:`NeighbourList.forward`)
+        and, when it is due, the rebuild.  On one rank every exchange is a no-op, so numba runs
+        all the sub-steps up to a rebuild in one call; on several ranks a call is one sub-step
+        (half of one with rigid groups, whose sums must travel before their motion)."""
+        n = int(n)
         h = self.dt_d if dt_d is None else float(dt_d)
-        if self.layer.comm.size == 1:
-            self._substeps_alone(int(n), h)
-        else:
-            self._substeps_exchanging(int(n), h)
-
-    def _substeps_alone(self, n: int, h: float) -> None:
-        """One rank: numba runs the sub-steps until a neighbour rebuild is due."""
-        ps, fc, ig = self.ps, self.forces, self.integrator
-        gx, gy = ig.gravity
-        done = 0
-        while done < n:
-            k, broken, due = run_substeps(n - done, ps.n, ps["x"], ps["r"], ps["mat"], self._particles,
-                                          self._pairs, fc.table, self._walls, h, self.dt_prev, fc.F, fc.M,
-                                          gx, gy, ig.gamma, ig.groups, ig.open_sides, self.neighbours.reach2)
-            done += k
-            self.n_substeps += k
-            self.n_broken += broken
-            self.dt_prev = h
-            if due:
-                self.rebuild()
-
-    def _substeps_exchanging(self, n: int, h: float) -> None:
-        """Several ranks: per sub-step, the forces, the rigid groups' sums, the update (one numba
-        call without groups), then the rebuild decision and the ghost refresh or the
-        rebuild.  The decision needs every rank's largest displacement: when every rank is a
-        neighbour of every other (two ranks sharing a body) it travels with the ghost refresh
-        (one round of messages per sub-step, no reduction; a rebuild then follows a refresh,
-        which it drops), otherwise a one-float reduction takes it first."""
+        dt_dx = self.dt_prev
         ps, fc, ig, nb = self.ps, self.forces, self.integrator, self.neighbours
         gx, gy = ig.gravity
-        grouped = ig.n_groups > 0
-        for _ in range(n):
-            if grouped:
-                self.n_broken += substep_forces(ps.n, ps["x"], ps["r"], ps["mat"], self._particles, self._pairs,
-                                                fc.table, self._walls, self.dt_prev, fc.F, fc.M, gx, gy, ig.groups)
+        batch = n if self.layer.local else 1           # sub-steps without a message between them
+        sums_between = ig.sums_travel
+        done, resume = 0, False
+        while done < n:
+            k, broken, d2, resume = run_substeps(min(batch, n - done), ps.n, ps["x"], ps["r"], ps["mat"],
+                                                 self._particles, self._pairs, fc.table, self._walls, h, dt_dx,
+                                                 fc.F, fc.M, gx, gy, ig.gamma, ig.groups, ig.open_sides,
+                                                 nb.reach2, resume, sums_between)
+            self.n_broken += broken
+            if resume:                 # a sub-step's forces are in: the groups' sums, then its motion
                 ig.sum_group_contributions()
-                d2 = substep_motion(ps.n, self._particles, fc.F, fc.M, gx, gy, ig.gamma, h, ig.groups,
-                                    self.box, ig.open_sides)
-            else:
-                broken, d2 = substep(ps.n, ps["x"], ps["r"], ps["mat"], self._particles, self._pairs, fc.table,
-                                     self._walls, h, self.dt_prev, fc.F, fc.M, gx, gy, ig.gamma, ig.groups,
-                                     ig.open_sides)
-                self.n_broken += broken
+                continue
+            done += k
+            self.n_substeps += k
+            dt_dx = h
             self.dt_prev = h
-            self.n_substeps += 1
-            if not d2 <= nb.reach2:        # NaN counts as infinitely far
-                d2 = math.inf
-            if nb.complete:
-                if nb.refresh(ps, d2) > nb.reach2:
-                    self.rebuild()
-            elif self.layer.max(d2) > nb.reach2:
+            if nb.forward(ps, d2):     # the ghosts refreshed, or a rebuild due on some rank
                 self.rebuild()
-            else:
-                nb.refresh(ps)
 
     # ------------------------------------------------------------ diagnostics
     @property

@@ -96,7 +96,7 @@ def _no_share(back, q, mq):
 
 
 @njit(cache=True)
-def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
+def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_dx, F, M):
     """Resultant spring force F and moment M on each owned particle (eqs. 12-21).
 
     Pore springs (bonds): e_n = k_n (L0 - L) about the natural length L0, e_s += k_s dus
@@ -113,7 +113,7 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
     Element springs (contacts): :func:`_contact_law`, off while the pair's bond (``link``)
     holds.  Dashpots d = eta du/dt (14, 17) with eta = c sqrt(m_eff), c from the table,
     m_eff = m_i m_j/(m_i + m_j); du is the last sub-step's increment, so dt is the length of
-    that sub-step (``dt_prev``).  Walls use the element spring with m_eff = m_i and the
+    that sub-step (``dt_dx``, the time over which dx and dth were taken).  Walls use the element spring with m_eff = m_i and the
     particle's own material.
 
     Two passes.  The first computes each pair once (module docstring: from the other side
@@ -134,7 +134,7 @@ def pair_forces(n, x, dxp, dth, r, m, mat, pairs, table, walls, dt_prev, F, M):
     """
     ptr, pj, kind, state, e_n, e_s, L0, link, mirror, back, lead_ptr, lead = pairs
     broken = 0
-    inv_dt = 1.0 / dt_prev
+    inv_dt = 1.0 / dt_dx
     # one material (the usual granular scene): no partner's material to look up per entry
     single = table.k_n.shape[0] == 1
     for i in range(n):

@@ -10,12 +10,13 @@ scalars; no MPI, no objects (DESIGN.md §4.1).  Bundles are named tuples of arra
                     contributions to their sums (one slot per particle of a group, slots of a
                     group in increasing gid)
 
-One sub-step (DESIGN.md §2.4) is :func:`substep_forces` (spring forces, eqs. 12-21, and the
-groups' contributions), then, once the contributions of every rank are summed (an exact sum:
-each slot has one nonzero contribution), :func:`substep_motion` (the groups' motion, eqs.
-22-30 for everybody else); :func:`substep` is both in one call when there is no group (no
-message between the halves).  :func:`run_substeps` loops over sub-steps without leaving
-numba when no message is needed between them (one rank).
+One sub-step (DESIGN.md §2.4) is the spring forces (eqs. 12-21) and the groups'
+contributions (:func:`group_contributions`), then, once the contributions of every rank are
+summed (an exact sum: each slot has one nonzero contribution), the groups' motion
+(:func:`group_motion`) and eqs. 22-30 for everybody else (:func:`integrate`).
+:func:`run_substeps` runs sub-steps without leaving numba up to the next message that is not
+a no-op: on one rank every sub-step until a neighbour rebuild, on several ranks one sub-step
+(and with rigid groups half of one, up to their sums over ranks).
 
 A rigid group is one body of mass M = Σ m_i and moment of inertia I = Σ (m_i |x_i - x_p|² + I_i)
 about its point x_p (a hinge's fixed point, or a free body's centre of mass): eqs. 22-27 for
@@ -279,59 +280,50 @@ def integrate(n, p, F, M, gx, gy, gamma, dt, groups, box, open_sides):
 
 
 @njit(cache=True)
-def substep_forces(n, x, r, mat, p, pairs, table, walls, dt_prev, F, M, gx, gy, groups):
-    """First half of a sub-step: spring forces (eqs. 12-21) and the groups' contributions.
-    Returns the number of bonds broken (counted on each side)."""
-    broken = pair_forces(n, x, p.dx, p.dth, r, p.m, mat, pairs, table, walls, dt_prev, F, M)
-    if groups.omega.shape[0] > 0:
-        group_contributions(n, p, F, M, gx, gy, groups)
-    return broken
+def run_substeps(n_steps, n, x, r, mat, p, pairs, table, walls, dt, dt_dx, F, M, gx, gy, gamma, groups,
+                 open_sides, reach2, resume, sums_between):
+    """Sub-steps of length dt without leaving numba, up to the next message that is not a no-op.
 
+    A sub-step is the spring forces (eqs. 12-21, :func:`~cipedem.kernels.edem_forces.pair_forces`;
+    its dashpots divide the last increment dx by the length of the sub-step that made it:
+    ``dt_dx`` for the first, dt for the ones after) and the groups' contributions, then the
+    groups' motion and eqs. 22-30 (:func:`integrate`).  The call stops
 
-@njit(cache=True)
-def substep_motion(n, p, F, M, gx, gy, gamma, dt, groups, box, open_sides):
-    """Second half of a sub-step: the groups' motion, then eqs. 22-30 (:func:`integrate`)."""
-    if groups.omega.shape[0] > 0:
-        group_motion(groups, gamma, dt)
-    return integrate(n, p, F, M, gx, gy, gamma, dt, groups, box, open_sides)
+    * after ``n_steps`` sub-steps: the caller refreshes the ghosts (pass 1 where there are
+      ghosts to refresh, any number on one rank);
+    * after the sub-step in which some particle moved farther than sqrt(reach2) (half the
+      skin) since the last neighbour build, left the box through an open side or went NaN:
+      the caller rebuilds;
+    * with ``sums_between`` (rigid groups with particles on several ranks), after a
+      sub-step's forces and before its motion: the caller sums the groups' contributions
+      over ranks (exact, one nonzero per slot) and calls again with ``resume``, which starts
+      with the motion of that sub-step.  On one rank the sum is the buffer itself, so the
+      groups move without stopping.
 
-
-@njit(cache=True)
-def substep(n, x, r, mat, p, pairs, table, walls, dt, dt_prev, F, M, gx, gy, gamma, groups, open_sides):
-    """One whole sub-step of a scene without rigid groups (:func:`substep_forces` then
-    :func:`integrate`, no message needed between them), in one call: several ranks call it
-    once per sub-step.  Returns (bonds broken (counted on each side), the largest squared
-    displacement since the last neighbour build or infinity, :func:`integrate`)."""
-    broken = pair_forces(n, x, p.dx, p.dth, r, p.m, mat, pairs, table, walls, dt_prev, F, M)
-    d2 = integrate(n, p, F, M, gx, gy, gamma, dt, groups, walls.box, open_sides)
-    return broken, d2
-
-
-@njit(cache=True)
-def run_substeps(n_steps, n, x, r, mat, p, pairs, table, walls, dt, dt_prev, F, M, gx, gy,
-                 gamma, groups, open_sides, reach2):
-    """Up to ``n_steps`` sub-steps of length dt without leaving numba (no message is needed
-    between them: one rank).  Stops after the sub-step in which some particle moved farther
-    than sqrt(reach2) (half the skin) since the last neighbour build, or left the box through
-    an open side, or went NaN: the caller rebuilds the neighbour lists and goes on.
-
-    Returns (sub-steps done, bonds broken (counted on each side), rebuild due).
+    Returns (sub-steps completed, bonds broken (counted on each side), the largest squared
+    displacement since the last neighbour build after the last completed sub-step, infinity
+    once it exceeds reach2 or is NaN, whether the call stopped before a motion).
     """
+    grouped = groups.omega.shape[0] > 0
     broken = 0
     done = 0
-    due = False
+    d2 = 0.0
     for _ in range(n_steps):
-        broken += substep_forces(n, x, r, mat, p, pairs, table, walls, dt_prev, F, M, gx, gy,
-                                 groups)
-        if groups.omega.shape[0] > 0:
+        if not resume:
+            broken += pair_forces(n, x, p.dx, p.dth, r, p.m, mat, pairs, table, walls, dt_dx, F, M)
+            if grouped:
+                group_contributions(n, p, F, M, gx, gy, groups)
+            if sums_between:
+                return done, broken, d2, True
+        resume = False
+        if grouped:
             group_motion(groups, gamma, dt)
         d2 = integrate(n, p, F, M, gx, gy, gamma, dt, groups, walls.box, open_sides)
-        dt_prev = dt
+        dt_dx = dt
         done += 1
         if not d2 <= reach2:
-            due = True
-            break
-    return done, broken, due
+            return done, broken, np.inf, False
+    return done, broken, d2, False
 
 
 @njit(cache=True)

@@ -276,7 +276,8 @@ class GhostPlan:
         self.refresh_kept = {}
         #: True (on every rank alike) when every rank sends ghosts to and receives ghosts from
         #: every other rank, so a value sent along with a refresh reaches all ranks
-        #: (:meth:`ParticleLayer.refresh_ghosts` with ``value``); set by ``build_ghosts``
+        #: (:meth:`ParticleLayer.refresh_ghosts` with ``value``; on one rank vacuously); set by
+        #: ``build_ghosts``
         self.complete = False
 
     @property
@@ -331,6 +332,13 @@ class ParticleLayer:
         if any(grid.periodic):
             raise ValueError("particles on a periodic grid are not supported: the particle layer has no periodic images")
         return cls(grid.comm, grid.edges_x, grid.edges_y)
+
+    @property
+    def local(self) -> bool:
+        """One rank: every particle's neighbours are its own, so the ghost refresh, the
+        exchanges and the reductions return what they are given, and work between them may
+        run in one go (the EDEM's sub-steps up to a neighbour rebuild)."""
+        return self.comm.size == 1
 
     @property
     def min_block(self) -> float:
@@ -470,8 +478,10 @@ class ParticleLayer:
         names = list(ps.data) if fields is None else list(dict.fromkeys(["gid", "x", *fields]))
         size, me = self.comm.size, self.comm.rank
         if size == 1:
-            return GhostPlan(np.zeros(0, np.int64), np.zeros(1, np.int64), np.zeros(1, np.int64),
+            plan = GhostPlan(np.zeros(0, np.int64), np.zeros(1, np.int64), np.zeros(1, np.int64),
                              np.zeros(0, np.int64), width)
+            plan.complete = True       # no other rank: a value sent along returns as it came
+            return plan
         x = ps.data["x"][: ps.n]
         idx, counts = [], np.zeros(size, dtype=np.int64)
         for q in range(size):  # loop over ranks, vectorised over particles
