@@ -3,10 +3,11 @@
 The driver (:mod:`cipedem.simulation`) owns one :class:`Clock` and hands it to the stages'
 calls that depend on time: ``dt_limit(clock)`` (a proposal of Δt is a function of the stage's
 state and the clock alone, e.g. the fluid's growth limit on its own last proposal),
-``advance(dt, clock)`` (a prescribed flow evaluated at ``clock.t``) and the fluid's
-``pressure(dt, solid, clock)`` (its initial guess extrapolated over ``clock.last_dt``).  No
-stage keeps a time or a previous Δt of its own, so a checkpoint of the stages and the clock
-is the whole run.
+``advance(dt, clock)`` (a prescribed flow evaluated at ``clock.t``; the EDEM's dashpots
+divide the particles' last increments by ``clock.last_substep``, the length of the sub-step
+that made them) and the fluid's ``pressure(dt, solid, clock)`` (its initial guess
+extrapolated over ``clock.last_dt``).  No stage keeps a time or a previous Δt of its own, so a
+checkpoint of the stages and the clock is the whole run.
 """
 from __future__ import annotations
 
@@ -18,7 +19,8 @@ from typing import Dict, Optional
 @dataclass
 class Clock:
     """Time ``t`` (s) at the start of the coming step, the number of steps taken, the Δt of the
-    last step (``last_dt``, s; 0 before the first), and each stage's proposal of Δt for the last
+    last step (``last_dt``, s; 0 before the first), the length of the last EDEM sub-step taken
+    (``last_substep``, s; 0 before the first), and each stage's proposal of Δt for the last
     step (``proposals``, by stage name): what a growth limit (Δt ≤ 1.2 Δt_prev) reads.
 
     ``propose`` notes a stage's proposal for the coming step; ``tick`` ends the step, making
@@ -29,6 +31,7 @@ class Clock:
     t: float = 0.0
     step: int = 0
     last_dt: float = 0.0
+    last_substep: float = 0.0
     proposals: Dict[str, float] = field(default_factory=dict)
     _coming: Dict[str, float] = field(default_factory=dict, repr=False)
 
@@ -39,6 +42,11 @@ class Clock:
     def propose(self, name: str, dt: float) -> None:
         self._coming[name] = dt
 
+    def note_substep(self, dt_d: float) -> None:
+        """The sub-steps of the step under way are ``dt_d`` long (s); the one after begins its
+        first sub-step with increments taken over that length."""
+        self.last_substep = dt_d
+
     def tick(self, dt: float) -> None:
         """The step of Δt = ``dt`` is done: t + Δt, one more step, the proposals it was chosen from."""
         self.t += dt
@@ -48,11 +56,12 @@ class Clock:
 
     def scalars(self) -> Dict[str, float]:
         """The clock for a checkpoint (t and the step go into the file's own attributes)."""
-        return {"last_dt": self.last_dt, **{f"proposal/{k}": v for k, v in self.proposals.items()}}
+        return {"last_dt": self.last_dt, "last_substep": self.last_substep, **{f"proposal/{k}": v for k, v in self.proposals.items()}}
 
     def restore(self, t: float, step: int, scalars: Dict[str, float]) -> None:
         self.t, self.step = float(t), int(step)
         self.last_dt = float(scalars.get("last_dt", 0.0))
+        self.last_substep = float(scalars.get("last_substep", 0.0))
         self.proposals = {k[len("proposal/"):]: float(v) for k, v in scalars.items() if k.startswith("proposal/")}
         self._coming = {}
 

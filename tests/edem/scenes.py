@@ -4,6 +4,7 @@ import math
 import numpy as np
 from mpi4py import MPI
 
+from cipedem.clock import Clock
 from cipedem.parallel.particles import ParticleLayer
 from cipedem.edem import Body, DEMSolver, Material
 
@@ -202,8 +203,10 @@ def rigid_block(rigid=True, end=0.35, dt=1e-3, spin=2.0, grains=False, E=1e6):
     mine = m["body"] == 0
     M = float(m["m"][mine].sum())
     t, c, v, n_d = [], [], [], []
+    clock = Clock()
     for k in range(int(round(end / dt))):
-        s.advance(dt)
+        s.advance(dt, clock)
+        clock.tick(dt)
         g = s.gather(("x", "v"))
         t.append((k + 1) * dt)
         c.append((m["m"][mine, None] * g["x"][mine]).sum(axis=0) / M)

@@ -4,6 +4,7 @@ import math
 import numpy as np
 import pytest
 
+from cipedem.clock import Clock
 from cipedem.edem import Body, DEMSolver, Material, restitution
 from cipedem.edem.bodies import rectangle
 from cipedem.edem.materials import damping_ratio_for_restitution, restitution_overlap
@@ -100,11 +101,11 @@ def test_restitution_with_varying_substeps():
     t_c = math.pi / math.sqrt(mat.k_n / (0.5 * m))
     s = DEMSolver(layer_for(box), box, bodies, walls=(), gravity=None, dt_d=t_c / 100)
     rng = np.random.default_rng(3)
-    t = 0.0
-    while t < 0.03:
+    clock = Clock()
+    while clock.t < 0.03:
         dt = rng.uniform(0.3, 3.0) * t_c / 100
-        s.advance(dt)
-        t += dt
+        s.advance(dt, clock)
+        clock.tick(dt)
     g = s.gather(("v",))
     e = (g["v"][1, 0] - g["v"][0, 0]) / 2.0
     print(f"e = {e:.5f} with varying sub-steps, theory {restitution(zeta):.5f}")

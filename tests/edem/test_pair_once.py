@@ -37,7 +37,7 @@ def _call(s, pairs):
     pairs = pairs._replace(state=hist[0], e_n=hist[1], e_s=hist[2], back=pairs.back.copy())
     F, M = np.zeros_like(fc.F), np.zeros_like(fc.M)
     broken = pair_forces(ps.n, ps["x"], ps["dx"], ps["dth"], ps["r"], ps["m"], ps["mat"], pairs,
-                         fc.table, walls, s.dt_prev, F, M)
+                         fc.table, walls, s.dt_d, F, M)
     return [F, M] + hist + [walls.state, walls.e_n, walls.e_s, pairs.back[:P.m]], broken
 
 

@@ -107,7 +107,7 @@ class DEMSolver(BaseStage):
     ``PAIR_FIELDS``), ``layer``, ``neighbours`` (pair lists: ``partner``, ``link``),
     ``forces`` (``F``, ``M`` of the last sub-step), ``integrator``, ``limits`` (the sub-step
     rule of every body), ``dt_d``, ``dt_d_limit``, counters ``n_substeps``,
-    ``last_n_d``, ``last_substep``, ``n_broken`` and, on ``neighbours``, ``n_rebuilds``, ``n_removed``.
+    ``last_n_d``, ``n_broken`` and, on ``neighbours``, ``n_rebuilds``, ``n_removed``.
     """
 
     name = "edem"
@@ -234,12 +234,8 @@ class DEMSolver(BaseStage):
         rigid_velocities(ps.n, self._particles, groups)   # a rigid body starts in rigid motion
         self.n_bonds0 = self.count()[0]
         self.n_substeps = 0
-        self.last_n_d = 0            # N_d of the last advance(dt), and its sub-step (s)
-        self.last_substep = 0.0
+        self.last_n_d = 0            # N_d of the last advance(dt)
         self.n_broken = 0
-        # the dashpots divide the last sub-step's displacement by that sub-step's length
-        # (eqs. 14, 17); at the start dx = 0, so its value does not matter
-        self.dt_prev = self.dt_d
 
     # ---------------------------------------------------------------- checks
     def _check_bodies(self, bodies, box):
@@ -311,12 +307,17 @@ class DEMSolver(BaseStage):
         self._ready()
 
     # ------------------------------------------------------------------ steps
-    def advance(self, dt: float, clock=None) -> None:
+    def advance(self, dt: float, clock) -> None:
         """Advance by a fluid step Δt in N_d = ceil(Δt/Δt_d) equal sub-steps (eq. 40), Δt_d
-        from :meth:`substep_for`."""
+        from :meth:`substep_for`.  The first sub-step's dashpots take the particles' last
+        increments over the clock's last sub-step (``clock.last_substep``; before the clock's
+        first, over ``dt_d``: the start, where they are zero, or a relaxation of
+        :meth:`substeps` calls), the others over Δt/N_d, which the clock then notes."""
         n_d = max(1, math.ceil(dt / self.substep_for(dt) * (1.0 - 1e-12)))
-        self.substeps(n_d, dt / n_d)
-        self.last_n_d, self.last_substep = n_d, dt / n_d
+        h = dt / n_d
+        self.substeps(n_d, h, dt_dx=clock.last_substep or self.dt_d)
+        clock.note_substep(h)
+        self.last_n_d = n_d
 
     def substep_for(self, dt: float) -> float:
         """Δt_d of the coming fluid step Δt, and how the rigid bodies move in it.
@@ -360,8 +361,11 @@ class DEMSolver(BaseStage):
         v_max, a_max, minus_gap, moved = self.layer.max(np.array([v_max, a_max, -gap, moved]))
         return float(v_max), float(a_max), float(-minus_gap), float(moved)
 
-    def substeps(self, n: int, dt_d: Optional[float] = None) -> None:
-        """``n`` sub-steps of length ``dt_d`` (default the solver's Δt_d).
+    def substeps(self, n: int, dt_d: Optional[float] = None, dt_dx: Optional[float] = None) -> None:
+        """``n`` sub-steps of length ``dt_d`` (default the solver's Δt_d); ``dt_dx`` is the
+        length of the sub-step that made the particles' last increments dx, dth, which the
+        first sub-step's dashpots divide them by (eqs. 14, 17; default ``dt_d``: a call's
+        sub-steps as long as the call's before, as in a relaxation or a DEM-only test).
 
         One algorithm on any number of ranks: numba runs the sub-steps up to the next message
         (:func:`~cipedem.kernels.edem_integration.run_substeps`), then the message goes: the
@@ -372,7 +376,7 @@ class DEMSolver(BaseStage):
         (half of one with rigid groups, whose sums must travel before their motion)."""
         n = int(n)
         h = self.dt_d if dt_d is None else float(dt_d)
-        dt_dx = self.dt_prev
+        dt_dx = h if dt_dx is None else float(dt_dx)
         ps, fc, ig, nb = self.ps, self.forces, self.integrator, self.neighbours
         gx, gy = ig.gravity
         batch = n if self.layer.local else 1           # sub-steps without a message between them
@@ -390,7 +394,6 @@ class DEMSolver(BaseStage):
             done += k
             self.n_substeps += k
             dt_dx = h
-            self.dt_prev = h
             if nb.forward(ps, d2):     # the ghosts refreshed, or a rebuild due on some rank
                 self.rebuild()
 
@@ -498,8 +501,8 @@ class DEMSolver(BaseStage):
 
     def state(self) -> State:
         ig, nb = self.integrator, self.neighbours
-        scalars = {"n_substeps": self.n_substeps, "last_n_d": self.last_n_d, "last_substep": self.last_substep,
-                   "n_broken": self.n_broken, "n_bonds0": self.n_bonds0, "dt_prev": self.dt_prev,
+        scalars = {"n_substeps": self.n_substeps, "last_n_d": self.last_n_d,
+                   "n_broken": self.n_broken, "n_bonds0": self.n_bonds0,
                    "n_rebuilds": nb.n_rebuilds, "n_removed": nb.n_removed, "damping": ig.gamma}
         gr = ig.groups
         for h in range(ig.n_groups):
@@ -511,15 +514,14 @@ class DEMSolver(BaseStage):
 
     def restore(self, scalars) -> None:
         """After the checkpoint's particles (with their pair rows) were read: counters, the
-        dashpots' previous sub-step, the rigid groups' motion, then migration, ghosts and pair lists.
-        The reference positions of the rebuild decision (``x_build``) are the checkpoint's,
+        rigid groups' motion, then migration, ghosts and pair lists (the length of the
+        sub-step that made the particles' increments is the clock's).  The reference positions of the rebuild decision (``x_build``) are the checkpoint's,
         so the restarted run rebuilds on the same sub-steps: bit for bit on the same ranks."""
         ig, nb = self.integrator, self.neighbours
         self.n_substeps = int(scalars["n_substeps"])
-        self.last_n_d, self.last_substep = int(scalars["last_n_d"]), float(scalars["last_substep"])
+        self.last_n_d = int(scalars["last_n_d"])
         self.n_broken = int(scalars["n_broken"])
         self.n_bonds0 = int(scalars["n_bonds0"])
-        self.dt_prev = float(scalars["dt_prev"])
         nb.n_rebuilds, nb.n_removed = int(scalars["n_rebuilds"]), int(scalars["n_removed"])
         ig.gamma = float(scalars["damping"])
         gr = ig.groups
