@@ -283,9 +283,16 @@ def test_drag_restart_is_bit_identical():
     both in the checkpoint): the thrown disk with C_D = 1 restarted from its checkpoint at step
     9 of 13 ends bit for bit as the uninterrupted run (velocities, pressure, particles)."""
     r = run_mpi(1, "tests.coupling.scenes:thrown_restart", exchange="drag", drag_coefficient=1.0)
+    step, whole, bad = restart_differences(r, "drag")
+    assert 0 < step < whole == int(r["again_step"])
+    assert not bad
+
+
+def restart_differences(r, label):
+    """The checkpoint's step, the run's steps and which of the ends' velocities, pressure and
+    particles differ by a bit between :func:`scenes.thrown_restart`'s two runs (printed)."""
     step, whole = int(r["checkpoint_step"]), int(r["whole_step"])
     bad = [k for k in ("u", "v", "p", "px", "pv")
            if not np.array_equal(r[f"whole_{k}"].view(np.uint8), r[f"again_{k}"].view(np.uint8))]
-    print(f"drag restart: checkpoint at step {step} of {whole}; differ: {bad or 'nothing'}")
-    assert 0 < step < whole == int(r["again_step"])
-    assert not bad
+    print(f"{label} restart: checkpoint at step {step} of {whole}; differ: {bad or 'nothing'}")
+    return step, whole, bad

@@ -12,7 +12,7 @@ import pytest
 from cipedem.fluid import PressureSettings
 from cipedem.testing import run_mpi
 from tests.coupling import scenes
-from tests.coupling.test_coupling import draft_error
+from tests.coupling.test_coupling import draft_error, restart_differences
 
 G = scenes.G
 
@@ -79,10 +79,7 @@ def test_rigid_body_restart_is_bit_identical():
     """The rigid group's state (its point, velocity, spin and turn) is in the checkpoint: the
     thrown rigid disk restarted mid-run ends bit for bit as the uninterrupted run."""
     r = run_mpi(1, "tests.coupling.scenes:thrown_restart", exchange="direct", rigid=True)
-    step, whole = int(r["checkpoint_step"]), int(r["whole_step"])
-    bad = [k for k in ("u", "v", "p", "px", "pv")
-           if not np.array_equal(r[f"whole_{k}"].view(np.uint8), r[f"again_{k}"].view(np.uint8))]
-    print(f"rigid restart: checkpoint at step {step} of {whole}; differ: {bad or 'nothing'}")
+    step, whole, bad = restart_differences(r, "rigid")
     assert 0 < step < whole == int(r["again_step"])
     assert not bad
 

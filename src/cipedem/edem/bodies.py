@@ -67,6 +67,15 @@ def lattice(polygon, d: float, packing: str = "hexagonal", angle: float = 0.0,
     return out
 
 
+def rigid_mass(body, m: np.ndarray):
+    """(mass M, centre of mass (2,), moment of inertia I about it) of ``body`` as one rigid
+    body of disks of masses ``m`` (kg per m): I = Σ (m |x - c|² + ½ m r²), each disk's own."""
+    M = float(m.sum())
+    c = (m[:, None] * body.x).sum(axis=0) / M
+    inertia = float((m * ((body.x - c) ** 2).sum(axis=1) + 0.5 * m * body.r ** 2).sum())
+    return M, c, inertia
+
+
 class Body:
     """Equal disks of diameter ``d`` of one ``material`` filling ``polygon``.
 

@@ -21,8 +21,9 @@ from typing import Sequence
 
 import numpy as np
 
-from ..kernels.edem_integration import Groups, Particles, apply_impulses, impulse_contributions, no_groups
+from ..kernels.edem_integration import FREE, Groups, Particles, apply_impulses, impulse_contributions, no_groups
 from ..parallel.particles import ParticleLayer, ParticleSet
+from .bodies import rigid_mass
 
 
 def rigid_groups(bodies: Sequence, offsets: Sequence[int], masses: Sequence[np.ndarray]):
@@ -41,13 +42,12 @@ def rigid_groups(bodies: Sequence, offsets: Sequence[int], masses: Sequence[np.n
             omega.append(0.0)
     for b, off, m in zip(bodies, offsets, masses):
         if b.rigid:
-            c = (m[:, None] * b.x).sum(axis=0) / m.sum()
+            M, c, inertia = rigid_mass(b, m)
             rel = b.x - c
-            inertia = float((m * (rel ** 2).sum(axis=1) + 0.5 * m * b.r ** 2).sum())
             points.append(c)
             gids.append(off + np.arange(b.n, dtype=np.int64))
             free.append(1)
-            vel.append((m[:, None] * b.v).sum(axis=0) / m.sum())
+            vel.append((m[:, None] * b.v).sum(axis=0) / M)
             omega.append(float((m * (rel[:, 0] * b.v[:, 1] - rel[:, 1] * b.v[:, 0])).sum()
                                + (0.5 * m * b.r ** 2 * b.omega).sum()) / inertia)
     if not points:
@@ -98,7 +98,7 @@ class Integrator:
         """Free particles take ``dv`` (owned rows, m/s); each rigid body takes the linear and
         angular momentum the increments of its particles carry (:func:`apply_impulses`)."""
         n = ps.n
-        free = ps["fixed"][:n] == 0
+        free = ps["fixed"][:n] == FREE
         ps["v"][:n][free] += dv[free]
         if self.n_rigid:
             impulse_contributions(n, p, dv, self.groups)

@@ -50,6 +50,7 @@ from typing import List, Sequence
 
 import numpy as np
 
+from .bodies import rigid_mass
 from .materials import Material
 
 #: partners of a disk in the densest 2D packing (hexagonal): Gershgorin's row length
@@ -101,11 +102,8 @@ def rigid_contact_bound(body, m: np.ndarray):
     """(the largest stable sub-step of a rigid body's contacts, N_c): the module docstring's
     trace bound, from its disks' masses ``m`` and positions and its outline."""
     mt = body.material
-    M = float(m.sum())
-    c = (m[:, None] * body.x).sum(axis=0) / M
-    rel2 = ((body.x - c) ** 2).sum(axis=1)
-    inertia = float((m * rel2 + 0.5 * m * body.r ** 2).sum())
-    R = math.sqrt(float(rel2.max())) + float(body.r.max())
+    M, c, inertia = rigid_mass(body, m)
+    R = math.sqrt(float(((body.x - c) ** 2).sum(axis=1).max())) + float(body.r.max())
     poly = body.polygon
     perimeter = float(np.sqrt((np.diff(np.vstack((poly, poly[:1])), axis=0) ** 2).sum(axis=1)).sum())
     n_c = int(min(body.n, math.ceil(1.2 * perimeter / body.d) + 4))

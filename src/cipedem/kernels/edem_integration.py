@@ -127,30 +127,27 @@ def group_motion(groups, gamma, dt):
     damp = 1.0 / (1.0 + gamma * dt)
     for h in range(groups.omega.shape[0]):
         tau, inertia, fx, fy, mass = _group_sums(groups, h)
-        if groups.free[h] and groups.drift_first[0]:
-            groups.dphi[h] = groups.omega[h] * dt
-            groups.phi[h] += groups.dphi[h]
-            groups.shift[h, 0] = groups.velocity[h, 0] * dt
-            groups.shift[h, 1] = groups.velocity[h, 1] * dt
-            groups.point[h, 0] += groups.shift[h, 0]
-            groups.point[h, 1] += groups.shift[h, 1]
-            groups.omega[h] = (groups.omega[h] + tau / inertia * dt) * damp
+        drift_first = groups.free[h] and groups.drift_first[0]
+        if drift_first:
+            _drift(groups, h, dt)
+        groups.omega[h] = (groups.omega[h] + tau / inertia * dt) * damp
+        if groups.free[h]:
             groups.velocity[h, 0] = (groups.velocity[h, 0] + fx / mass * dt) * damp
             groups.velocity[h, 1] = (groups.velocity[h, 1] + fy / mass * dt) * damp
-        else:
-            w = (groups.omega[h] + tau / inertia * dt) * damp
-            groups.omega[h] = w
-            groups.dphi[h] = w * dt
-            groups.phi[h] += w * dt
-            if groups.free[h]:
-                vx = (groups.velocity[h, 0] + fx / mass * dt) * damp
-                vy = (groups.velocity[h, 1] + fy / mass * dt) * damp
-                groups.velocity[h, 0] = vx
-                groups.velocity[h, 1] = vy
-                groups.shift[h, 0] = vx * dt
-                groups.shift[h, 1] = vy * dt
-                groups.point[h, 0] += groups.shift[h, 0]
-                groups.point[h, 1] += groups.shift[h, 1]
+        if not drift_first:
+            _drift(groups, h, dt)
+
+
+@njit(cache=True, inline='always')
+def _drift(groups, h, dt):
+    """Group h turns by ω Δt and (a free body) its point moves by V Δt, at its current ω, V."""
+    groups.dphi[h] = groups.omega[h] * dt
+    groups.phi[h] += groups.dphi[h]
+    if groups.free[h]:
+        groups.shift[h, 0] = groups.velocity[h, 0] * dt
+        groups.shift[h, 1] = groups.velocity[h, 1] * dt
+        groups.point[h, 0] += groups.shift[h, 0]
+        groups.point[h, 1] += groups.shift[h, 1]
 
 
 @njit(cache=True)
