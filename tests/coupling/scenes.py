@@ -350,21 +350,36 @@ def cylinder_near_wall_added_mass(R, gap, terms=200000):
     return float(2.0 * np.sum((math.sinh(alpha) / np.sinh(n * alpha)) ** 2) - 1.0)
 
 
-def submerged_rectangle(n=160, rho_s=1250.0, end=0.012, L=0.4, beam=0.05, height=0.025):
-    """A bonded rectangle beam × height (E = 1 MPa, ρ_s = 1250) released from rest at the centre
-    of a closed L × L box full of water, its beam horizontal; returns its velocity history and
-    the rectangle's mass as the particles have it."""
+def _rectangle_in_box(n, L, y0, beam, height, rho_s, end, exchange, rigid):
+    """A rectangle beam × height (E = 1 MPa) centred across a closed L × L box full of water,
+    its bottom at ``y0``, released from rest: its velocity history, its mass as the particles
+    have it, the cell."""
     grid, fluid = _tank(n, ((0.0, L), (0.0, L)), level=10.0)
     d = 0.5 * grid.dx
     mat = Material(E=1e6, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
-    body = Body.rectangle(0.5 * (L - beam), 0.5 * (L - height), 0.5 * (L + beam), 0.5 * (L + height), d, mat)
+    body = Body.rectangle(0.5 * (L - beam), y0, 0.5 * (L + beam), y0 + height, d, mat, rigid=rigid)
     edem = _edem(grid, [body])
-    coupling = Coupling(fluid, edem)
+    coupling = Coupling(fluid, edem, exchange=exchange)
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
                      sensors=[BodyMotion(edem)], progress=False)
     sim.run()
     tab = sim.sensor_table("body")
-    return {"t": tab["t"], "v": tab["v"], "mass": np.array(float(body.n * body.cell_area * rho_s))}
+    return {"t": tab["t"], "v": tab["v"], "mass": np.array(float(body.n * body.cell_area * rho_s)),
+            "dx": np.array(grid.dx)}
+
+
+def submerged_rectangle(n=160, rho_s=1250.0, end=0.012, L=0.4, beam=0.05, height=0.025, exchange="direct"):
+    """A bonded rectangle beam × height (E = 1 MPa, ρ_s = 1250) released from rest at the centre
+    of a closed L × L box full of water, its beam horizontal; returns its velocity history and
+    the rectangle's mass as the particles have it.  ``exchange``: the coupling's."""
+    return _rectangle_in_box(n, L, 0.5 * (L - height), beam, height, rho_s, end, exchange, rigid=False)
+
+
+def block_near_floor(n=160, gap=0.0025, rho_s=800.0, end=0.012, L=0.4, beam=0.05, height=0.025, exchange="direct"):
+    """A rigid rectangle beam × height (ρ_s = 800: it rises) released from rest ``gap`` (m)
+    above the floor of a closed L × L box full of water, its beam on the floor; returns its
+    velocity history and its mass as the particles have it.  ``exchange``: the coupling's."""
+    return _rectangle_in_box(n, L, gap, beam, height, rho_s, end, exchange, rigid=True)
 
 
 def disk_on_floor(n=160, rho_s=500.0, end=0.008, L=0.4, R=0.025, rigid=False):

@@ -14,6 +14,15 @@ of going wrong showed, each exposed here:
   fix the start-up pressure let every body fall freely, so the pressure under a resting body
   carried part of its weight (1.50 B at t = 0), and a body held by a contact keeps whatever
   pressure it starts with (still 1.08 B after 0.3 s at 10 cells per radius).
+- a flat body over a thin gap must leave the floor as potential flow's squeeze film allows,
+  its added mass that of the panel solution (:mod:`tests.coupling.panel`: 7.99 kg/m for
+  50 × 25 mm at 2.5 mm, eight times the body's mass; 12.6 kg/m at 1.25 mm).  The grid has one
+  velocity per face, shared by the solid and the water beside it, so the liquid that has to
+  run into a gap narrower than a cell or two runs in the faces the body's edge rows also
+  cover, and the direct forcing holds it to the body's velocity: the gap fills too slowly and
+  the body sticks.  Hence a flat body flush on a floor (no liquid under it) never leaves it at
+  any resolution: potential theory's added mass is infinite there too, and a real body leaves
+  because water is under it.
 
 Every test prints its measured numbers; the bounds sit near them.
 """
@@ -90,3 +99,86 @@ def test_heavy_disk_resting_on_the_floor_feels_its_buoyancy(n, bound, body):
     print(f"resting {body} disk, n = {n}: fluid force {ratio:.4f} of its buoyancy over t > {0.6 * t[-1]:.3f} s "
           f"(min {F[late].min() / B:.4f}, max {F[late].max() / B:.4f}); at t = 0 {F[0] / B:.4f}")
     assert abs(ratio - 1.0) < bound
+
+
+def _block_lift_off(gap, cells_per_beam, rho_s=800.0):
+    """(measured a0, a0 of the panel solution's added mass) of :func:`scenes.block_near_floor`."""
+    from tests.coupling import panel
+    B, H, L = 0.05, 0.025, 0.4
+    n = int(round(cells_per_beam * L / B))
+    r = run_mpi(1, "tests.coupling.scenes:block_near_floor", n=n, gap=gap, rho_s=rho_s)
+    window = r["t"] > 0.004
+    a0 = np.polyfit(r["t"][window], r["v"][window], 1)[0]
+    added = panel.added_mass(panel.rectangle(0.5 * L - 0.5 * B, gap, 0.5 * L + 0.5 * B, gap + H),
+                             min(0.25 * gap, 2.5e-4), tank=(0.0, L, L))
+    F = (RHO_W - rho_s) * G * B * H
+    a0_ref = F / (float(r["mass"]) + added)
+    print(f"flat block {gap * 1e3:.3f} mm above the floor ({gap / float(r['dx']):.2f} cells), {cells_per_beam} cells "
+          f"across the beam: a0 {a0:.4f} m/s² against {a0_ref:.4f} with the panel's added mass {added:.3f} kg/m "
+          f"({100 * (a0 / a0_ref - 1):+.1f} %)")
+    return a0 / a0_ref - 1.0
+
+
+@pytest.mark.mpi
+def test_flat_block_lifts_off_a_resolved_gap_with_the_squeeze_films_added_mass():
+    """A rigid block 50 × 25 mm, ρ_s = 800, released 2.5 mm (1 / 2 / 3 cells at 20 / 40 / 60
+    cells across its beam) above the floor of a 0.4 m box of water: its acceleration over
+    4-12 ms against buoyancy over its mass plus the panel solution's added mass near the floor
+    (7.99 kg/m).  Measured -12.9 / -8.5 / -4.8 %: once the gap holds two cells the liquid
+    runs in as potential flow says, within 10 %, and better with each cell."""
+    errors = [_block_lift_off(0.0025, n) for n in (20, 40, 60)]
+    assert all(abs(e) < 0.10 for e in errors[1:])
+    assert abs(errors[2]) < abs(errors[1]) < abs(errors[0])
+
+
+@pytest.mark.mpi
+@pytest.mark.xfail(reason="a gap narrower than two cells fills too slowly (one velocity per face, held to the "
+                          "body's by the direct forcing): measured -47 / -20 / -30 % at 0.5 / 1 / 1.5 cells",
+                   strict=True)
+def test_flat_block_lifts_off_a_thin_gap_with_the_squeeze_films_added_mass():
+    """The block above at 1.25 mm above the floor (0.5 / 1 / 1.5 cells at 20 / 40 / 60 cells
+    across the beam; the panel's added mass 12.6 kg/m), the issue's target of 10 % at three
+    resolutions.  Measured -47 / -20 / -30 %: not convergent in the cell, since what the gap
+    lets through depends on how the body's edge rows fill the cells it shares with them.
+    Letting the fluid part of those faces slip along the body (forcing only the normal
+    velocity, an exchange law tried in run/liftoff_study.py) halves the error at 0.625 mm
+    (-30 % instead of -71 % at 20 cells) but not below 25 %."""
+    errors = [_block_lift_off(0.00125, n) for n in (20, 40, 60)]
+    assert all(abs(e) < 0.10 for e in errors)
+
+
+def test_panel_solution_meets_closed_forms():
+    """The potential-flow panel solution the lift-off tests take their added mass from
+    (:mod:`tests.coupling.panel`), against closed forms: a circle far from walls
+    (C_a = 1; measured +0.17 % with 800 panels), a circle near the floor (the method of images,
+    measured within 0.3 % at gaps of R, R/10, R/50), a rectangle B/H = 2 across its beam (C_A =
+    1.36 of DNV-RP-H103; measured 1.364), and a flat rectangle's approach to the squeeze film
+    (2/3) ρ b³/h as its gap h closes: the squeeze film's share of the added mass grows
+    towards 1 (measured 0.66 / 0.78 at h = 1.25 / 0.625 mm; the ends' flow adds 4.3 / 4.8 kg/m)."""
+    from tests.coupling import panel
+    R = 0.025
+
+    def circle(yc, n=800):
+        return [(R * math.cos(2 * math.pi * k / n), yc + R * math.sin(2 * math.pi * k / n)) for k in range(n)]
+
+    far = panel.added_mass(circle(10.0), 1.0) / (RHO_W * math.pi * R * R)
+    print(f"panel: circle far from walls C_a = {far:.5f}")
+    assert abs(far - 1.0) < 0.0025
+    for gap in (R, 0.1 * R, 0.02 * R):
+        Ca = panel.added_mass(circle(R + gap), 1.0) / (RHO_W * math.pi * R * R)
+        images = scenes.cylinder_near_wall_added_mass(R, gap)
+        print(f"panel: circle {gap / R:g} R above the floor C_a = {Ca:.4f}, images {images:.4f} "
+              f"({100 * (Ca / images - 1):+.2f} %)")
+        assert abs(Ca / images - 1.0) < 0.005
+    B, H = 0.05, 0.025
+    C_A = panel.added_mass(panel.rectangle(-0.5 * B, 10.0, 0.5 * B, 10.0 + H), 2.5e-4) / (RHO_W * math.pi * (0.5 * B) ** 2)
+    print(f"panel: rectangle B/H = 2 across its beam C_A = {C_A:.4f} (DNV 1.36)")
+    assert abs(C_A - 1.36) < 0.006
+    share = []
+    for h in (0.00125, 0.000625):
+        a = panel.added_mass(panel.rectangle(-0.5 * B, h, 0.5 * B, h + H), 0.25 * h)
+        squeeze = 2.0 / 3.0 * RHO_W * (0.5 * B) ** 3 / h
+        share.append(squeeze / a)
+        print(f"panel: flat rectangle {h * 1e3:g} mm above the floor a = {a:.3f} kg/m, squeeze film {squeeze:.3f} "
+              f"({share[-1]:.3f} of it)")
+    assert 0.6 < share[0] < share[1] < 1.0

@@ -1,0 +1,154 @@
+"""A flat body leaving the floor through a thin gap, against potential flow; and an exchange law
+that lets the water beside a body slip along it, tried on it.
+
+Runs :func:`tests.coupling.scenes.block_near_floor` (a rigid block 50 × 25 mm, ρ_s = 800, in
+a closed 0.4 m box of water, released ``gap`` above the floor) for each ``--cases`` entry
+``CELLS:GAP_MM:LAW`` (cells across the beam; LAW ``direct``, the default exchange, or
+``slip``, :class:`FreeSlip` below) and prints its acceleration over 4-12 ms against buoyancy
+over its mass plus the added mass near the floor of the panel solution
+(:mod:`tests.coupling.panel`).  ``--added-mass`` adds the submerged rectangle of
+``tests/coupling/test_floating.py`` (the same body at the box's centre) with each law.
+
+    python run/liftoff_study.py [--cases 20:0.625:direct,20:0.625:slip] [--added-mass]
+
+What it showed (one run each; errors of a0): at 2.5 mm (1 / 2 / 3 cells at 20 / 40 / 60 cells
+across the beam) direct forcing -12.9 / -8.5 / -4.8 %, slip -10.4 / -6.2 / -3.0 %; at
+0.625 mm (0.25 / 0.5 / 0.75 cells) direct -71 / -86 / -63 %, slip -30 / -32 / -27 %.  The
+same law on the free heave (``python run/heave_study.py --cases 4:40:0.5:slip``): B/T = 4 at
+40 cells period +2.7 % (direct +5.1 %), but B/T = 2 decrement +60 % (direct +14 %), and about
+twice the steps: not a default.
+
+:class:`FreeSlip` is the paper's drag law (:class:`cipedem.exchange.Drag`) with the drag
+replaced by geometry: on a face with solid and water, the slip w = u** - ū'_d between the
+fluid part and the particles keeps its part along the body's outline, r = n_t², and loses
+the normal part (no penetration), the outline's normal n from ∇φ_s across the face; a face
+full of solid, or inside the body (∇φ_s = 0), is forced as by direct forcing.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+import numba as nb
+import numpy as np
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+sys.path.insert(0, os.path.join(ROOT, "src"))
+sys.path.insert(0, ROOT)
+
+import cipedem  # noqa: E402,F401  (first: PETSc's initialisation)
+from cipedem.exchange import Drag  # noqa: E402
+from tests.coupling import panel, scenes  # noqa: E402
+
+RHO_W, G, B, H, L = 1000.0, 9.81, 0.05, 0.025, 0.4
+
+
+@nb.njit(cache=True)
+def face_slip(axis, u, rho, phi_s, Mf, Qf, dV, j0, j1, i0, i1, visc, u_star, g, dt, chi_out, slip):
+    """The fluid part of each face with solid keeps the slip along the outline, r = n_t²
+    (:class:`FreeSlip`); the face's momentum is kept as in the drag law's relaxation."""
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            visc[j, i] = (u[j, i] - u_star[j, i]) / dt - g
+            slip[j, i] = 0.0
+            m = Mf[j, i]
+            if m <= 0.0:
+                chi_out[j, i] = 0.0
+                continue
+            if axis == 0:
+                rf = 0.5 * (rho[j, i] + rho[j, i - 1])
+                fs = 0.5 * (phi_s[j, i] + phi_s[j, i - 1])
+                gn = phi_s[j, i] - phi_s[j, i - 1]
+                gt = 0.25 * (phi_s[j + 1, i] + phi_s[j + 1, i - 1] - phi_s[j - 1, i] - phi_s[j - 1, i - 1])
+            else:
+                rf = 0.5 * (rho[j, i] + rho[j - 1, i])
+                fs = 0.5 * (phi_s[j, i] + phi_s[j - 1, i])
+                gn = phi_s[j, i] - phi_s[j - 1, i]
+                gt = 0.25 * (phi_s[j, i + 1] + phi_s[j - 1, i + 1] - phi_s[j, i - 1] - phi_s[j - 1, i - 1])
+            chi = min(m / (rf * dV), 1.0)
+            w = u[j, i] - Qf[j, i] / m
+            g2 = gn * gn + gt * gt
+            r = 0.0
+            if chi < 1.0 and rf * dV - m > 1e-12 * rf * dV and fs < 1.0 and g2 > 0.0:
+                r = gt * gt / g2
+            chi_out[j, i] = chi * (1.0 - r)
+            u[j, i] -= chi * (1.0 - r) * w
+            slip[j, i] = r * w
+
+
+class FreeSlip(Drag):
+    """The water beside a body slips along it: only the normal velocity is forced (the
+    module docstring); the slip left enters the projection and the particles' increment as
+    the drag law's does."""
+
+    name = "slip"
+    has_source = True
+
+    def __init__(self):
+        self.length = self.slip = None
+
+    def bind(self, coupling) -> None:
+        g = coupling.grid
+        self.slip = {axis: g.field(f"solid_slip_{loc}", loc=loc, kind="scalar") for axis, loc in ((0, "x"), (1, "y"))}
+
+    def deposit(self, coupling, axis, n, x, size, r, i_off, j_off) -> None:
+        """Nothing beyond the coupling's own deposit."""
+
+    def relax(self, axis, vel, fluid, Mf, Qf, dV, box, visc, gravity, dt, chi) -> None:
+        j0, j1, i0, i1 = box
+        face_slip(axis, vel.f.a, fluid.mixture.rho, fluid.phi_s.a, Mf.a, Qf.a, dV, j0, j1, i0, i1, visc.a,
+                  vel.star, gravity, dt, chi, self.slip[axis].a)
+
+    def describe(self) -> str:
+        return "free slip along the body (normal velocity forced)"
+
+
+def law(name):
+    """The exchange for a case's LAW."""
+    if name not in ("direct", "slip"):
+        raise SystemExit(f"LAW must be direct or slip, got {name!r}")
+    return "direct" if name == "direct" else FreeSlip()
+
+
+def lift_off(cells, gap, name, rho_s=800.0):
+    n = int(round(cells * L / B))
+    r = scenes.block_near_floor(n=n, gap=gap, rho_s=rho_s, exchange=law(name))
+    window = r["t"] > 0.004
+    a0 = np.polyfit(r["t"][window], r["v"][window], 1)[0]
+    added = panel.added_mass(panel.rectangle(0.5 * (L - B), gap, 0.5 * (L + B), gap + H), min(0.25 * gap, 2.5e-4),
+                             tank=(0.0, L, L))
+    a0_ref = (RHO_W - rho_s) * G * B * H / (float(r["mass"]) + added)
+    return a0, a0_ref, added, gap / float(r["dx"])
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0], allow_abbrev=False)
+    ap.add_argument("--cases", default="20:2.5:direct,20:2.5:slip,20:0.625:direct,20:0.625:slip",
+                    help="comma-separated CELLS:GAP_MM:LAW entries (LAW direct or slip)")
+    ap.add_argument("--added-mass", action="store_true", help="also the submerged rectangle at 20 and 40 cells")
+    args = ap.parse_args(argv)
+    print("| cells across the beam | gap (mm) | gap (cells) | law | a0 (m/s²) | panel's | error | wall (s) |")
+    print("|---|---|---|---|---|---|---|---|")
+    for entry in args.cases.split(","):
+        cells, gap_mm, name = entry.split(":")
+        t0 = time.perf_counter()
+        a0, a0_ref, _, gap_cells = lift_off(int(cells), 1e-3 * float(gap_mm), name)
+        print(f"| {cells} | {float(gap_mm):g} | {gap_cells:.2f} | {name} | {a0:.4f} | {a0_ref:.4f} | "
+              f"{100 * (a0 / a0_ref - 1):+.1f} % | {time.perf_counter() - t0:.0f} |", flush=True)
+    if args.added_mass:
+        from tests.coupling.test_floating import submerged_rectangle_reference
+        a_ref = submerged_rectangle_reference()
+        for cells in (20, 40):
+            for name in ("direct", "slip"):
+                r = scenes.submerged_rectangle(n=int(round(cells * L / B)), exchange=law(name))
+                window = r["t"] > 0.004
+                a0 = -np.polyfit(r["t"][window], r["v"][window], 1)[0]
+                added = (1250.0 - RHO_W) * G * B * H / a0 - float(r["mass"])
+                print(f"submerged rectangle, {cells} cells across the beam, {name}: added mass {added:.4f} kg/m "
+                      f"({100 * (added / a_ref - 1):+.1f} %)", flush=True)
+
+
+if __name__ == "__main__":
+    main()
