@@ -4,7 +4,8 @@ Runs the scene of ``tests/coupling/test_floating.py`` (beam B = 50 mm, ρ_s = 50
 0.2 drafts below its equilibrium in water 0.2 m deep in a 1 m tank) for each ``--cases``
 entry ``B/T:CELLS:CFL`` (cells across the beam, the fluid's CFL number), in this process on
 one rank, and prints one table: the natural period and the logarithmic decrement fitted over
-the first ``--end`` seconds against :func:`tests.coupling.radiation.free_heave`, the liquid
+the first ``--end`` seconds against linear theory's free decay fitted alike
+(:func:`tests.coupling.radiation.free_decay`), the liquid
 volume the redefinition moved from the free surface (against the body's stroke area
 B · 0.2 T), and the share of the energy the body lost by ``--energy-at`` that the waves
 outside it hold, ρ g ∫ (η − η̄)² dx (potential and kinetic energy of progressive waves; in
@@ -37,13 +38,17 @@ from tests.coupling.test_floating import _damped_fit  # noqa: E402
 B, DEPTH, WIDTH, OFFSET, RHO_S = 0.05, 0.2, 1.0, 0.2, 500.0
 
 
-def heave(beam_over_draft, cells, cfl, end, energy_at, rigid=False):
-    """One case: the fitted heave, the moved liquid, and the wave energy's share at ``energy_at``."""
+def heave(beam_over_draft, cells, cfl, end, energy_at, rigid=False, exchange="direct"):
+    """One case: the fitted heave, the moved liquid, and the wave energy's share at ``energy_at``;
+    the theory's period and decrement are those of its free decay fitted alike
+    (:func:`tests.coupling.radiation.free_decay`), as the tests take them."""
     T = B / beam_over_draft
-    theory = radiation.free_heave(B, T, DEPTH)
+    theory = dict(radiation.free_heave(B, T, DEPTH))
+    t_th, x_th, _, _ = radiation.free_decay(B, T, DEPTH, -OFFSET * T, end)
+    theory["period"], theory["log_decrement"], _ = _damped_fit(t_th[::20], x_th[::20])
     t0 = time.perf_counter()
     r = scenes.free_heave(beam=B, draft=T, cells_per_beam=cells, end=end, width=WIDTH, depth=DEPTH, cfl=cfl,
-                          profile_at=energy_at or None, rigid=rigid)
+                          profile_at=energy_at or None, rigid=rigid, exchange=exchange)
     wall = time.perf_counter() - t0
     period, decrement, _ = _damped_fit(r["t"], r["y"])
     share = math.nan
@@ -85,8 +90,8 @@ def slosh(cells, cfl, end=1.5, mode=7, height=1e-3):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0], allow_abbrev=False)
     ap.add_argument("--cases", default="4:20:0.5,4:20:0.125,2:20:0.5,2:20:0.125",
-                    help="comma-separated B/T:CELLS:CFL[:rigid] entries (rigid: Body(rigid=True) instead of "
-                         "the bonded lattice)")
+                    help="comma-separated B/T:CELLS:CFL[:rigid|:slip] entries (rigid: Body(rigid=True) instead "
+                         "of the bonded lattice; slip: rigid, with run/liftoff_study.py's FreeSlip exchange)")
     ap.add_argument("--end", type=float, default=0.9, help="the fit's window from the release (s)")
     ap.add_argument("--energy-at", type=float, default=0.0,
                     help="also the waves' share of the body's lost energy at this time (s, within --end; 0: skip)")
@@ -97,10 +102,14 @@ def main(argv=None):
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for entry in args.cases.split(","):
         bt, cells, cfl, *kind = entry.split(":")
-        rigid = kind == ["rigid"]
-        r = heave(float(bt), int(cells), float(cfl), args.end, args.energy_at, rigid=rigid)
+        rigid = kind in (["rigid"], ["slip"])
+        exchange = "direct"
+        if kind == ["slip"]:
+            from liftoff_study import FreeSlip
+            exchange = FreeSlip()
+        r = heave(float(bt), int(cells), float(cfl), args.end, args.energy_at, rigid=rigid, exchange=exchange)
         th = r["theory"]
-        print(f"| {float(bt):g} | {'rigid' if rigid else 'bonded'} | {cells} | {float(cfl):g} | {r['period']:.4f} | {th['period']:.4f} | "
+        print(f"| {float(bt):g} | {'+'.join(kind) or 'bonded'} | {cells} | {float(cfl):g} | {r['period']:.4f} | {th['period']:.4f} | "
               f"{100 * r['P_err']:+.1f} % | {r['dec']:.3f} | {th['log_decrement']:.3f} | {100 * r['D_err']:+.0f} % | "
               f"{r['moved'] / r['stroke']:.2f} | {r['share']:.2f} | {r['wall']:.0f} |", flush=True)
     if args.slosh:

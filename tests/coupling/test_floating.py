@@ -66,20 +66,91 @@ HEAVE_CELLS = {2.0: (40, 60), 4.0: (20, 40)}
 
 
 @functools.lru_cache(maxsize=None)
+def _linear_decay(beam_over_draft, end=0.9):
+    """The reference of the free heave: linear radiation theory's free decay in the time
+    domain (:func:`radiation.free_decay`, released as the test's body) fitted as the
+    simulation's is, on samples 2 ms apart: (period, decrement), and the theory's own."""
+    B = 0.05
+    T = B / beam_over_draft
+    t, x, _, _ = radiation.free_decay(B, T, 0.2, -0.2 * T, end)
+    period, decrement, _ = _damped_fit(t[::20], x[::20])
+    return period, decrement
+
+
+@functools.lru_cache(maxsize=None)
 def _heave(beam_over_draft, cells):
     """(period error, decrement error) against linear theory of the rigid rectangle's free
     heave, and the two measured values (one run, shared by the period and decrement tests)."""
     B = 0.05
     T = B / beam_over_draft
     theory = radiation.free_heave(B, T, 0.2)
+    period_ref, decrement_ref = _linear_decay(beam_over_draft)
     r = run_mpi(1, "tests.coupling.scenes:free_heave", beam=B, draft=T, cells_per_beam=cells, end=0.9, width=1.0,
                 rigid=True)
     period, decrement, rms = _damped_fit(r["t"], r["y"])
-    e_p, e_d = period / theory["period"] - 1, decrement / theory["log_decrement"] - 1
+    e_p, e_d = period / period_ref - 1, decrement / decrement_ref - 1
     print(f"free heave of a rigid rectangle, B/T = {beam_over_draft:g}, {cells} cells across the beam: period "
-          f"{period:.4f} s (theory {theory['period']:.4f}, {100 * e_p:+.1f} %), decrement {decrement:.3f} "
-          f"(theory {theory['log_decrement']:.3f}, {100 * e_d:+.0f} %), fit rms {rms * 1e3:.3f} mm")
+          f"{period:.4f} s (theory's free decay {period_ref:.4f}, {100 * e_p:+.1f} %; at ω_n {theory['period']:.4f}), "
+          f"decrement {decrement:.3f} (theory's {decrement_ref:.3f}, {100 * e_d:+.0f} %; at ω_n "
+          f"{theory['log_decrement']:.3f}), fit rms {rms * 1e3:.3f} mm")
     return e_p, e_d
+
+
+def test_free_decay_in_the_time_domain_meets_the_frequency_domain():
+    """Linear theory's free decay in the time domain (:func:`radiation.free_decay`, Cummins'
+    equation from the same a33 and b33): its a∞ agrees with Ogilvie's relation
+    a∞ = a33(ω) + (1/ω) ∫ K(t) sin ωt dt at ω = 10, 20, 40 rad/s (measured within 0.35 %: K is
+    cut at 0.9 s and ω at 200 rad/s), and the fitted period and decrement of its decay lie
+    within 1 % of the single frequency's (measured: period -0.25 / -0.64 %, decrement -0.33 /
+    +0.16 % at B/T = 2 / 4: the memory of a strongly damped body shortens its period)."""
+    B = 0.05
+    for BT in (2.0, 4.0):
+        T = B / BT
+        t, x, K, a_inf = radiation.free_decay(B, T, 0.2, -0.2 * T, 0.9)
+        for omega in (10.0, 20.0, 40.0):
+            ogilvie = radiation.heave_coefficients(B, T, 0.2, omega)[0] + np.trapz(K * np.sin(omega * t), t) / omega
+            print(f"B/T = {BT:g}: a∞ {a_inf:.4f} kg/m, Ogilvie's at ω = {omega:g}: {ogilvie:.4f} "
+                  f"({100 * (ogilvie / a_inf - 1):+.2f} %)")
+            assert abs(ogilvie / a_inf - 1.0) < 0.005
+        theory = radiation.free_heave(B, T, 0.2)
+        period, decrement = _linear_decay(BT)
+        e_p, e_d = period / theory["period"] - 1, decrement / theory["log_decrement"] - 1
+        print(f"B/T = {BT:g}: the free decay's fitted period {period:.5f} s ({100 * e_p:+.2f} % of ω_n's), "
+              f"decrement {decrement:.4f} ({100 * e_d:+.2f} %)")
+        assert abs(e_p) < 0.01 and abs(e_d) < 0.01
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("beam_over_draft", [2.0, 4.0])
+def test_impulsive_added_mass_of_a_floating_rectangle_converges(beam_over_draft):
+    """The floating rectangle of the free heave (rigid, released 0.2 drafts low), over its
+    first 2-12 ms: its apparent added mass F0/a0 - m (F0 = ρ g B 0.2 T, a0 its fitted
+    acceleration) against linear theory's free decay over the same window (1.52 / 1.36 kg/m at
+    B/T = 2 / 4, within 1.3 % of a∞: the waves have not yet formed).  The impulsive added mass
+    is where the heave's long period comes from: measured +15.6 / +8.0 % (B/T = 2) and
+    +18.2 / +8.0 % (B/T = 4) at 20 / 40 cells across the beam, first order in the cell.  For
+    B/T = 4, +8 % of a∞ at 40 cells gives the period +2.4 % of its +5.8 %; the rest is the
+    waves' part (a33 at ω_n is 0.67 a∞), which this window does not see.  Half of it is the
+    diffuse edge the submerged double body has (+8.9 / +5.8 %, test below), half the free
+    surface at the body's side (the double body in unbounded water has no free surface).
+    Bound: the finer within 9 % and below 0.6 of the coarser (first order)."""
+    B = 0.05
+    T = B / beam_over_draft
+    t, x, _, _ = radiation.free_decay(B, T, 0.2, -0.2 * T, 0.02)
+    window = (t > 0.002) & (t < 0.012)
+    F0, m = RHO_W * 9.81 * B * 0.2 * T, RHO_W * B * T
+    a_ref = F0 / np.polyfit(t[window], np.gradient(x, t)[window], 1)[0] - m
+    errors = []
+    for cells in (20, 40):
+        r = run_mpi(1, "tests.coupling.scenes:free_heave", beam=B, draft=T, cells_per_beam=cells, end=0.02, width=1.0,
+                    rigid=True)
+        window = (r["t"] > 0.002) & (r["t"] < 0.012)
+        added = F0 / np.polyfit(r["t"][window], r["v"][window], 1)[0] - m
+        errors.append(added / a_ref - 1.0)
+        print(f"floating rectangle B/T = {beam_over_draft:g}, {cells} cells across the beam: impulsive added mass "
+              f"{added:.4f} kg/m against theory's {a_ref:.4f} ({100 * errors[-1]:+.1f} %)")
+    assert 0.0 < errors[1] < 0.09
+    assert errors[1] < 0.6 * errors[0]
 
 
 _HEAVE_DOC = """A rigid rectangle of beam 50 mm, ρ_s = 500 (draft 25 / 12.5 mm at B/T = 2 / 4),
@@ -162,6 +233,17 @@ def test_floating_rectangle_restoring_stiffness(cells_per_beam):
     assert abs(ratio - 1.0) < 0.05
 
 
+def submerged_rectangle_reference(B=0.05, H=0.025, L=0.4):
+    """The added mass [kg/m] of the rectangle B × H at the centre of the L × L box across its
+    beam: C_A = 1.36 of a rectangle a/b = 2 (DNV-RP-H103, Table A-1) plus the box's confinement,
+    that of the circle of the same a + ρA (0.049 kg/m); the panel solution of the box
+    (:mod:`tests.coupling.panel`) gives 0.46 % more."""
+    from tests.coupling.scenes import confined_added_mass
+    a_free = 1.36 * RHO_W * math.pi * (0.5 * B) ** 2
+    r_eq = math.sqrt((a_free + RHO_W * B * H) / (2 * math.pi * RHO_W))   # the circle of the same dipole
+    return a_free + RHO_W * math.pi * r_eq ** 2 * (confined_added_mass(r_eq, 0.5 * L) - 1.0)
+
+
 @pytest.mark.mpi
 @pytest.mark.slow
 def test_submerged_rectangle_added_mass():
@@ -178,11 +260,8 @@ def test_submerged_rectangle_added_mass():
     cuts moves from its volume share (a face's velocity is one, shared by mass).  It is the
     part of the floating rectangle's long period (+8-9 % at 20-30 cells) the free surface
     does not add."""
-    from tests.coupling.scenes import confined_added_mass
     B, H, L = 0.05, 0.025, 0.4
-    a_free = 1.36 * RHO_W * math.pi * (0.5 * B) ** 2
-    r_eq = math.sqrt((a_free + RHO_W * B * H) / (2 * math.pi * RHO_W))   # the circle of the same dipole
-    a_ref = a_free + RHO_W * math.pi * r_eq ** 2 * (confined_added_mass(r_eq, 0.5 * L) - 1.0)
+    a_ref = submerged_rectangle_reference(B, H, L)
     errors = []
     for n in (160, 320):
         r = run_mpi(1, "tests.coupling.scenes:submerged_rectangle", n=n)
