@@ -155,18 +155,20 @@ def test_impulsive_added_mass_of_a_floating_rectangle_converges(beam_over_draft)
 
 _HEAVE_DOC = """A rigid rectangle of beam 50 mm, ρ_s = 500 (draft 25 / 12.5 mm at B/T = 2 / 4),
     released 0.2 drafts below its equilibrium in water 0.2 m deep in a 1 m tank (its radiated
-    waves come back after ~2.9 s; the fit takes the first 0.9 s).  Theory
-    (:func:`radiation.free_heave`): period 0.4262 / 0.3508 s, decrement 0.591 / 0.994.
-    Measured (CFL 0.5; cells across the beam): B/T = 2 at 20 / 40 / 60: period +2.4 / +1.4 /
-    +1.4 %, decrement +54 / +14 / +13 %; B/T = 4 at 20 / 40 / 60: period +7.8 / +5.1 / +4.1 %,
-    decrement +18 / +8 / +6 %; at CFL 0.125 (B/T = 4, 20 cells) +8.5 % and +17 %: no Δt error
-    is left.  The rigid body moves drift-then-kick, so that with one sub-step per fluid step
-    its position takes none of the lagged fluid force and the projection's velocity at the
-    new position completes a symplectic Euler step; moving kick-then-drift it lost
-    (ωΔt)² of its energy per step, a decrement π ω Δt per period: +71 / +120 % (B/T = 4 / 2,
-    20 cells, CFL 0.5), +31 % at CFL 0.125.  The bonded lattice of the same body, sub-stepped
-    (its position takes half the lagged force, a decrement π ω Δt/2): +37 / +116 % at 20
-    cells, CFL 0.5 (period +7.6 / +3.2 %); +23 / +94 % at CFL 0.125."""
+    waves come back after ~2.9 s; the fit takes the first 0.9 s).  The reference is linear
+    theory's free decay in the time domain (:func:`radiation.free_decay`), fitted as the
+    simulation is: period 0.4251 / 0.3485 s, decrement 0.589 / 0.996 (at ω_n, the single
+    frequency of :func:`radiation.free_heave`: 0.4262 / 0.3508 s, 0.591 / 0.994).
+    Measured (CFL 0.5; cells across the beam): B/T = 2 at 40 / 60: period +1.6 / +1.6 %,
+    decrement +15 / +13 %; B/T = 4 at 20 / 40: period +8.5 / +5.8 %, decrement +18 / +8 %.
+    The impulsive added mass is half the B/T = 4 period's excess (the test above).  The rigid
+    body moves drift-then-kick, so that with one sub-step per fluid step its position takes
+    none of the lagged fluid force and the projection's velocity at the new position completes
+    a symplectic Euler step; moving kick-then-drift it lost (ωΔt)² of its energy per step, a
+    decrement π ω Δt per period: +71 / +120 % (B/T = 4 / 2, 20 cells, CFL 0.5, against ω_n's
+    values), +31 % at CFL 0.125.  The bonded lattice of the same body, sub-stepped (its
+    position takes half the lagged force, a decrement π ω Δt/2): +37 / +116 % at 20 cells, CFL
+    0.5 (period +7.6 / +3.2 %); +23 / +94 % at CFL 0.125."""
 
 
 @pytest.mark.mpi
@@ -187,9 +189,9 @@ test_free_heave_decrement_of_a_floating_rigid_rectangle.__doc__ = (
 @pytest.mark.slow
 @pytest.mark.parametrize("beam_over_draft", [
     2.0,
-    pytest.param(4.0, marks=pytest.mark.xfail(reason="B/T = 4: period +7.8 / +5.1 % at 20 / 40 cells across the "
-                                                   "beam (+4.1 % at 60), above the 3 % target; the excess added "
-                                                   "mass of the diffuse edge (test_submerged_rectangle_added_mass)",
+    pytest.param(4.0, marks=pytest.mark.xfail(reason="B/T = 4: period +8.5 / +5.8 % at 20 / 40 cells across the "
+                                                   "beam against the theory's free decay, above the 3 % target; "
+                                                   "half of it the impulsive added mass (+18 / +8 %)",
                                             strict=False)),
 ])
 def test_free_heave_period_of_a_floating_rigid_rectangle(beam_over_draft):
