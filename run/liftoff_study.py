@@ -16,7 +16,10 @@ across the beam) direct forcing -12.9 / -8.5 / -4.8 %, slip -10.4 / -6.2 / -3.0 
 0.625 mm (0.25 / 0.5 / 0.75 cells) direct -71 / -86 / -63 %, slip -30 / -32 / -27 %.  The
 same law on the free heave (``python run/heave_study.py --cases 4:40:0.5:slip``): B/T = 4 at
 40 cells period +2.7 % (direct +5.1 %), but B/T = 2 decrement +60 % (direct +14 %), and about
-twice the steps: not a default.
+twice the steps: not a default.  At rest the law's fluid part in the waterline's faces runs up
+the body's side (0.58 m/s, direct forcing 0.045): the projection accelerates it with the face's
+mixture density, lighter than water beside a light body, which no longer balances gravity
+once the water is not held to the solid (docs/validation.md, known limits).
 
 :class:`FreeSlip` is the paper's drag law (:class:`cipedem.exchange.Drag`) with the drag
 replaced by geometry: on a face with solid and water, the slip w = u** - ū'_d between the
