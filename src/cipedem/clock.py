@@ -21,7 +21,7 @@ class Clock:
     """Time ``t`` (s) at the start of the coming step, the number of steps taken, the Δt of the
     last step (``last_dt``, s; 0 before the first), the length of the last EDEM sub-step taken
     (``last_substep``, s; 0 before the first), and each stage's proposal of Δt for the last
-    step (``proposals``, by stage name): what a growth limit (Δt ≤ 1.2 Δt_prev) reads.
+    step (``proposals``, by stage name): what a growth limit (Δt ≤ 1.2 Δt_last) reads.
 
     ``propose`` notes a stage's proposal for the coming step; ``tick`` ends the step, making
     those proposals the last step's.  A proposal taken and then discarded (a check of a fixed

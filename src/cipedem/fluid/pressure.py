@@ -354,7 +354,7 @@ class PressureSolver:
         x = self.x.getArray()
         x[:] = p.a[g.interior].ravel()
         if self.extrapolate and dt is not None:
-            # p^n + (Δt/Δt_prev)(p^n - p^{n-1}): a guess one step ahead (fewer iterations);
+            # p^n + (Δt/Δt_last)(p^n - p^{n-1}): a guess one step ahead (fewer iterations);
             # from the third solve on (the first two start from the initial pressure).
             if self._p_last is not None and self.nsolves >= 2 and last_dt:
                 x += (dt / last_dt) * (x - self._p_last)

@@ -217,9 +217,9 @@ class FluidSolver(BaseStage):
         if self.viscous:   # the stencil's own largest μ/ρ_f (the mixture of the last step)
             G, mix = g.G, self.mixture
             nu = g.max(float(force_kernels.viscous_nu_max(mix.mu, mix.rho, G, G + g.nyl, G, G + g.nxl)))
-        dt_prev = clock.proposal(self.name) if clock is not None else None
+        dt_last = clock.proposal(self.name) if clock is not None else None
         return fluid_dt(um, vm, nu / self.time_step.viscous_substeps, g.dx, g.dy, self.gravity,
-                        cfl=self.time_step.cfl, dt_max=self.time_step.dt_max, dt_prev=dt_prev)
+                        cfl=self.time_step.cfl, dt_max=self.time_step.dt_max, dt_last=dt_last)
 
     # ------------------------------------------------ the split steps (Fig. 3)
     def advect(self, dt):

@@ -2,15 +2,16 @@
 import math
 
 
-def fluid_dt(umax, vmax, nu_max, dx, dy, gravity, cfl=0.25, visc=0.2, dt_max=1e-2, dt_prev=None,
+def fluid_dt(umax, vmax, nu_max, dx, dy, gravity, cfl=0.25, visc=0.2, dt_max=1e-2, dt_last=None,
              growth=1.2, start=0.05):
-    """Δt = min(cfl·min(Δx/|u|, Δy/|v|), visc·min(Δx,Δy)²/ν, cfl·√(h/|g|), dt_max, growth·Δt_prev).
+    """Δt = min(cfl·min(Δx/|u|, Δy/|v|), visc·min(Δx,Δy)²/ν, cfl·√(h/|g|), dt_max, growth·Δt_last).
 
     The √(h/|g|) limit keeps a fluid starting from rest (dam break) from jumping a cell in
     its first steps, before |u| says so; the first step is ``start``·√(h/|g|) and the growth
     cap lets Δt rise from there, so the start of a collapse is resolved in time (a 0.01 s
     first step put the dam-break front 9 % behind the data at T = 0.4); the growth cap also
-    keeps Δt from oscillating.
+    keeps Δt from oscillating.  ``dt_last``: this limit's own value for the last step (the
+    clock's proposal, :meth:`~cipedem.clock.Clock.proposal`; None before the first).
     """
     h = min(dx, dy)
     dt = dt_max
@@ -23,8 +24,8 @@ def fluid_dt(umax, vmax, nu_max, dx, dy, gravity, cfl=0.25, visc=0.2, dt_max=1e-
     gmag = math.hypot(*gravity)
     if gmag > 0:
         dt = min(dt, cfl * math.sqrt(h / gmag))
-    if dt_prev is not None:
-        dt = min(dt, growth * dt_prev)
+    if dt_last is not None:
+        dt = min(dt, growth * dt_last)
     elif gmag > 0:
         dt = min(dt, start * math.sqrt(h / gmag))
     return dt
