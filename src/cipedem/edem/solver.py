@@ -187,27 +187,27 @@ class DEMSolver(BaseStage):
             raise ValueError(f"ghost_width = {ghost_width:.6g} m is thinner than the longest "
                              f"interaction (the longest unbroken pore spring, beta_max = {beta_max:g}) "
                              f"plus the skin, {self.ghost_needed:.6g} m")
-        if layer.comm.size > 1 and ghost_width > layer.min_block:
+        if ghost_width > layer.max_ghost_width:
             raise ValueError(f"ghost_width = {ghost_width:.6g} m exceeds the narrowest rank block "
-                             f"{layer.min_block:.6g} m: use fewer ranks or smaller particles")
+                             f"{layer.max_ghost_width:.6g} m: use fewer ranks or smaller particles")
         if migrate_margin is None:
             # automatic: up to two diameters, as far as the narrowest block leaves room
-            room = layer.min_block - ghost_width if layer.comm.size > 1 else math.inf
+            room = layer.max_ghost_width - ghost_width
             migrate_margin = max(0.0, min(4.0 * r_max, room)) if self.balance else 0.0
         migrate_margin = float(migrate_margin)
         if not (0.0 <= migrate_margin < math.inf):
             raise ValueError(f"migrate_margin must be a finite length >= 0 (m), got {migrate_margin}")
-        if layer.comm.size > 1 and ghost_width + migrate_margin > layer.min_block:
+        if ghost_width + migrate_margin > layer.max_ghost_width:
             # a particle that far outside its block, plus its reach, would pass the neighbour
             raise ValueError(f"ghost_width + migrate_margin = {ghost_width + migrate_margin:.6g} m exceeds the "
-                             f"narrowest rank block {layer.min_block:.6g} m: use a smaller migrate_margin, "
+                             f"narrowest rank block {layer.max_ghost_width:.6g} m: use a smaller migrate_margin, "
                              f"fewer ranks or smaller particles")
         self.neighbours = NeighbourList(layer, skin, ghost_width, self.box, open_sides, margin=migrate_margin,
                                         rigid_bodies=[b.rigid for b in bodies])
 
         # --- particles: rank 0 creates them, migration distributes them
         ps = ParticleSet.empty(layer.comm, fields=FIELDS, pair_fields=PAIR_FIELDS)
-        if layer.comm.rank == 0:
+        if layer.rank0:
             x = np.concatenate([b.x for b in bodies])
             n = len(x)
             group, slot = np.full(n, -1, np.int32), np.full(n, -1, np.int64)

@@ -28,7 +28,7 @@ def describe(sim) -> str:
     """The grid, the memory estimate, one line a stage and the parts a scene leaves out."""
     from ..memory import describe as memory
     g = sim.grid
-    lines = [g.describe() + "; " + memory((g.nx, g.ny), sim.fluid is not NO_FLUID, g.comm.size)]
+    lines = [g.describe() + "; " + memory((g.nx, g.ny), sim.fluid is not NO_FLUID, g.ranks)]
     for s in sim.stages:
         lines.append(f"  stage {s.name}: {s.describe()}")
     skipped = [label for label, s in (("fluid", sim.fluid), ("EDEM", sim.solid), ("coupling", sim.coupling))

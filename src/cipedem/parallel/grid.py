@@ -349,6 +349,16 @@ class Grid:
         ghosts.fill_sides(f.a, self.G, self.nxl, self.nyl, f.loc == "x", f.loc == "y", codes, vl, vr, vb, vt)
 
     # ------------------------------------------------------------ reductions
+    @property
+    def ranks(self) -> int:
+        """How many ranks share the grid."""
+        return self.comm.size
+
+    @property
+    def rank0(self) -> bool:
+        """Whether this is rank 0, the one that prints and writes the files every rank agrees on."""
+        return self.comm.rank == 0
+
     def sum(self, x):
         """Σ over the ranks of a number or array: :func:`~cipedem.parallel.collectives.allsum`
         on this grid's communicator."""

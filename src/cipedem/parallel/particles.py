@@ -341,8 +341,17 @@ class ParticleLayer:
         return self.comm.size == 1
 
     @property
-    def min_block(self) -> float:
-        """The narrowest rank block (m): ghost widths beyond it reach past the neighbours."""
+    def rank0(self) -> bool:
+        """Whether this is rank 0, the one that creates the particles (migration spreads them)."""
+        return self.comm.rank == 0
+
+    @property
+    def max_ghost_width(self) -> float:
+        """The widest a ghost layer, with its migration margin, may be (m): the narrowest rank
+        block, beyond which it would reach past the neighbour; inf on one rank, which has no
+        neighbour to reach past."""
+        if self.local:
+            return math.inf
         return float(min(np.diff(self.edges_x).min(), np.diff(self.edges_y).min()))
 
     def owner_of(self, x: np.ndarray) -> np.ndarray:
