@@ -43,7 +43,7 @@ from cipedem.parallel import boundary  # noqa: E402
 from cipedem.parallel.grid import Grid  # noqa: E402
 from cipedem.parallel.particles import ParticleLayer  # noqa: E402
 from cipedem.sensors import BodyMotion  # noqa: E402
-from cipedem.simulation import Simulation  # noqa: E402
+from cipedem.simulation import Output, Simulation  # noqa: E402
 
 def _run(grid, fluid, body, walls, end):
     """One run (``body`` None: the fluid alone): steps, loop time, shares, N_d, the body's track."""
@@ -55,7 +55,7 @@ def _run(grid, fluid, body, walls, end):
                          walls=walls, mass="cell")
         stages.update(solid=edem, coupling=Coupling(fluid, edem))
         sensors.append(BodyMotion(edem))
-    sim = Simulation(grid, **stages, end_time=end, sensors=sensors, progress=False, log_every=0)
+    sim = Simulation(grid, **stages, end_time=end, sensors=sensors, output=Output(progress=False))
     t0 = time.perf_counter()
     sim.run()
     loop = time.perf_counter() - t0

@@ -66,14 +66,14 @@ def slosh(cells, cfl, end=1.5, mode=7, height=1e-3):
     """A standing wave ``height`` high of ``mode`` in the 1 m tank, no body: (ω, its error, decrement)."""
     from cipedem.parallel import boundary
     from cipedem.sensors import SurfaceHeight
-    from cipedem.simulation import Simulation
+    from cipedem.simulation import Output, Simulation
     n = int(round(cells * WIDTH / B))
     grid, fluid = scenes._tank(n, ((0.0, WIDTH), (0.0, DEPTH + 0.1)), sides={"top": boundary.Open()}, level=DEPTH,
                                cfl=cfl)
     k = mode * math.pi / WIDTH
     X, Y = grid.cell_centres()
     fluid.set_state(DEPTH + height * np.cos(k * X) - Y)
-    sim = Simulation(grid, fluid=fluid, end_time=end, progress=False,
+    sim = Simulation(grid, fluid=fluid, end_time=end, output=Output(progress=False),
                      sensors=[SurfaceHeight(fluid, [0.5 * grid.dx], name="wall")])
     sim.run()
     tab = sim.sensor_table("wall")

@@ -129,11 +129,11 @@ def _fluid_box(n, extent, sides=None, liquid=None, gas=None, cfl=0.25, gravity=(
 
 
 def _sim(grid, out, name, end, fluid=None, edem=None, coupling=None, rest=None, passive=(), **kw):
-    from cipedem.simulation import Simulation
+    from cipedem.simulation import Output, Simulation
     ref = [None]
     mon = Monitor(ref, fluid=fluid, edem=edem, rest=rest)
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, passive=passive, end_time=end,
-                     output=out, name=name, sensors=[mon], progress=False, **kw)
+                     sensors=[mon], output=Output(folder=out, name=name, progress=False), **kw)
     ref[0] = sim
     return sim
 

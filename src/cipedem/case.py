@@ -215,21 +215,23 @@ def _unwritable(path):
     return None
 
 
-def simulation(grid, args, name=None, **kw):
+def simulation(grid, args, name=None, vectors=None, **kw):
     """The driver for a case: its stages (``fluid=``, ``solid=``, ``coupling=``, ``passive=``,
-    ``sensors=`` ...) with the run controls from the parsed ``args``."""
+    ``sensors=`` ...) with the run controls and the output (:class:`~cipedem.io.writers.Output`)
+    from the parsed ``args``; ``vectors``: the records' vector fields (default the velocity)."""
+    from .io.writers import Output
     from .simulation import Simulation
     params = {k: v for k, v in vars(args).items() if isinstance(v, (int, float, str, bool, type(None)))
               and k not in ("overwrite", "watchdog")}
-    # every scene's records hold the velocity as one vector field (u, v, 0) for ParaView's
-    # Glyph and Stream Tracer, coupled scenes too; a scene without u, v skips it
-    kw.setdefault("vectors", {"velocity": ("u", "v")})
     try:
-        sim = Simulation(grid, end_time=args.end_time, dt=args.dt, output=args.output or None,
-                          name=name or args.name, output_interval=args.output_interval,
-                          checkpoint=bool(args.checkpoint), checkpoint_interval=args.checkpoint_interval,
-                          log_every=args.log_every or 0, progress=not args.quiet, max_steps=args.max_steps,
-                          parameters=params, watchdog=args.watchdog, **kw)
+        # every scene's records hold the velocity as one vector field (u, v, 0) for ParaView's
+        # Glyph and Stream Tracer, coupled scenes too; a scene without u, v skips it
+        output = Output(folder=args.output or None, name=name or args.name, interval=args.output_interval,
+                        vectors={"velocity": ("u", "v")} if vectors is None else vectors,
+                        checkpoint=bool(args.checkpoint), checkpoint_interval=args.checkpoint_interval,
+                        log_every=args.log_every or 0, progress=not args.quiet)
+        sim = Simulation(grid, end_time=args.end_time, dt=args.dt, output=output, max_steps=args.max_steps,
+                         parameters=params, watchdog=args.watchdog, **kw)
         problem = _pointless(sim, args)
         if problem:
             raise ValueError(problem)
@@ -247,7 +249,8 @@ def _pointless(sim, args):
     that would shorten Δt below the stages' own limit at the start by more than
     :data:`DT_SHORTENING` (every step landing on a record time)."""
     span = sim.end_time - sim.t
-    limit, who = sim._dt_limit()
+    from .clock import smallest_limit
+    limit, who = smallest_limit(sim.stages, sim.clock)
     for key, flag, what in (("output_interval", "--output-interval", "records"),
                             ("checkpoint_interval", "--checkpoint-interval", "checkpoints")):
         interval = getattr(args, key, None)

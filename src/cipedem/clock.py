@@ -47,6 +47,11 @@ class Clock:
         first sub-step with increments taken over that length."""
         self.last_substep = dt_d
 
+    def reached(self, time: float, steps: Optional[int] = None) -> bool:
+        """Whether t is at or past ``time`` (s), to the round-off of t + Δt (:func:`close_to`), or
+        ``steps`` steps are taken (None: no such limit)."""
+        return self.t >= time or close_to(self.t, time) or steps is not None and self.step >= steps
+
     def tick(self, dt: float) -> None:
         """The step of Δt = ``dt`` is done: t + Δt, one more step, the proposals it was chosen from."""
         self.t += dt
@@ -64,6 +69,27 @@ class Clock:
         self.last_substep = float(scalars.get("last_substep", 0.0))
         self.proposals = {k[len("proposal/"):]: float(v) for k, v in scalars.items() if k.startswith("proposal/")}
         self._coming = {}
+
+
+def check_run_times(t_start: float, end_time: float, dt: Optional[float]) -> None:
+    """A run's times before any work: the end after the start, a fixed Δt positive and above
+    the clock's resolution (else t + Δt == t and the run would never end)."""
+    if not end_time > t_start:
+        raise ValueError(f"end_time must be > t_start = {t_start}, got {end_time}")
+    if dt is not None and not dt > 0:
+        raise ValueError(f"dt must be > 0, got {dt}")
+    if dt is not None and (end_time + dt == end_time or t_start + dt == t_start):
+        raise ValueError(f"dt = {dt:g} s is below the clock's resolution at t = {max(end_time, t_start):g} s "
+                         f"(t + dt == t: the run would never end); give a larger --dt")
+
+
+def check_fixed_dt(dt: Optional[float], stages, clock: "Clock") -> None:
+    """A fixed Δt (None: none) within the ``stages``' smallest limit at the start."""
+    if dt is None:
+        return
+    limit, who = smallest_limit(stages, clock)
+    if dt > limit:
+        raise ValueError(f"dt = {dt:.4g} s is above the stability limit {limit:.4g} s of the {who} stage")
 
 
 def close_to(a: float, b: float) -> bool:

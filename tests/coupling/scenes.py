@@ -16,7 +16,7 @@ from cipedem.parallel import boundary
 from cipedem.parallel.grid import Grid
 from cipedem.parallel.particles import ParticleLayer
 from cipedem.sensors import BodyMotion, FluidForce, ParticleTrack, PointProbe
-from cipedem.simulation import Simulation
+from cipedem.simulation import Output, Simulation
 from cipedem.edem import Body, DEMSolver, Material
 
 G = 9.81
@@ -65,7 +65,7 @@ def free_fall(n=40, end=0.15, exchange="direct", drag_coefficient=1.0, rigid=Fal
     edem = _edem(grid, [body], walls=("left", "right", "bottom"))
     coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
-                     sensors=[BodyMotion(edem)], progress=False)
+                     sensors=[BodyMotion(edem)], output=Output(progress=False))
     sim.run()
     tab = sim.sensor_table("body")
     return {"t": tab["t"], "y": tab["y"], "v": tab["v"], "drift": np.array(fluid.last["drift"])}
@@ -93,7 +93,7 @@ def cantilever(coupled=True, n=60, end=0.45, V0=0.05, exchange="direct", drag_co
         X, Y = grid.cell_centres()
         fluid.set_state(Below(-1.0).signed_distance(X, Y))
         stages.update(fluid=fluid, coupling=Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient))
-    sim = Simulation(grid, end_time=end, dt=None if coupled else 1e-3, progress=False,
+    sim = Simulation(grid, end_time=end, dt=None if coupled else 1e-3, output=Output(progress=False),
                      sensors=[ParticleTrack(edem, tip, name="tip")], **stages)
     sim.run()
     tab = sim.sensor_table("tip")
@@ -129,7 +129,7 @@ def added_mass(n=160, rho_s=1250.0, end=0.01, L=0.4, a=0.025, exchange="direct",
     edem = _edem(grid, [body])
     coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
-                     sensors=[BodyMotion(edem)], progress=False)
+                     sensors=[BodyMotion(edem)], output=Output(progress=False))
     sim.run()
     tab = sim.sensor_table("body")
     return {"t": tab["t"], "v": tab["v"], "drift": np.array(fluid.last["drift"])}
@@ -159,7 +159,7 @@ def floating(rho_s=500.0, n=100, end=2.0, width=0.1, height=0.05, depth=0.15, of
     coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
                      sensors=[BodyMotion(edem), SurfaceHeight(fluid, [0.1 * tank, 0.9 * tank], name="level"), Volume(fluid)],
-                     progress=False)
+                     output=Output(progress=False))
     sim.run()
     b, lev, vol = sim.sensor_table("body"), sim.sensor_table("level"), sim.sensor_table("volume")
     return {"t": b["t"], "y": b["y"], "v": b["v"], "level": 0.5 * (lev["eta_0"] + lev["eta_1"]),
@@ -197,7 +197,7 @@ def wall(n=80, end=1.0, h=0.1, E=1e7, exchange="direct", drag_coefficient=1.0):
 
     coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
-                     sensors=[LeeVolume(), probes, FluidForce(edem)], progress=False, log_every=LOG)
+                     sensors=[LeeVolume(), probes, FluidForce(edem)], output=Output(progress=False, log_every=LOG))
     sim.run()
     lee, p = sim.sensor_table("lee"), sim.sensor_table("p")
     k = len(ys)
@@ -239,7 +239,7 @@ class Momentum:
         return tuple(g.sum(np.array([p_fluid, p_part, f_wall])))
 
 
-def _thrown_scene(n, end, speed, rho_s, exchange, drag_coefficient, rigid=False, **driver):
+def _thrown_scene(n, end, speed, rho_s, exchange, drag_coefficient, rigid=False, output=Output(progress=False)):
     free = boundary.FreeSlip()
     grid, fluid = _tank(n, ((0.0, 0.3), (0.0, 0.15)), sides={s: free for s in ("left", "right", "bottom", "top")},
                         level=10.0, gravity=(0.0, 0.0))
@@ -249,7 +249,7 @@ def _thrown_scene(n, end, speed, rho_s, exchange, drag_coefficient, rigid=False,
     edem = _edem(grid, [body], gravity=(0.0, 0.0))
     coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
-                     sensors=[Momentum(fluid, edem, coupling)], progress=False, **driver)
+                     sensors=[Momentum(fluid, edem, coupling)], output=output)
     return sim, fluid, edem, coupling
 
 
@@ -316,8 +316,9 @@ def thrown_restart(n=60, end=0.1, checkpoint_interval=0.035, exchange="drag", dr
     with tempfile.TemporaryDirectory() as tmp:
         for run in ("whole", "again"):
             sim, fluid, edem, coupling = _thrown_scene(n, end, 0.5, 1250.0, exchange, drag_coefficient, rigid,
-                                                       output=f"{tmp}/{run}", name="thrown",
-                                                       checkpoint_interval=checkpoint_interval)
+                                                       output=Output(folder=f"{tmp}/{run}", name="thrown",
+                                                                     checkpoint_interval=checkpoint_interval,
+                                                                     progress=False))
             if run == "again":
                 path = f"{tmp}/whole/thrown_checkpoint.h5"
                 with h5py.File(path, "r") as f:
@@ -361,7 +362,7 @@ def submerged_rectangle(n=160, rho_s=1250.0, end=0.012, L=0.4, beam=0.05, height
     edem = _edem(grid, [body])
     coupling = Coupling(fluid, edem)
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
-                     sensors=[BodyMotion(edem)], progress=False)
+                     sensors=[BodyMotion(edem)], output=Output(progress=False))
     sim.run()
     tab = sim.sensor_table("body")
     return {"t": tab["t"], "v": tab["v"], "mass": np.array(float(body.n * body.cell_area * rho_s))}
@@ -381,7 +382,7 @@ def disk_on_floor(n=160, rho_s=500.0, end=0.008, L=0.4, R=0.025, rigid=False):
     edem = _edem(grid, [body])
     coupling = Coupling(fluid, edem)
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
-                     sensors=[BodyMotion(edem), FluidForce(edem)], progress=False)
+                     sensors=[BodyMotion(edem), FluidForce(edem)], output=Output(progress=False))
     sim.run()
     b, f = sim.sensor_table("body"), sim.sensor_table("force")
     ps = edem.ps
@@ -431,7 +432,8 @@ def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, w
     sensors = [BodyMotion(edem), SurfaceHeight(fluid, [0.02 * width, 0.98 * width], name="level"), MovedLiquid(fluid)]
     if gauges:
         sensors.append(SurfaceHeight(fluid, [0.5 * width + g for g in gauges], name="gauges"))
-    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end, sensors=sensors, progress=False)
+    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end, sensors=sensors,
+                     output=Output(progress=False))
     profile = {}
 
     def take_profile(sim, dt):   # after the step, before the clock moves on: the step ends at t + Δt
@@ -473,7 +475,7 @@ def settled_wall(n=48, end=0.03, settle=True, E=1e3):
     coupling = Coupling(fluid, edem, bodies=[wall])
     relax = coupling.settle() if settle else (0.0, 0.0)
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
-                     sensors=[ParticleTrack(edem, top, name="tip")], progress=False)
+                     sensors=[ParticleTrack(edem, top, name="tip")], output=Output(progress=False))
     sim.run()
     tab = sim.sensor_table("tip")
     return {"t": tab["t"], "y": tab["y"], "built": np.array(built), "relax": np.array(relax)}
@@ -492,6 +494,7 @@ def odd_grid_disk(nx=409, ny=245, steps=3):
     body = Body(Disk((0.2, 0.1), 0.025).polygon(128), 0.5 * grid.dx, mat)
     edem = _edem(grid, [body], walls=("left", "right", "bottom"))
     coupling = Coupling(fluid, edem)
-    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=1.0, max_steps=steps, progress=False)
+    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=1.0, max_steps=steps,
+                     output=Output(progress=False))
     sim.run()
     return {"levels": np.array(fluid.pressure_solver.levels), "its": np.array(fluid.last["ksp_its"])}

@@ -13,7 +13,7 @@ import numpy as np
 from cipedem.fluid import FluidSolver
 from cipedem.parallel import boundary as bc
 from cipedem.parallel.grid import Grid
-from cipedem.simulation import Simulation
+from cipedem.simulation import Output, Simulation
 
 
 def test_uniform_channel_flow():
@@ -23,7 +23,7 @@ def test_uniform_channel_flow():
     fs = FluidSolver(g)
     X, Y = g.cell_centres()
     fs.set_state(0.2 - Y, u=np.full(g.shape_local, 0.5))
-    sim = Simulation(g, fluid=fs, end_time=2.0, progress=False).run()
+    sim = Simulation(g, fluid=fs, end_time=2.0, output=Output(progress=False)).run()
     d = fs.last
     depth = g.gather(fs.mixture.phi_l).sum(axis=0) * g.dy
     print(f"{sim.step_count} steps: drift {d['drift']:.3e}, V_inflow {d['V_inflow']:.4e} m², "

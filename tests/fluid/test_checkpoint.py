@@ -18,7 +18,7 @@ from cipedem.fluid import FluidSolver, LevelSet, Thinc, TimeStep
 from cipedem.geometry import Rectangle
 from cipedem.parallel import boundary as bc
 from cipedem.parallel.grid import Grid
-from cipedem.simulation import Simulation
+from cipedem.simulation import Output, Simulation
 
 A = 0.146
 
@@ -57,15 +57,16 @@ def test_fluid_restart_is_bit_identical(kind, tmp_path):
     g, fs = _scene(kind)
     # the uninterrupted run writes the same checkpoint at step 13 (a checkpoint has the
     # pressure preconditioner rebuilt at the next assembly, as the restarted run must)
-    whole = Simulation(g, fluid=fs, end_time=10.0, max_steps=13, progress=False).run()
+    whole = Simulation(g, fluid=fs, end_time=10.0, max_steps=13, output=Output(progress=False)).run()
     whole.write_checkpoint(str(tmp_path / "whole.h5"))
     whole.max_steps = 24
     whole.run()
     g2, fs2 = _scene(kind)
-    Simulation(g2, fluid=fs2, end_time=10.0, max_steps=13, progress=False).run().write_checkpoint(
+    Simulation(g2, fluid=fs2, end_time=10.0, max_steps=13, output=Output(progress=False)).run().write_checkpoint(
         str(tmp_path / "ck.h5"))
     g3, fs3 = _scene(kind)
-    again = Simulation(g3, fluid=fs3, end_time=10.0, max_steps=24, progress=False).restart(str(tmp_path / "ck.h5"))
+    again = Simulation(g3, fluid=fs3, end_time=10.0, max_steps=24,
+                       output=Output(progress=False)).restart(str(tmp_path / "ck.h5"))
     again.run()
     a, b = _state(g, fs), _state(g3, fs3)
     bad = [k for k in a if not np.array_equal(a[k].view(np.uint8), b[k].view(np.uint8))]
@@ -82,10 +83,11 @@ def test_restart_with_no_steps_left_keeps_the_diagnostics(tmp_path):
     last diagnostics (which a case reports, e.g. the drift) and the diagnostics line are the
     finished run's."""
     g, fs = _scene("thinc")
-    whole = Simulation(g, fluid=fs, end_time=10.0, max_steps=6, progress=False).run()
+    whole = Simulation(g, fluid=fs, end_time=10.0, max_steps=6, output=Output(progress=False)).run()
     whole.write_checkpoint(str(tmp_path / "ck.h5"))
     g2, fs2 = _scene("thinc")
-    again = Simulation(g2, fluid=fs2, end_time=10.0, max_steps=6, progress=False).restart(str(tmp_path / "ck.h5"))
+    again = Simulation(g2, fluid=fs2, end_time=10.0, max_steps=6,
+                       output=Output(progress=False)).restart(str(tmp_path / "ck.h5"))
     again.run()
     print(whole.diagnostics_line())
     assert again.step_count == 6 and fs2.last == fs.last
@@ -110,12 +112,13 @@ def test_restart_with_a_lagged_preconditioner(tmp_path):
         return g, fs
 
     g, fs = scene()
-    whole = Simulation(g, fluid=fs, end_time=10.0, max_steps=30, progress=False).run()
+    whole = Simulation(g, fluid=fs, end_time=10.0, max_steps=30, output=Output(progress=False)).run()
     g2, fs2 = scene()
-    Simulation(g2, fluid=fs2, end_time=10.0, max_steps=17, progress=False).run().write_checkpoint(
+    Simulation(g2, fluid=fs2, end_time=10.0, max_steps=17, output=Output(progress=False)).run().write_checkpoint(
         str(tmp_path / "ck.h5"))
     g3, fs3 = scene()
-    again = Simulation(g3, fluid=fs3, end_time=10.0, max_steps=30, progress=False).restart(str(tmp_path / "ck.h5"))
+    again = Simulation(g3, fluid=fs3, end_time=10.0, max_steps=30,
+                       output=Output(progress=False)).restart(str(tmp_path / "ck.h5"))
     again.run()
     a, b = _state(g, fs), _state(g3, fs3)
     rel = max(np.abs(a[k] - b[k]).max() / np.abs(a[k]).max() for k in ("u", "v", "p", "liquid"))

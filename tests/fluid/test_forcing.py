@@ -12,7 +12,7 @@ import numpy as np
 from cipedem.fluid import BodyForce, FluidSolver, Phase, TimeStep
 from cipedem.parallel import boundary as bc
 from cipedem.parallel.grid import Grid
-from cipedem.simulation import Simulation
+from cipedem.simulation import Output, Simulation
 
 NU, RHO, F, H = 0.01, 1000.0, 10.0, 1.0
 
@@ -26,7 +26,7 @@ def _poiseuille_error(n):
     fs = FluidSolver(g, liquid=liquid, gas=liquid, gravity=(0.0, 0.0), forcing=force,
                      time_step=TimeStep(cfl=0.25, dt_max=1.0))
     fs.set_state(np.full(g.shape_local, 1.0))
-    Simulation(g, fluid=fs, end_time=12 * H * H / (np.pi ** 2 * NU), progress=False).run()
+    Simulation(g, fluid=fs, end_time=12 * H * H / (np.pi ** 2 * NU), output=Output(progress=False)).run()
     u = g.gather(fs.u.f)
     y = (np.arange(n) + 0.5) * H / n
     exact = F / (2 * RHO * NU) * y * (H - y)

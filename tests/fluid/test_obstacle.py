@@ -12,7 +12,7 @@ from cipedem.fluid import FluidSolver, Phase, TimeStep
 from cipedem.geometry import Rectangle
 from cipedem.parallel import boundary as bc
 from cipedem.parallel.grid import Grid
-from cipedem.simulation import Simulation
+from cipedem.simulation import Output, Simulation
 
 A = 0.146
 
@@ -23,7 +23,7 @@ def test_dam_break_over_fixed_block():
     X, Y = grid.cell_centres()
     phi_s = ((X > 0.3) & (X < 0.36) & (Y < 0.06)).astype(float)
     fs.set_state(Rectangle(-np.inf, -np.inf, A, 2 * A).signed_distance(X, Y), phi_s=phi_s)
-    sim = Simulation(grid, fluid=fs, end_time=0.3, progress=False).run()
+    sim = Simulation(grid, fluid=fs, end_time=0.3, output=Output(progress=False)).run()
     d = fs.last
     solid = grid.gather(fs.phi_s) > 0.99
     grid.halo(fs.u.f, fs.v.f)

@@ -54,7 +54,7 @@ def _dam_break(n=24):
 
 
 def test_driver_step_is_the_split_steps(tmp_path):
-    from cipedem.simulation import Simulation
+    from cipedem.simulation import Output, Simulation
     from cipedem.stage import NO_SOLID
     from cipedem.clock import Clock
     g1, own = _dam_break()
@@ -69,7 +69,7 @@ def test_driver_step_is_the_split_steps(tmp_path):
         clock.tick(dt)
         t += dt
     g2, fs = _dam_break()
-    sim = Simulation(g2, fluid=fs, end_time=1.0, max_steps=15, progress=False).run()
+    sim = Simulation(g2, fluid=fs, end_time=1.0, max_steps=15, output=Output(progress=False)).run()
     print(f"t = {t!r} by hand, {sim.t!r} by the driver")
     assert sim.step_count == 15 and sim.t == t
     for a, b in ((own.u.f, fs.u.f), (own.v.f, fs.v.f), (own.p, fs.p), (own.interface.field, fs.interface.field)):

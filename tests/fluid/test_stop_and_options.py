@@ -20,7 +20,7 @@ from cipedem.fluid.diagnostics import FluidStop
 from cipedem.geometry import Rectangle
 from cipedem.parallel import boundary as bc
 from cipedem.parallel.grid import Grid
-from cipedem.simulation import Simulation
+from cipedem.simulation import Output, Simulation
 from cipedem.testing import ROOT
 
 
@@ -34,7 +34,7 @@ def _collapse(n=16, **kw):
 
 
 def _stopped(fs, out=None, match=""):
-    sim = Simulation(fs.grid, fluid=fs, end_time=1.0, progress=False, output=out, name="stop")
+    sim = Simulation(fs.grid, fluid=fs, end_time=1.0, output=Output(folder=out, name="stop", progress=False))
     with pytest.raises(FluidStop, match=match) as err:
         sim.run()
     sim.stop_message = str(err.value)
@@ -81,7 +81,7 @@ def test_pressure_options_prefix():
         _, fs = _collapse()
         ksp = fs.pressure_solver.ksp
         assert ksp.getType() == "gmres" and ksp.getPC().getType() == "jacobi"
-        Simulation(fs.grid, fluid=fs, end_time=1.0, max_steps=2, progress=False).run()
+        Simulation(fs.grid, fluid=fs, end_time=1.0, max_steps=2, output=Output(progress=False)).run()
         assert fs.pressure_solver.nsolves == 3   # the initial pressure and two steps
     finally:
         opts.delValue("pressure_ksp_type")

@@ -12,7 +12,7 @@ import numpy as np
 from cipedem.parallel.grid import Grid
 from cipedem.parallel import boundary as bc
 from cipedem.fluid import FluidSolver, Phase, TimeStep
-from cipedem.simulation import Simulation
+from cipedem.simulation import Output, Simulation
 
 NU = 0.01
 RHO = 1000.0
@@ -41,7 +41,7 @@ def _decay(n, mu_gas=None):
         return g.sum(float((fs.u.f.a[g.interior] * mode).sum())) / g.sum(float((mode * mode).sum()))
 
     a0 = amplitude()
-    Simulation(g, fluid=fs, end_time=1.0 / (NU * k * k), progress=False).run()
+    Simulation(g, fluid=fs, end_time=1.0 / (NU * k * k), output=Output(progress=False)).run()
     return amplitude() / a0, float(np.exp(-1.0)), fs
 
 

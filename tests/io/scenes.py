@@ -67,7 +67,7 @@ def still_tank(out, n=20, t_end=0.5, interval=0.05, interface="thinc"):
     from cipedem.parallel import boundary
     from cipedem.parallel.grid import Grid
     from cipedem.sensors import PointProbe, SurfaceHeight
-    from cipedem.simulation import Simulation
+    from cipedem.simulation import Output, Simulation
 
     grid = Grid(n=(n, 2 * n), extent=((0.0, TANK_W), (0.0, TANK_H)), sides={"top": boundary.Open()})
     fluid = FluidSolver(grid, liquid=WATER, gas=AIR, gravity=(0.0, -G),
@@ -76,8 +76,9 @@ def still_tank(out, n=20, t_end=0.5, interval=0.05, interface="thinc"):
     fluid.set_state(DEPTH - Y)
     sensors = [PointProbe(fluid, PROBES, name="probes", interval=interval),
                SurfaceHeight(fluid, GAUGES, name="gauges", interval=interval)]
-    sim = Simulation(grid, fluid=fluid, end_time=t_end, sensors=sensors, output=out, name="tank",
-                     output_interval=0.25, progress=False, parameters={"n": n, "interface": interface})
+    sim = Simulation(grid, fluid=fluid, end_time=t_end, sensors=sensors,
+                     output=Output(folder=out, name="tank", interval=0.25, progress=False),
+                     parameters={"n": n, "interface": interface})
     sim.run()
     res = {f"probes_{k}": v for k, v in sim.sensor_table("probes").items()}
     res.update({f"gauges_{k}": v for k, v in sim.sensor_table("gauges").items()})

@@ -76,12 +76,12 @@ def test_hook_points_run_in_the_order_of_the_step():
     from cipedem.geometry import Below
     from cipedem.hooks import POINTS
     from cipedem.parallel.grid import Grid
-    from cipedem.simulation import Simulation
+    from cipedem.simulation import Output, Simulation
     grid = Grid(n=(16, 16), extent=((0, 1), (0, 1)))
     fluid = FluidSolver(grid)
     X, Y = grid.cell_centres()
     fluid.set_state(Below(0.5).signed_distance(X, Y))
-    sim = Simulation(grid, fluid=fluid, end_time=1.0, max_steps=2, progress=False)
+    sim = Simulation(grid, fluid=fluid, end_time=1.0, max_steps=2, output=Output(progress=False))
     seen = []
     for point in ("before_step", "after_advect", "before_correct_momentum", "after_exchange", "after_step"):
         sim.hooks.add(point, lambda s, dt, point=point: seen.append((point, s.step_count, dt)))

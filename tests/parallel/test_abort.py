@@ -24,13 +24,13 @@ SCRIPT = textwrap.dedent("""
     from cipedem.parallel.grid import Grid
     from cipedem.fluid import FluidSolver
     from cipedem.geometry import Below
-    from cipedem.simulation import Simulation
+    from cipedem.simulation import Output, Simulation
 
     grid = Grid(n=(16, 16), extent=((0, 1), (0, 1)))
     fluid = FluidSolver(grid)
     X, Y = grid.cell_centres()
     fluid.set_state(Below(0.5).signed_distance(X, Y))
-    sim = Simulation(grid, fluid=fluid, end_time=10.0, progress=False)
+    sim = Simulation(grid, fluid=fluid, end_time=10.0, output=Output(progress=False))
     failing = int(sys.argv[1])
 
     def fail(sim, dt):

@@ -15,11 +15,11 @@ def swirl_restart(path, stage, T=1.0, dt=2.0 ** -6):
     """stage "first": run to T/2 and checkpoint; "second": restart from it and run to T;
     "whole": run to T.  dt is a power of two, so t lands on T/2 exactly and the
     uninterrupted run takes the same steps."""
-    from cipedem.simulation import Simulation
+    from cipedem.simulation import Output, Simulation
     from tests.parallel.test_tracers import swirl_tracers
     grid, tr = swirl_tracers(32, T, n=120, with_particles=stage != "second")
     ps = tr.ps
-    sim = Simulation(grid, passive=[tr], end_time=0.5 * T if stage == "first" else T, dt=dt, progress=False)
+    sim = Simulation(grid, passive=[tr], end_time=0.5 * T if stage == "first" else T, dt=dt, output=Output(progress=False))
     if stage == "second":
         sim.restart(path)
     sim.run()
@@ -92,10 +92,10 @@ class _Probe:
 def test_a_run_that_goes_wrong_stops_and_keeps_its_output(tmp_path):
     from cipedem.errors import SimulationStopped
     from cipedem.parallel.grid import Grid
-    from cipedem.simulation import Simulation
+    from cipedem.simulation import Output, Simulation
     grid = Grid(n=(8, 8))
-    sim = Simulation(grid, passive=[_Counter(grid, nan_at=6)], end_time=1.0, dt=0.1, output=str(tmp_path),
-                     name="run", output_interval=0.2, progress=False)
+    sim = Simulation(grid, passive=[_Counter(grid, nan_at=6)], end_time=1.0, dt=0.1,
+                     output=Output(folder=str(tmp_path), name="run", interval=0.2, progress=False))
     with pytest.raises(SimulationStopped, match="q is not finite"):
         sim.run()
     with h5py.File(tmp_path / "run.h5", "r") as f:  # closed cleanly and readable
@@ -111,11 +111,11 @@ def test_records_and_samples_land_on_their_times(tmp_path):
     steps instead of leaving a sliver (measured: 40 steps, 23 shortened), and every record
     time is k · 0.1 computed, not accumulated (bitwise: 0.30000000000000004 = 3 · 0.1)."""
     from cipedem.parallel.grid import Grid
-    from cipedem.simulation import Simulation
+    from cipedem.simulation import Output, Simulation
     grid = Grid(n=(8, 8))
     stage = _Counter(grid, limit=0.03)
-    sim = Simulation(grid, passive=[stage], end_time=1.0, output=str(tmp_path), name="run", output_interval=0.1,
-                     sensors=[_Probe(stage, "slow", interval=0.25)], progress=False).run()
+    sim = Simulation(grid, passive=[stage], end_time=1.0, sensors=[_Probe(stage, "slow", interval=0.25)],
+                     output=Output(folder=str(tmp_path), name="run", interval=0.1, progress=False)).run()
     with h5py.File(tmp_path / "run.h5", "r") as f:
         times = [float(f["steps"][s].attrs["time"]) for s in sorted(f["steps"])]
     samples = sim.sensor_table("slow")["t"]
@@ -129,13 +129,13 @@ def test_restart_keeps_the_sensors_samples(tmp_path):
     """A run checkpointed at step 5 and restarted ends with the uninterrupted run's samples
     (13 every step, 5 every 0.25 s), not those of its second half only, and none twice."""
     from cipedem.parallel.grid import Grid
-    from cipedem.simulation import Simulation
+    from cipedem.simulation import Output, Simulation
 
     def run(max_steps=None, restart=None):
         grid = Grid(n=(8, 8))
         stage = _Counter(grid)
-        sim = Simulation(grid, passive=[stage], end_time=1.0, dt=0.1, progress=False, max_steps=max_steps,
-                         sensors=[_Probe(stage), _Probe(stage, "slow", interval=0.25)])
+        sim = Simulation(grid, passive=[stage], end_time=1.0, dt=0.1, max_steps=max_steps,
+                         sensors=[_Probe(stage), _Probe(stage, "slow", interval=0.25)], output=Output(progress=False))
         if restart:
             sim.restart(restart)
         return sim.run()
@@ -153,17 +153,17 @@ def test_restart_keeps_the_sensors_samples(tmp_path):
 
 def test_bad_run_parameters_are_refused():
     from cipedem.parallel.grid import Grid
-    from cipedem.simulation import Simulation
+    from cipedem.simulation import Output, Simulation
     grid = Grid(n=(8, 8))
     stiff = _Counter(grid, limit=1e-3)
     with pytest.raises(ValueError, match="end_time"):
         Simulation(grid, passive=[stiff], end_time=-1.0)
     with pytest.raises(ValueError, match="dt = 0.01 s is above the stability limit 0.001 s of the counter stage"):
         Simulation(grid, passive=[stiff], end_time=1.0, dt=0.01)
-    with pytest.raises(ValueError, match="output_interval"):
-        Simulation(grid, passive=[stiff], end_time=1.0, output_interval=0.0)
+    with pytest.raises(ValueError, match="interval must be > 0"):
+        Simulation(grid, passive=[stiff], end_time=1.0, output=Output(interval=0.0))
     with pytest.raises(ValueError, match="no stage limits the time step"):
-        Simulation(grid, passive=[_Counter(grid)], end_time=1.0, progress=False).run()
+        Simulation(grid, passive=[_Counter(grid)], end_time=1.0, output=Output(progress=False)).run()
 
 
 def test_the_log_says_which_stages_run():

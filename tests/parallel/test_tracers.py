@@ -28,10 +28,10 @@ def swirl_tracers(cells=32, T=1.0, n=200, with_particles=True):
 
 
 def swirl(cells=32, dt=0.02, T=1.0, end=None):
-    from cipedem.simulation import Simulation
+    from cipedem.simulation import Output, Simulation
     grid, tr = swirl_tracers(cells, T)
     ps = tr.ps
-    sim = Simulation(grid, passive=[tr], end_time=end or T, dt=dt, progress=False)
+    sim = Simulation(grid, passive=[tr], end_time=end or T, dt=dt, output=Output(progress=False))
     sim.run()
     g = tr.layer.gather(ps, ["x", "x0"])
     return {"x": g["x"], "x0": g["x0"], "gid": g["gid"], "steps": sim.step_count}

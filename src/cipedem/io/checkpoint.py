@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import json
 import os
+import uuid
 from typing import Dict, Optional
 
 import h5py
 import numpy as np
 
-from ..clock import close_to
-from ..parallel.collectives import barrier
+from ..parallel.collectives import barrier, from_root
 from ..stage import State
 from .hdf5 import output_problem, read_checkpoint, write_checkpoint
 
@@ -97,6 +97,12 @@ def checkpoint_problem(path, name, grid, fields) -> Optional[str]:
     return None
 
 
+def new_run_id(grid) -> str:
+    """A new run's identity, rank 0's on every rank: its output file and checkpoints carry it,
+    so that a resume appends only to its own run's file."""
+    return from_root(grid.comm, uuid.uuid4().hex if grid.rank0 else None)
+
+
 def _flatten(states: Dict[str, State]):
     """The stages' states as one checkpoint's entries: ``STAGE/KEY`` fields and scalars."""
     fields, particles, scalars = {}, None, {}
@@ -134,7 +140,7 @@ class Checkpointer:
         tmp = path + ".tmp"
         write_checkpoint(tmp, self.grid, fields, particles, clock.t, clock.step, extra=scalars)
         error = None
-        if self.grid.comm.rank == 0:
+        if self.grid.rank0:
             try:
                 self._write_series(tmp, sensors, series)
                 os.replace(tmp, path)
@@ -172,7 +178,7 @@ class Checkpointer:
         run_id, resumed = self.identity(path, petsc_now)
         t, step, scalars = read_checkpoint(path, self.grid, fields, particles, with_attrs=True)
         clock.restore(t, step, _under(scalars, "clock"))
-        if clock.t >= end_time or close_to(clock.t, end_time):
+        if clock.reached(end_time):
             raise ValueError(f"--end-time {end_time:g}: the --restart checkpoint {path} is at t = {clock.t:.6g} s "
                              f"already; give a later end time")
         for s in stages:

@@ -22,6 +22,7 @@ import math
 import os
 import shutil
 import signal
+from dataclasses import dataclass
 from typing import Optional
 
 from ..clock import close_to
@@ -32,6 +33,33 @@ from ..stage import Record
 from .hdf5 import Writer as RecordFile
 from .hdf5 import abandon
 from .log import diagnostics_line
+
+
+@dataclass(frozen=True)
+class Output:
+    """What a run writes and when, for :class:`~cipedem.simulation.Simulation`: the records
+    (HDF5 + XDMF) and the sensors' tables in ``folder`` (None: no files) as ``NAME.h5``,
+    ``NAME.xdmf`` and ``SENSOR.csv``, every ``interval`` s of simulated time (None: the first
+    and last state only), the records' ``vectors`` (``{name: (x component, y component)}``);
+    checkpoints ``NAME_checkpoint.h5`` every ``checkpoint_interval`` s and, if ``checkpoint``,
+    one at the end; a diagnostics line every ``log_every`` steps (0: none); the ``progress``
+    line; both on ``stream`` (default stderr).  The default writes no file and shows the
+    progress line."""
+
+    folder: Optional[str] = None
+    name: str = "run"
+    interval: Optional[float] = None
+    vectors: Optional[dict] = None
+    checkpoint: bool = False
+    checkpoint_interval: Optional[float] = None
+    log_every: int = 0
+    progress: bool = True
+    stream: object = None
+
+    def __post_init__(self):
+        for label, value in (("interval", self.interval), ("checkpoint_interval", self.checkpoint_interval)):
+            if value is not None and not value > 0:
+                raise ValueError(f"Output: {label} must be > 0, got {value}")
 
 
 class Schedule:
@@ -266,7 +294,7 @@ class ProgressWriter(ScheduledWriter):
         clock, end_time = sim.clock, sim.end_time
         wall, steps = now - self.wall0, clock.step - self.step0
         end = end or ("\r" if self.tty else "\n")
-        done = clock.t >= end_time or close_to(clock.t, end_time)
+        done = clock.reached(end_time)
         rate = self.rate.steps_per_second()
         if done or rate is None:
             rate = steps / wall if wall > 0 else 0.0
@@ -293,16 +321,16 @@ class Writers:
         self.hdf5_failed = False   # an HDF5 write of this rank failed (its file is abandoned)
 
     @classmethod
-    def of(cls, checkpointer, sensors, log, *, output_interval=None, checkpoint_interval=None,
-           checkpoint=False, log_every=0, progress=True, vectors=None) -> "Writers":
-        """A run's writers: a sampler per sensor, the records and the sensors' tables every
-        ``output_interval``, checkpoints every ``checkpoint_interval`` (and at the end if
-        ``checkpoint``), the diagnostics every ``log_every`` steps, the progress line on ``log``'s
-        stream if ``progress``."""
-        return cls(RecordWriter(output_interval, vectors), SensorWriter(output_interval),
-                   CheckpointWriter(checkpointer, checkpoint_interval, bool(checkpoint)),
-                   [SensorSampler(s) for s in sensors] + [LogWriter(int(log_every))]
-                   + ([ProgressWriter(log.stream, log.tty)] if progress else []))
+    def of(cls, checkpointer, sensors, log, output: Output, origin: float) -> "Writers":
+        """A run's writers: a sampler per sensor, and what ``output`` asks (:class:`Output`): the
+        records and the sensors' tables, the checkpoints, the diagnostics and the progress line
+        on ``log``'s stream; their schedules counted from ``origin`` (s, the run's start)."""
+        writers = cls(RecordWriter(output.interval, output.vectors), SensorWriter(output.interval),
+                      CheckpointWriter(checkpointer, output.checkpoint_interval, bool(output.checkpoint)),
+                      [SensorSampler(s) for s in sensors] + [LogWriter(int(output.log_every))]
+                      + ([ProgressWriter(log.stream, log.tty)] if output.progress else []))
+        writers.begin(origin, origin)
+        return writers
 
     def begin(self, origin: float, t: float) -> None:
         """Every schedule counted from ``origin`` (the run's start), next after ``t``."""
@@ -416,6 +444,12 @@ class Writers:
             w.deferred = None
         sim.say("\n" + msg)
         raise OutputFailed(msg)
+
+    def stopped(self, sim, err) -> None:
+        """A stage stopped the run (``err``, a SimulationStopped): why and when, the last record,
+        the output closed."""
+        sim.say(f"\nstopped at t = {sim.clock.t:.6g} s, step {sim.clock.step}: {err}")
+        self.write_files(sim, [self.records, self.sensor_files], close=True)
 
     def interrupted(self, sim, signum: int) -> None:
         """Every rank at the same step: the last record, a checkpoint, the output closed."""

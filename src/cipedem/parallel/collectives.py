@@ -9,7 +9,8 @@ the only one that communicates.  ``comm`` is an mpi4py communicator (``grid.comm
 """
 from __future__ import annotations
 
-from typing import Tuple
+import time
+from typing import Dict, Tuple
 
 import numpy as np
 from mpi4py import MPI
@@ -44,6 +45,12 @@ def reductions() -> int:
     """How many of :func:`allsum`, :func:`allmax`, :func:`allmin` this process has entered
     (on one rank too): the count of global reductions per step of the scaling studies."""
     return _entered[0]
+
+
+def cost() -> Dict[str, float]:
+    """This process's CPU and wall time (s) and the global reductions it has entered so far:
+    what a scaling study divides by the steps (the cost model of run/dam_break_scaling.py)."""
+    return {"cpu": time.process_time(), "wall": time.perf_counter(), "reductions": reductions()}
 
 
 def _reduce(comm, x, op, out=None):

@@ -40,6 +40,12 @@ class Watchdog:
         self.rank, self.size, self.patience = rank, size, float(patience)
         self._proc, self._w = None, None
 
+    @classmethod
+    def of(cls, comm, timeout=None) -> "Watchdog":
+        """The run's watchdog over ``comm``: ``timeout`` s (None: :data:`TIMEOUT`; 0: never) on
+        two ranks or more, a null one on one rank (no other rank to wait for)."""
+        return cls((TIMEOUT if timeout is None else timeout) if comm.size > 1 else 0, rank=comm.rank, size=comm.size)
+
     def __enter__(self):
         if self.timeout > 0:
             # a socket, not a pipe: sent with MSG_NOSIGNAL, a write to a watchdog that is gone
