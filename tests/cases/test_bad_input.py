@@ -204,11 +204,18 @@ def checkpoint(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def particle_checkpoint(tmp_path_factory):
-    """A checkpoint of the block impact with one particle moved 1 m left of the domain."""
+def edem_checkpoint(tmp_path_factory):
+    """A checkpoint of the block impact (EDEM sub-steps) after 2 steps."""
     out = tmp_path_factory.mktemp("ckp")
     run_case(1, "block_impact", out, "--max-steps", "2", "--checkpoint")
-    path = out / "block_impact_checkpoint.h5"
+    return out / "block_impact_checkpoint.h5"
+
+
+@pytest.fixture(scope="module")
+def particle_checkpoint(edem_checkpoint):
+    """The block impact's checkpoint with one particle moved 1 m left of the domain."""
+    path = edem_checkpoint.with_name("moved_checkpoint.h5")
+    shutil.copy(edem_checkpoint, path)
     with h5py.File(path, "r+") as f:
         x = f["particles"]["x"][...]
         x[7, 0] -= 1.0
@@ -219,6 +226,14 @@ def particle_checkpoint(tmp_path_factory):
 def _truncated(path, dst):
     data = open(path, "rb").read()
     dst.write_bytes(data[: len(data) // 2])
+    return dst
+
+
+def _format_1(path, dst):
+    """``path`` as a checkpoint written before the clock kept the last EDEM sub-step."""
+    shutil.copy(path, dst)
+    with h5py.File(dst, "r+") as f:
+        del f.attrs["checkpoint_format"], f.attrs["clock/last_substep"]
     return dst
 
 
@@ -238,11 +253,14 @@ def _with_nan(path, dst):
     ("NaN in a field", "dam_break", ["--cells", "20"], "field 'fluid/u' holds NaN"),
     ("end time before it", "dam_break", ["--cells", "20", "--end-time", "1e-5"], "--end-time 1e-05"),
     ("a particle outside", "block_impact", [], "1 particle(s) outside the domain"),
+    ("format 1", "block_impact", [], "a checkpoint of format 1, with no clock/last_substep"),
 ])
-def test_bad_restart_file_refused(kind, script, extra, named, checkpoint, particle_checkpoint, tmp_path):
+def test_bad_restart_file_refused(kind, script, extra, named, checkpoint, particle_checkpoint, edem_checkpoint,
+                                  tmp_path):
     path = {"truncated": lambda: _truncated(checkpoint, tmp_path / "half.h5"),
             "NaN in a field": lambda: _with_nan(checkpoint, tmp_path / "nan.h5"),
-            "a particle outside": lambda: particle_checkpoint}.get(kind, lambda: checkpoint)()
+            "a particle outside": lambda: particle_checkpoint,
+            "format 1": lambda: _format_1(edem_checkpoint, tmp_path / "format1.h5")}.get(kind, lambda: checkpoint)()
     proc = _run(script, [*extra, "--restart", str(path)], tmp_path / "out")
     _check(proc, named)
     assert "--restart" in proc.stderr

@@ -3,10 +3,11 @@ run's identity in one HDF5 file; their validation and identity check when a run 
 
 A checkpoint is written beside its target and renamed, so a kill mid-write keeps the old one.
 Its entries: the stages' fields and particles (:func:`~cipedem.io.hdf5.write_checkpoint`), the
-attributes ``time`` and ``step``, ``STAGE/KEY`` for each stage's scalars, ``clock/KEY`` for the
-clock's (:meth:`~cipedem.clock.Clock.scalars`), ``driver/KEY`` for the driver's (the steps
-shortened, the schedule's origin, the scene's name, run id, parameters and PETSc options), and
-``/sensors/NAME`` for the samples so far (rows of t, step and the values).
+attributes ``checkpoint_format`` (:data:`FORMAT`), ``time`` and ``step``, ``STAGE/KEY`` for
+each stage's scalars, ``clock/KEY`` for the clock's (:meth:`~cipedem.clock.Clock.scalars`),
+``driver/KEY`` for the driver's (the steps shortened, the schedule's origin, the scene's name,
+run id, parameters and PETSc options), and ``/sensors/NAME`` for the samples so far (rows of t,
+step and the values).
 """
 from __future__ import annotations
 
@@ -21,6 +22,13 @@ import numpy as np
 from ..parallel.collectives import barrier, from_root
 from ..stage import State
 from .hdf5 import output_problem, read_checkpoint, write_checkpoint
+
+#: the checkpoint's format, in its attribute ``checkpoint_format`` (a file without one is of
+#: format 1).  Format 2 holds the clock's last EDEM sub-step, ``clock/last_substep``: the first
+#: sub-step after a restart divides the particles' last increments by it in the dashpots
+#: (eqs. 14, 17), so a format-1 file would restart them with Δt_d, not bit for bit.  A file of
+#: another format is refused, saying what it lacks or that it is newer.
+FORMAT = 2
 
 #: the parameters a resumed run may change: the end, the output and checkpoint schedule, the
 #: log, and how the run is laid out and launched.  Any other parameter defines the physics or
@@ -56,8 +64,9 @@ def parameter_differences(theirs: dict, mine: dict):
 
 def checkpoint_problem(path, name, grid, fields) -> Optional[str]:
     """Why ``path`` cannot restart this run (None if it can): missing, not HDF5 or truncated,
-    not a cipedem checkpoint, another scene's, another grid's, a field missing or not finite,
-    a particle outside the domain or with a position or velocity not finite.
+    not a cipedem checkpoint, of another format (:data:`FORMAT`), another scene's, another
+    grid's, a field missing or not finite, a particle outside the domain or with a position or
+    velocity not finite.
     Every rank reads the file on its own (restarts are rare; a NaN would otherwise surface as
     "no stage limits the time step")."""
     if not os.path.isfile(path):
@@ -69,6 +78,13 @@ def checkpoint_problem(path, name, grid, fields) -> Optional[str]:
     with f:
         if not ("time" in f.attrs and "step" in f.attrs and "fields" in f):
             return "not a cipedem checkpoint (no time, step or fields)"
+        version = int(f.attrs.get("checkpoint_format", 1))
+        if version < FORMAT:
+            return (f"a checkpoint of format {version}, with no clock/last_substep (the last EDEM sub-step's "
+                    f"length, which the dashpots of the first sub-step need): it cannot restart bit for bit; "
+                    f"start the run again")
+        if version > FORMAT:
+            return f"a checkpoint of format {version}, newer than this cipedem reads ({FORMAT}): use a newer cipedem"
         written = f.attrs.get("driver/name")
         if written is not None and str(written) != name:
             return f"a checkpoint of the scene {str(written)!r}, this run is {name!r}"
@@ -135,6 +151,7 @@ class Checkpointer:
         rank 0's own writes or None): the caller raises it on every rank at once."""
         path = path or self.path
         fields, particles, scalars = _flatten({s.name: s.state() for s in stages})
+        scalars["checkpoint_format"] = FORMAT
         scalars.update({f"clock/{k}": v for k, v in clock.scalars().items()})
         scalars.update({f"driver/{k}": v for k, v in driver.items()})
         tmp = path + ".tmp"
