@@ -4,7 +4,7 @@ Importing the package initialises PETSc with the command line, so any PETSc opti
 (``-pressure_ksp_type gmres``, ``-log_view``...) given to a case script reaches the options
 database before a solver is built, and installs the hook that turns an exception on any
 rank into an abort of every rank (:mod:`cipedem.parallel.abort`).  Debian's petsc4py lives under its PETSc directory
-(``PETSC_DIR``, DESIGN.md §7); without the variable (the ``cipedem`` command in a shell that
+(``PETSC_DIR``, docs/architecture.md, Environment); without the variable (the ``cipedem`` command in a shell that
 did not source run/env.sh) its default place is used.
 """
 import os as _os

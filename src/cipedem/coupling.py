@@ -1,4 +1,4 @@
-"""The CIP-EDEM coupling (DESIGN.md §2.3–2.4, eqs. 33–37): solids and fluid on one grid.
+"""The CIP-EDEM coupling (docs/method.md §3–4, eqs. 33–37): solids and fluid on one grid.
 
 The grid solves the whole domain, solid included, with the mixture density (so the pressure
 sees the solid's inertia and the added mass of a body comes out of the pressure equation);
@@ -62,7 +62,7 @@ force, as in the direct option: the paper's (ρ_c V_d - m) g ≈ 0 of (37) belon
 reading, in which the grid's solid cells keep their own momentum and only the drag ties them
 to the particles; that pair has the solid's inertia twice and its weight once and falls at
 g/2 in air for every C_D, C_D → ∞ included, so it is not the direct forcing's limit (not
-built; the argument is DESIGN.md §2.3's, not a measurement).
+built; the argument is docs/method.md §3's, not a measurement).
 
 Measured on the tests of tests/coupling, C_D = 1 (a cylinder's drag coefficient), the direct
 option's value in the same run in brackets (``python -m pytest -s tests/coupling``): free fall in air 0.99491 g (0.99422 g); the clamped beam's dry

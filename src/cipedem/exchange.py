@@ -1,7 +1,7 @@
 """The momentum exchange between the grid's solid share and the particles (eqs. 34-36).
 
 Two laws, each an object that :class:`cipedem.coupling.Coupling` calls at four points of the
-step (DESIGN.md §2.3; the reading of both is the coupling module's docstring):
+step (docs/method.md §3; the reading of both is the coupling module's docstring):
 
 - :class:`DirectForcing` (default): the solid's mass share χ = M_s/(ρ_f ΔV) of each face's
   u** takes the particles' velocity, u** ← u** + χ (ū'_d - u**), the limit C_D → ∞ of (34);

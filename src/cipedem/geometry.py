@@ -11,7 +11,7 @@ A shape offers ``signed_distance(x, y)`` (> 0 inside, m; NumPy arrays of any sha
 :class:`Below`       the half-plane y < h (a still water surface at h)
 :class:`Disk`        centre and radius
 :class:`Polygon`     vertices (k, 2); :func:`rectangle`, :func:`u_shape` and :func:`plate`
-                     give the paper's body outlines (DESIGN.md §3)
+                     give the paper's body outlines (docs/scenes.md)
 :class:`Union`       of several shapes
 """
 from __future__ import annotations

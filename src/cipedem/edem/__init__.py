@@ -1,4 +1,4 @@
-"""EDEM solids (DESIGN.md §2.2): materials, bodies (packings and supports), the DEM stage.
+"""EDEM solids (docs/method.md §2): materials, bodies (packings and supports), the DEM stage.
 
 Modules by what they compute: :mod:`.materials` (E, nu -> springs, restitution, the pair
 table), :mod:`.bodies` (packings, clamp / pin / hinge), :mod:`.timestep` (sub-step rules per

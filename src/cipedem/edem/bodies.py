@@ -86,7 +86,7 @@ class Body:
     scene does not need"); its particles still touch walls and other bodies through their
     element springs, and the coupling sees it as a solid like a bonded body (any packing).
     ``velocity``: initial (vx, vy) of every particle (:meth:`spin` adds a rigid rotation).
-    Supports (DESIGN.md §2.2, §3): :meth:`clamp` (no translation nor rotation, e.g. a wall
+    Supports (docs/method.md §2, docs/scenes.md): :meth:`clamp` (no translation nor rotation, e.g. a wall
     glued to the floor), :meth:`pin` (the particle nearest a point keeps its place but
     rotates) and :meth:`hinge` (a group of particles turns as one rigid piece about a fixed
     point: a plate held about a hinge).  A particle has one support at most.
@@ -133,7 +133,7 @@ class Body:
     @property
     def area(self) -> np.ndarray:
         """Area each disk occupies in its packing (m^2 per m depth), per particle: the volume
-        the coupling deposits as phi_s (DESIGN.md §2.3)."""
+        the coupling deposits as phi_s (docs/method.md §3)."""
         return np.full(self.n, self.cell_area)
 
     def _select(self, mask, what: str) -> np.ndarray:
@@ -182,7 +182,7 @@ class Body:
         about the point over its moment of inertia about the point (its particles' m |x - p|^2
         plus their own I), and its particles move with v = omega x (x - point).  The rest of
         the body is carried by its pore springs to the group (a plate held about a hinge,
-        DESIGN.md §3, scene 3.5).  The same on any rank count (``kernels.edem_integration``)."""
+        docs/scenes.md, scene 3.5).  The same on any rank count (``kernels.edem_integration``)."""
         m = self._select(mask, "hinge")
         p = np.asarray(point, dtype=float).reshape(2)
         if not np.all(np.isfinite(p)):

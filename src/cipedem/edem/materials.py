@@ -1,7 +1,7 @@
 """EDEM materials: elastic constants -> spring constants, damping, friction, collapse.
 
 Hexagonal (triangular) packing of equal disks, nearest-neighbour normal spring k_n and shear
-spring k_s per unit thickness t, homogenised in plane stress (DESIGN.md §2.2):
+spring k_s per unit thickness t, homogenised in plane stress (docs/method.md §2):
 
     nu = (k_n - k_s)/(3 k_n + k_s),      E t = 2 sqrt(3) k_n (k_n + k_s)/(3 k_n + k_s)
     k_n = E t/(sqrt(3) (1 - nu)),        k_s = E t (1 - 3 nu)/(sqrt(3) (1 - nu^2))
@@ -41,7 +41,7 @@ PACKINGS = ("hexagonal", "square", "random")
 
 
 def spring_constants(E: float, nu: float, thickness: float = 1.0):
-    """(k_n, k_s) [N/m] of the hexagonal packing for plane-stress E [Pa] and nu (DESIGN.md §2.2)."""
+    """(k_n, k_s) [N/m] of the hexagonal packing for plane-stress E [Pa] and nu (docs/method.md §2)."""
     if not (E > 0.0):
         raise ValueError(f"E must be > 0, got {E}")
     if not (-1.0 < nu <= 1.0 / 3.0):
@@ -51,7 +51,7 @@ def spring_constants(E: float, nu: float, thickness: float = 1.0):
 
 
 def lattice_moduli(k_n: float, k_s: float, thickness: float = 1.0):
-    """(E, nu) of a hexagonal lattice with springs k_n, k_s: the forward map of DESIGN.md §2.2."""
+    """(E, nu) of a hexagonal lattice with springs k_n, k_s: the forward map of docs/method.md §2."""
     return (2.0 * SQRT3 * k_n * (k_n + k_s) / (3.0 * k_n + k_s) / thickness,
             (k_n - k_s) / (3.0 * k_n + k_s))
 

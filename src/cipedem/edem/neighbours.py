@@ -1,6 +1,6 @@
 """Who interacts with whom: pore springs at start, pair lists, ghosts, migration, leavers.
 
-LAMMPS's neighbour-list scheme (DESIGN.md §4.2) on top of :mod:`cipedem.parallel.particles`:
+LAMMPS's neighbour-list scheme (docs/architecture.md, Parallel design) on top of :mod:`cipedem.parallel.particles`:
 a pair list holds, for each owned particle, its pore springs (bonds) and every partner within
 r_i + r_j + skin (contact candidates); it stays valid until some particle has moved more than
 half the skin since the list was built.  Then (:meth:`NeighbourList.rebuild`) the particles

@@ -1,6 +1,6 @@
 """The EDEM stage: bonded and loose disks, sub-stepping inside a fluid step.
 
-One sub-step of length Δt_d (DESIGN.md §2.2, §2.4; paper eqs. 12-30):
+One sub-step of length Δt_d (docs/method.md §2, §4; paper eqs. 12-30):
 
 1. forces: pore springs (bonds) and element springs (contacts) of every owned particle
    against owned and ghost partners, and the domain walls (:mod:`cipedem.edem.forces`);
@@ -90,7 +90,7 @@ class DEMSolver(BaseStage):
     safety : sub-step of a bonded body as a fraction of its lattice bound
     mass : 'disk' (m = rho pi r^2, default) or 'cell' (m = rho times the area a disk occupies
         in its packing, sqrt(3)/2 d^2 hexagonal: a body then has the mass rho times its area,
-        which the coupling's phi_s = 1 in a full cell implies, DESIGN.md §2.3)
+        which the coupling's phi_s = 1 in a full cell implies, docs/method.md §3)
     balance : particle-only scenes with rank blocks in x: at a neighbour rebuild, move the
         blocks' x breakpoints so that each holds about as many particles
         (:meth:`ParticleLayer.balance_x`, when the fullest holds 5 % more than the mean).

@@ -1,4 +1,4 @@
-"""EDEM sub-step Δt_d: limits chosen for what is in the scene, per body (DESIGN.md §2.4).
+"""EDEM sub-step Δt_d: limits chosen for what is in the scene, per body (docs/method.md §4).
 
 The explicit update with the dashpot on the previous sub-step's displacement (eqs. 14, 25-30)
 is, in a mode of frequency omega and damping ratio xi, the recursion

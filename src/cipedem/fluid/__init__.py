@@ -1,4 +1,4 @@
-"""CIP-CUP multiphase fluid (DESIGN.md §2.1): phases, interface (THINC or level set), advection,
+"""CIP-CUP multiphase fluid (docs/method.md §1): phases, interface (THINC or level set), advection,
 explicit forces, pressure, the fluid stage."""
 from .forces import NO_FORCING, BodyForce
 from .levelset import LevelSet

@@ -1,4 +1,4 @@
-"""Advection phase of CIP-CUP (DESIGN.md §2.1 step 1): every advected quantity with its gradient.
+"""Advection phase of CIP-CUP (docs/method.md §1): every advected quantity with its gradient.
 
 A :class:`CIPField` bundles a grid field f with its gradient fields (fx, fy), whose ghost
 rules follow from f's: the derivative normal to a side flips parity (even <-> odd about the

@@ -1,4 +1,4 @@
-"""The fluid's stop conditions (DESIGN.md §6 stability): NaN, runaway velocity, lost volume.
+"""The fluid's stop conditions (docs/method.md §1, the liquid volume): NaN, runaway velocity, lost volume.
 
 A stop names what went wrong where: the field, the node (global indices and coordinates)
 and the value (:meth:`cipedem.parallel.grid.Grid.where_max` finds it on every rank alike);

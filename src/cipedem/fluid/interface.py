@@ -1,4 +1,4 @@
-"""The liquid–gas interface, behind one protocol (DESIGN.md §2.1, eq. 3).
+"""The liquid–gas interface, behind one protocol (docs/method.md §1, eq. 3).
 
 Two interfaces carry the liquid: THINC/WLIC (:mod:`.thinc`, the default), a conservative
 volume fraction C of the fluid part of each cell, and the paper's CIP level set

@@ -1,4 +1,4 @@
-"""Phases and the mixture on one grid (DESIGN.md §2.1): density function φ_I per phase,
+"""Phases and the mixture on one grid (docs/method.md §1): density function φ_I per phase,
 ρ = Σ φ_I ρ_I, μ = Σ φ_I μ_I and the compressibility 1/K = Σ φ_I / (ρ_I C_I²) that the
 C-CUP pressure equation (6) needs (K = ρ C² is the bulk modulus of eq. 5).
 
@@ -6,7 +6,7 @@ The liquid phase function is φ_l = (1 - φ_s) c with c the liquid fraction of t
 of a cell (the interface gives it: the THINC fraction C or the level set's H_ε(ψ)), and
 φ_g = 1 - φ_s - φ_l.  The solid's density and bulk modulus may vary from cell to cell: a
 scene can hold solids of several densities, and the coupling's per-cell solid density is
-the particles' mass over their occupied area (DESIGN.md §2.3).
+the particles' mass over their occupied area (docs/method.md §3).
 """
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The CIP-CUP fluid stage: solid, liquid and gas on one MAC grid (DESIGN.md §2.1, eqs. 1–7).
+"""The CIP-CUP fluid stage: solid, liquid and gas on one MAC grid (docs/method.md §1, eqs. 1–7).
 
 The stage offers the split steps of Fig. 3 (:class:`cipedem.stage.FluidStage`), which the
 driver calls in this order, with the grid's solid phase acting between them:
@@ -70,7 +70,7 @@ class TimeStep:
 @dataclass(frozen=True)
 class Limits:
     """A run stops cleanly when |u| exceeds ``u_limit`` [m/s] or the liquid volume drifts by
-    more than ``drift_limit`` (relative; DESIGN.md §6: 0.5 %)."""
+    more than ``drift_limit`` (relative; docs/method.md §1: 0.5 %)."""
     u_limit: float = 100.0
     drift_limit: float = 0.005
 

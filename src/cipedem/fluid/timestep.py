@@ -1,4 +1,4 @@
-"""Adaptive fluid time step Δt_c (DESIGN.md §2.4): CFL, viscous and gravity-wave limits."""
+"""Adaptive fluid time step Δt_c (docs/method.md §4): CFL, viscous and gravity-wave limits."""
 import math
 
 

@@ -1,4 +1,4 @@
-"""CIP advection kernels (DESIGN.md §2.1, advection phase of eqs. 1, 3, 4).
+"""CIP advection kernels (docs/method.md §1, advection phase of eqs. 1, 3, 4).
 
 The CIP scheme (Yabe, Ishikawa & Wang 1991; Yabe et al. 2001, J. Comput. Phys. 169:556)
 advects a quantity f together with its gradient (fx, fy) by sampling, at the departure

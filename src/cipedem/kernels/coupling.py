@@ -1,4 +1,4 @@
-"""Kernels of the fluid–solid coupling (DESIGN.md §2.3, eqs. 33–36): particle ↔ grid transfers.
+"""Kernels of the fluid–solid coupling (docs/method.md §3, eqs. 33–36): particle ↔ grid transfers.
 
 Weights.  A particle occupies the rectangle of its lattice cell, centred on it: d × √3/2 d
 in a hexagonal packing (its rows of such bricks tile the body exactly), d × d in a square

@@ -1,8 +1,8 @@
 """EDEM spring forces: element springs (contacts), pore springs (bonds) and the domain walls.
 
 Pure numba functions on local arrays (owned particles ``0:n`` first, ghosts after) and
-scalars; no MPI, no objects (DESIGN.md §4.1).  Equation numbers are the seed paper's
-(DESIGN.md §2.2).  The bundles passed to the kernels are named tuples of arrays:
+scalars; no MPI, no objects (docs/architecture.md, Layers).  Equation numbers are the seed paper's
+(docs/method.md §2).  The bundles passed to the kernels are named tuples of arrays:
 
 :class:`PairTable`  the material pair table: 2-D arrays ``[a, b]`` over material indices
                     (stiffness k [N/m], dashpot factor c = 2 zeta sqrt(k) so that

@@ -1,7 +1,7 @@
 """EDEM explicit integration (eqs. 22-30), supports, rigid groups, sub-step loops.
 
 Pure numba functions on local arrays (owned particles ``0:n`` first, ghosts after) and
-scalars; no MPI, no objects (DESIGN.md §4.1).  Bundles are named tuples of arrays:
+scalars; no MPI, no objects (docs/architecture.md, Layers).  Bundles are named tuples of arrays:
 
 :class:`Particles`  what the update reads and writes per particle (owned rows are updated)
 :class:`Groups`     the rigid groups: hinge groups turning about a fixed point
@@ -10,7 +10,7 @@ scalars; no MPI, no objects (DESIGN.md §4.1).  Bundles are named tuples of arra
                     contributions to their sums (one slot per particle of a group, slots of a
                     group in increasing gid)
 
-One sub-step (DESIGN.md §2.4) is the spring forces (eqs. 12-21) and the groups'
+One sub-step (docs/method.md §4) is the spring forces (eqs. 12-21) and the groups'
 contributions (:func:`group_contributions`), then, once the contributions of every rank are
 summed (an exact sum: each slot has one nonzero contribution), the groups' motion
 (:func:`group_motion`) and eqs. 22-30 for everybody else (:func:`integrate`).

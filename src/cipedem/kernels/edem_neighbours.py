@@ -1,8 +1,8 @@
 """EDEM neighbour search: cell lists, the pair lists of the owned particles, pore springs at start.
 
 Pure numba functions on local arrays (owned particles ``0:n`` first, ghosts ``n:n_total``
-after) and scalars; no MPI, no objects (DESIGN.md §4.1).  Equation numbers are the seed
-paper's (DESIGN.md §2.2).
+after) and scalars; no MPI, no objects (docs/architecture.md, Layers).  Equation numbers are the seed
+paper's (docs/method.md §2).
 
 Pair row layout (CSR over the owned particles, :class:`cipedem.parallel.particles.PairList`):
 ``kind`` 1 = pore spring (bond), 0 = element spring (contact); ``state`` 1 = bond intact /
@@ -365,7 +365,7 @@ def create_bonds(n, n_total, x, r, gid, body, bonded, tol):
     """Pore springs at start: partners of the same bonded body with L <= (r_i+r_j)(1+tol).
 
     Returns (ptr, pgid, L0) with rows sorted by partner gid; L0 = initial distance (the
-    natural length, DESIGN.md §2.2).  The distance test is symmetric, so both ends of a
+    natural length, docs/method.md §2).  The distance test is symmetric, so both ends of a
     pair create the bond.
     """
     if n_total == 0:

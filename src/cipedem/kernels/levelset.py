@@ -90,7 +90,7 @@ def _godunov(p, p0, a, b, c, d, dtau):
 def phase_properties(psi, phi_s, eps, rho_l, rho_g, rho_s, mu_l, mu_g, mu_s, K_l, K_g, K_s,
                      phi_l, rho, mu, kinv):
     """Phase functions and mixture properties on every node (ghosts included), the liquid
-    from the level set: φ_l = (1 - φ_s) H_ε(ψ) (DESIGN.md §2.1); mixture as
+    from the level set: φ_l = (1 - φ_s) H_ε(ψ) (docs/method.md §1); mixture as
     :func:`cipedem.kernels.mixture.mixture_at` (ρ_s, K_s per cell)."""
     ny, nx = psi.shape
     for j in range(ny):

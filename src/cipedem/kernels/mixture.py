@@ -1,4 +1,4 @@
-"""Mixture properties of the three phases on the grid (DESIGN.md §2.1).
+"""Mixture properties of the three phases on the grid (docs/method.md §1).
 
 At a node with solid fraction s and liquid fraction c of its fluid part:
 

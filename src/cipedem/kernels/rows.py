@@ -5,7 +5,7 @@ layer moves whole rows.  NumPy's fancy indexing of a 2-D array (``a[idx]`` with 
 axis) takes a slow general path, 10x a 1-D gather of the same bytes, so the layer views each
 row as a few unsigned machine words (:func:`words`), cuts the gather into runs of
 consecutive rows (:func:`source_runs`, :func:`entry_runs`) and these kernels copy blocks of
-words.  No MPI, no objects (DESIGN.md §4.1).
+words.  No MPI, no objects (docs/architecture.md, Layers).
 """
 import math
 

@@ -1,4 +1,4 @@
-"""THINC: conservative, sharp transport of the liquid volume fraction (DESIGN.md §2.1, eq. 3).
+"""THINC: conservative, sharp transport of the liquid volume fraction (docs/method.md §1, eq. 3).
 
 Xiao, Honma & Kono (2005, Int. J. Numer. Meth. Fluids 48:1023): inside the upwind cell the
 volume fraction is the hyperbolic-tangent profile
@@ -174,7 +174,7 @@ def boundary_inflow(C, u, v, dt, dx, dy, G, nyl, nxl, sides):
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
 def sweep_with_solid(C, L, V, V0, u, cc, s_half, dt, dx, dy, beta, j0, j1, i0, i1, L_out, V_out):
-    """One THINC/WLIC sweep along the last axis of cells that hold a solid (DESIGN.md §2.3).
+    """One THINC/WLIC sweep along the last axis of cells that hold a solid (docs/method.md §3).
 
     The transported quantity is the liquid volume fraction of the cell, L = φ_f C (φ_f the
     fluid fraction 1 - φ_s), and alongside it the fluid volume fraction V: through each face

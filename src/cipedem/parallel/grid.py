@@ -236,7 +236,7 @@ class Grid:
     def accumulate(self, *fields: Field, fold: bool = True) -> None:
         """Reverse halo: add every rank's ghost-cell contributions into the owning cells.
 
-        For deposits of particle quantities (solid volume, momentum; DESIGN.md §4.2): each
+        For deposits of particle quantities (solid volume, momentum; docs/architecture.md, Parallel design): each
         rank spreads its own particles over its local array, ghosts included; afterwards the
         owned cells hold the sum over ranks and the ghosts are zero (call :meth:`halo` for
         them).  With ``fold`` a contribution that fell outside a physical side is mirrored

@@ -1,4 +1,4 @@
-"""Published reference data and the comparisons against it (DESIGN.md §5).
+"""Published reference data and the comparisons against it (docs/validation.md).
 
 The data files live outside the package, in the project's shared ``validation`` folder
 (``../shared/validation`` beside the repository).  One setting says where: the environment

@@ -3,7 +3,7 @@
 Surge front Z = x/a against T = t √(2g/a) (their Table 2) and residual column height
 H = η/(2a) against τ = t √(g/a) (Table 6), from ``validation/mm1952_*``.  The experiment's
 gate takes a moment to lift, so the front is also compared after a shift ΔT
-(Z_exp(T) against Z_sim(T - ΔT)); DESIGN.md §5 asks that the shift be stated.
+(Z_exp(T) against Z_sim(T - ΔT)); the shift is stated with the result (docs/validation.md).
 """
 from __future__ import annotations
 
