@@ -1,6 +1,6 @@
 """What the coupling costs: the §3.3 dam break on an elastic wall against the same dam break
-without the wall, on the same grid, back to back in one invocation (issue 11: "the coupled dam
-break on an elastic wall costs at most 1.25 times the fluid-only dam break at the same grid").
+without the wall, on the same grid, back to back in one invocation, against the target that the coupled dam break on an elastic
+wall cost at most 1.25 times the fluid-only dam break at the same grid (docs/performance.md).
 
 Runs ``cases/dam_break_elastic_wall.py --variant none`` (fluid only), ``--variant a`` (the
 wall clamped at its base) and ``--variant b`` (free) as processes under ``mpiexec -n RANKS``

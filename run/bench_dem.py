@@ -48,7 +48,7 @@ sys.path.insert(0, os.path.join(ROOT, "run", "peers", "liggghts"))
 BASE_ENV = dict(os.environ)
 
 D = 0.002
-# --- the peer's scene (issue 11)
+# --- the peer's scene (the same settled column LIGGGHTS runs, run/peers/liggghts/in.collapse)
 PEER_MASS = 1.047e-5          # kg: a 2 mm sphere of density 2500
 PEER_KN = PEER_KT = 945.8     # N/m
 PEER_E, PEER_MU = 0.5, 0.5    # restitution, friction

@@ -9,7 +9,7 @@ the tank) and prints
   3. grid convergence: RMS of Z(T) - Z_finest(T) over T ≤ 3.3 and the wall time of each run;
   4. the residual column height H(τ) against Table 6 (same experiment, τ = t √(g/a) = T/√2)
      unshifted and shifted by the front's delays: whether the column's collapse is late too.
-This is how the note on issue #3 separates the two parts of the front error: what the grid
+This separates the two parts of the front error: what the grid
 changes (the convergence column) and what it does not (the converged front against the shifted
 data).  Runs in this process; under mpiexec every grid runs on all ranks:
 

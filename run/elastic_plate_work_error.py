@@ -1,4 +1,4 @@
-"""Work against error: the dam break onto an elastic plate (issue 9's table, issue 11 item 5).
+"""Work against error: the dam break onto an elastic plate (docs/performance.md, "Work against error").
 
 Runs ``cases/elastic_plate.py`` to t = 0.5 s at several grids (``--sizes``, N × N cells; the
 plate's disks are d ≈ Δx/2 in a whole number of rows) on each rank count (``--ranks``), each

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Install the peer codes the benchmarks compare against (issue 11), from Debian's packages:
+# Install the peer codes the benchmarks compare against (docs/performance.md), from Debian's packages:
 #   openfoam  (interFoam, blockMesh, setFields, decomposePar; run/bench_dam_break.py --peer)
 #   liggghts  (run/bench_dem.py --peer)
 # Not part of the README's two set-up commands.  Idempotent: installs only what is missing.

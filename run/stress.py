@@ -1,4 +1,4 @@
-"""The stress suite (issue 12 item 5): push each stage to its limits and print one table.
+"""The stress suite: push each stage to its limits and print one table.
 
 Every row runs in a subprocess of its own with a timeout (a hang is reported as such), on 1
 or 2 ranks, writes its HDF5 output into a fresh folder, and is then judged: the output file
