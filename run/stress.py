@@ -55,7 +55,7 @@ class Monitor:
         import numpy as np
         sim = self.sim_ref[0]
         out = dict.fromkeys(self.columns, 0.0)
-        out["dt"] = sim.last_dt if sim is not None else 0.0
+        out["dt"] = sim.clock.last_dt if sim is not None else 0.0
         fl = self.fluid
         if fl is not None and fl.last:
             out.update(umax=fl.last["umax"], KE=fl.last["KE"], drift=fl.last["drift"])
