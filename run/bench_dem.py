@@ -1,4 +1,4 @@
-"""EDEM throughput on 1 and 2 ranks, and LIGGGHTS on the peer's scene (DESIGN.md §6; not a test).
+"""EDEM throughput on 1 and 2 ranks, and LIGGGHTS on the peer's scene (docs/performance.md; not a test).
 
 Scenes (``--scene``):
   * peer: the issue-11 scene of the LIGGGHTS comparison: 10,032 disks of d = 2 mm with the

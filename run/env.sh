@@ -1,4 +1,4 @@
-# Environment for cipedem on Debian 12 (source this file; DESIGN.md §7).
+# Environment for cipedem on Debian 12 (source this file; docs/architecture.md, Environment).
 _cipedem_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export PETSC_DIR=/usr/lib/petscdir/petsc3.18/x86_64-linux-gnu-real
 # Debian's h5py picks its MPI build only under mpiexec unless told so.

@@ -1,4 +1,4 @@
-"""Every case script through its command line on 1 and 2 ranks (DESIGN.md §5 Parallel): a
+"""Every case script through its command line on 1 and 2 ranks (docs/validation.md, rank counts): a
 brief run (coarse ``--cells``, ``--max-steps 40``) with the pressure solver at
 ``-pressure_ksp_rtol 1e-12``, and the last HDF5 record compared.
 

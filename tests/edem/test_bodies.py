@@ -1,4 +1,4 @@
-"""Packings and supports (DESIGN.md §2.2): filled shapes, bonds at start, pinned and clamped."""
+"""Packings and supports (docs/method.md §2): filled shapes, bonds at start, pinned and clamped."""
 import math
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Element springs: binary normal impact (restitution) and the wall contact (DESIGN.md §5)."""
+"""Element springs: binary normal impact (restitution) and the wall contact (docs/validation.md)."""
 import math
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Loose granular column collapse: stays stable and comes to rest (DESIGN.md §2.2, §5)."""
+"""Loose granular column collapse: stays stable and comes to rest (docs/method.md §2, docs/validation.md)."""
 import numpy as np
 
 from .scenes import granular_collapse

@@ -1,4 +1,4 @@
-"""Bonded hexagonal lattices against continuum mechanics (DESIGN.md §2.2, §5, §6).
+"""Bonded hexagonal lattices against continuum mechanics (docs/method.md §2, docs/validation.md).
 
 The E, nu -> k_n, k_s mapping is tested mechanically: a clamped cantilever's static tip
 deflection and first natural frequency against Euler-Bernoulli, and the P-wave speed of a
@@ -35,7 +35,7 @@ def test_cantilever_relaxation_converged(cantilever):
 
 
 def test_cantilever_static_tip_deflection(cantilever):
-    """Within 5 % of Euler-Bernoulli (DESIGN.md §6); measured +3.74 %, and a change of the
+    """Within 5 % of Euler-Bernoulli (docs/validation.md); measured +3.74 %, and a change of the
     lattice mechanics beyond 0.1 % of the deflection fails too."""
     err = cantilever["deflection_error"]
     print(f"tip deflection {cantilever['static_deflection']:.6e} m, Euler-Bernoulli "

@@ -1,4 +1,4 @@
-"""1 vs 2 (and 3) ranks: bitwise identical particles after 1,000 steps (DESIGN.md §4.2)."""
+"""1 vs 2 (and 3) ranks: bitwise identical particles after 1,000 steps (docs/architecture.md, Parallel design)."""
 import numpy as np
 import pytest
 

@@ -1,4 +1,4 @@
-"""Supports (DESIGN.md §2.2): a plate swinging about a hinge, bitwise on 1
+"""Supports (docs/method.md §2): a plate swinging about a hinge, bitwise on 1
 and 2 ranks."""
 import numpy as np
 import pytest

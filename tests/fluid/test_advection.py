@@ -1,4 +1,4 @@
-"""CIP advection (DESIGN.md §2.1 step 1): convergence order on a smooth periodic profile, and
+"""CIP advection (docs/method.md §1): convergence order on a smooth periodic profile, and
 the bounded CIP of the fluid's velocities (:func:`cipedem.kernels.cip.advect_cip_bounded`).
 
 f = sin(2πx) sin(2πy) carried by the uniform velocity (1, 1) once round the periodic unit

@@ -1,4 +1,4 @@
-"""Dam break against Martin & Moyce (1952), n² = 2 (DESIGN.md §5), run through
+"""Dam break against Martin & Moyce (1952), n² = 2 (docs/validation.md), run through
 ``cases/dam_break.py``'s command line to t = 0.3 s (T = t √(2g/a) = 3.48, past the last
 Table 2 point inside the tank) and read back from its results JSON, its gauges (HDF5
 ``/sensors``) and its diagnostics lines (``--log-every 1``).
@@ -88,7 +88,7 @@ def test_dam_break_against_martin_moyce(runs80, interface):
 
 
 def test_dam_break_front_against_interfoam(runs80):
-    """Benchmark target (DESIGN.md §6): no larger front error than interFoam at the same grid.
+    """Benchmark target (docs/performance.md): no larger front error than interFoam at the same grid.
 
     interFoam (VOF, maxCo 0.5) on 80² misses Table 2 by 4.1 % RMS with ΔT = 0.175 and 12 %
     without, measured on this geometry and machine; THINC 3.17 % and 10.8 %, level set 3.63 %

@@ -1,4 +1,4 @@
-"""Hydrostatic tank (DESIGN.md §5): still water (0.6 m deep) under air in a 0.5 x 1 m tank,
+"""Hydrostatic tank (docs/validation.md): still water (0.6 m deep) under air in a 0.5 x 1 m tank,
 20 x 40 cells, 1 s, run through ``cases/hydrostatic_tank.py``'s command line (its results JSON).
 
 Exact solution: u = 0 and p_bottom - p_top = ρ_w g (h - y_b) + ρ_a g (y_t - h) between the

@@ -1,4 +1,4 @@
-"""Rank agreement of the dam break across x (DESIGN.md §5 Parallel), and the driver's step.
+"""Rank agreement of the dam break across x (docs/validation.md, rank counts), and the driver's step.
 
 ``cases/dam_break.py --cells 40 --max-steps 50 --proc-sizes 2 1`` (two ranks side by side, so
 the open top's boundary-face row, an unknown of its own, crosses the rank boundary) against

@@ -1,4 +1,4 @@
-"""Run control: clear stops on NaN, runaway velocity and liquid-volume drift (DESIGN.md §6)
+"""Run control: clear stops on NaN, runaway velocity and liquid-volume drift (docs/method.md §1)
 with the output so far kept readable by the driver; the pressure solver obeys its own PETSc
 options prefix; the case scripts refuse bad input by the option's name before any work.
 

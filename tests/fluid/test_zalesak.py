@@ -1,4 +1,4 @@
-"""Zalesak's slotted disk (DESIGN.md §5): one rigid rotation of the liquid phase function.
+"""Zalesak's slotted disk (docs/validation.md): one rigid rotation of the liquid phase function.
 
 Domain 100 x 100, disk radius 15 centred at (50, 75), slot 5 wide and 25 long, rotation
 about (50, 50) with period 628, Δt = Δx (Courant ≤ 0.4 on the disk).  The liquid phase

@@ -3,7 +3,7 @@
 Each field holds a distinct value per global index, F(i, j) = 1000 i + j + 0.25.  The expected
 local array (ghosts included) is built here independently of the kernels: indices inside the
 domain (or wrapped, on a periodic axis) take F; indices outside a physical side take the rule
-of that side, x first and then y (DESIGN: corners are the y-rule applied to x-ghosts).
+of that side, x first and then y (docs/architecture.md: corners are the y-rule applied to x-ghosts).
 """
 import numpy as np
 import pytest

@@ -167,7 +167,7 @@ def test_bad_run_parameters_are_refused():
 
 
 def test_the_log_says_which_stages_run():
-    """DESIGN.md §4.3: a scene without solids runs no EDEM and no coupling, and says so."""
+    """docs/architecture.md, "Skip what a scene does not need": a scene without solids runs no EDEM and no coupling, and says so."""
     from cipedem.fluid import FluidSolver
     from cipedem.parallel.grid import Grid
     from cipedem.simulation import Simulation
