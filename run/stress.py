@@ -1,4 +1,4 @@
-"""The stress suite (issue 12 item 5): push each stage to its limits and print one table.
+"""The stress suite: push each stage to its limits and print one table.
 
 Every row runs in a subprocess of its own with a timeout (a hang is reported as such), on 1
 or 2 ranks, writes its HDF5 output into a fresh folder, and is then judged: the output file
@@ -55,7 +55,7 @@ class Monitor:
         import numpy as np
         sim = self.sim_ref[0]
         out = dict.fromkeys(self.columns, 0.0)
-        out["dt"] = sim.last_dt if sim is not None else 0.0
+        out["dt"] = sim.clock.last_dt if sim is not None else 0.0
         fl = self.fluid
         if fl is not None and fl.last:
             out.update(umax=fl.last["umax"], KE=fl.last["KE"], drift=fl.last["drift"])
@@ -129,11 +129,11 @@ def _fluid_box(n, extent, sides=None, liquid=None, gas=None, cfl=0.25, gravity=(
 
 
 def _sim(grid, out, name, end, fluid=None, edem=None, coupling=None, rest=None, passive=(), **kw):
-    from cipedem.simulation import Simulation
+    from cipedem.simulation import Output, Simulation
     ref = [None]
     mon = Monitor(ref, fluid=fluid, edem=edem, rest=rest)
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, passive=passive, end_time=end,
-                     output=out, name=name, sensors=[mon], progress=False, **kw)
+                     sensors=[mon], output=Output(folder=out, name=name, progress=False), **kw)
     ref[0] = sim
     return sim
 

@@ -1,4 +1,4 @@
-"""Rank agreement of the dam break across x (DESIGN.md §5 Parallel), and the driver's step.
+"""Rank agreement of the dam break across x (docs/validation.md, rank counts), and the driver's step.
 
 ``cases/dam_break.py --cells 40 --max-steps 50 --proc-sizes 2 1`` (two ranks side by side, so
 the open top's boundary-face row, an unknown of its own, crosses the rank boundary) against
@@ -54,7 +54,7 @@ def _dam_break(n=24):
 
 
 def test_driver_step_is_the_split_steps(tmp_path):
-    from cipedem.simulation import Simulation
+    from cipedem.simulation import Output, Simulation
     from cipedem.stage import NO_SOLID
     from cipedem.clock import Clock
     g1, own = _dam_break()
@@ -69,7 +69,7 @@ def test_driver_step_is_the_split_steps(tmp_path):
         clock.tick(dt)
         t += dt
     g2, fs = _dam_break()
-    sim = Simulation(g2, fluid=fs, end_time=1.0, max_steps=15, progress=False).run()
+    sim = Simulation(g2, fluid=fs, end_time=1.0, max_steps=15, output=Output(progress=False)).run()
     print(f"t = {t!r} by hand, {sim.t!r} by the driver")
     assert sim.step_count == 15 and sim.t == t
     for a, b in ((own.u.f, fs.u.f), (own.v.f, fs.v.f), (own.p, fs.p), (own.interface.field, fs.interface.field)):

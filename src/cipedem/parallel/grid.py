@@ -236,7 +236,7 @@ class Grid:
     def accumulate(self, *fields: Field, fold: bool = True) -> None:
         """Reverse halo: add every rank's ghost-cell contributions into the owning cells.
 
-        For deposits of particle quantities (solid volume, momentum; DESIGN.md §4.2): each
+        For deposits of particle quantities (solid volume, momentum; docs/architecture.md, Parallel design): each
         rank spreads its own particles over its local array, ghosts included; afterwards the
         owned cells hold the sum over ranks and the ghosts are zero (call :meth:`halo` for
         them).  With ``fold`` a contribution that fell outside a physical side is mirrored
@@ -349,6 +349,16 @@ class Grid:
         ghosts.fill_sides(f.a, self.G, self.nxl, self.nyl, f.loc == "x", f.loc == "y", codes, vl, vr, vb, vt)
 
     # ------------------------------------------------------------ reductions
+    @property
+    def ranks(self) -> int:
+        """How many ranks share the grid."""
+        return self.comm.size
+
+    @property
+    def rank0(self) -> bool:
+        """Whether this is rank 0, the one that prints and writes the files every rank agrees on."""
+        return self.comm.rank == 0
+
     def sum(self, x):
         """Σ over the ranks of a number or array: :func:`~cipedem.parallel.collectives.allsum`
         on this grid's communicator."""
