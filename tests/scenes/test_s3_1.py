@@ -1,7 +1,8 @@
 """Paper §3.1, the concave (U-shaped) elastic body dropped onto still water:
 ``cases/concave_body.py`` at its default resolution (60 × 44 cells, Δx = 0.67 mm, 312 disks of
-d = Δx/2) to its default end time 1.5 s on 2 ranks, through its command line; the behaviours
-asserted from its results JSON.  About 70 s per variant on a quiet 2-core machine.
+d = Δx/2) to its default end time 1.5 s on 1 and on 2 ranks (one run of each per session),
+through its command line; the same behaviours asserted on each from its results JSON.  About
+70 s per variant and rank count on a quiet 2-core machine.
 
 Measured (2 ranks, with THINC's liquid volume conserved around the solid):
 
@@ -19,17 +20,11 @@ import math
 
 import pytest
 
-from tests.cases.helpers import results, run_case
-
-_runs = {}
+from tests.scenes.runs import RANK_IDS, RANKS, scene_run
 
 
-def scene(variant, tmp_path_factory):
-    if variant not in _runs:
-        out = tmp_path_factory.mktemp(f"s3_1{variant}")
-        run_case(2, "concave_body", out, "--variant", variant)
-        _runs[variant] = results(out, f"concave_body_{variant}")
-    return _runs[variant]
+def scene(variant, ranks, tmp_path_factory):
+    return scene_run(tmp_path_factory, "concave_body", variant, ranks)[0]
 
 
 def common(r):
@@ -43,10 +38,11 @@ def common(r):
 
 @pytest.mark.slow
 @pytest.mark.mpi
-def test_s3_1a_floats_without_submerging(tmp_path_factory):
-    r = scene("a", tmp_path_factory)
-    print(f"s3_1a: top clearance min {r['top_clearance_min'] * 1e3:+.3f} mm, peak strain {r['peak_strain']:.3f}, "
-          f"final speed {r['speed_end'] * 1e3:.2f} mm/s, hollow liquid {r['concavity_liquid_end']:.2e}, "
+@pytest.mark.parametrize("ranks", RANKS, ids=RANK_IDS)
+def test_s3_1a_floats_without_submerging(ranks, tmp_path_factory):
+    r = scene("a", ranks, tmp_path_factory)
+    print(f"s3_1a, {ranks} rank(s): top clearance min {r['top_clearance_min'] * 1e3:+.3f} mm, "
+          f"peak strain {r['peak_strain']:.3f}, final speed {r['speed_end'] * 1e3:.2f} mm/s, hollow liquid {r['concavity_liquid_end']:.2e}, "
           f"drift {100 * r['drift_max']:+.3f} %, N_d {r['substeps_mean']:.1f}")
     common(r)
     assert not r["submerged"] and r["top_clearance_min"] > 0.0     # its top never under the water
@@ -58,9 +54,10 @@ def test_s3_1a_floats_without_submerging(tmp_path_factory):
 
 @pytest.mark.slow
 @pytest.mark.mpi
-def test_s3_1b_submerges_fills_and_reaches_the_bottom(tmp_path_factory):
-    r = scene("b", tmp_path_factory)
-    print(f"s3_1b: top clearance min {r['top_clearance_min'] * 1e3:+.3f} mm, hollow liquid "
+@pytest.mark.parametrize("ranks", RANKS, ids=RANK_IDS)
+def test_s3_1b_submerges_fills_and_reaches_the_bottom(ranks, tmp_path_factory):
+    r = scene("b", ranks, tmp_path_factory)
+    print(f"s3_1b, {ranks} rank(s): top clearance min {r['top_clearance_min'] * 1e3:+.3f} mm, hollow liquid "
           f"{r['concavity_liquid_end']:.5f}, bottom above floor {r['bottom_above_floor'] * 1e3:+.4f} mm, "
           f"peak strain {r['peak_strain']:.3f}, final speed {r['speed_end'] * 1e3:.2f} mm/s, "
           f"drift {100 * r['drift_max']:+.3f} %, N_d {r['substeps_mean']:.1f}")

@@ -1,6 +1,6 @@
 """Paper §3.3, the dam break against an elastic wall: ``cases/dam_break_elastic_wall.py``
-run through its command line on 2 ranks, the behaviours asserted from its results JSON and
-sensors.
+run through its command line on 1 and on 2 ranks (one run of each per session), the same
+behaviours asserted on each from its results JSON and sensors.
 
 The scene tests run the case on a coarser grid than its default (``--cells 120``, Δx = 0.5 mm,
 d = 0.25 mm, 888 disks, instead of 160) to its default end time 0.3 s: measured 115 s (a) and
@@ -26,21 +26,15 @@ import math
 import numpy as np
 import pytest
 
-from tests.cases.helpers import results, run_case, sensors
+from tests.scenes.runs import RANK_IDS, RANKS, scene_run
 
 SCRIPT = "dam_break_elastic_wall"
 SCENE = ("--cells", "120")
-_runs = {}
 
 
-def scene(variant, tmp_path_factory):
-    """The coarse scene run of a variant on 2 ranks (once per session): results and sensors."""
-    if variant not in _runs:
-        out = tmp_path_factory.mktemp(f"s3_3{variant}")
-        run_case(2, SCRIPT, out, "--variant", variant, *SCENE)
-        name = f"{SCRIPT}_{variant}"
-        _runs[variant] = (results(out, name), sensors(out, name))
-    return _runs[variant]
+def scene(variant, ranks, tmp_path_factory):
+    """The coarse scene run of a variant on ``ranks`` ranks (once per session): results and sensors."""
+    return scene_run(tmp_path_factory, SCRIPT, variant, ranks, *SCENE, read_sensors=True)
 
 
 def common(res):
@@ -55,12 +49,14 @@ def common(res):
 
 @pytest.mark.slow
 @pytest.mark.mpi
-def test_s3_3a_wall_bows_runs_up_overtops_and_holds_water(tmp_path_factory):
-    res, sens = scene("a", tmp_path_factory)
-    print("s3_3a:", {k: res[k] for k in ("bow_peak", "bow_peak_time", "runup_max", "jet_over_crest_time",
-                                          "overtopping_time", "lee_volume_before_jet_over_crest",
-                                          "overtopping_volume", "drift_max",
-                                          "peak_strain", "substeps_mean")})
+@pytest.mark.parametrize("ranks", RANKS, ids=RANK_IDS)
+def test_s3_3a_wall_bows_runs_up_overtops_and_holds_water(ranks, tmp_path_factory):
+    res, sens = scene("a", ranks, tmp_path_factory)
+    print(f"s3_3a, {ranks} rank(s):", {k: res[k] for k in ("bow_peak", "bow_peak_time", "runup_max",
+                                                            "jet_over_crest_time", "overtopping_time",
+                                                            "lee_volume_before_jet_over_crest",
+                                                            "overtopping_volume", "drift_max",
+                                                            "peak_strain", "substeps_mean")})
     common(res)
     assert res["base_slide_max"] == 0.0                             # clamped
     assert res["bow_peak"] > 0.1 * res["wall_height"]                # bows downstream (1.6 mm of 8)
@@ -78,14 +74,16 @@ def test_s3_3a_wall_bows_runs_up_overtops_and_holds_water(tmp_path_factory):
 
 @pytest.mark.slow
 @pytest.mark.mpi
-def test_s3_3b_wall_slides_with_lower_runup_and_different_overtopping(tmp_path_factory):
-    res, sens = scene("b", tmp_path_factory)
-    res_a, _ = scene("a", tmp_path_factory)
+@pytest.mark.parametrize("ranks", RANKS, ids=RANK_IDS)
+def test_s3_3b_wall_slides_with_lower_runup_and_different_overtopping(ranks, tmp_path_factory):
+    res, sens = scene("b", ranks, tmp_path_factory)
+    res_a, _ = scene("a", ranks, tmp_path_factory)
     run_up, base = sens["runup"], sens["base"]
     t_hit = float(run_up["t"][np.argmax(np.isfinite(run_up["y_top"]))])     # the surge reaches the wall
     slide = base["x"] - base["x"][0]
     early = float(np.interp(t_hit + 0.02, base["t"], slide))
-    print(f"s3_3b: impact {t_hit:.4f} s, slide 20 ms later {early:.3e} m, at the end {res['base_slide_end']:.3e} m;"
+    print(f"s3_3b, {ranks} rank(s): impact {t_hit:.4f} s, slide 20 ms later {early:.3e} m,"
+          f" at the end {res['base_slide_end']:.3e} m;"
           f" run-up {res['runup_max']:.4e} (a: {res_a['runup_max']:.4e}) m; overtopping {res['overtopping_volume']:.3e}"
           f" (a: {res_a['overtopping_volume']:.3e}) m^2; bow {res['bow_peak']:.3e} m; strain {res['peak_strain']:.3f}")
     common(res)

@@ -1,7 +1,8 @@
 """Scene 3.4 of the paper: a uniform flow against an upright elastic wall,
 ``cases/flow_upright_wall.py`` run through its command line.
 
-The scene tests run the case on coarser grids than its default 180 cells, on 1 rank: 3.4a on
+The scene tests run the case on coarser grids than its default 180 cells, on 1 and on 2 ranks
+(one run of each per session, the same assertions on each): 3.4a on
 150 cells (Δx = 0.8 mm, 860 disks) to t = 0.6 s (the breaker is 1 column wide on 120 cells,
 7 on 150, 12 on 180), 3.4b on 120 cells (Δx = 1 mm, 560 disks) to its full 1.5 s; they assert
 what the paper describes, with bounds near the values measured on those grids (MEASURED
@@ -26,7 +27,7 @@ import math
 
 import pytest
 
-from tests.cases.helpers import results, run_case
+from tests.scenes.runs import RANK_IDS, RANKS, scene_run
 
 CELLS = {"a": 150, "b": 120}
 #: measured on CELLS, 1 rank (a: to 0.6 s; b: to 1.5 s); lengths in m, times in s
@@ -52,11 +53,11 @@ def _print(tag, r, keys):
 
 
 @pytest.mark.slow
-def test_s3_4a_wall_deflects_tilts_and_the_surface_plunges(tmp_path):
-    out = tmp_path / "a"
-    run_case(1, "flow_upright_wall", out, "--variant", "a", "--cells", CELLS["a"], "--end-time", 0.6)
-    r = results(out, "flow_upright_wall_a")
-    _print("3.4a", r, ("tip_displacement_max", "tilt_max_deg", "overturned_columns_max", "overturning_first_t",
+@pytest.mark.mpi
+@pytest.mark.parametrize("ranks", RANKS, ids=RANK_IDS)
+def test_s3_4a_wall_deflects_tilts_and_the_surface_plunges(ranks, tmp_path_factory):
+    r, _ = scene_run(tmp_path_factory, "flow_upright_wall", "a", ranks, "--cells", CELLS["a"], "--end-time", 0.6)
+    _print(f"3.4a, {ranks} rank(s)", r, ("tip_displacement_max", "tilt_max_deg", "overturned_columns_max", "overturning_first_t",
                        "overturning_first_x", "surface_range", "peak_strain", "drift_max", "substeps_mean",
                        "lift_off_max", "particles_removed"))
     _common(r)
@@ -72,11 +73,11 @@ def test_s3_4a_wall_deflects_tilts_and_the_surface_plunges(tmp_path):
 
 
 @pytest.mark.slow
-def test_s3_4b_wall_lifts_off_is_carried_away_and_the_surface_only_undulates(tmp_path):
-    out = tmp_path / "b"
-    run_case(1, "flow_upright_wall", out, "--variant", "b", "--cells", CELLS["b"])
-    r = results(out, "flow_upright_wall_b")
-    _print("3.4b", r, ("lift_off_max", "centroid_carried", "wall_leaves_t", "particles_removed", "particles",
+@pytest.mark.mpi
+@pytest.mark.parametrize("ranks", RANKS, ids=RANK_IDS)
+def test_s3_4b_wall_lifts_off_is_carried_away_and_the_surface_only_undulates(ranks, tmp_path_factory):
+    r, _ = scene_run(tmp_path_factory, "flow_upright_wall", "b", ranks, "--cells", CELLS["b"])
+    _print(f"3.4b, {ranks} rank(s)", r, ("lift_off_max", "centroid_carried", "wall_leaves_t", "particles_removed", "particles",
                        "overturned_columns_max", "surface_range", "tilt_max_deg", "peak_strain", "drift_max",
                        "substeps_mean"))
     _common(r)

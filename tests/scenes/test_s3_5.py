@@ -2,9 +2,10 @@
 clamped at one third of its length, ``cases/flow_inclined_plate.py``, variants a (h = 0.3 L)
 and b (h = 0.2 L).
 
-The scene tests run each variant through its command line on 1 rank on the coarser grid of
-the time-versus-resolution table (``--cells 160``: 160 × 47 cells, 168 disks; about 110 s
-each; 1 rank is faster than 2 for this scene, docs/scenes.md) to the default end time
+The scene tests run each variant through its command line on 1 and on 2 ranks (one run of
+each per session, the same assertions on each) on the coarser grid of the
+time-versus-resolution table (``--cells 160``: 160 × 47 cells, 168 disks; about 110 s each
+on 1 rank, which is faster than 2 for this scene, docs/scenes.md) to the default end time
 (8 s; the settled part t > 1.5 s holds about 7 periods of the flutter), and read
 ``OUTPUT/NAME_results.json``.
 They assert what the paper describes: the plate's free (downstream) end oscillates at a
@@ -39,21 +40,19 @@ import math
 
 import pytest
 
-from tests.cases.helpers import results, run_case
+from tests.scenes.runs import RANK_IDS, RANKS, scene_run
 
-_RUNS = {}
+_PRINTED = set()
 
 
-def scene(variant, tmp_path_factory):
-    """Results of the run of a variant on 1 rank, 160 cells (run once per session)."""
-    if variant not in _RUNS:
-        out = tmp_path_factory.mktemp(f"s3_5{variant}")
-        run_case(1, "flow_inclined_plate", out, "--variant", variant, "--cells", CELLS)
-        _RUNS[variant] = results(out, f"flow_inclined_plate_{variant}")
-        r = _RUNS[variant]
-        print(f"3.5{variant}: " + ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
-                                           for k, v in r.items()))
-    return _RUNS[variant]
+def scene(variant, ranks, tmp_path_factory):
+    """Results of the run of a variant on ``ranks`` ranks, 160 cells (run once per session)."""
+    r, _ = scene_run(tmp_path_factory, "flow_inclined_plate", variant, ranks, "--cells", CELLS)
+    if (variant, ranks) not in _PRINTED:
+        _PRINTED.add((variant, ranks))
+        print(f"3.5{variant}, {ranks} rank(s): " + ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
+                                                            for k, v in r.items()))
+    return r
 
 
 def check_every_scene(r):
@@ -80,22 +79,29 @@ def check_flutter(r):
 
 
 @pytest.mark.slow
-def test_s3_5a_plate_end_flutters_and_surface_moves(tmp_path_factory):
-    r = scene("a", tmp_path_factory)
+@pytest.mark.mpi
+@pytest.mark.parametrize("ranks", RANKS, ids=RANK_IDS)
+def test_s3_5a_plate_end_flutters_and_surface_moves(ranks, tmp_path_factory):
+    r = scene("a", ranks, tmp_path_factory)
     check_every_scene(r)
     check_flutter(r)
 
 
-def _ratios(tmp_path_factory):
-    a, b = scene("a", tmp_path_factory), scene("b", tmp_path_factory)
+def _ratios(ranks, tmp_path_factory):
+    a, b = scene("a", ranks, tmp_path_factory), scene("b", ranks, tmp_path_factory)
     up, over, down = (b[k] / a[k] for k in ("wave_up", "wave_end", "wave_down"))
-    print(f"wave amplitude b/a: upstream {up:.3f}, over the end {over:.3f}, behind it {down:.3f}")
+    print(f"{ranks} rank(s), wave amplitude b/a: upstream {up:.3f}, over the end {over:.3f}, behind it {down:.3f}")
+    print(f"{ranks} rank(s), the plate's end b/a: deflection mean "
+          f"{b['end_deflection_mean'] / a['end_deflection_mean']:.3f}, std "
+          f"{b['end_deflection_std'] / a['end_deflection_std']:.3f}, frequency {b['end_frequency'] / a['end_frequency']:.3f}")
     return b, up, over, down
 
 
 @pytest.mark.slow
-def test_s3_5b_shallower_plate_makes_larger_waves_over_it(tmp_path_factory):
-    b, up, over, down = _ratios(tmp_path_factory)
+@pytest.mark.mpi
+@pytest.mark.parametrize("ranks", RANKS, ids=RANK_IDS)
+def test_s3_5b_shallower_plate_makes_larger_waves_over_it(ranks, tmp_path_factory):
+    b, up, over, down = _ratios(ranks, tmp_path_factory)
     check_every_scene(b)
     check_flutter(b)
     # the amplitudes differ between the submergences (the issue): larger over the shallower
@@ -105,14 +111,16 @@ def test_s3_5b_shallower_plate_makes_larger_waves_over_it(tmp_path_factory):
 
 
 @pytest.mark.slow
+@pytest.mark.mpi
+@pytest.mark.parametrize("ranks", RANKS, ids=RANK_IDS)
 @pytest.mark.xfail(reason="upstream b/a 0.936 (measured, 160 cells): the waves are a twentieth of a cell "
                           "(docs/scenes.md), their order upstream is not resolved", strict=False)
-def test_s3_5b_shallower_plate_makes_larger_waves_upstream(tmp_path_factory):
+def test_s3_5b_shallower_plate_makes_larger_waves_upstream(ranks, tmp_path_factory):
     """The paper's larger waves upstream of the shallower plate.  Measured b/a 1.119 with the
     bonded plate's divergence source taken from the particles' velocity without the previous
     pressure, 0.936 with it from their own velocity (the amplitudes 35-59 µm on 0.67 mm
     cells either way): not a resolved difference, so a missed target, not a bound."""
-    _, up, _, _ = _ratios(tmp_path_factory)
+    _, up, _, _ = _ratios(ranks, tmp_path_factory)
     assert up > RATIO_UP, f"b/a upstream {up:.3f}"
 
 
