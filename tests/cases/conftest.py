@@ -22,6 +22,16 @@ class CaseRuns:
             self.done[key] = (out, proc.stderr)
         return self.done[key]
 
+    def perturbed(self, case, rtol):
+        """Output directory of the brief run on 1 rank with the pressure solved to ``rtol``
+        instead of TIGHT's (a perturbation of the solve, for the scene's sensitivity)."""
+        key = (case.id, "rtol", rtol)
+        if key not in self.done:
+            out = self.factory.mktemp(f"{case.id}-1-rtol{rtol}")
+            run_case(1, case.script, out, *case.args, "-pressure_ksp_rtol", rtol, "-pressure_ksp_atol", "1e-30")
+            self.done[key] = out
+        return self.done[key]
+
     @staticmethod
     def solver(case):
         return TIGHT if case.uses_pressure else ()

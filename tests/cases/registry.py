@@ -10,11 +10,11 @@ To add a scene (the DEM cases ``cantilever``, ``granular_collapse``, ``block_imp
 coupled ``elastic_plate``, once they run on the driver with the shared options ``--output``,
 ``--max-steps``, ``--checkpoint-interval``, ``--restart``), append a :class:`Case` to
 :data:`CASES` (or to :data:`SLOW_CASES` if it takes more than a few seconds), with the
-tolerances measured for it.
+tolerances derived for it (the pressure solve's tolerance over the run's steps, or, where
+the rank counts part by threshold events, the scene's measured sensitivity: ``sensitivity``).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Dict, Optional, Tuple
 
@@ -47,6 +47,13 @@ class Case:
     named particle fields instead (the others then unchecked).  ``time_rtol``: bound on the
     end times' relative difference (default ``ranks_rtol``).  ``results_atol`` /
     ``results_rtol``: bounds on the differences of named results (the case's results JSON).
+    ``sensitivity``: pressure tolerances (``-pressure_ksp_rtol``) of further runs on 1 rank, a
+    scene whose rank counts part by threshold events rather than round-off: every bound of the
+    entry is then :data:`SENSITIVITY_FACTOR` times the largest difference those runs make
+    against the 1-rank run at :data:`TIGHT` (the scene's sensitivity to a perturbation of the
+    pressure solve, measured in the test, on the machine it runs on), over the time, every
+    field, the ``sensitive_particles`` fields (absolute, by id) and the ``sensitive_results``
+    (absolute); the fixed bounds above are then unused.
     ``checkpoint_interval`` None: the entry takes no part in the restart tests.
     The measured differences are in the docstrings of test_ranks.py and test_restart.py.
     """
@@ -67,6 +74,9 @@ class Case:
     time_rtol: Optional[float] = None
     results_atol: Dict[str, float] = field(default_factory=dict)
     results_rtol: Dict[str, float] = field(default_factory=dict)
+    sensitivity: Tuple[str, ...] = ()
+    sensitive_particles: Tuple[str, ...] = ()
+    sensitive_results: Tuple[str, ...] = ()
 
     @property
     def name(self):
@@ -78,7 +88,7 @@ class Case:
     @property
     def particles_bitwise(self):
         """Whether the particles must agree bitwise on 1 and 2 ranks."""
-        return not (self.particles_rtol or self.particles_rtol_fields or self.particles_atol)
+        return not (self.particles_rtol or self.particles_rtol_fields or self.particles_atol or self.sensitivity)
 
 
 #: particles in the last record of the scenes' brief runs below
@@ -137,46 +147,39 @@ SLOW_CASES += [Case(f"dam_break_elastic_wall-{v}", "dam_break_elastic_wall",
                     particles=PARTICLES_S3_3[v], particles_rtol_fields={"x": 1e-12, "v": 1e-11})
                for v in ("a", "b")]
 
-#: 3.4, the current against the upright wall, 30 steps at 120 cells: velocity scale of the
-#: relative field differences (m/s: the inflow speed).  The bounds come from the scene's
-#: sensitivity, not round-off: after 2 steps the two rank counts agree to 2e-12 (liquid) and
-#: 7e-18 m (particles), then one interface cell's liquid fraction jumps by up to δC = 4e-4 on
-#: one of them (a threshold of the liquid-volume bookkeeping around the solid, THINC's rescale,
-#: turns the round-off into a step) and the rest follows.  What such a step can do: it moves a
-#: liquid mass δm = ρ_l δC Δx² (4e-7 kg/m at Δx = 1 mm) against the wall's mass M = ρ_s T H
-#: (0.12 kg/m), so over the run's t = 0.065 s at the inflow speed U the wall's particles can part
-#: by δx = (δm/M) U t = 1.5e-8 m, its tilt by δx/H, its strain by δx/(Δx/2), the drift by
-#: δm over the liquid's mass (2.4 kg/m), and a field by a few δC (relative to U for the
-#: velocities).  Measured on two machines: 3.4a particles 2.3e-9 / 3.3e-9 m, liquid 3.8e-4 /
-#: 2.7e-5, tip 4.2e-10 / 2.8e-9 m, tilt 8.6e-7 / 1.1e-5 deg; 3.4b particles 3.3e-10 / 1.2e-9 m,
-#: tilt 1.5e-6 / 5.7e-6 deg (the second figures with the walls settled at the start).  With the
-#: bonded wall's divergence source from the particles' own velocity (not the velocity without
-#: the previous pressure) 3.4a 4.3e-10 m, tilt 1.4e-6 deg, 3.4b 1.53e-8 m, liquid 2.5e-4: b
-#: reached one step's δx, so the bound counts a step in each of the two interface cells where
-#: the free surface meets the wall, upstream and downstream of it (2 δm).
-U_34 = 0.07
-_DC, _DX, _T_RUN = 4e-4, 1e-3, 0.065
-_DXP = 2 * 1000.0 * _DC * _DX ** 2 / (1000.0 * 0.008 * 0.015) * U_34 * _T_RUN   # 3.0e-8 m
+#: 3.4 and 3.5, the currents against the upright wall and past the inclined plate, 30 steps at
+#: 120 cells: the rank counts do not part by round-off.  They agree to 1e-12 for the first
+#: steps, then an interface cell's liquid fraction steps on one of them: a threshold of the
+#: liquid-volume bookkeeping around the solid (an interface cell is one with 0.01 < L/V < 0.99,
+#: and only those take the displaced liquid, cipedem.kernels.thinc) turns a difference of
+#: round-off into a step of a share of the liquid a step displaces, and the rest follows.  Such
+#: a step's size does not depend on the perturbation that pushed the cell across, so no
+#: multiple of the solver tolerance bounds it; the scene's sensitivity to a perturbation of the
+#: pressure solve does.  The two rank counts each solve to rtol 1e-12 (TIGHT), a per-step
+#: perturbation of that size; the test runs the entry on 1 rank also at rtol 1e-11 and 1e-10
+#: (perturbations 10 and 100 times as large, which cross thresholds the same way) and bounds
+#: every difference of the rank counts by SENSITIVITY_FACTOR times the larger of those runs'
+#: differences from the rtol 1e-12 run: the factor allows for other cells crossing on the
+#: other rank count.  Measured on this machine (rank counts / the larger perturbed response):
+#: 3.4a fields 3.2e-6 / 2.5e-5, particles 4.3e-10 / 3.7e-9 m, tilt 1.4e-6 / 1.3e-5 deg; 3.4b
+#: fields 2.8e-4 / 2.9e-4, particles 1.5e-8 / 1.6e-8 m, tilt 4.7e-5 / 4.9e-5 deg; 3.5a fields
+#: 6.5e-7 / 6.0e-7, particles 3.7e-11 / 3.4e-11 m, peak strain 3.8e-9 / 1.7e-9; 3.5b fields
+#: 4.0e-7 / 4.0e-7, particles 3.0e-11 / 2.7e-11 m, peak strain 2.4e-9 / 1.9e-8: the rank
+#: count's difference 0.1 to 2.2 times the larger response, so the bounds sit 4.5 to 135 times
+#: above the measured (the test prints each).  A fixed bound failed on another machine when
+#: the threshold step fell elsewhere (3.4's tilt 3.3e-6 deg against 1.2e-6).
+SENSITIVITY = ("1e-11", "1e-10")
+SENSITIVITY_FACTOR = 10.0
+U_34 = 0.07        # m/s, the inflow speed: the velocity scale of 3.4's relative field differences
 SLOW_CASES += [Case(f"flow_upright_wall-{v}", "flow_upright_wall",
                     ("--variant", v, "--cells", "120", "--max-steps", "30", "--output-interval", "0.01"),
-                    checkpoint_interval=None, stem=f"flow_upright_wall_{v}", ranks_rtol=2.5 * _DC,
-                    scales={"u": U_34, "v": U_34}, particles=PARTICLES_S3_4[v],
-                    particles_atol={"x": _DXP},
-                    results_atol={"tip_displacement_max": _DXP, "tilt_max_deg": math.degrees(_DXP / 0.015),
-                                  "peak_strain": _DXP / (0.5 * _DX),
-                                  "drift_end": 1000.0 * _DC * _DX ** 2 / (1000.0 * 0.12 * 0.020)})
+                    checkpoint_interval=None, stem=f"flow_upright_wall_{v}", scales={"u": U_34, "v": U_34},
+                    particles=PARTICLES_S3_4[v], sensitivity=SENSITIVITY, sensitive_particles=("x",),
+                    sensitive_results=("tip_displacement_max", "tilt_max_deg", "peak_strain", "drift_end"))
                for v in ("a", "b")]
-
-#: 3.5, the current past the inclined plate, 30 steps at 120 cells: the two rank counts part
-#: by 3.4's threshold, less.  Measured (fields relative to their largest value): a: t 4.0e-9,
-#: fields 5.1e-8 (v), particles 1.1e-11 m, strain 4.8e-9; b: t 4.3e-9, fields 3.6e-7 (v),
-#: particles 4.3e-11 m, strain 3.0e-8 (before, b to round-off and a by 8.8e-8 in t, 1.14e-9 m,
-#: strain 1.1e-6: which of the two crosses the threshold moves with the machine)
-RANKS_S3_5_FIELDS = 1e-6
 CASES += [Case(f"flow_inclined_plate-{v}", "flow_inclined_plate", ("--variant", v, "--cells", "120", "--max-steps", "30"),
-               checkpoint_interval=None, stem=f"flow_inclined_plate_{v}", ranks_rtol=RANKS_S3_5_FIELDS,
-               time_rtol=2e-7, particles=PARTICLES_S3_5[v], particles_atol={"x": 3e-9},
-               results_rtol={"peak_strain": 3e-6})
+               checkpoint_interval=None, stem=f"flow_inclined_plate_{v}", particles=PARTICLES_S3_5[v],
+               sensitivity=SENSITIVITY, sensitive_particles=("x",), sensitive_results=("peak_strain",))
           for v in ("a", "b")]
 
 

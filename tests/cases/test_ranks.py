@@ -20,11 +20,14 @@ relative differences (1 vs 2 ranks, 1 x 2 layout):
                           (omega; x 6.8e-15)
     cantilever (slow)     the 1272 disks bitwise (DEM only)
     3.3a / 3.3b (slow)    fields <= 1.1e-12 / 1.7e-12; particles x 2.4e-15 / 1.7e-15, v 6.2e-13 / 1.4e-13
-    3.4a / 3.4b (slow)    t 6.0e-8 / 7.0e-8, fields <= 2.7e-5 (liquid) / 1.1e-5 (solid_v); particles
-                          3.3e-9 / 1.2e-9 m; tip 2.8e-9 / 1.1e-9 m, tilt 1.1e-5 / 5.7e-6 deg
-                          (a threshold of the liquid bookkeeping, not round-off: registry.py)
-    3.5a / 3.5b           t 4.0e-9 / 4.3e-9, fields <= 5.1e-8 / 3.6e-7 (v); particles 1.1e-11 /
-                          4.3e-11 m; peak strain 4.8e-9 / 3.0e-8 relative
+    3.4a / 3.4b (slow)    t 7.1e-9 / 7.1e-7, fields <= 3.2e-6 (v) / 2.8e-4 (solid_v); particles
+                          4.3e-10 / 1.5e-8 m; tip 3.6e-10 / 1.5e-8 m, tilt 1.4e-6 / 4.7e-5 deg
+    3.5a / 3.5b           t 1.4e-9 / 4.0e-9, fields <= 6.5e-7 (liquid) / 4.0e-7 (v); particles
+                          3.7e-11 / 3.0e-11 m; peak strain 7.4e-10 / 4.8e-10
+                          (3.4, 3.5: threshold events of the liquid bookkeeping, not round-off; each
+                          bounded by 10 times the largest change that a pressure solve perturbed
+                          to rtol 1e-11 or 1e-10 makes on 1 rank, measured by the test: 4 to 124
+                          times the rank counts' difference; registry.py)
 
 This is the one 1-vs-2-ranks check of every scene: a scene joins it by an entry in the registry
 (with ``particles_atol``, ``results_atol`` and the like where it agrees to a bound, not round-off).
@@ -34,12 +37,60 @@ import pytest
 
 from tests.cases.helpers import (bitwise_differences, check_particles_within, field_differences, last_record,
                                  relative_difference, results)
-from tests.cases.registry import params
+from tests.cases.registry import SENSITIVITY_FACTOR, TIGHT, params
+
+#: the rank counts' per-step difference at TIGHT: the pressure solve's relative tolerance
+ROUNDOFF = float(TIGHT[TIGHT.index("-pressure_ksp_rtol") + 1])
 
 
 def _by_gid(rec, key):
     p = rec["particles"]
     return p[key][np.argsort(p["gid"])]
+
+
+def _differences(case, one, two, res_one, res_two):
+    """What a sensitive entry compares: the end time and every field (relative), the named
+    particle fields (absolute, by id) and results (absolute)."""
+    d = {"t": abs(one["time"] - two["time"]) / one["time"]}
+    d.update({f"fields/{k}": v for k, v in field_differences(one, two, case.scales).items()})
+    d.update({f"particles/{k}": float(np.abs(_by_gid(one, k) - _by_gid(two, k)).max())
+              for k in case.sensitive_particles})
+    d.update({f"results/{k}": abs(res_one[k] - res_two[k]) for k in case.sensitive_results})
+    return d
+
+
+def _scales(case, rec, res):
+    """Each compared quantity's magnitude, for the round-off floor of its bound."""
+    s = {"t": 1.0, **{f"fields/{k}": 1.0 for k in rec["fields"]}}
+    s.update({f"particles/{k}": float(np.abs(rec["particles"][k]).max()) for k in case.sensitive_particles})
+    s.update({f"results/{k}": abs(res[k]) for k in case.sensitive_results})
+    return s
+
+
+def _check_by_sensitivity(case, case_runs, outs, one, two):
+    """The bounds of a scene whose rank counts part by threshold events (registry.py): each
+    quantity within SENSITIVITY_FACTOR times the largest change a perturbed pressure solve on
+    1 rank makes (floored by the round-off of the run, rtol 1e-12 a step over its steps)."""
+    res = {n: results(outs[n], case.name) for n in (1, 2)}
+    assert np.array_equal(np.sort(one["particles"]["gid"]), np.sort(two["particles"]["gid"]))
+    ranks = _differences(case, one, two, res[1], res[2])
+    response = {k: 0.0 for k in ranks}
+    for rtol in case.sensitivity:
+        out = case_runs.perturbed(case, rtol)
+        rec, r = last_record(out, case.name), results(out, case.name)
+        assert rec["steps"] == one["steps"], f"{case.id}: rtol {rtol} wrote other steps"
+        for k, v in _differences(case, one, rec, res[1], r).items():
+            response[k] = max(response[k], v)
+    floor = {k: one["step"] * ROUNDOFF * v for k, v in _scales(case, one, res[1]).items()}
+    bad = []
+    for k, v in ranks.items():
+        bound = SENSITIVITY_FACTOR * max(response[k], floor[k])
+        print(f"{case.id}: {k} differs by {v:.2e} on 1 and 2 ranks; perturbed solves on 1 rank "
+              f"(rtol {', '.join(case.sensitivity)}) by up to {response[k]:.2e}; bound {bound:.2e}"
+              + (f" (bound / measured {bound / v:.0f})" if v > 0 else ""))
+        if not v <= bound:
+            bad.append(f"{k} {v:.3e} > {bound:.2e}")
+    assert not bad, f"{case.id}: " + "; ".join(bad)
 
 
 @pytest.mark.mpi
@@ -50,6 +101,9 @@ def test_case_on_one_and_two_ranks(case, case_runs):
     assert one["steps"] == two["steps"], (one["steps"], two["steps"])
     for rec in (one, two):
         assert len(rec["particles"].get("gid", ())) == case.particles
+    if case.sensitivity:
+        _check_by_sensitivity(case, case_runs, outs, one, two)
+        return
     dt = abs(one["time"] - two["time"]) / one["time"]
     diffs = field_differences(one, two, case.scales)
     print(f"{case.id}: step {one['step']}, t {one['time']:.6g} s (relative difference {dt:.1e}); "
