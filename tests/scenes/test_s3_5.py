@@ -4,14 +4,16 @@ and b (h = 0.2 L).
 
 The scene tests run each variant through its command line on 1 and on 2 ranks (one run of
 each per session, the same assertions on each) on the coarser grid of the
-time-versus-resolution table (``--cells 160``: 160 × 47 cells, 168 disks; about 110 s each
-on 1 rank, which is faster than 2 for this scene, docs/scenes.md) to the default end time
+time-versus-resolution table (``--cells 160``: 160 × 47 cells, 168 disks; 30-37 s each on
+1 rank, 114-145 s on 2 with another suite running, 2026-12-24) to the default end time
 (8 s; the settled part t > 1.5 s holds about 7 periods of the flutter), and read
 ``OUTPUT/NAME_results.json``.
 They assert what the paper describes: the plate's free (downstream) end oscillates at a
 visible frequency, with a Strouhal number f D / U (D the frontal height) of vortex shedding,
-the surface gauges up- and downstream of the plate move, more over the shallower plate (b)
-than over the deeper one (a); and what every scene must: liquid volume drift (net of the
+the surface gauges up- and downstream of the plate move; the shallower plate (b) bends
+further and makes smaller waves behind it than the deeper one (a), the differences between
+a and b that stand well above what the rank count alone moves (its larger waves over the
+end and upstream do not: expected failures); and what every scene must: liquid volume drift (net of the
 in/outflow) under 0.5 %, finite numbers, no bond broken (peak strain below β - 1 = 1), the
 sub-steps per fluid step and the stages.  Bounds sit near the measured values
 (docs/scenes.md); the flutter is a self-excited, not exactly periodic motion and the
@@ -31,7 +33,8 @@ converge with resolution, docs/scenes.md):
 
 (before the plate's divergence source was taken from the particles' own velocity: deflection
 -1.56 / -1.92 mm, std 1.16 / 1.48 mm, waves 34.9 / 44.0 / 50.6 and 39.0 / 58.8 / 43.9 µm,
-peak strain 0.305 / 0.320).
+peak strain 0.305 / 0.320).  On 2 ranks: a -1.76 ± 1.42 mm, waves 41.0 / 49.3 / 52.7 µm, peak
+strain 0.330, crossings 1.019 Hz; b -2.06 ± 1.56 mm, waves 42.3 / 59.3 / 42.7 µm, strain 0.349.
 
 The 1 and 2 rank comparison (30 steps of each at 120 cells) is the registry's entry
 ``flow_inclined_plate-a/b`` (tests/cases/registry.py; tests/cases/test_ranks.py).
@@ -88,48 +91,67 @@ def test_s3_5a_plate_end_flutters_and_surface_moves(ranks, tmp_path_factory):
 
 
 def _ratios(ranks, tmp_path_factory):
+    """b/a of the waves up- and downstream and over the end, and of the end's mean deflection."""
     a, b = scene("a", ranks, tmp_path_factory), scene("b", ranks, tmp_path_factory)
-    up, over, down = (b[k] / a[k] for k in ("wave_up", "wave_end", "wave_down"))
-    print(f"{ranks} rank(s), wave amplitude b/a: upstream {up:.3f}, over the end {over:.3f}, behind it {down:.3f}")
-    print(f"{ranks} rank(s), the plate's end b/a: deflection mean "
-          f"{b['end_deflection_mean'] / a['end_deflection_mean']:.3f}, std "
-          f"{b['end_deflection_std'] / a['end_deflection_std']:.3f}, frequency {b['end_frequency'] / a['end_frequency']:.3f}")
-    return b, up, over, down
+    q = {k: b[k] / a[k] for k in ("wave_up", "wave_end", "wave_down", "end_deflection_mean", "end_deflection_std")}
+    print(f"{ranks} rank(s), wave amplitude b/a: upstream {q['wave_up']:.3f}, over the end {q['wave_end']:.3f}, "
+          f"behind it {q['wave_down']:.3f}; the plate's end b/a: deflection mean {q['end_deflection_mean']:.3f}, "
+          f"std {q['end_deflection_std']:.3f}")
+    return b, q
 
 
 @pytest.mark.slow
 @pytest.mark.mpi
 @pytest.mark.parametrize("ranks", RANKS, ids=RANK_IDS)
-def test_s3_5b_shallower_plate_makes_larger_waves_over_it(ranks, tmp_path_factory):
-    b, up, over, down = _ratios(ranks, tmp_path_factory)
+def test_s3_5b_shallower_plate_bends_more_and_makes_smaller_waves_behind_it(ranks, tmp_path_factory):
+    b, q = _ratios(ranks, tmp_path_factory)
     check_every_scene(b)
     check_flutter(b)
-    # the amplitudes differ between the submergences (the issue): larger over the shallower
-    # plate; behind it they differ too, in a direction the grid does not settle
-    assert over > RATIO_END and abs(down - 1.0) > RATIO_DOWN, \
-        f"b/a: over the end {over:.3f}, behind it {down:.3f}"
+    # the submergences differ where the margin is well above what the rank count alone moves
+    # (the run-to-run spread, MEASURED): behind the plate, and the end's mean deflection
+    assert q["wave_down"] < RATIO_DOWN, f"b/a behind the plate {q['wave_down']:.3f}"
+    assert q["end_deflection_mean"] > RATIO_BEND, f"b/a of the end's mean deflection {q['end_deflection_mean']:.3f}"
+
+
+_UNRESOLVED = {
+    "wave_up": "upstream b/a 0.936 on 1 rank, 1.034 on 2 (measured, 160 cells): the rank count alone moves it "
+               "by 0.10, more than its distance from 1; the waves are a twentieth of a cell (docs/scenes.md)",
+    "wave_end": "over the end b/a 1.311 on 1 rank, 1.203 on 2 (1.188 on another machine; measured, 160 cells): "
+                "larger over the shallower plate on each, but the rank count alone moves it by 0.11, half its "
+                "distance from 1",
+}
 
 
 @pytest.mark.slow
 @pytest.mark.mpi
-@pytest.mark.parametrize("ranks", RANKS, ids=RANK_IDS)
-@pytest.mark.xfail(reason="upstream b/a 0.936 (measured, 160 cells): the waves are a twentieth of a cell "
-                          "(docs/scenes.md), their order upstream is not resolved", strict=False)
-def test_s3_5b_shallower_plate_makes_larger_waves_upstream(ranks, tmp_path_factory):
-    """The paper's larger waves upstream of the shallower plate.  Measured b/a 1.119 with the
-    bonded plate's divergence source taken from the particles' velocity without the previous
-    pressure, 0.936 with it from their own velocity (the amplitudes 35-59 µm on 0.67 mm
-    cells either way): not a resolved difference, so a missed target, not a bound."""
-    _, up, _, _ = _ratios(ranks, tmp_path_factory)
-    assert up > RATIO_UP, f"b/a upstream {up:.3f}"
+@pytest.mark.parametrize("key", [pytest.param(k, marks=pytest.mark.xfail(reason=why, strict=False))
+                                 for k, why in _UNRESOLVED.items()])
+def test_s3_5b_shallower_plate_makes_larger_waves_upstream_and_over_it(key, tmp_path_factory):
+    """The paper's larger waves up- and downstream of the shallower plate, where this scene's
+    waves (35-59 µm on 0.67 mm cells) do not resolve them: b/a above 1 on both rank counts by
+    SPREADS times what the rank count alone moves it (upstream 1.119 with the bonded plate's
+    divergence source taken from the particles' velocity without the previous pressure).  A
+    missed target, not a bound."""
+    q = {n: _ratios(n, tmp_path_factory)[1][key] for n in RANKS}
+    spread = abs(q[1] - q[2])
+    print(f"{key}: b/a {q[1]:.3f} on 1 rank, {q[2]:.3f} on 2: above 1 by {min(q.values()) - 1:+.3f}, "
+          f"the rank counts {spread:.3f} apart")
+    assert min(q.values()) - 1 > SPREADS * spread, f"{key}: b/a {q[1]:.3f} / {q[2]:.3f}"
 
 
 #: bounds near the measured values (module docstring)
 CELLS = 160
-DRIFT = 2.0e-4               # measured 1.43e-4 (a), 1.25e-4 (b)
-STRAIN = (0.30, 0.40)        # measured 0.356, 0.347 (0.305, 0.320 before the source change)
-FREQ = (0.95, 1.2)           # Hz: FFT 1.077 (both; resolution 0.15 Hz), crossings 0.991, 0.991
+#: (1 rank; 2 ranks in brackets where they differ)
+DRIFT = 2.0e-4               # measured 1.43e-4 (a), 1.25e-4 (b) [1.55e-4, 1.37e-4]
+STRAIN = (0.30, 0.40)        # measured 0.356, 0.347 [0.330, 0.349] (0.305, 0.320 before the source change)
+FREQ = (0.95, 1.2)           # Hz: FFT 1.077 (both; resolution 0.15 Hz), crossings 0.996, 1.014 [1.019, 1.007]
 ST = (0.29, 0.37)            # f D / U: 0.332
-AMPLITUDE = 1.0e-3           # m, std of the end's deflection: 1.37e-3, 1.56e-3
-WAVE_MIN = 3.0e-5            # m, wave amplitude at a gauge: 43-52 µm (a), 41-59 µm (b)
-RATIO_UP, RATIO_END, RATIO_DOWN = 1.06, 1.2, 0.07   # b/a over the end 1.311, behind |b/a - 1| 0.200; upstream 0.936
+AMPLITUDE = 1.0e-3           # m, std of the end's deflection: 1.37e-3, 1.56e-3 [1.42e-3, 1.56e-3]
+WAVE_MIN = 3.0e-5            # m, wave amplitude at a gauge: 43-52 µm (a), 41-59 µm (b) [41-53, 42-59]
+#: b/a, MEASURED on 1 / 2 ranks (their difference: the run-to-run spread), and the smaller of the
+#: two margins from 1 in spreads: behind the plate 0.800 / 0.809 (spread 0.009; 21 spreads); the
+#: end's mean deflection 1.209 / 1.171 (0.038; 4.5 spreads); asserted where above SPREADS; not: the
+#: deflection's std 1.141 / 1.105 (0.036; 2.9), over the end 1.311 / 1.203 (0.108; 1.9) and
+#: upstream 0.936 / 1.034 (0.098; the sign differs): the last two the xfails
+RATIO_DOWN, RATIO_BEND = 0.9, 1.08
+SPREADS = 4                  # a margin "well above" the run-to-run spread: four times it
