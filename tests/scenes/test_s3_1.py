@@ -4,7 +4,10 @@ d = Δx/2) to its default end time 1.5 s on 1 and on 2 ranks (one run of each pe
 through its command line; the same behaviours asserted on each from its results JSON.  About
 70 s per variant and rank count on a quiet 2-core machine.
 
-Measured (2 ranks, with THINC's liquid volume conserved around the solid):
+Measured (2 ranks, with THINC's liquid volume conserved around the solid; on 1 and 2 ranks
+alike to the printed digits since, 2026-12-24: a clearance +0.115 mm, strain 0.228, final
+speed 2.48 mm/s, hollow 2.8e-5; b -11.305 mm, hollow 0.99993, -0.0056 mm from the floor,
+strain 0.348, 1.59 mm/s; 10-16 s on 1 rank, 12-44 s on 2 with another suite running):
 
     a (ρ_s = 750)   top clearance over the water, min over the run +0.058 mm (never
                     submerged), peak bond strain 0.224 (at impact), final speed 2.2 mm/s,

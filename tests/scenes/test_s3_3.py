@@ -4,7 +4,10 @@ behaviours asserted on each from its results JSON and sensors.
 
 The scene tests run the case on a coarser grid than its default (``--cells 120``, Δx = 0.5 mm,
 d = 0.25 mm, 888 disks, instead of 160) to its default end time 0.3 s: measured 115 s (a) and
-145 s (b) on 2 ranks with other jobs on the 2 cores (about 30 s each on 1 idle core).
+145 s (b) on 2 ranks with other jobs on the 2 cores (about 30 s each on 1 idle core; 17 s
+each on 1 rank and 42-45 s on 2 with another suite running, 2026-12-24).  1 and 2 ranks agree
+to the printed digits below but for 3.3a's overtopping volume (2.995 / 2.997 mm²) and 3.3b's
+slide at 0.3 s (27.26 / 27.25 mm).
 Measured at 120 cells (thresholds are set near these; docs/scenes.md has both
 resolutions):
 

@@ -37,6 +37,9 @@ CELLS = {"a": 150, "b": 120}
 #: measured with the bonded wall's divergence source from the particles' own velocity (with it
 #: from their velocity without the previous pressure: a tip 7.70 mm, tilt 31.5 deg, overturning
 #: 0.205 s, range 4.59 mm; b lift 2.19 mm, carried 67.9 mm, leaves at 1.039 s, range 1.39 mm)
+#: on 2 ranks (2026-12-24): a tip 7.73 mm, tilt 31.62 deg, overturning 0.2025 s, range 4.73 mm;
+#: b lift 7.12 mm, carried 68.1 mm, leaves at 1.02 s, range 0.637 mm (1 rank: 7.72 mm, 31.56 deg,
+#: 0.2025 s, 4.90 mm; b the same to 0.1 %)
 MEASURED = {"a": {"tip": 0.00772, "tilt": 31.6, "t_over": 0.2025, "range": 0.00490},
             "b": {"lift": 0.00712, "carried": 0.0681, "t_leave": 1.02, "range": 0.00064}}
 
