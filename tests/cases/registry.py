@@ -20,6 +20,13 @@ from typing import Dict, Optional, Tuple
 
 #: the pressure solver's tolerance for the rank comparisons (PETSc option)
 TIGHT = ("-pressure_ksp_rtol", "1e-12", "-pressure_ksp_atol", "1e-30")
+RTOL_TIGHT = float(TIGHT[1])
+#: a brief run's round-off bound between rank counts: each step's pressure solve stops within
+#: RTOL_TIGHT of the exact solution, by a different iterate on each rank count (other AMG
+#: hierarchies), and the fields and particles carry it on: at most RTOL_TIGHT a step, added up
+#: over the run's steps, relative to the quantity's scale.  The brief runs of 40 steps: 4e-11
+#: (measured up to 1.1e-11, test_ranks.py; the grains' spins in body_and_particles 2.1e-11)
+ROUNDOFF_40 = 40 * RTOL_TIGHT
 STILL = {"u": 1.0, "v": 1.0}
 
 
@@ -99,15 +106,15 @@ PARTICLES_S3_5 = {"a": 123, "b": 123}
 
 CASES = [
     Case("dam_break-thinc", "dam_break", ("--cells", "40", "--max-steps", "40", "--output-interval", "0.05"),
-         checkpoint_interval=0.05, ranks_rtol=5e-11, restart_rtol=5e-11),
+         checkpoint_interval=0.05, ranks_rtol=ROUNDOFF_40, restart_rtol=5e-11),
     Case("dam_break-levelset", "dam_break",
          ("--cells", "40", "--max-steps", "40", "--output-interval", "0.05", "--interface", "levelset"),
-         checkpoint_interval=0.05, ranks_rtol=5e-11, restart_rtol=5e-11),
+         checkpoint_interval=0.05, ranks_rtol=ROUNDOFF_40, restart_rtol=5e-11),
     Case("hydrostatic_tank", "hydrostatic_tank", ("--cells", "12", "--max-steps", "40", "--output-interval", "0.1"),
-         checkpoint_interval=0.1, ranks_rtol=5e-11, ranks_rtol_fields={"p": 2e-9}, restart_rtol=5e-11, scales=STILL),
+         checkpoint_interval=0.1, ranks_rtol=ROUNDOFF_40, ranks_rtol_fields={"p": 2e-9}, restart_rtol=5e-11, scales=STILL),
     Case("hydrostatic_tank-open", "hydrostatic_tank",
          ("--cells", "12", "--max-steps", "40", "--output-interval", "0.1", "--open-top"),
-         checkpoint_interval=0.1, ranks_rtol=5e-11, restart_rtol=5e-11, scales=STILL),
+         checkpoint_interval=0.1, ranks_rtol=ROUNDOFF_40, restart_rtol=5e-11, scales=STILL),
     Case("tracer_swirl", "tracer_swirl", ("--cells", "32", "--max-steps", "40", "--output-interval", "0.1"),
          checkpoint_interval=0.2, uses_pressure=False, particles=701),
     # DEM cases: each driver step (the output interval) holds the EDEM's ~500 sub-steps
@@ -118,8 +125,8 @@ CASES = [
     # coupled: the U body falls onto the water (impact at t = 0.014 s, step ~6) and bends
     Case("concave_body-a", "concave_body", ("--variant", "a", "--cells", "40", "--max-steps", "40",
                                             "--output-interval", "0.02"),
-         checkpoint_interval=0.05, ranks_rtol=5e-11, restart_rtol=5e-11, stem="concave_body_a", particles=144,
-         particles_rtol=5e-11),
+         checkpoint_interval=0.05, ranks_rtol=ROUNDOFF_40, restart_rtol=5e-11, stem="concave_body_a", particles=144,
+         particles_rtol=ROUNDOFF_40),
 ]
 
 #: cases too slow for the default suite (marked slow: run with -m slow)
@@ -127,24 +134,30 @@ SLOW_CASES = [
     # coupled: the dam break onto the clamped plate, up to just after the water reaches it
     Case("concave_body-b", "concave_body", ("--variant", "b", "--cells", "40", "--max-steps", "40",
                                             "--output-interval", "0.02"),
-         checkpoint_interval=0.05, ranks_rtol=5e-11, restart_rtol=5e-11, stem="concave_body_b", particles=144,
-         particles_rtol=5e-11),
+         checkpoint_interval=0.05, ranks_rtol=ROUNDOFF_40, restart_rtol=5e-11, stem="concave_body_b", particles=144,
+         particles_rtol=ROUNDOFF_40),
     # the grains fall into the hollow and hit the body near step 30
     Case("body_and_particles", "body_and_particles", ("--cells", "40", "--max-steps", "40", "--output-interval", "0.02"),
-         checkpoint_interval=0.05, ranks_rtol=5e-11, restart_rtol=5e-11, particles=174, particles_rtol=5e-11),
+         checkpoint_interval=0.05, ranks_rtol=ROUNDOFF_40, restart_rtol=5e-11, particles=174, particles_rtol=ROUNDOFF_40),
+    # 86 steps to 0.18 s: the round-off bound over them
     Case("elastic_plate", "elastic_plate", ("--cells", "60", "--end-time", "0.18", "--output-interval", "0.03"),
-         checkpoint_interval=0.1, ranks_rtol=5e-11, restart_rtol=5e-11, particles=51, particles_rtol=5e-11),
+         checkpoint_interval=0.1, ranks_rtol=86 * RTOL_TIGHT, restart_rtol=5e-11, particles=51,
+         particles_rtol=86 * RTOL_TIGHT),
     # the bonded-disk beam alone (its own fixed durations)
     Case("cantilever", "cantilever", (), checkpoint_interval=None, uses_pressure=False, particles=PARTICLES_CANTILEVER),
 ]
 
 # ------------------------------------------------------------------ the paper's scenes 3.3-3.5
 #: 3.3, the dam break against the elastic wall: 48 cells, 100 steps (the surge reaches the
-#: wall at step 26, t = 0.038 s; step 100 is at 0.15 s, past the run-up): round-off
+#: wall at step 26, t = 0.038 s; step 100 is at 0.15 s, past the run-up): round-off, RTOL_TIGHT
+#: over 100 steps for the fields and the disks' velocities (1e-10; measured up to 3.4e-12 and
+#: 6.2e-13: 30 and 160 times below, the solves stopping below their tolerance); the disks'
+#: positions relative to their largest, max |x|, of which the wall's displacement by step 100
+#: (its bow, about a millimetre) is a small part: 1e-12, not derived (measured 2.4e-15)
 SLOW_CASES += [Case(f"dam_break_elastic_wall-{v}", "dam_break_elastic_wall",
                     ("--variant", v, "--cells", "48", "--max-steps", "100", "--output-interval", "0.01"),
-                    checkpoint_interval=None, stem=f"dam_break_elastic_wall_{v}", ranks_rtol=5e-11,
-                    particles=PARTICLES_S3_3[v], particles_rtol_fields={"x": 1e-12, "v": 1e-11})
+                    checkpoint_interval=None, stem=f"dam_break_elastic_wall_{v}", ranks_rtol=100 * RTOL_TIGHT,
+                    particles=PARTICLES_S3_3[v], particles_rtol_fields={"x": 1e-12, "v": 100 * RTOL_TIGHT})
                for v in ("a", "b")]
 
 #: 3.4 and 3.5, the currents against the upright wall and past the inclined plate, 30 steps at

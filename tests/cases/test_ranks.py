@@ -3,9 +3,10 @@ brief run (coarse ``--cells``, ``--max-steps 40``) with the pressure solver at
 ``-pressure_ksp_rtol 1e-12``, and the last HDF5 record compared.
 
 The step count and the record steps must match; each field of the last record agrees to
-the case's bound (``ranks_rtol``: 5e-11 relative max difference for the fluid cases, 2e-9 for
-the closed tank's p; the pressure solve's round-off, since the two rank counts build
-different AMG hierarchies; 0, bitwise, for the tracers), the particles bitwise.  Measured
+the case's bound (``ranks_rtol``: the pressure solve's tolerance a step over the run's steps,
+4e-11 relative max difference for the fluid cases of 40 steps, since the two rank counts build
+different AMG hierarchies and stop at different iterates; 2e-9 for the closed tank's p; 0,
+bitwise, for the tracers), the particles bitwise.  Measured
 relative differences (1 vs 2 ranks, 1 x 2 layout):
 
     dam_break (THINC)     u 5.3e-12  v 8.3e-12  p 2.1e-12  liquid 1.0e-12   t 1.4e-14
@@ -15,7 +16,7 @@ relative differences (1 vs 2 ranks, 1 x 2 layout):
     hydrostatic_tank open u, v 5.1e-12 m/s  p 1.9e-12
     tracer_swirl          fields and the 701 tracers bitwise (no iterative solve)
     granular_collapse, block_impact   particles bitwise (DEM only)
-    concave_body (a)      particles 3.6e-12 (omega; x 1.2e-14); fields within 5e-11
+    concave_body (a)      particles 3.6e-12 (omega; x 1.2e-14); fields within 4e-11
     elastic_plate (slow)  u 6.1e-12  v 5.1e-12  p 2.7e-13  liquid 2.2e-12; particles 4.6e-12
                           (omega; x 6.8e-15)
     cantilever (slow)     the 1272 disks bitwise (DEM only)
