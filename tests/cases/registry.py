@@ -22,8 +22,8 @@ from typing import Dict, Optional, Tuple
 TIGHT = ("-pressure_ksp_rtol", "1e-12", "-pressure_ksp_atol", "1e-30")
 RTOL_TIGHT = float(TIGHT[1])
 #: a brief run's round-off bound between rank counts: each step's pressure solve stops within
-#: RTOL_TIGHT of the exact solution, by a different iterate on each rank count (other AMG
-#: hierarchies), and the fields and particles carry it on: at most RTOL_TIGHT a step, added up
+#: RTOL_TIGHT of the exact solution, by a different iterate on each rank count (the multigrid's
+#: SSOR smoothing works on each rank's block), and the fields and particles carry it on: at most RTOL_TIGHT a step, added up
 #: over the run's steps, relative to the quantity's scale.  The brief runs of 40 steps: 4e-11
 #: (measured up to 1.1e-11, test_ranks.py; the grains' spins in body_and_particles 2.1e-11)
 ROUNDOFF_40 = 40 * RTOL_TIGHT

@@ -4,8 +4,8 @@ brief run (coarse ``--cells``, ``--max-steps 40``) with the pressure solver at
 
 The step count and the record steps must match; each field of the last record agrees to
 the case's bound (``ranks_rtol``: the pressure solve's tolerance a step over the run's steps,
-4e-11 relative max difference for the fluid cases of 40 steps, since the two rank counts build
-different AMG hierarchies and stop at different iterates; 2e-9 for the closed tank's p; 0,
+4e-11 relative max difference for the fluid cases of 40 steps, since the two rank counts smooth
+by blocks of their own (the multigrid's SSOR per rank) and stop at different iterates; 2e-9 for the closed tank's p; 0,
 bitwise, for the tracers), the particles bitwise.  Measured
 relative differences (1 vs 2 ranks, 1 x 2 layout):
 

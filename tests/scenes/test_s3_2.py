@@ -91,7 +91,7 @@ def test_s3_2_body_breaks_grains_splash_and_sink_on_1_and_2_ranks(tmp_path):
     assert abs(broke[0] - broke[1]) < 1e-6    # at the same step (a step is about 2 ms)
 
     # the runs agree through the breakage: each step's pressure solve stops within its relative
-    # tolerance RTOL, which the two rank counts (different AMG hierarchies) reach by different
+    # tolerance RTOL, which the two rank counts (the multigrid's SSOR per rank) reach by different
     # iterates, so a force, and the body's displacement since the start, can differ by RTOL a
     # step, added up at most linearly: RTOL x steps x the displacement by then.  250 times the
     # measured, above the 3-100 aimed at: the solves stop below their tolerance, and their
