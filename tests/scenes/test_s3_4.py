@@ -6,7 +6,8 @@ The scene tests run the case on coarser grids than its default 180 cells, on 1 a
 150 cells (Δx = 0.8 mm, 860 disks) to t = 0.6 s (the breaker is 1 column wide on 120 cells,
 7 on 150, 12 on 180), 3.4b on 120 cells (Δx = 1 mm, 560 disks) to its full 1.5 s; they assert
 what the paper describes, with bounds near the values measured on those grids (MEASURED
-below, printed by each test; about 30 s and 25 s):
+below, printed by each test; about 30 s and 25 s on 1 rank, 63 s and 45 s on 2 with another
+suite running, 2026-12-24):
 
 - 3.4a (clamped): the wall's top moves downstream and the wall tilts; the free surface
   behind it overturns (a column with liquid above gas above liquid, above the solid) soon
