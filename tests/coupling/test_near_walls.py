@@ -137,7 +137,7 @@ def test_flat_block_lifts_off_a_resolved_gap_with_the_squeeze_films_added_mass()
                    strict=True)
 def test_flat_block_lifts_off_a_thin_gap_with_the_squeeze_films_added_mass():
     """The block above at 1.25 mm above the floor (0.5 / 1 / 1.5 cells at 20 / 40 / 60 cells
-    across the beam; the panel's added mass 12.6 kg/m), the issue's target of 10 % at three
+    across the beam; the panel's added mass 12.6 kg/m), the target: within 10 % at three
     resolutions.  Measured -47 / -20 / -30 %: not convergent in the cell, since what the gap
     lets through depends on how the body's edge rows fill the cells it shares with them.
     Letting the fluid part of those faces slip along the body (forcing only the normal
