@@ -28,17 +28,6 @@ def test_blow_up_stops_cleanly():
         s.substeps(5000)
 
 
-def test_time_step_limit_is_tight():
-    """The same block is stable at dt_d_limit (kinetic energy does not grow), so the limit
-    is a real bound, not an arbitrary fraction."""
-    b = block()
-    b.v[:] = np.random.default_rng(0).normal(size=b.v.shape) * 0.01
-    s = DEMSolver(layer_for(BOX), BOX, [b], gravity=None, walls=(), safety=1.0)
-    ke0 = s.kinetic_energy()
-    s.substeps(3000)
-    assert s.kinetic_energy() <= ke0
-
-
 def test_solver_refuses_bad_settings():
     for kw, name in ((dict(damping=-1.0), "damping"), (dict(skin=0.0), "skin"), (dict(safety=1.5), "safety"),
                      (dict(bond_tolerance=-0.1), "bond_tolerance"), (dict(walls=("front",)), "walls"),

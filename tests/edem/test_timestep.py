@@ -1,5 +1,6 @@
 """Sub-step rules per body (cipedem.edem.timestep): loose contacts a tenth
-of the contact duration, bonded lattices their lattice bound, the smallest over the bodies."""
+of the contact duration, bonded lattices a fraction of their own lattice's stability bound
+(sharp: stable below it, unstable just above), the smallest over the bodies."""
 import math
 
 import numpy as np
@@ -44,14 +45,14 @@ def test_each_body_has_its_rule_and_the_smallest_wins():
     """A bonded block next to a loose column: the block's lattice bound (x safety) is the
     sub-step; the describe() line names the rule of both bodies and of their contacts."""
     box, grains = column()
-    block = Body.rectangle(0.15, 0.0, 0.20, 0.05, D, Material(E=1e6, nu=0.25, density=2500.0), name="block")
+    block = Body.rectangle(0.15, 0.0, 0.20, 0.05, D, Material(E=1e7, nu=0.25, density=2500.0), name="block")
     s = DEMSolver(layer_for(box), box, [grains, block], skin=0.5 * D)
     rules = {lim.name: lim for lim in s.limits}
     print(s.describe())
     assert set(rules) == {"column", "block", "column-block"}
     assert rules["block"].kind == "bonded" and rules["column"].kind == "loose"
     assert s.dt_d == min(lim.default for lim in s.limits) == rules["block"].default
-    assert rules["block"].default == 0.5 * rules["block"].limit
+    assert rules["block"].default == 0.9 * rules["block"].limit        # the default safety
     text = s.describe()
     assert "column (loose): contact t_c/10" in text and "block (bonded): lattice bound" in text
 
@@ -78,3 +79,49 @@ def test_loose_pile_comes_to_rest_at_the_accepted_limit():
     print(f"final over peak kinetic energy: {ratio}")
     assert ratio["default"] < 1e-7          # measured 1.8e-8 (a disk still rolling on the floor)
     assert ratio["limit"] < 2e-5            # measured 8.9e-6
+
+
+def test_lattice_bound_of_one_bond_is_the_pairs_normal_mode():
+    """Two bonded disks: the stiffest mode is the bond's stretch, ω² = 2 k_n/m with the
+    damping ratio ζ of its dashpot (η = 2 ζ sqrt(k_n m/2)), so the bound is
+    2/ω (sqrt(1 + ζ²) - ζ); the shear-and-turn mode (ω² = 6 k_s/m, ξ = ζ sqrt(3)) is softer
+    for nu = 0.25 (k_s = k_n/5)."""
+    mat = Material(E=1e5, nu=0.25, damping_ratio=0.1)
+    body = Body.from_points(np.array([[0.3, 0.5], [0.3 + 0.02, 0.5]]), 0.02, mat, bonded=True, packing="hexagonal")
+    s = DEMSolver(layer_for(((0.0, 1.0), (0.0, 1.0))), ((0.0, 1.0), (0.0, 1.0)), [body], gravity=None, walls=())
+    m = s.ps["m"][0]
+    omega = math.sqrt(2.0 * mat.k_n / m)
+    exact = 2.0 / omega * (math.sqrt(1.0 + 0.1 ** 2) - 0.1)
+    print(s.describe())
+    print(f"one bond: bound {s.dt_d_limit:.9e} s, 2/ω (sqrt(1 + ζ²) - ζ) = {exact:.9e} s, "
+          f"relative {s.dt_d_limit / exact - 1:+.1e}")
+    assert abs(s.dt_d_limit / exact - 1.0) < 1e-9
+
+
+@pytest.mark.parametrize("nu, zeta", [(0.25, 0.1), (0.0, 0.5), (0.25, 0.3)],
+                         ids=["nu0.25-zeta0.1", "nu0-zeta0.5", "nu0.25-zeta0.3"])
+def test_lattice_sub_step_is_stable_and_its_bound_sharp(nu, zeta):
+    """A free bonded block (60 disks) with random velocities: at the default sub-step (0.9
+    of the lattice bound) its kinetic energy never exceeds its start over 10⁵ sub-steps;
+    at 1.2 times it (1.08 of the bound) it runs away within them.  The bound is found on the
+    lattice with its dashpots (the shear dashpots are not proportional to their springs for
+    nu != 0); Gershgorin's estimate, the rule before, sat at 0.55-0.65 of it."""
+    kinetic = {}
+    for factor in (1.0, 1.2):
+        body = Body.rectangle(0.2, 0.2, 0.4, 0.3, 0.02, Material(E=1e5, nu=nu, damping_ratio=zeta))
+        body.v[:] = np.random.default_rng(0).normal(size=body.v.shape) * 1e-3
+        s = DEMSolver(layer_for(((0.0, 1.0), (0.0, 1.0))), ((0.0, 1.0), (0.0, 1.0)), [body], gravity=None,
+                      walls=())
+        s.dt_d *= factor
+        ke0, peak = s.kinetic_energy(), 0.0
+        try:
+            for _ in range(100):
+                s.substeps(1000)
+                peak = max(peak, s.kinetic_energy())
+        except RuntimeError:          # the motion check stopped the run: a runaway
+            peak = math.inf
+        kinetic[factor] = peak / ke0
+        print(f"nu {nu}, zeta {zeta}: sub-step {s.dt_d:.4e} s ({s.dt_d / s.dt_d_limit:.2f} of the bound), "
+              f"largest kinetic energy over 1e5 sub-steps / start {peak / ke0:.3g}")
+    assert kinetic[1.0] <= 1.0                       # measured 1 (the start): damped, no growth
+    assert kinetic[1.2] > 1e3                        # measured 3.6e5 or a stopped run

@@ -10,10 +10,18 @@ springs on a particle of mass m is bounded by Gershgorin's theorem,
 omega_max^2 <= 2 z k / m, with z = 6, the most neighbours an equal disk can have in 2D.
 
 Bonded body (pore springs: a lattice that pulls and shears in every mode)
-    Δt_lattice = 2/omega_max (sqrt(1 + xi^2) - xi) with omega_max^2 = 2 z (k_n + 2 k_s)/m_min
-    (the 2 on k_s covers the rotation, I = m r^2/2), its largest stable sub-step: a bonded
-    lattice is stable at Δt_lattice and unstable at about 1.3-1.5 Δt_lattice without damping
-    (tests/edem/test_errors.py).  Default sub-step: ``safety`` x Δt_lattice.
+    Δt_lattice: the largest stable sub-step of the body's own lattice with its dashpots,
+    found on its stiffness, damping and mass matrices at rest
+    (:mod:`cipedem.kernels.edem_stability`: the smallest h at which h² K + 2 h C - 4 M stops
+    being negative definite, by power iteration; shear and normal dashpots are not
+    proportional to their springs unless k_s = k_n, so no single damping ratio gives it).
+    It holds after any breakage (a broken bond lowers K and C) and for a clamped, pinned or
+    hinged body (constraints only raise it).  It is sharp: a free lattice is stable at it
+    and unstable at 1.1 times it (tests/edem/test_timestep.py).  Default sub-step:
+    ``safety`` x Δt_lattice (0.9), the margin for the disks' contacts with walls and other
+    bodies, which the lattice's matrices do not hold.  Gershgorin's theorem,
+    ω_max² <= 2 z (k_n + 2 k_s)/m_min with z = 6 and the damping ratio ξ = ζ ω_max/ω_pair
+    of a pair, gives the first guess (about 0.7 of the bound).
 Loose body (element springs only: contacts that cannot pull, shear bounded by friction)
     default sub-step: a tenth of the undamped binary contact duration,
     t_c/10 = π/10 sqrt(m_eff/k_n), m_eff = m_min/2, the usual choice (the restitution error is
@@ -35,7 +43,8 @@ Rigid body (``Body(rigid=True)``: no lattice)
     its outline can touch a wall or another body: N_c = 1.2 × perimeter/d + 4 (the disks
     along the outline of a hexagonal packing), at most its number of disks.  Limit
     2/ω_max (√(1 + ζ²) - ζ) (the dashpots' damping ratio on the body's modes is below the
-    disks' ζ), sub-step ``safety`` × that, applied only while a contact may act in the fluid
+    disks' ζ), sub-step ``RIGID_SAFETY`` × that (the contact count is an estimate from the
+    outline, so the margin is wider than a lattice's), applied only while a contact may act in the fluid
     step (``contact_only``, :meth:`cipedem.edem.solver.DEMSolver.substep_for`); its contacts
     with another body keep the pair's rule below (the other body's disks move on their own).
 
@@ -50,11 +59,17 @@ from typing import List, Sequence
 
 import numpy as np
 
+from ..kernels.edem_neighbours import create_bonds
+from ..kernels.edem_stability import bond_list, critical_substep
 from .bodies import rigid_mass
 from .materials import Material
 
 #: partners of a disk in the densest 2D packing (hexagonal): Gershgorin's row length
 Z_MAX = 6
+#: fraction of a rigid body's contact bound taken as its sub-step
+RIGID_SAFETY = 0.5
+#: power-iteration sweeps of the lattice bound (at least, at most) and its tolerance on h
+LATTICE_SWEEPS, LATTICE_MAX_SWEEPS, LATTICE_RTOL = 400, 20000, 1e-6
 
 
 @dataclass
@@ -78,13 +93,33 @@ def damped_bound(omega: float, xi: float) -> float:
     return 2.0 / omega * (math.sqrt(1.0 + xi * xi) - xi)
 
 
-def lattice_bound(material: Material, m_min: float) -> float:
-    """Δt_lattice of a bonded body (module docstring): the stiffest spring, the smallest mass."""
+def gershgorin_bound(material: Material, m_min: float) -> float:
+    """A lower estimate of Δt_lattice from Gershgorin's theorem (module docstring): the
+    stiffest spring on the smallest mass with z = 6 partners."""
     k_eff = material.k_n + 2.0 * material.k_s
     omega_max = math.sqrt(2.0 * Z_MAX * k_eff / m_min)
     omega_pair = math.sqrt(2.0 * material.k_n / m_min)
     xi = material.damping_ratio * omega_max / omega_pair
     return damped_bound(omega_max, xi)
+
+
+def lattice_bound(body, m: np.ndarray, table, a: int, bond_tolerance: float):
+    """(Δt_lattice, power-iteration sweeps) of a bonded body (module docstring): its pore
+    springs as the solver creates them (touching partners within ``bond_tolerance``), its
+    disks' masses ``m`` and moments m r²/2, the pair table's springs and dashpots of its
+    material ``a``."""
+    n = body.n
+    ptr, partner, _ = create_bonds(n, n, body.x, body.r, np.arange(n, dtype=np.int64), np.zeros(n, np.int32),
+                                   np.ones(n, np.int8), bond_tolerance)
+    if partner.size == 0:
+        return math.inf, 0
+    bi, bj, geo = bond_list(ptr, partner, body.x, body.r, m, float(table.c_n_bond[a, a]),
+                            float(table.c_s_bond[a, a]))
+    mass3 = np.column_stack((m, m, 0.5 * m * body.r ** 2))
+    h0 = gershgorin_bound(body.material, float(m.min()))
+    h, sweeps, _ = critical_substep(bi, bj, geo, float(table.k_n_bond[a, a]), float(table.k_s_bond[a, a]),
+                                    mass3, h0, LATTICE_SWEEPS, LATTICE_MAX_SWEEPS, LATTICE_RTOL)
+    return float(h), int(sweeps)
 
 
 def contact_duration_tenth(k_n: float, m_eff: float) -> float:
@@ -112,11 +147,12 @@ def rigid_contact_bound(body, m: np.ndarray):
 
 
 def body_limits(bodies: Sequence, masses: Sequence[np.ndarray], table, material_index,
-                safety: float) -> List[StepLimit]:
+                safety: float, bond_tolerance: float) -> List[StepLimit]:
     """The rule of every body, then of every pair of bodies that may touch (their contacts).
 
     ``masses[k]``: the particle masses of body k; ``table``: the kernels' pair table;
-    ``material_index[k]``: the table index of body k's material.
+    ``material_index[k]``: the table index of body k's material; ``safety`` the fraction
+    of a lattice bound taken, ``bond_tolerance`` the solver's rule for pore springs.
     """
     out = []
     m_min = [float(np.min(m)) for m in masses]
@@ -124,15 +160,16 @@ def body_limits(bodies: Sequence, masses: Sequence[np.ndarray], table, material_
         mt = b.material
         if b.rigid:
             lim, n_c = rigid_contact_bound(b, masses[k])
-            out.append(StepLimit(b.name, "rigid", lim, safety * lim,
+            out.append(StepLimit(b.name, "rigid", lim, RIGID_SAFETY * lim,
                                  f"no lattice; {n_c} contact springs on the body's three degrees of freedom, "
-                                 f"bound {lim:.4g} s, sub-step {safety:g} x that = {safety * lim:.4g} s",
+                                 f"bound {lim:.4g} s, sub-step {RIGID_SAFETY:g} x that = {RIGID_SAFETY * lim:.4g} s",
                                  contact_only=True))
         elif b.bonded:
-            lim = lattice_bound(mt, m)
+            lim, sweeps = lattice_bound(b, masses[k], table, a, bond_tolerance)
             out.append(StepLimit(b.name, "bonded", lim, safety * lim,
-                                 f"lattice bound {lim:.4g} s (Gershgorin, z = 6, k_n + 2 k_s, zeta "
-                                 f"{mt.damping_ratio:.3g}), sub-step {safety:g} x that = {safety * lim:.4g} s"))
+                                 f"lattice bound {lim:.4g} s (its stiffest mode with the dashpots, zeta "
+                                 f"{mt.damping_ratio:.3g}, {sweeps} sweeps; Gershgorin's estimate "
+                                 f"{gershgorin_bound(mt, m):.4g} s), sub-step {safety:g} x that = {safety * lim:.4g} s"))
         else:
             lim = normal_network_bound(mt.k_n, mt.damping_ratio, m)
             tc = contact_duration_tenth(mt.k_n, 0.5 * m)
