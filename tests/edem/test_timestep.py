@@ -52,7 +52,7 @@ def test_each_body_has_its_rule_and_the_smallest_wins():
     assert set(rules) == {"column", "block", "column-block"}
     assert rules["block"].kind == "bonded" and rules["column"].kind == "loose"
     assert s.dt_d == min(lim.default for lim in s.limits) == rules["block"].default
-    assert rules["block"].default == 0.9 * rules["block"].limit        # the default safety
+    assert rules["block"].default == 0.7 * rules["block"].limit        # the default safety
     text = s.describe()
     assert "column (loose): contact t_c/10" in text and "block (bonded): lattice bound" in text
 
@@ -101,18 +101,19 @@ def test_lattice_bound_of_one_bond_is_the_pairs_normal_mode():
 @pytest.mark.parametrize("nu, zeta", [(0.25, 0.1), (0.0, 0.5), (0.25, 0.3)],
                          ids=["nu0.25-zeta0.1", "nu0-zeta0.5", "nu0.25-zeta0.3"])
 def test_lattice_sub_step_is_stable_and_its_bound_sharp(nu, zeta):
-    """A free bonded block (60 disks) with random velocities: at the default sub-step (0.9
-    of the lattice bound) its kinetic energy never exceeds its start over 10⁵ sub-steps;
-    at 1.2 times it (1.08 of the bound) it runs away within them.  The bound is found on the
-    lattice with its dashpots (the shear dashpots are not proportional to their springs for
-    nu != 0); Gershgorin's estimate, the rule before, sat at 0.55-0.65 of it."""
+    """A free bonded block (60 disks) with random velocities: at 0.95 of the lattice bound
+    (above the default 0.7) its kinetic energy never exceeds its start over 10⁵ sub-steps;
+    at 1.08 of it the block runs away within them.  The bound is found on the lattice with
+    its dashpots (the shear dashpots are not proportional to their springs for nu != 0);
+    Gershgorin's estimate, the rule before, sat at 0.55-0.65 of it."""
     kinetic = {}
-    for factor in (1.0, 1.2):
+    for fraction in (0.95, 1.08):
         body = Body.rectangle(0.2, 0.2, 0.4, 0.3, 0.02, Material(E=1e5, nu=nu, damping_ratio=zeta))
         body.v[:] = np.random.default_rng(0).normal(size=body.v.shape) * 1e-3
         s = DEMSolver(layer_for(((0.0, 1.0), (0.0, 1.0))), ((0.0, 1.0), (0.0, 1.0)), [body], gravity=None,
                       walls=())
-        s.dt_d *= factor
+        assert s.dt_d == 0.7 * s.dt_d_limit
+        s.dt_d = fraction * s.dt_d_limit
         ke0, peak = s.kinetic_energy(), 0.0
         try:
             for _ in range(100):
@@ -120,8 +121,8 @@ def test_lattice_sub_step_is_stable_and_its_bound_sharp(nu, zeta):
                 peak = max(peak, s.kinetic_energy())
         except RuntimeError:          # the motion check stopped the run: a runaway
             peak = math.inf
-        kinetic[factor] = peak / ke0
-        print(f"nu {nu}, zeta {zeta}: sub-step {s.dt_d:.4e} s ({s.dt_d / s.dt_d_limit:.2f} of the bound), "
+        kinetic[fraction] = peak / ke0
+        print(f"nu {nu}, zeta {zeta}: sub-step {s.dt_d:.4e} s ({fraction:.2f} of the bound), "
               f"largest kinetic energy over 1e5 sub-steps / start {peak / ke0:.3g}")
-    assert kinetic[1.0] <= 1.0                       # measured 1 (the start): damped, no growth
-    assert kinetic[1.2] > 1e3                        # measured 3.6e5 or a stopped run
+    assert kinetic[0.95] <= 1.0                      # measured 0.0147: the lattice modes damped, the rigid motion left
+    assert kinetic[1.08] > 1e3                       # measured 1.2e4, 5.0e5 or a stopped run

@@ -12,7 +12,6 @@ A disk belongs to the body when its centre lies inside the polygon.
 from __future__ import annotations
 
 import math
-from typing import Optional, Sequence
 
 import numpy as np
 

@@ -88,7 +88,7 @@ class DEMSolver(BaseStage):
     damping : background (mass-proportional) damping rate gamma (1/s), 0 by default
     bond_tolerance : pore springs join neighbours with L <= (r_i + r_j)(1 + tol) at start
     safety : sub-step of a bonded body as a fraction of its lattice's stability bound (the bound
-        is sharp, :mod:`cipedem.edem.timestep`; the margin is for contacts with walls and bodies)
+        is sharp, :mod:`cipedem.edem.timestep`; the margin is for large deformations)
     mass : 'disk' (m = rho pi r^2, default) or 'cell' (m = rho times the area a disk occupies
         in its packing, sqrt(3)/2 d^2 hexagonal: a body then has the mass rho times its area,
         which the coupling's phi_s = 1 in a full cell implies, docs/method.md §3)
@@ -119,7 +119,7 @@ class DEMSolver(BaseStage):
                  walls: Iterable[str] = ("left", "right", "bottom"),
                  gravity=(0.0, -9.81), dt_d: Optional[float] = None, skin: Optional[float] = None,
                  ghost_width: Optional[float] = None, damping: float = 0.0,
-                 bond_tolerance: float = 0.01, safety: float = 0.9, mass: str = "disk",
+                 bond_tolerance: float = 0.01, safety: float = 0.7, mass: str = "disk",
                  balance: bool = False, migrate_margin: Optional[float] = None):
         self.layer = layer
         self.balance = bool(balance)
@@ -160,7 +160,9 @@ class DEMSolver(BaseStage):
 
         # --- sub-step: the rule of every body and pair of bodies (timestep.py)
         mat_index = [mats.index(b.material) for b in bodies]
-        self.limits = body_limits(bodies, masses, self.forces.table, mat_index, safety, float(bond_tolerance))
+        normals = {"left": (-1.0, 0.0), "right": (1.0, 0.0), "bottom": (0.0, -1.0), "top": (0.0, 1.0)}
+        self.limits = body_limits(bodies, masses, self.forces.table, mat_index, safety, float(bond_tolerance),
+                                  [normals[w] for w in walls])
         binding = min(self.limits, key=lambda lim: lim.limit)
         self.dt_d_limit = binding.limit
         # a rigid body's contact rules apply while a contact may act (advance): the sub-step is

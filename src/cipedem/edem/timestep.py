@@ -16,12 +16,16 @@ Bonded body (pore springs: a lattice that pulls and shears in every mode)
     being negative definite, by power iteration; shear and normal dashpots are not
     proportional to their springs unless k_s = k_n, so no single damping ratio gives it).
     It holds after any breakage (a broken bond lowers K and C) and for a clamped, pinned or
-    hinged body (constraints only raise it).  It is sharp: a free lattice is stable at it
-    and unstable at 1.1 times it (tests/edem/test_timestep.py).  Default sub-step:
-    ``safety`` x Δt_lattice (0.9), the margin for the disks' contacts with walls and other
-    bodies, which the lattice's matrices do not hold.  Gershgorin's theorem,
-    ω_max² <= 2 z (k_n + 2 k_s)/m_min with z = 6 and the damping ratio ξ = ζ ω_max/ω_pair
-    of a pair, gives the first guess (about 0.7 of the bound).
+    hinged body (constraints only raise it); it takes the domain's walls as contacts on
+    every disk of the body's outline.  It is sharp: a free lattice is stable at 0.95 of it
+    and runs away at 1.08 of it (tests/edem/test_timestep.py).  Default sub-step:
+    ``safety`` x Δt_lattice with safety 0.7, the margin for what the lattice at rest does not
+    hold (the §3.4a wall, 46 % strain at its foot, ran away at 0.9 of the bound without the
+    walls' contacts and ran through at 0.9 of it with them, 1.8 % lower; the tension's
+    geometric stiffness moves the bound by 1.7 % at 100 % strain, so more likely contacts
+    between disks squeezed past their neighbours, not measured).  Gershgorin's
+    theorem, ω_max² <= 2 z (k_n + 2 k_s)/m_min with z = 6 and the damping ratio
+    ξ = ζ ω_max/ω_pair of a pair, gives the first guess (0.55-0.65 of the bound).
 Loose body (element springs only: contacts that cannot pull, shear bounded by friction)
     default sub-step: a tenth of the undamped binary contact duration,
     t_c/10 = π/10 sqrt(m_eff/k_n), m_eff = m_min/2, the usual choice (the restitution error is
@@ -103,11 +107,13 @@ def gershgorin_bound(material: Material, m_min: float) -> float:
     return damped_bound(omega_max, xi)
 
 
-def lattice_bound(body, m: np.ndarray, table, a: int, bond_tolerance: float):
+def lattice_bound(body, m: np.ndarray, table, a: int, bond_tolerance: float, wall_normals=()):
     """(Δt_lattice, power-iteration sweeps) of a bonded body (module docstring): its pore
     springs as the solver creates them (touching partners within ``bond_tolerance``), its
     disks' masses ``m`` and moments m r²/2, the pair table's springs and dashpots of its
-    material ``a``."""
+    material ``a``; and on every disk of its outline (fewer than six pore springs) a contact
+    with each wall of ``wall_normals`` (unit normals from the disk to the wall), the element
+    spring and dashpot of the wall law (m_eff = m_i), whether it touches the wall yet or not."""
     n = body.n
     ptr, partner, _ = create_bonds(n, n, body.x, body.r, np.arange(n, dtype=np.int64), np.zeros(n, np.int32),
                                    np.ones(n, np.int8), bond_tolerance)
@@ -116,6 +122,18 @@ def lattice_bound(body, m: np.ndarray, table, a: int, bond_tolerance: float):
     bi, bj, geo = bond_list(ptr, partner, body.x, body.r, m, float(table.c_n_bond[a, a]),
                             float(table.c_s_bond[a, a]))
     mass3 = np.column_stack((m, m, 0.5 * m * body.r ** 2))
+    edge = np.nonzero(np.diff(ptr) < Z_MAX)[0]
+    if len(wall_normals) and edge.size:
+        # the walls as one immovable node (its 1/sqrt(mass) is 1e-150: it takes no part in the modes)
+        walls = np.asarray(wall_normals, dtype=float)
+        i = np.repeat(edge, len(walls))
+        nrm = np.tile(walls, (edge.size, 1))
+        sq = np.sqrt(m[i])
+        wall_geo = np.column_stack((nrm, body.r[i], np.zeros(i.size), table.c_n[a, a] * sq, table.c_s[a, a] * sq))
+        bi = np.concatenate((bi, i))
+        bj = np.concatenate((bj, np.full(i.size, n, np.int64)))
+        geo = np.ascontiguousarray(np.vstack((geo, wall_geo)))
+        mass3 = np.vstack((mass3, np.full((1, 3), 1e300)))
     h0 = gershgorin_bound(body.material, float(m.min()))
     h, sweeps, _ = critical_substep(bi, bj, geo, float(table.k_n_bond[a, a]), float(table.k_s_bond[a, a]),
                                     mass3, h0, LATTICE_SWEEPS, LATTICE_MAX_SWEEPS, LATTICE_RTOL)
@@ -147,12 +165,13 @@ def rigid_contact_bound(body, m: np.ndarray):
 
 
 def body_limits(bodies: Sequence, masses: Sequence[np.ndarray], table, material_index,
-                safety: float, bond_tolerance: float) -> List[StepLimit]:
+                safety: float, bond_tolerance: float, wall_normals=()) -> List[StepLimit]:
     """The rule of every body, then of every pair of bodies that may touch (their contacts).
 
     ``masses[k]``: the particle masses of body k; ``table``: the kernels' pair table;
     ``material_index[k]``: the table index of body k's material; ``safety`` the fraction
-    of a lattice bound taken, ``bond_tolerance`` the solver's rule for pore springs.
+    of a lattice bound taken, ``bond_tolerance`` the solver's rule for pore springs,
+    ``wall_normals`` the unit normals of the domain's contact walls (outward).
     """
     out = []
     m_min = [float(np.min(m)) for m in masses]
@@ -165,11 +184,18 @@ def body_limits(bodies: Sequence, masses: Sequence[np.ndarray], table, material_
                                  f"bound {lim:.4g} s, sub-step {RIGID_SAFETY:g} x that = {RIGID_SAFETY * lim:.4g} s",
                                  contact_only=True))
         elif b.bonded:
-            lim, sweeps = lattice_bound(b, masses[k], table, a, bond_tolerance)
-            out.append(StepLimit(b.name, "bonded", lim, safety * lim,
-                                 f"lattice bound {lim:.4g} s (its stiffest mode with the dashpots, zeta "
-                                 f"{mt.damping_ratio:.3g}, {sweeps} sweeps; Gershgorin's estimate "
-                                 f"{gershgorin_bound(mt, m):.4g} s), sub-step {safety:g} x that = {safety * lim:.4g} s"))
+            lim, sweeps = lattice_bound(b, masses[k], table, a, bond_tolerance, wall_normals)
+            rule = (f"lattice bound {lim:.4g} s (its stiffest mode with the dashpots, zeta {mt.damping_ratio:.3g}, "
+                    f"{sweeps} sweeps; Gershgorin's estimate {gershgorin_bound(mt, m):.4g} s), sub-step "
+                    f"{safety:g} x that = {safety * lim:.4g} s")
+            default = safety * lim
+            if len(wall_normals):
+                # a disk's contact with a wall (m_eff = m) resolved as the loose grains' contacts
+                tc = contact_duration_tenth(mt.k_n, m)
+                if tc < default:
+                    default = tc
+                    rule += f"; its wall contacts' t_c/10 = {tc:.4g} s is smaller"
+            out.append(StepLimit(b.name, "bonded", lim, default, rule))
         else:
             lim = normal_network_bound(mt.k_n, mt.damping_ratio, m)
             tc = contact_duration_tenth(mt.k_n, 0.5 * m)
