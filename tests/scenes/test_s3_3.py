@@ -15,8 +15,9 @@ resolutions):
                  wall 8 mm); the jet passes the crest at 0.063 s; lee side up to then 2.8e-30 m²;
                  overtopping volume 3.0e-6 m² (2.8 % of the column); drift 5e-6; strain 0.32
     b (free)     the base slides 0.58 mm in the first 20 ms after the water reaches the wall
-                 and 27.3 mm by 0.3 s; run-up 12.25 mm; no overtopping (the wall runs ahead of
-                 the surge); bow 0.59 mm; strain 0.17
+                 and 27.7 mm by 0.3 s; run-up 12.25 mm; a trace behind it late (4.9e-9 m², 0.02
+                 of a cell's area, at 0.27 s, when a slosh reaches the crest; 1.3e-10 with the
+                 former sub-step, three times smaller); bow 0.54 mm; strain 0.17
     (before the bonded wall's divergence source was taken from the particles' own velocity:
     a 1.65 mm at 0.096 s, run-up 13.25 mm, crest 0.067 s, 2.8e-6 m², strain 0.38; b 0.65 mm,
     26.7 mm, run-up 11.25 mm, bow 1.6 mm, strain 0.31)
@@ -95,8 +96,11 @@ def test_s3_3b_wall_slides_with_lower_runup_and_different_overtopping(ranks, tmp
     assert res["base_slide_end"] > 0.5 * res["wall_height"]
     assert res["runup_max"] < res_a["runup_max"] - 2 * 0.5e-3           # lower run-up (by > 2 cells)
     assert abs(res["overtopping_volume"] - res_a["overtopping_volume"]) > 0.5 * res_a["overtopping_volume"]
-    # round-off behind the wall is not overtopping (2.5e-12 m² must not print "overtopped")
-    assert res["lee_volume_max"] <= res["zero_volume"]
-    assert res["overtopped"] is False and res["overtopping_volume"] == 0.0
+    # the free wall is overtopped far less than the supported one: late, if at all, by a slosh
+    # that reaches its crest (run-up 7.25 mm on a 7.61 mm crest at 0.235 s).  Whether a trace of
+    # it passes is a threshold event, at 120 cells: 1.3e-10 m² (0.05 of zero_volume) with the
+    # former sub-step (half Gershgorin's estimate, 2.95e-5 s), 2.7e-9 m² with 2.97e-5 s, 4.9e-9 m²
+    # (0.02 of a cell) with the default 6.5e-5 s; 1.7e-7 m² at 160 cells (docs/scenes.md)
+    assert res["overtopping_volume"] < 0.1 * res_a["overtopping_volume"]
     assert math.isnan(res["overtopping_time"])
     assert abs(res["bow_peak"]) > 0.05 * res["wall_height"]              # it bows too

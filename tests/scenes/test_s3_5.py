@@ -4,8 +4,8 @@ and b (h = 0.2 L).
 
 The scene tests run each variant through its command line on 1 and on 2 ranks (one run of
 each per session, the same assertions on each) on the coarser grid of the
-time-versus-resolution table (``--cells 160``: 160 × 47 cells, 168 disks; 30-37 s each on
-1 rank, 114-145 s on 2 with another suite running, 2026-12-24) to the default end time
+time-versus-resolution table (``--cells 160``: 160 × 47 cells, 168 disks; 50-54 s each on
+1 rank, 65-72 s on 2 with another simulation running) to the default end time
 (8 s; the settled part t > 1.5 s holds about 7 periods of the flutter), and read
 ``OUTPUT/NAME_results.json``.
 They assert what the paper describes: the plate's free (downstream) end oscillates at a
@@ -19,22 +19,21 @@ sub-steps per fluid step and the stages.  Bounds sit near the measured values
 (docs/scenes.md); the flutter is a self-excited, not exactly periodic motion and the
 runs on 1 and 2 ranks part after a second or so, so the bounds allow for that spread.
 
-Measured (1 rank, 160 cells, 1864 steps, about 2 min each on the loaded machine), with
-THINC's liquid volume conserved around the solid (without it the drift was 2.2e-3 and the
-waves behind the plate larger for b than for a; the waves over and behind the plate do not
-converge with resolution, docs/scenes.md):
+Measured (1 rank, 160 cells, 1864 steps, 54 / 50 s on the loaded machine), with THINC's liquid
+volume conserved around the solid and the sub-step from the lattice's stability bound (the
+waves over and behind the plate do not converge with resolution, docs/scenes.md):
 
     variant                     a (h = 4.8 mm)     b (h = 3.2 mm)
-    end frequency FFT / cross.  1.077 / 0.996 Hz   1.077 / 1.014 Hz
+    end frequency FFT / cross.  1.077 / 0.991 Hz   1.077 / 1.005 Hz
     St = f D / U (f L / U)      0.332 (0.575)      0.332 (0.575)
-    end deflection mean, std    -1.71, 1.37 mm     -2.06, 1.56 mm
-    waves up / over end / down  43.4 / 44.8 / 51.9 µm   40.6 / 58.7 / 41.6 µm
-    drift, peak strain, N_d     1.4e-4, 0.356, 17.8    1.2e-4, 0.347, 17.8
+    end deflection mean, std    -1.78, 1.42 mm     -2.05, 1.57 mm
+    waves up / over end / down  38.2 / 47.0 / 53.6 µm   40.6 / 56.3 / 38.4 µm
+    drift, peak strain, N_d     1.3e-4, 0.335, 7.9     1.3e-4, 0.337, 7.9
 
-(before the plate's divergence source was taken from the particles' own velocity: deflection
--1.56 / -1.92 mm, std 1.16 / 1.48 mm, waves 34.9 / 44.0 / 50.6 and 39.0 / 58.8 / 43.9 µm,
-peak strain 0.305 / 0.320).  On 2 ranks: a -1.76 ± 1.42 mm, waves 41.0 / 49.3 / 52.7 µm, peak
-strain 0.330, crossings 1.019 Hz; b -2.06 ± 1.56 mm, waves 42.3 / 59.3 / 42.7 µm, strain 0.349.
+(with the former sub-step, half Gershgorin's estimate: N_d 17.8, deflection -1.71 / -2.06 mm,
+std 1.37 / 1.56 mm, waves 43.4 / 44.8 / 51.9 and 40.6 / 58.7 / 41.6 µm, peak strain 0.356 /
+0.347).  On 2 ranks: a -1.75 ± 1.43 mm, waves 45.6 / 43.9 / 52.2 µm, peak strain 0.358,
+crossings 0.999 Hz; b -2.05 ± 1.60 mm, waves 49.6 / 59.9 / 42.7 µm, strain 0.342.
 
 The 1 and 2 rank comparison (30 steps of each at 120 cells) is the registry's entry
 ``flow_inclined_plate-a/b`` (tests/cases/registry.py; tests/cases/test_ranks.py).
@@ -114,11 +113,12 @@ def test_s3_5b_shallower_plate_bends_more_and_makes_smaller_waves_behind_it(rank
 
 
 _UNRESOLVED = {
-    "wave_up": "upstream b/a 0.936 on 1 rank, 1.034 on 2 (measured, 160 cells): the rank count alone moves it "
-               "by 0.10, more than its distance from 1; the waves are a twentieth of a cell (docs/scenes.md)",
-    "wave_end": "over the end b/a 1.311 on 1 rank, 1.203 on 2 (1.188 on another machine; measured, 160 cells): "
-                "larger over the shallower plate on each, but the rank count alone moves it by 0.11, half its "
-                "distance from 1",
+    "wave_up": "upstream b/a 1.022 on 1 rank, 0.989 on 2 (measured, 160 cells; 0.936 / 1.034 with the former "
+               "sub-step): the rank count alone moves it by more than its distance from 1; the waves are a "
+               "twentieth of a cell (docs/scenes.md)",
+    "wave_end": "over the end b/a 1.246 on 1 rank, 1.347 on 2 (1.311 / 1.203 with the former sub-step, 1.188 on "
+                "another machine; measured, 160 cells): larger over the shallower plate on each, but the rank "
+                "count alone moves it by 0.10, 0.4 of its distance from 1",
 }
 
 
@@ -142,16 +142,16 @@ def test_s3_5b_shallower_plate_makes_larger_waves_upstream_and_over_it(key, tmp_
 #: bounds near the measured values (module docstring)
 CELLS = 160
 #: (1 rank; 2 ranks in brackets where they differ)
-DRIFT = 2.0e-4               # measured 1.43e-4 (a), 1.25e-4 (b) [1.55e-4, 1.37e-4]
-STRAIN = (0.30, 0.40)        # measured 0.356, 0.347 [0.330, 0.349] (0.305, 0.320 before the source change)
-FREQ = (0.95, 1.2)           # Hz: FFT 1.077 (both; resolution 0.15 Hz), crossings 0.996, 1.014 [1.019, 1.007]
+DRIFT = 2.0e-4               # measured 1.26e-4 (a), 1.34e-4 (b) [1.33e-4, 1.37e-4]
+STRAIN = (0.30, 0.40)        # measured 0.335, 0.337 [0.358, 0.342] (0.356, 0.347 with the former sub-step)
+FREQ = (0.95, 1.2)           # Hz: FFT 1.077 (both; resolution 0.15 Hz), crossings 0.991, 1.005 [0.999, 0.997]
 ST = (0.29, 0.37)            # f D / U: 0.332
-AMPLITUDE = 1.0e-3           # m, std of the end's deflection: 1.37e-3, 1.56e-3 [1.42e-3, 1.56e-3]
-WAVE_MIN = 3.0e-5            # m, wave amplitude at a gauge: 43-52 µm (a), 41-59 µm (b) [41-53, 42-59]
+AMPLITUDE = 1.0e-3           # m, std of the end's deflection: 1.42e-3, 1.57e-3 [1.43e-3, 1.60e-3]
+WAVE_MIN = 3.0e-5            # m, wave amplitude at a gauge: 38-54 µm (a), 38-56 µm (b) [44-52, 43-60]
 #: b/a, MEASURED on 1 / 2 ranks (their difference: the run-to-run spread), and the smaller of the
-#: two margins from 1 in spreads: behind the plate 0.800 / 0.809 (spread 0.009; 21 spreads); the
-#: end's mean deflection 1.209 / 1.171 (0.038; 4.5 spreads); asserted where above SPREADS; not: the
-#: deflection's std 1.141 / 1.105 (0.036; 2.9), over the end 1.311 / 1.203 (0.108; 1.9) and
-#: upstream 0.936 / 1.034 (0.098; the sign differs): the last two the xfails
+#: two margins from 1 in spreads: behind the plate 0.846 / 0.846 (0.800 / 0.809 with the former
+#: sub-step, spread 0.009: 21 spreads); the end's mean deflection 1.236 / 1.193 (0.043; 4.5
+#: spreads); asserted where above SPREADS; not: the deflection's std 1.129 / 1.103, over the end
+#: 1.246 / 1.347 (0.101; 2.4) and upstream 1.022 / 0.989 (on both sides of 1): the last two the xfails
 RATIO_DOWN, RATIO_BEND = 0.9, 1.08
 SPREADS = 4                  # a margin "well above" the run-to-run spread: four times it
