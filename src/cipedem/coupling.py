@@ -414,7 +414,7 @@ class Coupling(BaseStage):
     def redefine(self, fluid, dt):
         """φ_s, ρ_s and the face masses and momenta from the particles; the divergence source is
         cleared (:meth:`correct_momentum` computes this step's)."""
-        g, edem = self.grid, self.edem
+        g = self.grid
         self._sizes = None
         ps, n = self._particles()
         i_off, j_off = g.own[0][0] - g.G, g.own[1][0] - g.G

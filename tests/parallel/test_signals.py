@@ -48,7 +48,7 @@ def test_signal_to_mpiexec_leaves_a_checkpoint(sig, tmp_path):
     proc, _ = _start(tmp_path)
     proc.send_signal(sig)
     t0 = time.perf_counter()
-    rest = proc.communicate(timeout=60)[0]
+    proc.communicate(timeout=60)   # the rest of its output, until it exits
     wall = time.perf_counter() - t0
     step, last = _check_output(tmp_path)
     print(f"{sig.name} to mpiexec: exit {proc.returncode} after {wall:.2f} s; checkpoint at step {step}, "

@@ -100,7 +100,7 @@ class PressureSolver:
     """
 
     def __init__(self, grid, prefix="pressure_", settings: PressureSettings = PressureSettings(), rules=None):
-        rtol, atol, max_it, pc_lag = settings.rtol, settings.atol, settings.max_it, settings.pc_lag
+        pc_lag = settings.pc_lag
         self.grid = grid
         G = grid.G
         if rules is None:
