@@ -95,6 +95,7 @@ import numpy as np
 
 from .errors import SimulationStopped
 from .exchange import exchange_law
+from .fluid.obstacle import ClosedFaces
 from .kernels import coupling as coupling_kernels
 from .kernels import forces as force_kernels
 from .kernels import pressure as pressure_kernels
@@ -119,19 +120,6 @@ FACE_FIELDS = dict(zip(Faces._fields, ("solid_face_mass", "solid_momentum", "sol
                                        "solid_increment", "fluid_pressure_acc", "fluid_viscous_acc")))
 
 
-class _ClosedFaces:
-    """The solid phase the start-up pressure sees (:meth:`Coupling._initial_pressure`): only the
-    faces closed by clamped particles, no body, no divergence source."""
-
-    divergence_source = None
-
-    def __init__(self, wx, wy):
-        self.face_weights = (wx, wy)
-
-    def correct_momentum(self, fluid, dt):
-        force_kernels.hold_solid(fluid.u.f.a, fluid.v.f.a, *self.face_weights, fluid.u_box, fluid.v_box)
-
-
 class Coupling(BaseStage):
     """Two-way coupling of a :class:`~cipedem.fluid.solver.FluidSolver` and a DEM stage.
 
@@ -147,10 +135,13 @@ class Coupling(BaseStage):
     clamped particles are walls for the pressure equation (default; a wall glued to the floor);
     False leaves them open, the clamped particles then hold the grid's solid share still by the
     direct forcing alone (a support inside an inclined plate: its closed staircase of faces gave
-    a spurious fluid force of 5 % of the plate's weight in still water, cases/flow_inclined_plate.py).  Build it after ``fluid.set_state`` and the DEM: it redefines φ_s from
-    the particles, recomputes the reference liquid volume, starts the pressure from that of the
-    fluid the bodies displace (:meth:`_initial_pressure`), and sets the grid's velocity in the
-    solid to the particles'.
+    a spurious fluid force of 5 % of the plate's weight in still water, cases/flow_inclined_plate.py).
+
+    It is the fluid's solid phase (:class:`cipedem.stage.SolidPhase`).  Build it after
+    ``fluid.set_state`` and the DEM: it attaches itself (``fluid.attach``), so the fluid
+    redefines φ_s from the particles, recomputes the reference liquid volume, starts the
+    pressure from that of the fluid the bodies displace (:attr:`closed_faces`), and the grid's
+    velocity in the solid takes the particles' (:meth:`start`).
     """
 
     name = "coupling"
@@ -192,28 +183,22 @@ class Coupling(BaseStage):
         self._work_n = -1
         if "f_pressure" not in edem.ps.names:
             edem.add_particle_field("f_pressure", np.float64, (2,))
-        fluid.solid_phase = self
-        fluid.interface.couple(fluid.phi_s)
-        if self._has_source:
-            fluid.interface.source = self.source
         self.F_total = np.zeros(2)
         self.settled = None   # (relaxation time, speed left) once settle() ran
-        self._start(initial_pressure=True)
+        fluid.attach(self)
 
     # ------------------------------------------------------------ set-up
-    def _start(self, initial_pressure):
-        """The grid takes the particles as they are: φ_s and the mixture with the solid, the
-        reference liquid volume, p^0 (``initial_pressure``: at construction; :meth:`settle`
-        keeps the start-up pressure), the grid's velocity in the solid = the particles', and
-        the fluid force on the particles."""
-        fl = self.fluid
-        self.redefine(fl, 0.0)
-        fl.update_mixture()
-        fl.V0 = fl.liquid_volume()
-        if initial_pressure:
-            self._initial_pressure()
+    #: the particles move through the liquid (cipedem.stage.SolidPhase)
+    moves = True
+
+    def start(self, fluid):
+        """The last step of ``fluid.attach``: the grid's velocity in the solid = the particles',
+        and the fluid force on the particles."""
         self._start_velocity()
-        self._fluid_force(fl, initial=True)
+        self._fluid_force(fluid, initial=True)
+
+    def refresh(self):
+        """Nothing before the fluid's restore: :meth:`restore` rebuilds the deposit after it."""
 
     def _check_footprint(self):
         """An owned particle lies at most half the DEM skin outside its rank's block (the DEM
@@ -333,10 +318,13 @@ class Coupling(BaseStage):
             cf.init_gradients()
         g.halo(fl.u.fx, fl.u.fy, fl.v.fx, fl.v.fy)
 
-    def _initial_pressure(self):
-        """p^0: the pressure of the fluid the bodies displace, in balance with gravity (the
-        fluid's own start-up solve on the mixture without the solid, the liquid fraction inside
-        a body as the initial state left it), then the deposit again.
+    @property
+    def closed_faces(self):
+        """What the start-up pressure p^0 (``fluid.attach``) sees of the solid: the faces closed
+        by clamped particles (:class:`~cipedem.fluid.obstacle.ClosedFaces`), no body, no
+        divergence source.  p^0 is then the pressure of the fluid the bodies displace, in
+        balance with gravity (the fluid's start-up solve on the mixture without the solid, the
+        liquid fraction inside a body as the initial state left it), then the deposit again.
 
         Why not the mixture's own balance: that solve lets every body fall freely for the
         start-up step, so a body resting on the floor or against a wall has its weight carried
@@ -352,15 +340,7 @@ class Coupling(BaseStage):
         take the particles' velocity (:meth:`_start_velocity`), which without the body would
         not be divergence-free.  The faces closed by clamped particles stay closed (a wall glued
         to the floor holds its water back from the start)."""
-        fl = self.fluid
-        fl.interface.mixture(fl.mixture, np.zeros_like(fl.phi_s.a))
-        coupled, fl.solid_phase = fl.solid_phase, _ClosedFaces(self.wx, self.wy)
-        try:
-            fl._initial_pressure()
-        finally:
-            fl.solid_phase = coupled
-        fl.update_mixture()
-        self.redefine(fl, 0.0)
+        return ClosedFaces(self.wx, self.wy)
 
     def settle(self, speed=1e-6, max_time=1.0, damping=None):
         """Bring the bodies to rest on their supports before the fluid acts.
@@ -394,7 +374,7 @@ class Coupling(BaseStage):
         finally:
             edem.gamma = gamma0
         edem.stop_motion()
-        self._start(initial_pressure=False)   # the start-up pressure stays: the bodies barely moved
+        self.fluid.attach(self, initial_pressure=False)   # the start-up pressure stays: the bodies barely moved
         self.settled = (elapsed, vmax)
         return self.settled
 

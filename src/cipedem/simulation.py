@@ -14,7 +14,7 @@ from .io.writers import Output, Writers, sensor_table
 from .parallel.collectives import cost
 from .parallel.watchdog import Watchdog
 from .signals import Signals
-from .stage import NO_FLUID, NO_SOLID, NO_SOLID_STAGE
+from .stage import NO_FLUID, NO_SOLID_STAGE
 
 
 class Simulation:
@@ -26,12 +26,12 @@ class Simulation:
 
     ``grid``: the Eulerian grid (its communicator is the run's); ``fluid``: a
     :class:`~cipedem.stage.FluidStage` (CIP-CUP); ``solid``: the EDEM stage (sub-stepping
-    inside); ``coupling``: the grid's solid phase built on the two (None: the fluid's own, e.g. a
-    fixed obstacle); ``passive``: whole stages advanced after the fluid (tracers); ``sensors``
-    (:mod:`cipedem.sensors`): sampled after every step or at their interval; ``dt``: a fixed Δt
-    (checked against the stages' limits; default the smallest limit); ``output``: what the run
-    writes and when (:class:`~cipedem.io.writers.Output`; default no files, a progress line);
-    ``max_steps``: stop after that many steps; ``parameters``: the scene's, for the output's
+    inside); ``coupling``: the grid's solid phase built on the two (None: the fluid's attached
+    one, a fixed obstacle or none); ``passive``: whole stages advanced after the fluid (tracers);
+    ``sensors`` (:mod:`cipedem.sensors`): sampled after every step or at their interval; ``dt``: a
+    fixed Δt (checked against the stages' limits; default the smallest limit); ``output``: what
+    the run writes and when (:class:`~cipedem.io.writers.Output`; default no files, a progress
+    line); ``max_steps``: stop after that many steps; ``parameters``: the scene's, for the output's
     metadata and a resume's identity check; ``watchdog``: on 2+ ranks, end the run when no step
     ends for that many seconds (:mod:`cipedem.parallel.watchdog`; default its ``TIMEOUT``; 0: never).
     """
@@ -46,7 +46,7 @@ class Simulation:
         self.grid, self.clock, self.end_time = grid, Clock(t=float(t_start)), float(end_time)
         self.fluid = fluid if fluid is not None else NO_FLUID
         self.solid = solid if solid is not None else NO_SOLID_STAGE
-        self.coupling = coupling if coupling is not None else getattr(self.fluid, "solid_phase", NO_SOLID)
+        self.coupling = coupling if coupling is not None else self.fluid.solid_phase
         self.passive = list(passive)
         self.stages = [s for s in (fluid, solid, coupling, *self.passive) if s is not None]
         self.dt_fixed, self.max_steps, self.watchdog = dt, max_steps, watchdog

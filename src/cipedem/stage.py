@@ -31,11 +31,10 @@ coupling can act between them:
     ``finish(dt)``            gradient correction of the CIP gradients, diagnostics
 
 The grid's solid phase (:class:`SolidPhase`: none, a fixed obstacle, or the coupling with the
-EDEM particles) acts on the fluid at three points of the step:
-    ``redefine(fluid, dt)``          (33) φ_s and the solid density on the grid
-    ``correct_momentum(fluid, dt)``  (34)-(35) the solid's share of u**
-    ``face_weights``, ``divergence_source``   what the pressure equation (6) needs
-    ``exchange(fluid, dt)``          (36) the fluid force handed back to the particles
+EDEM particles) is the interface between the fluid and a solid: the fluid takes it with
+``fluid.attach(solid_phase)`` (the only way a solid enters the fluid) and reads it through
+the protocol alone; the solid phase writes the fluid's fields only inside its protocol calls,
+never its attributes.  The full protocol is :class:`SolidPhase`'s docstring.
 
 :mod:`cipedem.simulation` composes one step from these calls (``Simulation.step``, which
 reads as Fig. 3); a stage that is absent is a null object whose calls do nothing.
@@ -101,6 +100,10 @@ class WholeStage(Stage, Protocol):
 
 @runtime_checkable
 class FluidStage(Stage, Protocol):
+    solid_phase: SolidPhase
+
+    def attach(self, solid_phase: SolidPhase) -> None: ...
+
     def advect(self, dt: float) -> None: ...
 
     def explicit_forces(self, dt: float) -> None: ...
@@ -112,7 +115,47 @@ class FluidStage(Stage, Protocol):
 
 @runtime_checkable
 class SolidPhase(Protocol):
-    """The grid's solid phase: none, a fixed obstacle, or the EDEM particles (the coupling)."""
+    """The grid's solid phase: the interface between the fluid and a solid (none, a fixed
+    obstacle :class:`cipedem.fluid.obstacle.FixedObstacle`, or the EDEM particles
+    :class:`cipedem.coupling.Coupling`).
+
+    What the fluid needs from a solid, per cell and face (docs/method.md §3, eqs. 33-36):
+
+    ``redefine(fluid, dt)``          (33) φ_s (``fluid.phi_s``) and the solid density ρ_s per
+                                     cell (``fluid.mixture.rho_s``, ``K_s``), the fluid volume
+                                     (1 - φ_s) ΔV, and the solid's mass and velocity on the
+                                     faces (its own); ``dt`` = 0 at the start (no advection yet)
+    ``correct_momentum(fluid, dt)``  (34)-(35) the solid's share of u** takes the solid's
+                                     velocity (the closed faces keep u = 0)
+    ``face_weights``                 the closed faces of the pressure equation (6): (w_x, w_y),
+                                     0 closed, 1 open (None: all open)
+    ``divergence_source``            the solid's divergence S per cell that the projection (6)
+                                     leaves, ∇·u = S (None: divergence-free)
+    ``moves``                        whether the solid moves through the liquid (the fluid then
+                                     carries its liquid as a volume on the fluid part, and its
+                                     start-up pressure is that of the fluid the solid displaces)
+    ``closed_faces``                 the view of the solid the start-up pressure p^0 sees (a
+                                     solid phase with face weights and ``correct_momentum``)
+
+    What the fluid gives the solid:
+
+    ``exchange(fluid, dt)``          (36) after the projection: the fluid force on the solid
+                                     (the grid's change of the solid's velocity, the pressure
+                                     and viscous accelerations)
+
+    Its life with the fluid:
+
+    ``start(fluid)``                 the last step of ``fluid.attach``: the solid's own start on
+                                     the fluid's start-up state (the coupling: the grid's velocity
+                                     in the solid = the particles', the first fluid force)
+    ``refresh()``                    after a restart, before the fluid rebuilds what derives
+                                     from the restored φ_s: what the solid phase derives from it
+                                     (a fixed obstacle's closed faces)
+
+    :data:`NO_SOLID` is the null phase (all no-ops).
+    """
+
+    moves: bool
 
     def redefine(self, fluid, dt: float) -> None: ...
 
@@ -120,11 +163,18 @@ class SolidPhase(Protocol):
 
     def exchange(self, fluid, dt: float) -> None: ...
 
+    def start(self, fluid) -> None: ...
+
+    def refresh(self) -> None: ...
+
     @property
     def face_weights(self): ...
 
     @property
     def divergence_source(self): ...
+
+    @property
+    def closed_faces(self) -> "SolidPhase": ...
 
 
 class BaseStage:
@@ -154,10 +204,44 @@ class BaseStage:
         return None
 
 
+class NoSolid:
+    """The grid's solid phase of a scene without solids: nothing to redefine or exchange."""
+
+    face_weights = None
+    divergence_source = None
+    moves = False
+
+    @property
+    def closed_faces(self):
+        return self
+
+    def redefine(self, fluid, dt):
+        pass
+
+    def correct_momentum(self, fluid, dt):
+        pass
+
+    def exchange(self, fluid, dt):
+        pass
+
+    def start(self, fluid):
+        pass
+
+    def refresh(self):
+        pass
+
+
+NO_SOLID = NoSolid()
+
+
 class NoFluid(BaseStage):
     """The fluid of a scene without one (a DEM-only or tracer scene): every call is free."""
 
     name = "no fluid"
+    solid_phase = NO_SOLID
+
+    def attach(self, solid_phase):
+        raise ValueError("a scene without a fluid has no grid solid phase to attach")
 
     def advect(self, dt):
         pass
@@ -181,20 +265,4 @@ class NoSolidStage(BaseStage):
         pass
 
 
-class NoSolid:
-    """The grid's solid phase of a scene without solids: nothing to redefine or exchange."""
-
-    face_weights = None
-    divergence_source = None
-
-    def redefine(self, fluid, dt):
-        pass
-
-    def correct_momentum(self, fluid, dt):
-        pass
-
-    def exchange(self, fluid, dt):
-        pass
-
-
-NO_FLUID, NO_SOLID_STAGE, NO_SOLID = NoFluid(), NoSolidStage(), NoSolid()
+NO_FLUID, NO_SOLID_STAGE = NoFluid(), NoSolidStage()

@@ -16,30 +16,28 @@ from ..kernels import pressure as pressure_kernels
 CLOSED = 0.5   # a face next to a cell at least this solid is a wall
 
 
-class FixedObstacle:
-    """The solid phase φ_s = ``phi_s`` (local array with ghosts, or owned values) of ``fluid``."""
+class ClosedFaces:
+    """A solid phase made of closed faces only (``wx``, ``wy``: 1 open, 0 closed; the protocol
+    is :class:`cipedem.stage.SolidPhase`): u** = 0 on them (:func:`~cipedem.kernels.forces.hold_solid`)
+    and they drop out of the pressure equation (6); no divergence source, nothing to
+    redefine or exchange.  The start-up pressure's view of a solid (``closed_faces``)."""
 
     divergence_source = None
+    moves = False
 
-    def __init__(self, fluid, phi_s):
-        self.fluid = fluid
-        g = fluid.grid
-        fluid.phi_s.a[...] = phi_s
-        g.halo(fluid.phi_s)
-        self.wx, self.wy = np.ones(g.shape_local), np.ones(g.shape_local)
-        self.refresh()
-
-    def refresh(self):
-        """Closed faces from the current φ_s (at start and after a restart)."""
-        pressure_kernels.closed_faces(self.fluid.phi_s.a, CLOSED, self.wx, self.wy)
-        self.fluid.update_weight()
+    def __init__(self, wx, wy):
+        self.wx, self.wy = wx, wy
 
     @property
     def face_weights(self):
         return self.wx, self.wy
 
+    @property
+    def closed_faces(self):
+        return self
+
     def redefine(self, fluid, dt):
-        pass   # a fixed obstacle keeps its φ_s
+        pass
 
     def correct_momentum(self, fluid, dt):
         force_kernels.hold_solid(fluid.u.f.a, fluid.v.f.a, self.wx, self.wy, fluid.u_box, fluid.v_box)
@@ -47,7 +45,27 @@ class FixedObstacle:
     def exchange(self, fluid, dt):
         pass
 
+    def start(self, fluid):
+        pass
+
+    def refresh(self):
+        pass
+
+
+class FixedObstacle(ClosedFaces):
+    """The solid phase of the fluid's φ_s field ``phi_s`` (a grid field, halo'd), which it
+    reads and never changes: every face next to a cell with φ_s ≥ :data:`CLOSED` is closed."""
+
+    def __init__(self, grid, phi_s):
+        self.grid, self.phi_s = grid, phi_s
+        super().__init__(np.ones(grid.shape_local), np.ones(grid.shape_local))
+        self.refresh()
+
+    def refresh(self):
+        """Closed faces from the current φ_s (at start and after a restart)."""
+        pressure_kernels.closed_faces(self.phi_s.a, CLOSED, self.wx, self.wy)
+
     def describe(self):
-        g = self.fluid.grid
+        g = self.grid
         closed = g.sum(float((self.wx[g.interior] == 0).sum() + (self.wy[g.interior] == 0).sum()))
         return f"fixed obstacle: {int(closed)} closed faces (phi_s >= {CLOSED})"

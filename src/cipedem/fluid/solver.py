@@ -128,7 +128,7 @@ class FluidSolver(BaseStage):
         self.interface = (interface if interface is not None else Thinc()).build(g)
         self.p = g.field("p", loc="c", kind="p")
         self.phi_s = g.field("phi_s", loc="c", kind="scalar")
-        self.solid_phase = NO_SOLID     # a FixedObstacle (set_state) or the coupling replaces it
+        self.solid_phase = NO_SOLID     # the grid's solid phase: set only by attach
         shp = g.shape_local
         self.uc, self.vc, self.v_at_u, self.u_at_v = (np.zeros(shp) for _ in range(4))
         self._u_new, self._v_new = np.zeros(shp), np.zeros(shp)
@@ -145,13 +145,15 @@ class FluidSolver(BaseStage):
     def set_state(self, psi, u=None, v=None, phi_s=None, fraction=None):
         """Initial liquid from a signed distance ψ (local array with ghosts, > 0 in liquid),
         velocities u, v (face arrays), a fixed obstacle φ_s and, for the fraction interface,
-        the liquid ``fraction`` itself (default: the linear-interface estimate from ψ)."""
+        the liquid ``fraction`` itself (default: the linear-interface estimate from ψ).  The
+        solid phase attached (:meth:`attach`) is the :class:`~.obstacle.FixedObstacle` of φ_s,
+        or none; a moving solid (the coupling) attaches itself after."""
         g = self.grid
         if phi_s is not None:
-            self.solid_phase = FixedObstacle(self, phi_s)
-        else:
-            g.halo(self.phi_s)
-            self.update_weight()
+            self.phi_s.a[...] = phi_s
+        g.halo(self.phi_s)
+        self.update_weight()
+        solid_phase = FixedObstacle(g, self.phi_s) if phi_s is not None else NO_SOLID
         if u is not None:
             self.u.f.a[...] = u
         if v is not None:
@@ -161,9 +163,31 @@ class FluidSolver(BaseStage):
             cf.init_gradients()
         g.halo(self.u.fx, self.u.fy, self.v.fx, self.v.fy)
         self.interface.set(psi, self.weight, fraction)
+        self.attach(solid_phase)
+
+    def attach(self, solid_phase, initial_pressure: bool = True):
+        """Take ``solid_phase`` (:class:`cipedem.stage.SolidPhase`) as the grid's solid phase:
+        the one way a solid enters the fluid.
+
+        A solid that moves has the interface carry the liquid as a volume on the fluid part
+        (:meth:`~.thinc.ThincInterface.couple`); a divergence source it has enters the liquid's
+        transport.  Then the fluid takes the solid as it is: φ_s and ρ_s (its ``redefine`` at
+        Δt = 0), the mixture, the reference liquid volume V0, the start-up pressure p^0
+        (:meth:`_initial_pressure`, with the solid's ``closed_faces``), and the solid's own
+        ``start``.  Attaching the attached phase again with ``initial_pressure=False`` retakes it
+        after it moved without the fluid (the coupling's ``settle``), keeping p^0."""
+        if solid_phase is not self.solid_phase:
+            self.solid_phase = solid_phase
+            if solid_phase.moves:
+                self.interface.couple(self.phi_s)
+            if solid_phase.divergence_source is not None:
+                self.interface.source = solid_phase.divergence_source
+        solid_phase.redefine(self, 0.0)
         self.update_mixture()
         self.V0 = self.liquid_volume()
-        self._initial_pressure()
+        if initial_pressure:
+            self._initial_pressure(solid_phase)
+        solid_phase.start(self)
 
     def update_weight(self):
         """Fluid volume of each cell, (1 - φ_s) ΔV, after φ_s changed (halo'd)."""
@@ -178,22 +202,33 @@ class FluidSolver(BaseStage):
         g, G = self.grid, self.grid.G
         return g.sum(float(self.mixture.phi_l[G:G + g.nyl, G:G + g.nxl].sum() * g.dx * g.dy))
 
-    def _initial_pressure(self):
-        """p^0 in balance with gravity and the external force: (6) in its incompressible limit.
+    def _initial_pressure(self, solid=None):
+        """p^0 in balance with gravity and the external force: (6) in its incompressible limit,
+        with the closed faces of ``solid`` (default the attached solid phase; its
+        ``closed_faces`` view).
 
         Without it the first step starts from p = 0 and the compressible gas answers the
         sudden hydrostatic load with an acoustic transient (~1e-3 m/s in a still tank).
         The compressibility is scaled down by 1e-8 (it only pins the pressure level of a
-        closed box); the velocities are left untouched.
+        closed box); the velocities are left untouched.  A solid that ``moves`` is left out
+        of the mixture for the solve, and redefined after it: p^0 is then the pressure of the
+        fluid the solid displaces (why: :attr:`cipedem.coupling.Coupling.closed_faces`).
         """
         g = self.grid
+        solid = self.solid_phase if solid is None else solid
+        closed = solid.closed_faces
+        if solid.moves:
+            self.interface.mixture(self.mixture, np.zeros_like(self.phi_s.a))
         dt = fluid_dt(0.0, 0.0, 0.0, g.dx, g.dy, self.gravity, cfl=self.time_step.cfl,
                       dt_max=self.time_step.dt_max)
         saved = self.u.f.a.copy(), self.v.f.a.copy()
         self._predict(self.u.f.a, self.v.f.a, dt, viscous=False)
-        self.solid_phase.correct_momentum(self, dt)
-        self._solve_pressure(self.mixture.kinv * 1e-8, np.zeros_like(self.p.a), dt, self.solid_phase)
+        closed.correct_momentum(self, dt)
+        self._solve_pressure(self.mixture.kinv * 1e-8, np.zeros_like(self.p.a), dt, closed)
         self.u.f.a[...], self.v.f.a[...] = saved
+        if solid.moves:
+            self.update_mixture()
+            solid.redefine(self, 0.0)
 
     # ------------------------------------------------------------ time step
     def _velocity_max(self):
@@ -411,10 +446,8 @@ class FluidSolver(BaseStage):
         self.pressure_solver.nassembly = int(scalars.get("pressure_assemblies", 0))
         self.pressure_solver.nsolves = int(scalars.get("pressure_solves", 0))
         self.pressure_solver.rebuild_next()
-        if isinstance(self.solid_phase, FixedObstacle):
-            self.solid_phase.refresh()
-        else:
-            self.update_weight()
+        self.solid_phase.refresh()
+        self.update_weight()
         self.update_mixture()
 
     def describe(self):
