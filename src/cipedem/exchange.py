@@ -119,7 +119,9 @@ class Drag:
         return f"paper's drag C_D = {self.drag_coefficient}"
 
 
-EXCHANGES = {"direct": DirectForcing, "drag": Drag}
+#: the exchanges by name, each built from the coupling's ``drag_coefficient`` (which only the
+#: drag reads)
+EXCHANGES = {"direct": lambda drag_coefficient: DirectForcing(), "drag": Drag}
 #: what the coupling calls on an exchange law (besides its boolean ``has_source``)
 PROTOCOL = ("bind", "deposit", "relax", "add_source", "increment", "describe")
 
@@ -135,4 +137,4 @@ def exchange_law(exchange, drag_coefficient: float = 1.0):
         return exchange
     if exchange not in EXCHANGES:
         raise ValueError(f"exchange must be one of {tuple(EXCHANGES)} or an exchange object, got {exchange!r}")
-    return Drag(drag_coefficient) if exchange == "drag" else DirectForcing()
+    return EXCHANGES[exchange](drag_coefficient)
