@@ -1,6 +1,6 @@
 """Bonded EDEM cantilever: static tip deflection and first natural frequency.
 
-Physics: a hexagonally packed beam of bonded disks (pore springs, DESIGN.md §2.2) clamped at
+Physics: a hexagonally packed beam of bonded disks (pore springs, docs/method.md §2) clamped at
 its left end (the first 2.5 d are clamped particles) carries a tip load P.  Two driver runs:
 (1) dynamic relaxation under the load with background damping gamma = 2 omega_1 (critical
 for mode 1 of Euler-Bernoulli, zero at rest), for the fixed time 4 T_1: every mode above

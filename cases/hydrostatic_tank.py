@@ -1,4 +1,4 @@
-"""Hydrostatic tank: still water under air in a closed tank must stay still (DESIGN.md §5).
+"""Hydrostatic tank: still water under air in a closed tank must stay still (docs/method.md §1).
 
 Physics: a tank W × H (0.5 m × 1.0 m) holds water to depth h = 0.6 m under air, no-slip walls
 all round (``--open-top`` opens the top to the atmosphere).  Exact solution: u = 0 and

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Idempotent set-up of cipedem on Debian 12 (DESIGN.md §7).
+# Idempotent set-up of cipedem on Debian 12 (docs/architecture.md, Conventions: Environment).
 #
 # Installs Debian's PETSc/petsc4py (with hypre), mpi4py, parallel HDF5 + h5py, Open MPI and
 # matplotlib, then makes a venv (.venv, from Debian's /usr/bin/python3 with the system site

@@ -1,5 +1,5 @@
 """Coupled scenes of the coupling tests, each chosen so that one way a coupling usually goes
-wrong fails it (DESIGN.md §5), and launched by ``run_mpi`` for the rank comparisons.
+wrong fails it (docs/architecture.md, Conventions), and launched by ``run_mpi`` for the rank comparisons.
 
 Every scene function builds the grid, the fluid, the EDEM bodies and the coupling, runs the
 driver, and returns the measured numbers (arrays, the same on every rank).  The coupled

@@ -1,4 +1,4 @@
-"""The coupling (eqs. 33–37), each test exposing one way a coupling goes wrong (DESIGN.md §5):
+"""The coupling (eqs. 33–37), each test exposing one way a coupling goes wrong (docs/architecture.md, Conventions):
 
 - free fall in air at g: the solid's inertia counted once (twice gives g/2);
 - the first frequency of a clamped beam in air equal to the EDEM beam's: the grid neither
