@@ -12,18 +12,16 @@ import numpy as np
 
 from ..kernels import forces as force_kernels
 from ..kernels import pressure as pressure_kernels
+from ..stage import NoSolid
 
 CLOSED = 0.5   # a face next to a cell at least this solid is a wall
 
 
-class ClosedFaces:
+class ClosedFaces(NoSolid):
     """A solid phase made of closed faces only (``wx``, ``wy``: 1 open, 0 closed; the protocol
     is :class:`cipedem.stage.SolidPhase`): u** = 0 on them (:func:`~cipedem.kernels.forces.hold_solid`)
     and they drop out of the pressure equation (6); no divergence source, nothing to
     redefine or exchange.  The start-up pressure's view of a solid (``closed_faces``)."""
-
-    divergence_source = None
-    moves = False
 
     def __init__(self, wx, wy):
         self.wx, self.wy = wx, wy
@@ -32,24 +30,8 @@ class ClosedFaces:
     def face_weights(self):
         return self.wx, self.wy
 
-    @property
-    def closed_faces(self):
-        return self
-
-    def redefine(self, fluid, dt):
-        pass
-
     def correct_momentum(self, fluid, dt):
         force_kernels.hold_solid(fluid.u.f.a, fluid.v.f.a, self.wx, self.wy, fluid.u_box, fluid.v_box)
-
-    def exchange(self, fluid, dt):
-        pass
-
-    def start(self, fluid):
-        pass
-
-    def refresh(self):
-        pass
 
 
 class FixedObstacle(ClosedFaces):
