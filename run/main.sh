@@ -2,13 +2,13 @@
 # The main scene, with all set-up done first (README: "Run the main scene"): the paper's §3.3a,
 # a dam break against an elastic wall supported at its base.
 #
-# Ranks: RANKS=N if given (RANKS=2 bash run/main.sh); otherwise 1, or 2 when the machine has
-# at least 3 idle cores (nproc minus the 1-minute load average), one for each rank and one to
-# spare.  Why: every EDEM sub-step synchronises the ranks (16 sub-steps a fluid step here), so a
-# rank that waits for a busy core stalls the other; on this project's 2-core machine with one
-# other simulation running, 1 rank took 28 s and 2 ranks 69 s (2026-12-24), and on the quiet
-# machine 2 ranks took 25 s (2026-12-18), no clear gain over 1.  The results agree on 1 and 2
-# ranks to the printed digits (docs/running.md, "The main scene's rank count").
+# Ranks: RANKS=N if given (RANKS=2 bash run/main.sh); otherwise 2 when the machine has at least
+# 2 idle cores (nproc minus the 1-minute load average), else 1.  Why: every EDEM sub-step
+# synchronises the ranks (7 sub-steps a fluid step here), so a rank that waits for a busy core
+# stalls the other; on this project's quiet 2-core machine 2 ranks took 15.5-16.3 s and 1 rank
+# 19.1-19.3 s (back to back, 2026-12-24), with one other simulation running 1 rank was 2.5x
+# faster.  The results agree on 1 and 2 ranks to the printed digits (docs/running.md, "The
+# main scene's rank count").
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 if [ -n "${RANKS:-}" ]; then
@@ -20,7 +20,7 @@ if [ -n "${RANKS:-}" ]; then
 else
   cores="$(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)"   # nproc counts OMP_NUM_THREADS (run/env.sh sets 1)
   load="$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo 0)"
-  ranks="$(awk -v c="$cores" -v l="$load" 'BEGIN { print (c - l >= 3) ? 2 : 1 }')"
+  ranks="$(awk -v c="$cores" -v l="$load" 'BEGIN { print (c - l >= 2) ? 2 : 1 }')"
   why="$cores cores, load average $load; RANKS=2 to choose"
 fi
 echo "[main] the main scene (§3.3a) on $ranks rank(s) ($why)"

@@ -211,7 +211,7 @@ def test_main_sh_refuses_a_bad_rank_count_naming_it(tmp_path, ranks):
 @pytest.mark.mpi
 @pytest.mark.parametrize("ranks", [None, "2"])
 def test_main_sh_says_its_rank_count_and_why(tmp_path, ranks):
-    """Without RANKS, 2 ranks only where nproc minus the load average leaves 3 idle cores, else 1
+    """Without RANKS, 2 ranks only where nproc minus the load average leaves 2 idle cores, else 1
     (the line it prints gives the cores and the load it read); RANKS=2 is taken as given.  A
     misspelt option then stops the case before any work, so nothing runs."""
     proc = _main_sh(tmp_path, {"RANKS": ranks} if ranks else {}, "--cels", "60")
@@ -222,5 +222,5 @@ def test_main_sh_says_its_rank_count_and_why(tmp_path, ranks):
     else:
         cores, load = line.split("(")[-1].split(" cores, load average ")
         load = float(load.split(";")[0])
-        assert f"on {2 if int(cores) - load >= 3 else 1} rank(s)" in line
+        assert f"on {2 if int(cores) - load >= 2 else 1} rank(s)" in line
     assert proc.returncode != 0 and "did you mean --cells?" in proc.stdout + proc.stderr
