@@ -42,8 +42,9 @@ def test_peer_scene_sub_step_is_accepted():
 
 
 def test_each_body_has_its_rule_and_the_smallest_wins():
-    """A bonded block next to a loose column: the block's lattice bound (x safety) is the
-    sub-step; the describe() line names the rule of both bodies and of their contacts."""
+    """A bonded block next to a loose column: the block's rule (0.7 of its lattice bound, or
+    its wall contacts' t_c/10) is the sub-step; the describe() line names the rule of both
+    bodies and of their contacts."""
     box, grains = column()
     block = Body.rectangle(0.15, 0.0, 0.20, 0.05, D, Material(E=1e7, nu=0.25, density=2500.0), name="block")
     s = DEMSolver(layer_for(box), box, [grains, block], skin=0.5 * D)
@@ -52,7 +53,10 @@ def test_each_body_has_its_rule_and_the_smallest_wins():
     assert set(rules) == {"column", "block", "column-block"}
     assert rules["block"].kind == "bonded" and rules["column"].kind == "loose"
     assert s.dt_d == min(lim.default for lim in s.limits) == rules["block"].default
-    assert rules["block"].default == 0.7 * rules["block"].limit        # the default safety
+    # 0.7 of the lattice bound (the default safety), or its wall contacts' t_c/10 if smaller
+    m = 2500.0 * math.pi * (0.5 * D) ** 2
+    tc_wall = 0.1 * math.pi * math.sqrt(m / block.material.k_n)
+    assert rules["block"].default == min(0.7 * rules["block"].limit, tc_wall)
     text = s.describe()
     assert "column (loose): contact t_c/10" in text and "block (bonded): lattice bound" in text
 
