@@ -23,7 +23,9 @@ Bonded body (pore springs: a lattice that pulls and shears in every mode)
     hold (the §3.4a wall, 46 % strain at its foot, ran away at 0.9 of the bound without the
     walls' contacts and ran through at 0.9 of it with them, 1.8 % lower; the tension's
     geometric stiffness moves the bound by 1.7 % at 100 % strain, so more likely contacts
-    between disks squeezed past their neighbours, not measured).  Gershgorin's
+    between disks squeezed past their neighbours, not measured).  In a box with walls the
+    sub-step is also at most the wall contact's t_c/10 = π/10 sqrt(m_min/k_n), so the disks'
+    contacts with a wall are resolved as the loose grains' contacts are.  Gershgorin's
     theorem, ω_max² <= 2 z (k_n + 2 k_s)/m_min with z = 6 and the damping ratio
     ξ = ζ ω_max/ω_pair of a pair, gives the first guess (0.55-0.65 of the bound).
 Loose body (element springs only: contacts that cannot pull, shear bounded by friction)
