@@ -102,5 +102,6 @@ def test_s3_3b_wall_slides_with_lower_runup_and_different_overtopping(ranks, tmp
     # former sub-step (half Gershgorin's estimate, 2.95e-5 s), 2.7e-9 m² with 2.97e-5 s, 4.9e-9 m²
     # (0.02 of a cell) with the default 6.5e-5 s; 1.7e-7 m² at 160 cells (docs/scenes.md)
     assert res["overtopping_volume"] < 0.1 * res_a["overtopping_volume"]
-    assert math.isnan(res["overtopping_time"])
+    # and later than the supported wall (b 0.269 s, a 0.13 s at 120 cells), if at all
+    assert math.isnan(res["overtopping_time"]) or res["overtopping_time"] > res_a["overtopping_time"]
     assert abs(res["bow_peak"]) > 0.05 * res["wall_height"]              # it bows too

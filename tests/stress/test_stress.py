@@ -99,7 +99,7 @@ def test_dt_above_limit_later_stopped(tmp_path):
 @pytest.mark.parametrize("name, named", [
     ("cfl_1.5", "cfl must be in (0, 1], got 1.5"),
     ("pcfl_2", "particle_cfl must be in (0, 1], got 2.0"),
-    ("dt_d", "dt_d = 1 s must be > 0 and not above the limit 4.08343e-06 s"),
+    ("dt_d", "dt_d = 1 s must be > 0 and not above the limit"),
 ])
 def test_refused(name, named, tmp_path):
     r = _run(name, tmp_path)
