@@ -19,6 +19,8 @@ from .materials import Material, pair_table
 
 #: the sides of the box, in the kernels' wall order
 SIDES = ("left", "right", "bottom", "top")
+#: each side's unit normal from a particle to the wall (the kernels' wall law)
+WALL_NORMALS = {"left": (-1.0, 0.0), "right": (1.0, 0.0), "bottom": (0.0, -1.0), "top": (0.0, 1.0)}
 
 
 class SpringForces:

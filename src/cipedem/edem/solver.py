@@ -50,7 +50,7 @@ from ..kernels.edem_neighbours import worst_overlap
 from ..parallel.particles import ParticleLayer, ParticleSet
 from ..stage import BaseStage, Record, State
 from .bodies import Body
-from .forces import SIDES, SpringForces
+from .forces import SIDES, WALL_NORMALS, SpringForces
 from .integration import Integrator, rigid_groups
 from .neighbours import NeighbourList
 from .timestep import body_limits
@@ -160,9 +160,8 @@ class DEMSolver(BaseStage):
 
         # --- sub-step: the rule of every body and pair of bodies (timestep.py)
         mat_index = [mats.index(b.material) for b in bodies]
-        normals = {"left": (-1.0, 0.0), "right": (1.0, 0.0), "bottom": (0.0, -1.0), "top": (0.0, 1.0)}
         self.limits = body_limits(bodies, masses, self.forces.table, mat_index, safety, float(bond_tolerance),
-                                  [normals[w] for w in walls])
+                                  [WALL_NORMALS[w] for w in walls])
         binding = min(self.limits, key=lambda lim: lim.limit)
         self.dt_d_limit = binding.limit
         # a rigid body's contact rules apply while a contact may act (advance): the sub-step is
