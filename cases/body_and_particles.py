@@ -50,7 +50,7 @@ from cipedem.sensors import BodyMotion, BondCount, SceneMonitor, SurfaceHeight, 
 W, H, DEPTH = 0.04, 0.03, 0.015
 WIDTH, HEIGHT, WALL, DROP = 0.008, 0.0055, 0.002, 0.001
 D_GRAIN, GAP = 0.0006, 0.005
-args = case.options(__doc__, name="body_and_particles", cells=60, min_cells=40, end_time=1.5, output_interval=0.05)
+args = case.options(__doc__, name="body_and_particles", coupled=True, cells=60, min_cells=40, end_time=1.5, output_interval=0.05)
 
 # ---------------------------------------------------------------- grid and fluid
 grid = Grid(n=(args.cells, int(args.cells * H / W)), extent=((0.0, W), (0.0, H)), sides={"top": boundary.Open()})
@@ -69,7 +69,7 @@ grains = Body.granular(x0 + WALL + 0.3 * D_GRAIN, y_grains, x0 + WIDTH - WALL - 
                        D_GRAIN, grain, packing="square", name="grains")
 edem = DEMSolver(ParticleLayer.from_grid(grid), ((0.0, W), (0.0, H)), [body, grains], walls=("left", "right", "bottom"),
                  gravity=(0.0, -9.81), mass="cell")
-coupling = Coupling(fluid, edem, bodies=[body, grains])
+coupling = Coupling(fluid, edem, exchange=args.exchange, bodies=[body, grains])
 
 # ---------------------------------------------------------------- output and run
 sensors = [SceneMonitor(fluid, edem), BodyMotion(edem, body=0, name="body"), BodyMotion(edem, body=1, name="grains"),

@@ -36,7 +36,7 @@ from cipedem.sensors import BodyMotion, LiquidIn, SceneMonitor, SurfaceHeight, b
 # ---------------------------------------------------------------- parameters
 W, H, DEPTH = 0.04, 0.03, 0.015                  # tank and water depth (m)
 WIDTH, HEIGHT, WALL, DROP = 0.008, 0.0055, 0.002, 0.001
-args = case.options(__doc__, name="concave_body",
+args = case.options(__doc__, name="concave_body", coupled=True,
                     variant_name=lambda a: f"concave_body_{a.variant}", cells=60, min_cells=40, end_time=1.5, output_interval=0.05,
                     log_every=0, extra=lambda p: p.add_argument("--variant", choices=("a", "b"), default="a"))
 rho_s = {"a": 750.0, "b": 1250.0}[args.variant]
@@ -52,7 +52,7 @@ mat = Material(E=1.0e3, nu=0.25, density=rho_s, beta=2.0, damping_ratio=0.2)
 body = Body.u_shape(0.5 * (W - WIDTH), DEPTH + DROP, WIDTH, HEIGHT, WALL, WALL, 0.5 * grid.dx, mat, name="U")
 edem = DEMSolver(ParticleLayer.from_grid(grid), ((0.0, W), (0.0, H)), [body], walls=("left", "right", "bottom"),
                  gravity=(0.0, -9.81), mass="cell")
-coupling = Coupling(fluid, edem, bodies=[body])
+coupling = Coupling(fluid, edem, exchange=args.exchange, bodies=[body])
 
 
 def concavity():

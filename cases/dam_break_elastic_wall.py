@@ -59,7 +59,7 @@ from cipedem.sensors import LiquidIn, LiquidTopIn, ParticleTrack, SceneMonitor, 
 W, H = 0.06, 0.025                                     # tank (m)
 A, H_COL = 0.012, 0.009                                 # water column
 X_WALL, T_WALL, H_WALL = 0.025, 0.006, 0.008           # wall: upstream face, thickness, height
-args = case.options(__doc__, name="dam_break_elastic_wall",
+args = case.options(__doc__, name="dam_break_elastic_wall", coupled=True,
                     variant_name=lambda a: f"dam_break_elastic_wall_{a.variant}", cells=160, min_cells=48, end_time=0.3,
                     output_interval=0.01, log_every=0,
                     extra=lambda p: p.add_argument("--variant", choices=("a", "b", "none"), default="a"))
@@ -95,7 +95,7 @@ top = np.nonzero(wall.x[:, 1] > wall.x[:, 1].max() - 0.5 * d)[0]
 base = np.nonzero(wall.x[:, 1] < wall.x[:, 1].min() + 0.5 * d)[0]
 edem = DEMSolver(ParticleLayer.from_grid(grid), ((0.0, W), (0.0, H)), [wall], walls=("left", "right", "bottom"),
                  gravity=(0.0, -9.81), mass="cell")
-coupling = Coupling(fluid, edem, bodies=[wall])
+coupling = Coupling(fluid, edem, exchange=args.exchange, bodies=[wall])
 coupling.settle()   # the wall starts at rest under its own weight, not sagging and ringing
 
 

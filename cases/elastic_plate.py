@@ -34,7 +34,7 @@ from cipedem.validation import elastic_plate
 # ---------------------------------------------------------------- parameters
 A, TANK = 0.146, 0.584                       # column width (height 2A); square tank
 X_PLATE, T_PLATE, H_PLATE = 0.292, 0.012, 0.080
-args = case.options(__doc__, name="elastic_plate", cells=146, min_cells=60, end_time=0.5,
+args = case.options(__doc__, name="elastic_plate", coupled=True, cells=146, min_cells=60, end_time=0.5,
                     output_interval=0.05, log_every=50)
 
 # ---------------------------------------------------------------- grid and fluid
@@ -61,7 +61,7 @@ plate.clamp(lambda x: x[:, 1] < 0.6 * d)
 top = np.nonzero(plate.x[:, 1] > plate.x[:, 1].max() - 0.5 * d)[0]
 edem = DEMSolver(ParticleLayer.from_grid(grid), ((0.0, TANK), (0.0, TANK)), [plate], walls=("left", "right", "bottom"),
                  gravity=(0.0, -9.81), mass="cell")
-coupling = Coupling(fluid, edem, bodies=[plate])
+coupling = Coupling(fluid, edem, exchange=args.exchange, bodies=[plate])
 
 # ---------------------------------------------------------------- output and run
 sim = case.simulation(grid, args, fluid=fluid, solid=edem, coupling=coupling,

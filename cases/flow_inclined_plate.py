@@ -65,7 +65,7 @@ from cipedem.sensors import (ParticleTrack, SceneMonitor, SurfaceHeight, crossin
 W, H, DEPTH, U = 0.12, 0.035, 0.025, 0.03                      # channel, water depth (m), current (m/s)
 L, T, ALPHA, X_UP = 0.016, 0.004, math.radians(20.0), 0.03     # plate; its upstream end at x = X_UP
 SETTLED = 1.5                                                  # s: the start transient is over
-args = case.options(__doc__, name="flow_inclined_plate",
+args = case.options(__doc__, name="flow_inclined_plate", coupled=True,
                     variant_name=lambda a: f"flow_inclined_plate_{a.variant}", cells=200, min_cells=120, end_time=8.0,
                     output_interval=0.25, extra=lambda p: p.add_argument("--variant", choices=("a", "b"), default="a"))
 h = {"a": 0.3, "b": 0.2}[args.variant] * L
@@ -91,7 +91,7 @@ plate.clamp(np.abs(s - L / 3.0) < 0.25 * T)
 end = np.nonzero(s > s.max() - 0.5 * d)[0]
 edem = DEMSolver(ParticleLayer.from_grid(grid), ((0.0, W), (0.0, H)), [plate], walls=("bottom",),
                  gravity=(0.0, -9.81), mass="cell")
-coupling = Coupling(fluid, edem, bodies=[plate], close_clamped=False)
+coupling = Coupling(fluid, edem, exchange=args.exchange, bodies=[plate], close_clamped=False)
 
 # ---------------------------------------------------------------- output and run
 gauges = [X_UP - 0.25 * L, X_UP + L * axis[0], X_UP + L * axis[0] + 0.5 * L]   # upstream, over the end, behind it

@@ -46,7 +46,7 @@ from cipedem.sensors import BodyMotion, Overturning, ParticleTrack, SceneMonitor
 # ---------------------------------------------------------------- parameters
 L, H, DEPTH, U = 0.12, 0.04, 0.020, 0.07        # channel, inflow depth and speed (m, m/s)
 X_WALL, T_WALL, H_WALL = 0.040, 0.008, 0.015     # wall: upstream face, thickness, height (m)
-args = case.options(__doc__, name="flow_upright_wall",
+args = case.options(__doc__, name="flow_upright_wall", coupled=True,
                     variant_name=lambda a: f"flow_upright_wall_{a.variant}", cells=180, min_cells=80, end_time=None, output_interval=0.05,
                     extra=lambda p: p.add_argument("--variant", choices=("a", "b"), default="a"))
 args.end_time = args.end_time or {"a": 1.0, "b": 1.5}[args.variant]   # b: until the wall has left
@@ -69,7 +69,7 @@ if args.variant == "a":
     wall.clamp(lambda x: x[:, 1] < 0.6 * d)
 edem = DEMSolver(ParticleLayer.from_grid(grid), ((0.0, L), (0.0, H)), [wall], walls=("left", "bottom"),
                  gravity=(0.0, -9.81), mass="cell")            # right and top open: leavers are removed
-coupling = Coupling(fluid, edem, bodies=[wall])
+coupling = Coupling(fluid, edem, exchange=args.exchange, bodies=[wall])
 coupling.settle()   # the wall starts at rest on the bottom under its weight and buoyancy
 
 # ---------------------------------------------------------------- output and run

@@ -91,7 +91,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0], allow_abbrev=False)
     ap.add_argument("--cases", default="4:20:0.5,4:20:0.125,2:20:0.5,2:20:0.125",
                     help="comma-separated B/T:CELLS:CFL[:rigid|:slip] entries (rigid: Body(rigid=True) instead "
-                         "of the bonded lattice; slip: rigid, with run/liftoff_study.py's FreeSlip exchange)")
+                         "of the bonded lattice; slip: rigid, with the free-slip exchange, cipedem.exchange.FreeSlip)")
     ap.add_argument("--end", type=float, default=0.9, help="the fit's window from the release (s)")
     ap.add_argument("--energy-at", type=float, default=0.0,
                     help="also the waves' share of the body's lost energy at this time (s, within --end; 0: skip)")
@@ -103,10 +103,7 @@ def main(argv=None):
     for entry in args.cases.split(","):
         bt, cells, cfl, *kind = entry.split(":")
         rigid = kind in (["rigid"], ["slip"])
-        exchange = "direct"
-        if kind == ["slip"]:
-            from liftoff_study import FreeSlip
-            exchange = FreeSlip()
+        exchange = "slip" if kind == ["slip"] else "direct"
         r = heave(float(bt), int(cells), float(cfl), args.end, args.energy_at, rigid=rigid, exchange=exchange)
         th = r["theory"]
         print(f"| {float(bt):g} | {'+'.join(kind) or 'bonded'} | {cells} | {float(cfl):g} | {r['period']:.4f} | {th['period']:.4f} | "

@@ -34,7 +34,6 @@ import os
 import sys
 import time
 
-import numba as nb
 import numpy as np
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
@@ -42,77 +41,16 @@ sys.path.insert(0, os.path.join(ROOT, "src"))
 sys.path.insert(0, ROOT)
 
 import cipedem  # noqa: E402,F401  (first: PETSc's initialisation)
-from cipedem.exchange import Drag  # noqa: E402
 from tests.coupling import panel, scenes  # noqa: E402
 
 RHO_W, G, B, H, L = 1000.0, 9.81, 0.05, 0.025, 0.4
-
-
-@nb.njit(cache=True)
-def face_slip(axis, u, rho, phi_s, Mf, Qf, dV, j0, j1, i0, i1, visc, u_star, g, dt, chi_out, slip):
-    """The fluid part of each face with solid keeps the slip along the outline, r = n_t²
-    (:class:`FreeSlip`); the face's momentum is kept as in the drag law's relaxation."""
-    for j in range(j0, j1):
-        for i in range(i0, i1):
-            visc[j, i] = (u[j, i] - u_star[j, i]) / dt - g
-            slip[j, i] = 0.0
-            m = Mf[j, i]
-            if m <= 0.0:
-                chi_out[j, i] = 0.0
-                continue
-            if axis == 0:
-                rf = 0.5 * (rho[j, i] + rho[j, i - 1])
-                fs = 0.5 * (phi_s[j, i] + phi_s[j, i - 1])
-                gn = phi_s[j, i] - phi_s[j, i - 1]
-                gt = 0.25 * (phi_s[j + 1, i] + phi_s[j + 1, i - 1] - phi_s[j - 1, i] - phi_s[j - 1, i - 1])
-            else:
-                rf = 0.5 * (rho[j, i] + rho[j - 1, i])
-                fs = 0.5 * (phi_s[j, i] + phi_s[j - 1, i])
-                gn = phi_s[j, i] - phi_s[j - 1, i]
-                gt = 0.25 * (phi_s[j, i + 1] + phi_s[j - 1, i + 1] - phi_s[j, i - 1] - phi_s[j - 1, i - 1])
-            chi = min(m / (rf * dV), 1.0)
-            w = u[j, i] - Qf[j, i] / m
-            g2 = gn * gn + gt * gt
-            r = 0.0
-            if chi < 1.0 and rf * dV - m > 1e-12 * rf * dV and fs < 1.0 and g2 > 0.0:
-                r = gt * gt / g2
-            chi_out[j, i] = chi * (1.0 - r)
-            u[j, i] -= chi * (1.0 - r) * w
-            slip[j, i] = r * w
-
-
-class FreeSlip(Drag):
-    """The water beside a body slips along it: only the normal velocity is forced (the
-    module docstring); the slip left enters the projection and the particles' increment as
-    the drag law's does."""
-
-    name = "slip"
-    has_source = True
-
-    def __init__(self):
-        self.length = self.slip = None
-
-    def bind(self, coupling) -> None:
-        g = coupling.grid
-        self.slip = {axis: g.field(f"solid_slip_{loc}", loc=loc, kind="scalar") for axis, loc in ((0, "x"), (1, "y"))}
-
-    def deposit(self, coupling, axis, n, x, size, r, i_off, j_off) -> None:
-        """Nothing beyond the coupling's own deposit."""
-
-    def relax(self, axis, vel, fluid, Mf, Qf, dV, box, visc, gravity, dt, chi) -> None:
-        j0, j1, i0, i1 = box
-        face_slip(axis, vel.f.a, fluid.mixture.rho, fluid.phi_s.a, Mf.a, Qf.a, dV, j0, j1, i0, i1, visc.a,
-                  vel.star, gravity, dt, chi, self.slip[axis].a)
-
-    def describe(self) -> str:
-        return "free slip along the body (normal velocity forced)"
 
 
 def law(name):
     """The exchange for a case's LAW."""
     if name not in ("direct", "slip"):
         raise SystemExit(f"LAW must be direct or slip, got {name!r}")
-    return "direct" if name == "direct" else FreeSlip()
+    return name
 
 
 def lift_off(cells, gap, name, rho_s=800.0):

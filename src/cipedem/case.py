@@ -37,7 +37,8 @@ def options(doc: str, argv=None, extra=None, use=SHARED, **defaults) -> argparse
     """Parse the shared options; ``defaults`` give the scene's own values (cells, end_time, ...).
 
     ``use`` names the shared options the scene honours (the others are not offered, so no
-    option is silently ignored); ``extra(parser)`` may add the scene's own options (its
+    option is silently ignored); ``coupled=True`` (a default) offers ``--exchange``, the
+    coupling's exchange law (default ``exchange``, else ``"direct"``); ``extra(parser)`` may add the scene's own options (its
     variants: STYLE.md §7).  ``min_cells`` (a default) is the coarsest grid on which the scene
     still has its geometry (e.g. two cells across the dam-break column).  Values that make
     no sense (too few cells, an end time or interval ≤ 0 or not finite) stop here with the
@@ -85,6 +86,11 @@ def options(doc: str, argv=None, extra=None, use=SHARED, **defaults) -> argparse
         p.add_argument("--no-frames", dest="frames", action="store_false",
                        help="do not render the PNG frames at the end (the HDF5 records hold every field; "
                             "`cipedem plot` renders them later)")
+    if defaults.get("coupled"):
+        from .exchange import EXCHANGES
+        p.add_argument("--exchange", choices=tuple(EXCHANGES), default=defaults.get("exchange", "direct"),
+                       help="the fluid-solid exchange law (cipedem.exchange; docs/method.md): direct forcing, the "
+                            "paper's drag (C_D = 1), or free slip along the bodies' outlines")
     p.add_argument("--watchdog", type=float, default=None, metavar="SECONDS",
                    help="on 2+ ranks, end the run when no step ends for this long (another rank stopped or "
                         "gone; default 300 s or 20 x the longest step; 0: never)")

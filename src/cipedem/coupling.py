@@ -126,8 +126,10 @@ class Coupling(BaseStage):
     ``exchange``: ``"direct"`` (default, the consistent C_D → ∞ reading, module docstring)
     or ``"drag"`` (the paper's finite drag (34)-(36) between the faces' fluid part and the
     particles, with ``drag_coefficient`` C_D, finite and > 0; what each gives on the tests: the
-    module docstring), or an exchange object (:class:`cipedem.exchange.DirectForcing`,
-    :class:`cipedem.exchange.Drag`).  ``particle_cfl``:
+    module docstring), or ``"slip"`` (the fluid slips along the bodies' outlines, each part of
+    a face under its own density: :class:`cipedem.exchange.FreeSlip`, for bodies near walls
+    and floating bodies, docs/validation.md), or an exchange object
+    (:class:`cipedem.exchange.DirectForcing`, :class:`cipedem.exchange.Drag`).  ``particle_cfl``:
     a particle moves at most that fraction of a cell in a fluid step (the Δt limit of this
     stage, eq. 40).  ``bodies``: the DEM's body list, to orient each body's lattice bricks
     (a lattice turned by 90°, e.g. rows along an upright plate, has its bricks turned too;
@@ -485,6 +487,10 @@ class Coupling(BaseStage):
         return self.wx, self.wy
 
     @property
+    def face_coefficients(self):
+        return self.law.face_coefficients
+
+    @property
     def divergence_source(self):
         return self.source if self._has_source else None
 
@@ -494,6 +500,7 @@ class Coupling(BaseStage):
         forcing), less the slip the finite drag left (``"drag"``), with the deposit's weights
         (a rigid body the linear and angular momentum of its particles' changes,
         :meth:`DEMSolver.add_velocity`); and the fluid force for the next step's sub-steps."""
+        self.law.project(self, fluid)
         self._face_quantity(fluid, "increment", self.law.increment)
         self.edem.add_velocity(self._interpolate("increment"))
         self._fluid_force(fluid)
@@ -530,7 +537,7 @@ class Coupling(BaseStage):
         spacing = (g.dx, g.dy)
 
         def pressure_acc(axis, vel, M, P, box, out):
-            coupling_kernels.face_pressure_acceleration(axis, fluid.p.a, fluid.mixture.rho, spacing[axis], *box, out)
+            self.law.pressure_acceleration(axis, fluid, spacing[axis], box, out)
 
         self._face_quantity(fluid, "pressure_acc", pressure_acc)
         a_p = self._interpolate("pressure_acc").copy()

@@ -129,6 +129,12 @@ class SolidPhase(Protocol):
                                      velocity (the closed faces keep u = 0)
     ``face_weights``                 the closed faces of the pressure equation (6): (w_x, w_y),
                                      0 closed, 1 open (None: all open)
+    ``face_coefficients``            None where the solid and the fluid on a face share one
+                                     velocity (the face's inertia is the mixture's ρ_f), else
+                                     (β_x, β_y, γ_x, γ_y) in m³/kg: each face's coefficient of
+                                     the pressure gradient in the matrix of (6) (the mixture's
+                                     volume flux, halo'd; 0 on closed faces) and in the grid
+                                     velocity's projection (the fluid part's)
     ``divergence_source``            the solid's divergence S per cell that the projection (6)
                                      leaves, ∇·u = S (None: divergence-free)
     ``moves``                        whether the solid moves through the liquid (the fluid then
@@ -171,6 +177,9 @@ class SolidPhase(Protocol):
     def face_weights(self): ...
 
     @property
+    def face_coefficients(self): ...
+
+    @property
     def divergence_source(self): ...
 
     @property
@@ -208,6 +217,7 @@ class NoSolid:
     """The grid's solid phase of a scene without solids: nothing to redefine or exchange."""
 
     face_weights = None
+    face_coefficients = None
     divergence_source = None
     moves = False
 

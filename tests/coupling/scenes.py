@@ -383,19 +383,19 @@ def block_near_floor(n=160, gap=0.0025, rho_s=800.0, end=0.012, L=0.4, beam=0.05
     return _rectangle_in_box(n, L, gap, beam, height, rho_s, end, exchange, rigid=True)
 
 
-def disk_on_floor(n=160, rho_s=500.0, end=0.008, L=0.4, R=0.025, rigid=False):
+def disk_on_floor(n=160, rho_s=500.0, end=0.008, L=0.4, R=0.025, rigid=False, exchange="direct"):
     """A bonded disk of radius R (E = 1 MPa) resting on the floor of a closed L × L box full of
     water, its lowest particle touching the floor, released from rest (a light one rises, a
     heavy one stays); returns the body's centroid height and velocity, its lowest particle, the
     fluid force on it, and its area and mass as the particles have them (the deposit's);
-    ``rigid``: a rigid disk instead of the lattice."""
+    ``rigid``: a rigid disk instead of the lattice; ``exchange``: the coupling's."""
     grid, fluid = _tank(n, ((0.0, L), (0.0, L)), level=10.0, drift_limit=0.05)
     d = 0.5 * grid.dx
     mat = Material(E=1e6, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
     body = Body(Disk((0.5 * L, R), R).polygon(256), d, mat, rigid=rigid)
     body.x[:, 1] += 0.5 * d - body.x[:, 1].min()     # the lowest particles touch the floor
     edem = _edem(grid, [body])
-    coupling = Coupling(fluid, edem)
+    coupling = Coupling(fluid, edem, exchange=exchange)
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
                      sensors=[BodyMotion(edem), FluidForce(edem)], output=Output(progress=False))
     sim.run()

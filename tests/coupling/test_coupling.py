@@ -7,9 +7,10 @@
   the confinement of the tank): a missing added mass gives 1.96 m/s², a doubled inertia 0.70;
 - Archimedes' draft of floating bodies, and a neutrally buoyant body that stays put;
 - a wall clamped on the floor holds still water without a leak and carries ½ ρ g h².
-The physics tests run over both exchanges (``exchange``): the direct forcing (C_D → ∞) and
-the paper's finite drag (``"drag"``, eqs. 34–36) at C_D = 1, each with its own bound where
-the two differ.  The ``test_drag_*`` tests are the drag's own: stable for any C_D Δt,
+The physics tests run over the three exchanges (``exchange``): the direct forcing (C_D → ∞),
+the paper's finite drag (``"drag"``, eqs. 34–36) at C_D = 1 and the free slip along the
+outline with each part's own density (``"slip"``), each with its own bound where they differ.
+The ``test_drag_*`` tests are the drag's own: stable for any C_D Δt,
 converging to the direct forcing as 1/C_D, restarts bit for bit.
 Every test prints its measured numbers; the tolerances sit near them.
 """
@@ -20,7 +21,7 @@ from cipedem.testing import run_mpi
 from tests.coupling import scenes
 
 G = scenes.G
-EXCHANGES = ("direct", "drag")
+EXCHANGES = ("direct", "drag", "slip")
 
 
 def _exchange(exchange):
@@ -34,7 +35,7 @@ def test_free_fall_in_air_is_g(exchange):
     """The solid's inertia counted once (the drag's slip is between the particles and the
     grid's fluid part, never a second copy of the solid; the paper's literal reading, with the
     grid's solid keeping its own momentum, would give 0.5 g at any C_D: not built).  Measured
-    on 40²: a = 0.9942 g direct, 0.99489 g drag (air buoyancy 0.12 % and drag); within 1 %."""
+    on 40²: a = 0.9942 g direct and slip, 0.99489 g drag (air buoyancy 0.12 % and drag); within 1 %."""
     r = run_mpi(1, "tests.coupling.scenes:free_fall", n=40, end=0.15, **_exchange(exchange))
     t, v = r["t"], r["v"]
     a = -np.polyfit(t[t > 0.02], v[t > 0.02], 1)[0]
@@ -71,6 +72,7 @@ def _initial_acceleration(r, steps=5):
 @pytest.mark.parametrize("exchange, end, bound", [
     pytest.param("direct", 0.008, 0.05, marks=pytest.mark.slow, id="direct"),   # measured -2.54 %
     pytest.param("drag", 0.006, 0.03, id="drag"),                                 # measured -1.21 %
+    pytest.param("slip", 0.006, 0.03, id="slip"),                                 # measured -2.26 %
 ])
 def test_heavy_disk_in_water_has_the_added_mass(exchange, end, bound):
     """A disk of ρ_s = 1250, radius 25 mm at the centre of a 0.4 m box of water:
@@ -79,7 +81,8 @@ def test_heavy_disk_in_water_has_the_added_mass(exchange, end, bound):
     share the velocity of a mixed face) adds a little added mass, first order in Δx/a:
     measured -2.54 % (direct) at 16 cells across the radius (320², the test's grid).  With the
     drag (C_D = 1) the edge faces, part solid, let the water slip through the disk's outermost
-    particles, so the excess is smaller: -1.21 %."""
+    particles, so the excess is smaller: -1.21 %; with the free slip (the edge faces' water
+    slips along the outline) -2.26 %."""
     r = run_mpi(2, "tests.coupling.scenes:added_mass", n=320, rho_s=1250.0, end=end, **_exchange(exchange))
     a0 = _initial_acceleration(r)
     Ca = scenes.confined_added_mass(0.025, 0.2)
@@ -107,7 +110,8 @@ def draft_error(r, rho_s, label, tank=0.3):
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.parametrize("exchange, bound, drift", [("direct", 2e-3, 5e-3), ("drag", 1e-2, 1e-3)], ids=EXCHANGES)
+@pytest.mark.parametrize("exchange, bound, drift", [("direct", 2e-3, 5e-3), ("drag", 1e-2, 1e-3), ("slip", 2e-3, 5e-5)],
+                         ids=EXCHANGES)
 @pytest.mark.parametrize("rho_s", [500.0, 750.0])
 def test_floating_bodies_settle_at_archimedes_draft(rho_s, exchange, bound, drift):
     """A 0.1 × 0.05 m body placed 5 mm above its draft settles (background damping 20/s on
@@ -120,6 +124,9 @@ def test_floating_bodies_settle_at_archimedes_draft(rho_s, exchange, bound, drif
     through the fluid at the body's edge, so the projection must leave the mixture's volume
     flux u - φ_s s divergence-free (s the slip, :func:`cipedem.kernels.coupling.slip_divergence`):
     without it ρ_s = 500 lost 0.51 % of the liquid volume by t = 1.06 s (the 0.5 % limit).
+    The free slip: -0.071 % (500), -0.062 % (750), drift -1.6e-5 and -9.1e-6; its slip changes
+    in the projection (each part its own density), and without that change in the source the
+    liquid drifted by -1.8e-3 (500) in 2 s, hence its bound 5e-5.
     Within the acceptance's 2 %, and within 0.2 % (direct, four times the measured error) or
     1 % (drag) so that a change that spoils it is seen."""
     r = run_mpi(2, "tests.coupling.scenes:floating", rho_s=rho_s, n=90, end=2.0, offset=0.005, damping=20.0,
@@ -132,9 +139,9 @@ def test_floating_bodies_settle_at_archimedes_draft(rho_s, exchange, bound, drif
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.parametrize("exchange, bound", [("direct", 1e-5), ("drag", 1e-3)], ids=EXCHANGES)
+@pytest.mark.parametrize("exchange, bound", [("direct", 1e-5), ("drag", 1e-3), ("slip", 1e-5)], ids=EXCHANGES)
 def test_neutrally_buoyant_body_stays_put(exchange, bound):
-    """ρ_s = ρ_l, fully submerged: measured 2.0e-10 cells in 1 s direct, 4.4e-10 drag (the
+    """ρ_s = ρ_l, fully submerged: measured 2.0e-10 cells in 1 s direct, 4.4e-10 drag, 3.7e-10 slip (the
     bricks of the hexagonal packing tile the body, so its cells weigh exactly what the water
     they replace weighs).  The acceptance's bound is a tenth of a cell; 1e-5 cells is the
     bound of this reading (a spurious force of 1e-9 of the weight would move it more)."""
@@ -152,8 +159,9 @@ def test_neutrally_buoyant_body_stays_put(exchange, bound):
 def test_clamped_wall_holds_still_water(exchange):
     """Water 0.1 m deep held by a wall clamped on the floor: the liquid on the lee side stays
     at round-off (measured leak rate 1.2e-13 of the held volume per second direct, 6.5e-10
-    drag; the bound 1e-3, and 1e-8), and the pressure difference across the wall integrates to
-    ½ ρ g h² (measured -1.42 % direct, -1.97 % drag, on average over 0.2–1 s, the wall and the
+    drag, 3.9e-10 slip; the bound 1e-3, and 1e-8), and the pressure difference across the wall
+    integrates to ½ ρ g h² (measured -1.42 % direct, -1.97 % drag, -2.26 % slip, on average over
+    0.2–1 s, the wall and the
     water still ringing from the start)."""
     r = run_mpi(2, "tests.coupling.scenes:wall", n=80, end=1.0, **_exchange(exchange))
     t = r["t"]
@@ -180,8 +188,9 @@ def _momentum_balance(r):
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.parametrize("exchange, nprocs, bound", [("direct", 1, 3e-3), ("direct", 2, 3e-3), ("drag", 1, 4e-3)],
-                         ids=["direct-1", "direct-2", "drag-1"])
+@pytest.mark.parametrize("exchange, nprocs, bound", [("direct", 1, 3e-3), ("direct", 2, 3e-3), ("drag", 1, 4e-3),
+                                                     ("slip", 1, 3e-3)],
+                         ids=["direct-1", "direct-2", "drag-1", "slip-1"])
 def test_thrown_body_momentum_changes_by_the_wall_forces_only(exchange, nprocs, bound):
     """A disk (ρ_s = 1250, radius 20 mm) thrown at 0.5 m/s along x through a closed box full
     of water, free-slip walls, no gravity.  The walls' pressure takes the total momentum at
@@ -193,7 +202,8 @@ def test_thrown_body_momentum_changes_by_the_wall_forces_only(exchange, nprocs, 
     through the body's edge).  The drag (C_D = 1, 1 rank; 2 ranks give the same to 3 digits):
     35 steps, the total changes by -1.0649, the imbalance per step is 3.17e-3 at most and
     5.7e-4 on average, summed +6.5e-3 (the direct forcing in the same run, 33 steps: 1.90e-3,
-    7.2e-4, -1.67e-2).  The exchange itself is round-off (test_exchange_is_equal_and_opposite):
+    7.2e-4, -1.67e-2).  The free slip (1 rank, 34 steps): -1.0567,
+    2.13e-3, 8.0e-4, summed -1.88e-2.  The exchange itself is round-off (test_exchange_is_equal_and_opposite):
     the rest is the CIP advection of u through the body's edge."""
     r = run_mpi(nprocs, "tests.coupling.scenes:thrown", n=60, end=0.3, **_exchange(exchange))
     imbalance, change = _momentum_balance(r)
@@ -223,7 +233,8 @@ def test_exchange_is_equal_and_opposite(nprocs, exchange):
     pressure impulse only.  The disk of the momentum test (ρ_s = 1250, 0.5 m/s through still
     water), 60 × 30 cells to 0.1 s.  Measured, of the body's momentum per step, at most: direct
     1.5e-13 (1 rank) and 8.6e-14 (2 ranks) in 12 steps, the body slowing from 0.5 to 0.194 m/s;
-    drag (C_D = 1) 1.8e-13 and 1.1e-13 in 13 steps, to 0.196 m/s."""
+    drag (C_D = 1) 1.8e-13 and 1.1e-13 in 13 steps, to 0.196 m/s; slip 1.6e-14 and 1.9e-14 in 12
+    steps, to 0.2013 m/s on both."""
     r = run_mpi(nprocs, "tests.coupling.scenes:thrown_exchange", n=60, end=0.1, **_exchange(exchange))
     imbalance = _exchange_imbalance(r)
     print(f"{exchange}, {nprocs} rank(s): {len(imbalance)} steps, exchange imbalance per step at most "
@@ -278,12 +289,15 @@ def test_drag_converges_to_the_direct_forcing():
 
 
 @pytest.mark.mpi
-def test_drag_restart_is_bit_identical():
-    """The drag keeps no state of its own (the slip is the grid's and the particles' velocities,
-    both in the checkpoint): the thrown disk with C_D = 1 restarted from its checkpoint at step
-    9 of 13 ends bit for bit as the uninterrupted run (velocities, pressure, particles)."""
-    r = run_mpi(1, "tests.coupling.scenes:thrown_restart", exchange="drag", drag_coefficient=1.0)
-    step, whole, bad = restart_differences(r, "drag")
+@pytest.mark.parametrize("exchange", ["drag", "slip"])
+def test_slip_restart_is_bit_identical(exchange):
+    """The drag and the free slip keep no state of their own (the slip is the grid's and the
+    particles' velocities, both in the checkpoint; the free slip's face coefficients are
+    recomputed every step before use): the thrown disk (the drag at C_D = 1) restarted from
+    its checkpoint at step 9 of 13 (slip: 9 of 12) ends bit for bit as the uninterrupted run
+    (velocities, pressure, particles)."""
+    r = run_mpi(1, "tests.coupling.scenes:thrown_restart", exchange=exchange, drag_coefficient=1.0)
+    step, whole, bad = restart_differences(r, exchange)
     assert 0 < step < whole == int(r["again_step"])
     assert not bad
 

@@ -16,7 +16,7 @@ from cipedem.fluid.pressure import PressureSettings, PressureSolver
 pi = np.pi
 
 
-def _solve(n, pc_type, extent=((0, 1), (0, 1)), **settings):
+def _solve(n, pc_type, extent=((0, 1), (0, 1)), faces=False, **settings):
     nx, ny = (n, n) if np.isscalar(n) else n
     g = Grid(None, n=(nx, ny), extent=extent, sides={s: bc.Open() for s in bc.SIDES})
     X, Y = g.cell_centres()
@@ -27,7 +27,13 @@ def _solve(n, pc_type, extent=((0, 1), (0, 1)), **settings):
     px, py = pi * np.cos(pi * X) * np.sin(pi * Y), pi * np.sin(pi * X) * np.cos(pi * Y)
     f = -(bx * px + by * py - 2 * pi ** 2 * beta * p_ex)
     ps = PressureSolver(g, settings=PressureSettings(rtol=1e-12, atol=1e-14, pc_type=pc_type, **settings))
-    ps.assemble(1.0 / beta, np.zeros(g.shape_local), 1.0)
+    if faces:   # each face's coefficient given: β at the face centres (the slip law's path)
+        Xf, Yf = X - 0.5 * g.dx, Y - 0.5 * g.dy
+        beta_x = 2 + np.sin(2 * pi * Xf) * np.cos(2 * pi * Y)
+        beta_y = 2 + np.sin(2 * pi * X) * np.cos(2 * pi * Yf)
+        ps.assemble(1.0 / beta, np.zeros(g.shape_local), 1.0, beta=(beta_x, beta_y))
+    else:
+        ps.assemble(1.0 / beta, np.zeros(g.shape_local), 1.0)
     ps.set_rhs_array(g.dx * g.dy * f[g.interior])
     p = g.field("p", kind="p")
     ps.solve(p)
@@ -43,6 +49,46 @@ def test_manufactured_poisson_second_order(pc_type):
     print(pc_type, "max errors", errs, "order", slope)
     assert errs[-1] < 6.2e-4, f"64^2 max error {errs[-1]:.3e} (measured 5.95e-4)"
     assert 1.93 < slope < 2.02, f"fitted order {slope:.3f} (measured 1.96)"
+
+
+def test_face_coefficient_assembly_is_second_order_and_the_face_mean_path():
+    """The assembly with each face's coefficient given (``beta=``, the free-slip exchange's
+    volume-flux response, kernels.pressure.assemble_face_coefficients) solves the same
+    manufactured problem with β at the face centres at second order; and with the face means
+    2/(ρ_P + ρ_N) given it is the default assembly (the same matrix, to round-off: the default
+    keeps its own kernel so that it stays as it was to the bit).  Measured max errors 8.87e-3,
+    2.34e-3, 5.95e-4 on 16², 32², 64², order 1.95 (the face means: 9.03e-3, 2.34e-3, 5.95e-4);
+    the matrices differ by 1.2e-16 of their largest entry, the projections by 0."""
+    ns = [16, 32, 64]
+    errs = [_solve(n, "mg", faces=True)[0] for n in ns]
+    slope = -np.polyfit(np.log(ns), np.log(errs), 1)[0]
+    g = Grid(None, n=(24, 20), extent=((0, 1), (0, 1)), sides={"top": bc.Open()})
+    rng = np.random.default_rng(3)
+    rho = rng.uniform(1.0, 1000.0, g.shape_local)
+    kinv = rng.uniform(0.0, 1e-9, g.shape_local)
+    w = [(rng.uniform(size=g.shape_local) > 0.1).astype(float) for _ in range(2)]
+    means = [w[0] * 2.0 / (rho + np.roll(rho, 1, axis=1)), w[1] * 2.0 / (rho + np.roll(rho, 1, axis=0))]
+    ps = PressureSolver(g)
+    ps.assemble(rho, kinv, 1e-3, w[0], w[1])
+    default = ps.vals.copy()
+    ps.assemble(rho, kinv, 1e-3, w[0], w[1], beta=means)
+    matrix = np.abs(ps.vals - default).max() / np.abs(default).max()
+    from cipedem.kernels import pressure as kernels
+    p = rng.normal(size=g.shape_local)
+    boxes = (np.array([g.G, g.G + g.nyl, g.G + 1, g.G + g.nxl]), np.array([g.G + 1, g.G + g.nyl, g.G, g.G + g.nxl]))
+    u0, v0 = rng.normal(size=g.shape_local), rng.normal(size=g.shape_local)
+    one = [u0.copy(), v0.copy()]
+    kernels.project(*one, p, rho, *w, 1e-3, g.dx, g.dy, *boxes)
+    two = [u0.copy(), v0.copy()]
+    kernels.project_face_coefficients(*two, p, *w, 2.0 / (rho + np.roll(rho, 1, axis=1)),
+                                      2.0 / (rho + np.roll(rho, 1, axis=0)), 1e-3, g.dx, g.dy, *boxes)
+    projection = max(np.abs(one[0] - two[0]).max(), np.abs(one[1] - two[1]).max())
+    print(f"face coefficients: max errors {', '.join(f'{e:.3g}' for e in errs)}, order {slope:.3f}; against the "
+          f"default assembly {matrix:.2g} of the largest entry, projection {projection:.2g}")
+    assert errs[-1] < 6.2e-4, f"64^2 max error {errs[-1]:.3e}"
+    assert 1.93 < slope < 2.02
+    assert matrix < 1e-15
+    assert projection < 1e-15
 
 
 def test_multigrid_levels_and_agreement():

@@ -183,18 +183,24 @@ class PressureSolver:
                     raise ValueError(f"-{prefix}{key} {text}: must be a finite number "
                                      + {"ksp_rtol": "in (0, 1)", "ksp_atol": ">= 0", "ksp_max_it": ">= 1"}[key])
 
-    def assemble(self, rho, kinv, dt, wx=None, wy=None):
+    def assemble(self, rho, kinv, dt, wx=None, wy=None, beta=None):
         """Matrix of (6) for density ρ* and compressibility 1/K (local arrays with ghosts).
 
         ``wx``, ``wy``: optional face weights (0 = face closed by a fixed obstacle).
+        ``beta``: optional (β_x, β_y), each face's coefficient in place of w_f/ρ_f (m³/kg,
+        halo'd; :attr:`cipedem.stage.SolidPhase.face_coefficients`).
         """
         g = self.grid
         if wx is None:
             if not hasattr(self, "_ones"):
                 self._ones = np.ones(g.shape_local)
             wx = wy = self._ones
-        pressure_kernels.assemble_values(rho, kinv, wx, wy, g.global_index, g.G, g.nyl, g.nxl, g.dx, g.dy, dt,
-                           self.dirichlet, self.vals)
+        if beta is None:
+            pressure_kernels.assemble_values(rho, kinv, wx, wy, g.global_index, g.G, g.nyl, g.nxl, g.dx, g.dy, dt,
+                                             self.dirichlet, self.vals)
+        else:
+            pressure_kernels.assemble_face_coefficients(*beta, rho, kinv, g.global_index, g.G, g.nyl, g.nxl, g.dx,
+                                                        g.dy, dt, self.dirichlet, self.vals)
         self._matrix_values.store(self.vals)
         rebuild = (self.nsetups == 0 or self._since_setup >= self.pc_lag
                    or (self.rebuild_its and self.iterations > self.rebuild_its))

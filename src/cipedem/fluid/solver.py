@@ -322,13 +322,20 @@ class FluidSolver(BaseStage):
         g, mix = self.grid, self.mixture
         g.halo(self.u.f, self.v.f)
         wx, wy = solid.face_weights or (self._ones, self._ones)
+        # faces where the solid and the fluid part move apart: the matrix takes the mixture's
+        # volume-flux response, the grid's velocity the fluid part's own (SolidPhase)
+        coefficients = solid.face_coefficients
         ps = self.pressure_solver
-        ps.assemble(mix.rho, kinv, dt, wx, wy)
+        ps.assemble(mix.rho, kinv, dt, wx, wy, beta=None if coefficients is None else coefficients[:2])
         ps.set_rhs(p_old, kinv, mix.rho, self.u.f.a, self.v.f.a, dt, source=solid.divergence_source)
         ps.solve(self.p, dt, last_dt)
         g.halo(self.p)
-        pressure_kernels.project(self.u.f.a, self.v.f.a, self.p.a, mix.rho, wx, wy, dt, g.dx, g.dy,
-                                 self.u_box, self.v_box)
+        if coefficients is None:
+            pressure_kernels.project(self.u.f.a, self.v.f.a, self.p.a, mix.rho, wx, wy, dt, g.dx, g.dy,
+                                     self.u_box, self.v_box)
+        else:
+            pressure_kernels.project_face_coefficients(self.u.f.a, self.v.f.a, self.p.a, wx, wy, *coefficients[2:],
+                                                       dt, g.dx, g.dy, self.u_box, self.v_box)
         g.halo(self.u.f, self.v.f)
 
     def finish(self, dt):

@@ -222,6 +222,22 @@ def deposit_face_sum(axis, n, x, size, qp, x0, y0, dx, dy, nx, ny, i_off, j_off,
             out[FJ[q], FI[q]] += FW[q] * qp[p]
 
 
+@nb.njit(cache=True, inline="always")
+def _face_means(axis, q1, q2, j, i):
+    """The means of the cell arrays ``q1`` and ``q2`` over the two cells of the face (j, i)
+    normal to ``axis`` (the face's mixture density and solid fraction)."""
+    if axis == 0:
+        return 0.5 * (q1[j, i] + q1[j, i - 1]), 0.5 * (q2[j, i] + q2[j, i - 1])
+    return 0.5 * (q1[j, i] + q1[j - 1, i]), 0.5 * (q2[j, i] + q2[j - 1, i])
+
+
+@nb.njit(cache=True, inline="always")
+def _has_fluid_part(chi, m_l, m_face, fs):
+    """Whether a face with solid (mass share ``chi``, fluid mass ``m_l`` of the face's
+    ``m_face``, solid fraction ``fs``) has a fluid part that can move apart from the solid."""
+    return chi < 1.0 and m_l > 1e-12 * m_face and fs < 1.0
+
+
 @nb.njit(cache=True)
 def face_drag(axis, u, rho, phi_s, Mf, Qf, Lf, c_drag, dV, j0, j1, i0, i1, visc, u_star, g, dt, chi_out, slip):
     """The paper's finite drag (34)-(35) between the fluid part of each face with solid and the
@@ -250,16 +266,11 @@ def face_drag(axis, u, rho, phi_s, Mf, Qf, Lf, c_drag, dV, j0, j1, i0, i1, visc,
             if m <= 0.0:
                 chi_out[j, i] = 0.0
                 continue
-            if axis == 0:
-                rf = 0.5 * (rho[j, i] + rho[j, i - 1])
-                fs = 0.5 * (phi_s[j, i] + phi_s[j, i - 1])
-            else:
-                rf = 0.5 * (rho[j, i] + rho[j - 1, i])
-                fs = 0.5 * (phi_s[j, i] + phi_s[j - 1, i])
+            rf, fs = _face_means(axis, rho, phi_s, j, i)
             chi = m / (rf * dV)
             w = u[j, i] - Qf[j, i] / m
             m_l = rf * dV - m
-            if chi >= 1.0 or m_l <= 1e-12 * rf * dV or fs >= 1.0:
+            if not _has_fluid_part(chi, m_l, rf * dV, fs):
                 chi = 1.0
                 r = 0.0
             else:
@@ -269,6 +280,133 @@ def face_drag(axis, u, rho, phi_s, Mf, Qf, Lf, c_drag, dV, j0, j1, i0, i1, visc,
             chi_out[j, i] = chi * (1.0 - r)
             u[j, i] -= chi * (1.0 - r) * w
             slip[j, i] = r * w
+
+
+@nb.njit(cache=True)
+def slip_share(axis, rho, phi_s, phi_l, Mf, dV, j0, j1, i0, i1, share):
+    """The share r of a face's slip that the fluid part keeps in the free-slip law: the
+    squared component along the body's outline, r = n_t², of the face's direction (the outline's
+    normal n = ∇φ_s/|∇φ_s| across the face, its two cells' difference and the mean of the four
+    beside them along it).  0 (the direct forcing) on faces without solid, full of solid, or
+    inside the body (∇φ_s = 0)."""
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            share[j, i] = 0.0
+            m = Mf[j, i]
+            if m <= 0.0:
+                continue
+            rf, fs = _face_means(axis, rho, phi_s, j, i)
+            if not _has_fluid_part(m / (rf * dV), rf * dV - m, rf * dV, fs):
+                continue
+            if axis == 0:
+                gn = phi_s[j, i] - phi_s[j, i - 1]
+                gt = 0.25 * (phi_s[j + 1, i] + phi_s[j + 1, i - 1] - phi_s[j - 1, i] - phi_s[j - 1, i - 1])
+            else:
+                gn = phi_s[j, i] - phi_s[j - 1, i]
+                gt = 0.25 * (phi_s[j, i + 1] + phi_s[j - 1, i + 1] - phi_s[j, i - 1] - phi_s[j - 1, i - 1])
+            g2 = gn * gn + gt * gt
+            if g2 > 0.0:
+                # the fluid part of a face more than half solid is the smear of the body's edge,
+                # not water beside it: its share of the slip goes to 0 with it
+                fl, _ = _face_means(axis, phi_l, phi_l, j, i)
+                share[j, i] = gt * gt / g2 * min(1.0, 2.0 * (1.0 - fs)) * min(1.0, fl / (1.0 - fs))
+
+
+@nb.njit(cache=True)
+def face_slip(axis, u, rho, Mf, Qf, share, dV, j0, j1, i0, i1, visc, u_star, g, dt, chi_out, slip):
+    """Free slip along a body's outline (34)-(35): on every face with solid, the slip
+    w = u** - ū'_d between the fluid part (the grid's u**) and the particles (ū'_d = Qf/M_s)
+    loses its part normal to the outline and keeps the share r = ``share`` along it
+    (:func:`slip_share`), the face's momentum (1 - χ) u** + χ ū'_d kept, χ = M_s/(ρ_f ΔV): the
+    fluid part takes u** ← u** - χ (1 - r) w and ``slip`` = r w is left between the two.
+    ``chi_out`` = χ (1 - r), ``visc`` as in :func:`face_mixing`."""
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            visc[j, i] = (u[j, i] - u_star[j, i]) / dt - g
+            slip[j, i] = 0.0
+            m = Mf[j, i]
+            if m <= 0.0:
+                chi_out[j, i] = 0.0
+                continue
+            if axis == 0:
+                rf = 0.5 * (rho[j, i] + rho[j, i - 1])
+            else:
+                rf = 0.5 * (rho[j, i] + rho[j - 1, i])
+            chi = min(m / (rf * dV), 1.0)
+            r = share[j, i]
+            w = u[j, i] - Qf[j, i] / m
+            chi_out[j, i] = chi * (1.0 - r)
+            u[j, i] -= chi * (1.0 - r) * w
+            slip[j, i] = r * w
+
+
+@nb.njit(cache=True)
+def slip_coefficients(axis, rho, phi_s, rho_s, wf, share, j0, j1, i0, i1, beta, gamma_l, gamma_s):
+    """The pressure gradient's coefficients on faces where the fluid part slips along a body:
+    each part is accelerated by its own density.
+
+    On a face with solid fraction φ = φ_s,f, the solid part's density ρ_s,f = Σ φ_s ρ_s / Σ φ_s
+    and the fluid part's ρ_l,f = Σ (ρ - φ_s ρ_s) / Σ (1 - φ_s) over its two cells (ρ the
+    mixture's), so that ρ_f = (1 - φ) ρ_l,f + φ ρ_s,f.  The share r along the outline moves
+    apart, each part under -∂p/∂n over its own density; the normal share 1 - r moves together,
+    under -∂p/∂n / ρ_f.  Then, with the face weight w (0 closed):
+
+        γ_l = (1 - r)/ρ_f + r/ρ_l,f     the fluid part's (the grid velocity's) coefficient,
+        γ_s = (1 - r)/ρ_f + r/ρ_s,f     the solid part's (the particles'),
+        β   = w [(1 - φ) γ_l + φ γ_s]   the volume flux's, (1 - φ) u_l + φ u_s: the matrix of (6).
+
+    The face's momentum takes -Δt ∂p/∂n ΔV exactly ((1 - φ) ρ_l,f γ_l + φ ρ_s,f γ_s = 1).  With
+    one density for both parts, as the direct forcing has, a light body's side faces gave
+    their water -∇p/ρ_f + g ≠ 0 at rest, and, free to slip, it ran up the body at 0.58 m/s
+    (docs/validation.md).  Where r = 0 all three are w/ρ_f, 1/ρ_f, 1/ρ_f (the direct forcing's)."""
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            rf, fs = _face_means(axis, rho, phi_s, j, i)
+            if axis == 0:
+                ms = 0.5 * (phi_s[j, i] * rho_s[j, i] + phi_s[j, i - 1] * rho_s[j, i - 1])
+            else:
+                ms = 0.5 * (phi_s[j, i] * rho_s[j, i] + phi_s[j - 1, i] * rho_s[j - 1, i])
+            ml = rf - ms
+            gl = 1.0 / rf
+            gs = gl
+            b = gl
+            r = share[j, i]
+            if r > 0.0 and 0.0 < fs < 1.0 and ms > 0.0 and ml > 0.0:
+                gl = (1.0 - r) / rf + r * (1.0 - fs) / ml
+                gs = (1.0 - r) / rf + r * fs / ms
+                b = (1.0 - fs) * gl + fs * gs
+            beta[j, i] = wf[j, i] * b
+            gamma_l[j, i] = gl
+            gamma_s[j, i] = gs
+
+
+@nb.njit(cache=True)
+def slip_projection(axis, p, Mf, gamma_l, gamma_s, dt, h, j0, j1, i0, i1, ds):
+    """The change the projection makes to the slip between the fluid part and the solid when
+    each is accelerated by its own density (:func:`slip_coefficients`):
+    ``ds`` = s^{n+1} - s** = -Δt ∂p/∂n (γ_l - γ_s) on faces with solid, 0 elsewhere."""
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            if Mf[j, i] <= 0.0:
+                ds[j, i] = 0.0
+                continue
+            if axis == 0:
+                dp = (p[j, i] - p[j, i - 1]) / h
+            else:
+                dp = (p[j, i] - p[j - 1, i]) / h
+            ds[j, i] = -dt * dp * (gamma_l[j, i] - gamma_s[j, i])
+
+
+@nb.njit(cache=True)
+def face_pressure_acceleration_own(axis, p, gamma_s, h, j0, j1, i0, i1, out):
+    """-γ_s ∂p/∂n on the faces normal to ``axis`` of the box: the pressure part of the solid's
+    acceleration with its own inertia (:func:`slip_coefficients`), m/s²."""
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            if axis == 0:
+                out[j, i] = -(p[j, i] - p[j, i - 1]) / h * gamma_s[j, i]
+            else:
+                out[j, i] = -(p[j, i] - p[j - 1, i]) / h * gamma_s[j, i]
 
 
 @nb.njit(cache=True, inline="always")

@@ -76,6 +76,49 @@ def assemble_values(rho, kinv, wx, wy, gidx, G, nyl, nxl, dx, dy, dt, dirichlet,
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
+def assemble_face_coefficients(beta_x, beta_y, rho, kinv, gidx, G, nyl, nxl, dx, dy, dt, dirichlet, vals):
+    """Matrix values as :func:`assemble_values`, each face's w_f/ρ_f given: ``beta_x``/``beta_y``
+    (m³/kg, 0 on closed faces), the volume flux's response to the pressure gradient where two
+    parts of the mixture move apart (:func:`cipedem.kernels.coupling.slip_coefficients`).  A
+    kernel of its own so that the one-inertia path stays as it was to the bit."""
+    ax = dy / dx
+    ay = dx / dy
+    cdt = dx * dy / (dt * dt)
+    k = 0
+    for j in range(G, G + nyl):
+        for i in range(G, G + nxl):
+            diag = cdt * kinv[j, i]
+            kdiag = k
+            for (jj, ii, c) in ((j - 1, i, ay * beta_y[j, i]), (j, i - 1, ax * beta_x[j, i]), (j, i, 0.0),
+                                (j, i + 1, ax * beta_x[j, i + 1]), (j + 1, i, ay * beta_y[j + 1, i])):
+                if jj == j and ii == i:
+                    kdiag = k
+                    k += 1
+                elif gidx[jj, ii] >= 0:
+                    vals[k] = -c
+                    diag += c
+                    k += 1
+            for side, outside in ((0, gidx[j, i - 1] < 0), (1, gidx[j, i + 1] < 0), (2, gidx[j - 1, i] < 0),
+                                  (3, gidx[j + 1, i] < 0)):
+                if outside and dirichlet[side]:
+                    diag += 2.0 * (ax if side < 2 else ay) / rho[j, i]
+            vals[kdiag] = diag
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def project_face_coefficients(u, v, p, wx, wy, gamma_x, gamma_y, dt, dx, dy, ub, vb):
+    """u -= Δt γ_x ∂p/∂x on the u box, v likewise (:func:`project` with each face's 1/ρ_f given,
+    ``gamma_x``/``gamma_y`` in m³/kg: the grid velocity's, the fluid part's where it slips);
+    closed faces (weight 0) keep u = 0."""
+    for j in range(ub[0], ub[1]):
+        for i in range(ub[2], ub[3]):
+            u[j, i] = wx[j, i] * (u[j, i] - dt * gamma_x[j, i] * (p[j, i] - p[j, i - 1]) / dx)
+    for j in range(vb[0], vb[1]):
+        for i in range(vb[2], vb[3]):
+            v[j, i] = wy[j, i] * (v[j, i] - dt * gamma_y[j, i] * (p[j, i] - p[j - 1, i]) / dy)
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def rhs_values(p_old, kinv, rho, u, v, source, has_source, gidx, G, nyl, nxl, dx, dy, dt, dirichlet,
                p_bound, b):
     """Right-hand side of (6) for the owned rows (same order as the matrix rows).
