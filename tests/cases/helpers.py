@@ -81,13 +81,23 @@ def particle_differences(rec_a, rec_b):
     return out
 
 
-def check_particles_within(rec_a, rec_b, rtol, label):
+def check_particles_within(rec_a, rec_b, rtol, label, own=None):
     """Assert each real-valued particle field of two records agrees within ``rtol`` (relative
-    max difference) and the integer ones exactly; prints the differences."""
-    pd = particle_differences(rec_a, rec_b)
-    print(f"{label}: particles " + ", ".join(f"{k} {v:.2e}" for k, v in sorted(pd.items())))
-    over = {k: v for k, v in pd.items() if v > rtol}
-    assert not over, f"{label}: particle fields differ by more than {rtol:.0e}: {over}"
+    max difference; ``own``: a field's own bound instead) and the integer ones exactly; prints
+    the differences."""
+    pd, own = particle_differences(rec_a, rec_b), dict(own or {})
+    print(f"{label}: particles " + ", ".join(f"{k} {v:.2e}" for k, v in sorted(pd.items()))
+          + "".join(f"; {k} bound {b:.2e} (bound / measured {b / pd[k]:.0f})" for k, b in own.items() if pd.get(k)))
+    over = {k: v for k, v in pd.items() if v > own.get(k, rtol)}
+    assert not over, f"{label}: particle fields differ by more than {rtol:.0e} ({own}): {over}"
+
+
+def first_particles(out, name):
+    """The particles' positions in the first output record of ``OUT/NAME.h5``, by global id."""
+    with h5py.File(os.path.join(str(out), f"{name}.h5"), "r") as f:
+        steps = f["steps"]
+        p = steps[sorted(steps)[0]]["particles"]
+        return p["x"][...][np.argsort(p["gid"][...])]
 
 
 def bitwise_equal(a, b):

@@ -15,6 +15,7 @@ the rank counts part by threshold events, the scene's measured sensitivity: ``se
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Dict, Optional, Tuple
 
@@ -25,9 +26,26 @@ RTOL_TIGHT = float(TIGHT[1])
 #: RTOL_TIGHT of the exact solution, by a different iterate on each rank count (the multigrid's
 #: SSOR smoothing works on each rank's block), and the fields and particles carry it on: at most RTOL_TIGHT a step, added up
 #: over the run's steps, relative to the quantity's scale.  The brief runs of 40 steps: 4e-11
-#: (measured up to 1.1e-11, test_ranks.py; the grains' spins in body_and_particles 2.1e-11)
+#: (measured up to 1.1e-11, test_ranks.py)
 ROUNDOFF_40 = 40 * RTOL_TIGHT
 STILL = {"u": 1.0, "v": 1.0}
+
+#: The closed tank's pressure level (hydrostatic_tank, 12 x 24 cells, N = 288): the rank counts'
+#: p differ by a uniform level (1.4e-7 Pa, 2.6e-11 of max p = 5.68e3 Pa, on 2026-12-24; 7.6e-10
+#: before) plus a shape of round-off (6e-14).  The level of a closed box is pinned only by the
+#: compressibility: a shift δ of p leaves the residual D δ (D the diagonal dx dy / (K Δt²), the
+#: Laplacian's rows summing to 0), so a solve stopped at |r| <= rtol |b| moves the level by
+#: Σr / ΣD <= rtol √N |b| / ΣD.  The level is set by the initial solve
+#: (cipedem.fluid.solver._initial_pressure: the compressibility scaled by 1e-8, p^0 = 0):
+#: |b| = 2.0, ΣD = 1.36e-9 there (Δt₀ = 3.26e-3 s), so 1e-12 × √288 × 2.0 / 1.36e-9 = 0.025 Pa,
+#: 4.4e-6 of max p; each later step's solve (ΣD = 0.014 to 0.136) moves it by at most 4.2e-13
+#: of max p, 40 of them 1.7e-11.  (|b|, ΣD: the case's matrix and right-hand side at 12 cells,
+#: read off the solver.)  The tolerance bounds the level no closer, 1.7e5 times the measured:
+#: that part of the check catches only a gross level error.  The shape, the physics (p = ρ g h),
+#: is held to ROUNDOFF_40 (measured 6.3e-14); a perturbed tolerance (rtol 1e-11, 1e-10 on 1
+#: rank) moves the level by only 1.6e-12 / 6.6e-13, less than the rank count does, so the
+#: scene's sensitivity (as for 3.4, 3.5) gives no bound either.
+TANK_LEVEL_RTOL = RTOL_TIGHT * math.sqrt(288) * 2.0 / 1.36e-9 / 5.68e3 + 40 * 4.2e-13
 
 
 @dataclass(frozen=True)
@@ -43,6 +61,10 @@ class Case:
     time between checkpoints for the restart test (a checkpoint must fall mid-run);
     ``restart_rtol``: bound on the relative difference of a restart on 1 rank from a
     checkpoint written on 2 (0: bitwise).
+    ``level_rtol``: fields compared as a uniform level plus a shape: the mean of the difference
+    (the level) bounded by this (relative to the field's max), the difference less its mean by
+    ``ranks_rtol`` (a closed box's p, whose level only the compressibility pins:
+    :data:`TANK_LEVEL_RTOL`).
     ``scales``: a floor for the denominator of the relative difference of a field whose
     values are round-off (the still tank's velocities: 1 m/s, where √(g h) is 2.4 m/s).
     ``uses_pressure``: whether the run solves the pressure (then :data:`TIGHT` is passed).
@@ -51,7 +73,13 @@ class Case:
     difference of the particles' real-valued fields between rank counts (0: bitwise; a
     coupled case's particles feel the fluid, whose pressure solve differs by round-off).
     ``particles_rtol_fields`` / ``particles_atol``: relative / absolute (SI units) bounds of
-    named particle fields instead (the others then unchecked).  ``time_rtol``: bound on the
+    named particle fields instead (the others then unchecked).  ``spin_from_velocity``: the
+    spins' bound follows from the velocities' (``particles_rtol``): a contact's tangential
+    impulse changes a disk's r ω by twice what it changes its v (I = m r²/2), so
+    δω <= 2 δv / r_min, relative to max |ω|: 2 ``particles_rtol`` max|v| / (r_min max|ω|), the
+    ratio from the 1-rank record.  ``displacement_rtol``: the particles' positions compared as
+    displacements from the first record: max |δx| within this times the largest displacement
+    on 1 rank (not relative to max |x|, of which the motion is a small part).  ``time_rtol``: bound on the
     end times' relative difference (default ``ranks_rtol``).  ``results_atol`` /
     ``results_rtol``: bounds on the differences of named results (the case's results JSON).
     ``sensitivity``: pressure tolerances (``-pressure_ksp_rtol``) of further runs on 1 rank, a
@@ -70,6 +98,7 @@ class Case:
     checkpoint_interval: Optional[float]
     ranks_rtol: float = 0.0
     ranks_rtol_fields: Dict[str, float] = field(default_factory=dict)
+    level_rtol: Dict[str, float] = field(default_factory=dict)
     restart_rtol: float = 0.0
     stem: str = ""
     uses_pressure: bool = True
@@ -78,6 +107,8 @@ class Case:
     particles_rtol: float = 0.0
     particles_rtol_fields: Dict[str, float] = field(default_factory=dict)
     particles_atol: Dict[str, float] = field(default_factory=dict)
+    spin_from_velocity: bool = False
+    displacement_rtol: float = 0.0
     time_rtol: Optional[float] = None
     results_atol: Dict[str, float] = field(default_factory=dict)
     results_rtol: Dict[str, float] = field(default_factory=dict)
@@ -95,7 +126,8 @@ class Case:
     @property
     def particles_bitwise(self):
         """Whether the particles must agree bitwise on 1 and 2 ranks."""
-        return not (self.particles_rtol or self.particles_rtol_fields or self.particles_atol or self.sensitivity)
+        return not (self.particles_rtol or self.particles_rtol_fields or self.particles_atol or self.sensitivity
+                    or self.displacement_rtol)
 
 
 #: particles in the last record of the scenes' brief runs below
@@ -111,7 +143,8 @@ CASES = [
          ("--cells", "40", "--max-steps", "40", "--output-interval", "0.05", "--interface", "levelset"),
          checkpoint_interval=0.05, ranks_rtol=ROUNDOFF_40, restart_rtol=5e-11),
     Case("hydrostatic_tank", "hydrostatic_tank", ("--cells", "12", "--max-steps", "40", "--output-interval", "0.1"),
-         checkpoint_interval=0.1, ranks_rtol=ROUNDOFF_40, ranks_rtol_fields={"p": 2e-9}, restart_rtol=5e-11, scales=STILL),
+         checkpoint_interval=0.1, ranks_rtol=ROUNDOFF_40, level_rtol={"p": TANK_LEVEL_RTOL}, restart_rtol=5e-11,
+         scales=STILL),
     Case("hydrostatic_tank-open", "hydrostatic_tank",
          ("--cells", "12", "--max-steps", "40", "--output-interval", "0.1", "--open-top"),
          checkpoint_interval=0.1, ranks_rtol=ROUNDOFF_40, restart_rtol=5e-11, scales=STILL),
@@ -136,9 +169,12 @@ SLOW_CASES = [
                                             "--output-interval", "0.02"),
          checkpoint_interval=0.05, ranks_rtol=ROUNDOFF_40, restart_rtol=5e-11, stem="concave_body_b", particles=144,
          particles_rtol=ROUNDOFF_40),
-    # the grains fall into the hollow and hit the body near step 30
+    # the grains fall into the hollow and hit the body near step 30; their spins, from those
+    # contacts, are small against their speed (max|v| / (r_min max|ω|) = 2.3 at step 40): the
+    # spins' bound 2 x 2.3 x ROUNDOFF_40 = 1.9e-10 (measured 4.2e-12 on 2026-12-24, 2.1e-11 before)
     Case("body_and_particles", "body_and_particles", ("--cells", "40", "--max-steps", "40", "--output-interval", "0.02"),
-         checkpoint_interval=0.05, ranks_rtol=ROUNDOFF_40, restart_rtol=5e-11, particles=174, particles_rtol=ROUNDOFF_40),
+         checkpoint_interval=0.05, ranks_rtol=ROUNDOFF_40, restart_rtol=5e-11, particles=174, particles_rtol=ROUNDOFF_40,
+         spin_from_velocity=True),
     # 86 steps to 0.18 s: the round-off bound over them
     Case("elastic_plate", "elastic_plate", ("--cells", "60", "--end-time", "0.18", "--output-interval", "0.03"),
          checkpoint_interval=0.1, ranks_rtol=86 * RTOL_TIGHT, restart_rtol=5e-11, particles=51,
@@ -152,12 +188,17 @@ SLOW_CASES = [
 #: wall at step 26, t = 0.038 s; step 100 is at 0.15 s, past the run-up): round-off, RTOL_TIGHT
 #: over 100 steps for the fields and the disks' velocities (1e-10; measured up to 3.4e-12 and
 #: 6.2e-13: 30 and 160 times below, the solves stopping below their tolerance); the disks'
-#: positions relative to their largest, max |x|, of which the wall's displacement by step 100
-#: (its bow, about a millimetre) is a small part: 1e-12, not derived (measured 2.4e-15)
+#: positions as displacements from the start (the wall's, by step 100: 1.6 mm bowing (a),
+#: 11 mm sliding (b)), which the velocities carry: the same 1e-10 relative to the largest
+#: displacement.  The positions' own round-off (half an ulp of |x| = 0.03-0.04 m a sub-step,
+#: about 1000 sub-steps) is 2e-12 (a) / 4e-13 (b) of that displacement, under the bound.
+#: Measured (2026-12-24): 3.0e-14 (a), 1.8e-14 (b): the displacements agree far closer than
+#: the tolerance allows (as the velocities do)
 SLOW_CASES += [Case(f"dam_break_elastic_wall-{v}", "dam_break_elastic_wall",
                     ("--variant", v, "--cells", "48", "--max-steps", "100", "--output-interval", "0.01"),
                     checkpoint_interval=None, stem=f"dam_break_elastic_wall_{v}", ranks_rtol=100 * RTOL_TIGHT,
-                    particles=PARTICLES_S3_3[v], particles_rtol_fields={"x": 1e-12, "v": 100 * RTOL_TIGHT})
+                    particles=PARTICLES_S3_3[v], particles_rtol_fields={"v": 100 * RTOL_TIGHT},
+                    displacement_rtol=100 * RTOL_TIGHT)
                for v in ("a", "b")]
 
 #: 3.4 and 3.5, the currents against the upright wall and past the inclined plate, 30 steps at

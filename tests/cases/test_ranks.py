@@ -5,14 +5,16 @@ brief run (coarse ``--cells``, ``--max-steps 40``) with the pressure solver at
 The step count and the record steps must match; each field of the last record agrees to
 the case's bound (``ranks_rtol``: the pressure solve's tolerance a step over the run's steps,
 4e-11 relative max difference for the fluid cases of 40 steps, since the two rank counts smooth
-by blocks of their own (the multigrid's SSOR per rank) and stop at different iterates; 2e-9 for the closed tank's p; 0,
+by blocks of their own (the multigrid's SSOR per rank) and stop at different iterates; the closed
+tank's p as a uniform level, bounded apart (registry.TANK_LEVEL_RTOL), and its shape; 0,
 bitwise, for the tracers), the particles bitwise.  Measured
-relative differences (1 vs 2 ranks, 1 x 2 layout):
+relative differences (1 vs 2 ranks, 1 x 2 layout; the test prints each with its bound):
 
     dam_break (THINC)     u 5.3e-12  v 8.3e-12  p 2.1e-12  liquid 1.0e-12   t 1.4e-14
     dam_break (level set) u 2.2e-12  v 5.9e-12  p 1.0e-12  levelset 3.7e-13
-    hydrostatic_tank      u, v 1.1e-11 m/s (absolute: the water is still)  p 7.6e-10
-                          (the closed box's pressure level, pinned only by compressibility)
+    hydrostatic_tank      u, v 6.2e-14 m/s (absolute: the water is still); p's level 2.6e-11
+                          (7.6e-10 before: the closed box's pressure level, pinned only by
+                          compressibility; bound 4.4e-6, the solver's guarantee), its shape 6.3e-14
     hydrostatic_tank open u, v 5.1e-12 m/s  p 1.9e-12
     tracer_swirl          fields and the 701 tracers bitwise (no iterative solve)
     granular_collapse, block_impact   particles bitwise (DEM only)
@@ -20,7 +22,10 @@ relative differences (1 vs 2 ranks, 1 x 2 layout):
     elastic_plate (slow)  u 6.1e-12  v 5.1e-12  p 2.7e-13  liquid 2.2e-12; particles 4.6e-12
                           (omega; x 6.8e-15)
     cantilever (slow)     the 1272 disks bitwise (DEM only)
-    3.3a / 3.3b (slow)    fields <= 1.1e-12 / 1.7e-12; particles x 2.4e-15 / 1.7e-15, v 6.2e-13 / 1.4e-13
+    body_and_particles    fields <= 7.0e-12; particles 5.6e-12 (f_fluid), spins 4.2e-12 against
+      (slow)              their bound 1.8e-10 (from the velocities': registry.py)
+    3.3a / 3.3b (slow)    fields <= 3.1e-11 / 1.4e-12; particles v 3.4e-13 / 1.4e-13, displacement
+                          3.0e-14 / 1.8e-14 of the largest (1.6 / 11 mm)
     3.4a / 3.4b (slow)    t 7.1e-9 / 7.1e-7, fields <= 3.2e-6 (v) / 2.8e-4 (solid_v); particles
                           4.3e-10 / 1.5e-8 m; tip 3.6e-10 / 1.5e-8 m, tilt 1.4e-6 / 4.7e-5 deg
     3.5a / 3.5b           t 1.4e-9 / 4.0e-9, fields <= 6.5e-7 (liquid) / 4.0e-7 (v); particles
@@ -36,8 +41,8 @@ This is the one 1-vs-2-ranks check of every scene: a scene joins it by an entry 
 import numpy as np
 import pytest
 
-from tests.cases.helpers import (bitwise_differences, check_particles_within, field_differences, last_record,
-                                 relative_difference, results)
+from tests.cases.helpers import (bitwise_differences, check_particles_within, field_differences, first_particles,
+                                 last_record, relative_difference, results)
 from tests.cases.registry import SENSITIVITY_FACTOR, TIGHT, params
 
 #: the rank counts' per-step difference at TIGHT: the pressure solve's relative tolerance
@@ -107,20 +112,43 @@ def test_case_on_one_and_two_ranks(case, case_runs):
         return
     dt = abs(one["time"] - two["time"]) / one["time"]
     diffs = field_differences(one, two, case.scales)
+    levels = {}
+    for k, bound in case.level_rtol.items():   # a uniform level (bounded apart) plus the shape
+        a, b = one["fields"][k], two["fields"][k]
+        scale = float(np.abs(a).max())
+        levels[k] = (abs(float(np.mean(a - b))) / scale, bound)
+        diffs[k] = relative_difference(a - np.mean(a - b), b)
     print(f"{case.id}: step {one['step']}, t {one['time']:.6g} s (relative difference {dt:.1e}); "
           + ", ".join(f"{k} {v:.2e}" for k, v in sorted(diffs.items())))
     time_rtol = case.ranks_rtol if case.time_rtol is None else case.time_rtol
     assert dt <= time_rtol, f"{case.id}: end times differ by {dt:.2e}"
+    for k, (v, bound) in levels.items():
+        print(f"{case.id}: field {k}'s level differs by {v:.2e} of its max (bound {bound:.1e}, bound / measured "
+              f"{bound / v:.0f}); the rest, its shape, by {diffs[k]:.2e} (bound {case.ranks_bound(k):.1e})")
+        assert v <= bound, f"{case.id}: field {k}'s level differs by {v:.3e} > {bound:.1e}"
     for k, v in diffs.items():
         bound = case.ranks_bound(k)
         assert v <= bound, f"{case.id}: field {k} differs by {v:.3e} > {bound:.1e}"
     if case.particles_rtol:
-        check_particles_within(one, two, case.particles_rtol, case.id)
+        own = {}
+        if case.spin_from_velocity:   # registry.Case: r δω <= 2 δv at a contact
+            p = one["particles"]
+            ratio = float(np.abs(p["v"]).max() / (p["r"].min() * np.abs(p["omega"]).max()))
+            own["omega"] = 2.0 * case.particles_rtol * ratio
+            print(f"{case.id}: spins' bound 2 x {case.particles_rtol:.1e} x max|v| / (r_min max|omega|) "
+                  f"= 2 x {case.particles_rtol:.1e} x {ratio:.2f} = {own['omega']:.2e}")
+        check_particles_within(one, two, case.particles_rtol, case.id, own=own)
     if case.particles_rtol_fields or case.particles_atol:
         assert np.array_equal(np.sort(one["particles"]["gid"]), np.sort(two["particles"]["gid"]))
     part = {k: (relative_difference(_by_gid(one, k), _by_gid(two, k)), b) for k, b in case.particles_rtol_fields.items()}
     part.update({k: (float(np.abs(_by_gid(one, k) - _by_gid(two, k)).max()), b)
                  for k, b in case.particles_atol.items()})
+    if case.displacement_rtol:   # positions as displacements from the first record, relative to the largest
+        start = first_particles(outs[1], case.name)
+        disp = float(np.linalg.norm(_by_gid(one, "x") - start, axis=1).max())
+        part["x (displacement)"] = (float(np.abs(_by_gid(one, "x") - _by_gid(two, "x")).max()) / disp,
+                                    case.displacement_rtol)
+        print(f"{case.id}: the largest displacement on 1 rank {disp:.3e} m")
     res = {n: results(outs[n], case.name) for n in (1, 2)} if case.results_atol or case.results_rtol else {}
     got = {k: (abs(res[1][k] - res[2][k]), b) for k, b in case.results_atol.items()}
     got.update({k: (abs(res[1][k] - res[2][k]) / abs(res[1][k]), b) for k, b in case.results_rtol.items()})
@@ -128,6 +156,7 @@ def test_case_on_one_and_two_ranks(case, case_runs):
         print(f"{case.id}: particles " + ", ".join(f"{k} {v:.2e} (bound {b:.1e})" for k, (v, b) in part.items())
               + "; results " + ", ".join(f"{k} {v:.2e} (bound {b:.1e})" for k, (v, b) in got.items()))
     for k, (v, b) in {**part, **got}.items():
+        print(f"{case.id}: {k} bound / measured {b / v:.0f}" if v > 0 else f"{case.id}: {k} equal")
         assert v < b, f"{case.id}: {k} differs by {v:.3e} > {b:.1e}"
     bad = [k for k in bitwise_differences(one, two)
            if (k.startswith("particles/") and case.particles_bitwise)
