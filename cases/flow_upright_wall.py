@@ -97,7 +97,8 @@ case.scene_report(sim, tip_displacement_max=float((tip["x"] - tip["x"][0])[whole
                   wall_leaves_t=float(mon["t"][gone[0]]) if gone.size else float("nan"),
                   surface_range=float(eta.max() - eta.min()), surface_max_dev=float(np.abs(eta - DEPTH).max()),
                   particles=edem.n_global, completed=bool(abs(sim.t - args.end_time) < 1e-9),
-                  units=dict(tip_displacement_max="m", tilt_max_deg="deg", tilt_end_deg="deg",
+                  wall_kinetic_energy_start=float(mon["KE_solid"][0]),
+                  units=dict(wall_kinetic_energy_start="J/m", tip_displacement_max="m", tilt_max_deg="deg", tilt_end_deg="deg",
                              overturned_columns_max="count", overturned_time="s", overturning_first_t="s",
                              overturning_first_x="m", lift_off_max="m", centroid_carried="m", wall_leaves_t="s",
                              surface_range="m", surface_max_dev="m", particles="count"),
@@ -109,7 +110,10 @@ case.scene_report(sim, tip_displacement_max=float((tip["x"] - tip["x"][0])[whole
                                    "whole wall is in the channel",
                       wall_leaves_t="first sample with a particle of the wall removed through the outflow; "
                                     "NaN: never",
-                      completed="the run reached its end time"),
+                      completed="the run reached its end time",
+                      wall_kinetic_energy_start="the wall's kinetic energy at the first sample, t = 0, when the "
+                                                "current starts to act (the wall settled at rest before: "
+                                                "Coupling.settle)"),
                   finite=bool(np.isfinite(mon["drift"]).all()))
 frames = {"a": (0.0, 0.1, 0.25, 0.3, 0.5, 0.75, 1.0), "b": (0.0, 0.1, 0.3, 0.5, 0.75, 1.0, 1.1, 1.5)}[args.variant]
 strip = {"a": (0.0, 0.1, 0.2, 0.25, 0.5, 1.0),      # the plunge at 0.21 s
