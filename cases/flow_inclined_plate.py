@@ -37,9 +37,14 @@ level rises by about 0.5 mm over 8 s, printed as level_rise);
 every scene also prints the liquid volume drift (net of the in/outflow), the peak strain,
 the sub-steps per fluid step and the stages.
 
-Measured (200 cells, 279 disks, 2070 steps; docs/scenes.md): the end flutters at 1.04 Hz (a)
-and 0.99 Hz (b) (mean crossings; St_D = 0.32, 0.30), std 1.6 / 1.5 mm; waves up / over the end /
-behind it 42 / 35 / 28 µm (a) and 43 / 45 / 42 µm (b); drift 0.19 / 0.21 %; peak strain 0.30.
+Also printed: the mean surface over the channel's mean level at the three gauges
+(surface_mean_up, _end, _down: > 0 the plate backs the water up, < 0 draws it down).
+
+Measured (200 cells, 279 disks, 2095 steps, 2 ranks, 2026-12-24; docs/scenes.md): the end
+flutters at 1.08 Hz (spectrum; mean crossings 1.00 (a), 0.98 Hz (b); St_D = 0.33), -1.95 ± 1.48
+(a) and -2.12 ± 1.49 mm (b); waves up / over the end / behind it 32 / 34 / 32 µm (a) and
+39 / 48 / 35 µm (b); the mean surface 25 / -26 / -17 µm (a), 35 / -38 / -19 µm (b); peak strain
+0.29 / 0.30.  `python run/plate_waves.py` draws a and b over x.
 
 Run:   mpiexec -n 2 python cases/flow_inclined_plate.py --variant a   (3.3-4.6 min on 2 loaded cores)
        python cases/flow_inclined_plate.py --variant b                (1.7-2 min on 1 core: faster, the
@@ -115,16 +120,29 @@ def waves(eta):
     return float(np.std((eta - mean_level)[lw])) if lw.sum() > 2 else float("nan")
 
 
+def mean_surface(eta):
+    """mean of the surface height over the channel's mean level, settled part (m): > 0 where
+    the plate backs the water up, < 0 where it draws it down."""
+    return float(np.mean((eta - mean_level)[lw])) if lw.sum() > 2 else float("nan")
+
+
 case.scene_report(sim, particles=edem.n_global, rows=rows, submergence=h, end_frequency=f,
                   end_frequency_crossings=crossing_frequency(tip["t"][late], defl[late]), strouhal_D=f * D / U,
                   strouhal_L=f * L / U, end_deflection_mean=float(defl[late].mean()),
                   end_deflection_std=float(defl[late].std()),
                   wave_up=waves(wv["eta_0"]), wave_end=waves(wv["eta_1"]), wave_down=waves(wv["eta_2"]),
+                  surface_mean_up=mean_surface(wv["eta_0"]), surface_mean_end=mean_surface(wv["eta_1"]),
+                  surface_mean_down=mean_surface(wv["eta_2"]),
                   level_rise=float(mean_level[-1] - DEPTH),
                   units=dict(particles="count", rows="count", submergence="m", end_frequency="Hz",
                              end_frequency_crossings="Hz", strouhal_D="1", strouhal_L="1", end_deflection_mean="m",
-                             end_deflection_std="m", wave_up="m", wave_end="m", wave_down="m", level_rise="m"),
+                             end_deflection_std="m", wave_up="m", wave_end="m", wave_down="m", surface_mean_up="m",
+                             surface_mean_end="m", surface_mean_down="m", level_rise="m"),
                   definitions=dict(wave_up="std of the surface height over the channel's mean level, settled "
                                            "part, upstream gauge (wave_end: over the plate's end, wave_down: "
-                                           "behind it)"))
+                                           "behind it)",
+                               surface_mean_up="mean of the surface height over the channel's mean level, "
+                                               "settled part, upstream gauge: > 0 the plate backs the water "
+                                               "up (surface_mean_end: over its end, < 0 drawn down; "
+                                               "surface_mean_down: behind it)"))
 case.pictures(sim, args, (0.0, 1.0, 2.0, 4.0, 6.0, 8.0), title=f"inclined plate, h = {h * 1e3:.1f} mm")
