@@ -78,7 +78,7 @@ def _linear_decay(beam_over_draft, end=0.9):
 
 
 @functools.lru_cache(maxsize=None)
-def _heave(beam_over_draft, cells):
+def _heave(beam_over_draft, cells, exchange="direct"):
     """(period error, decrement error) against linear theory of the rigid rectangle's free
     heave, and the two measured values (one run, shared by the period and decrement tests)."""
     B = 0.05
@@ -86,10 +86,10 @@ def _heave(beam_over_draft, cells):
     theory = radiation.free_heave(B, T, 0.2)
     period_ref, decrement_ref = _linear_decay(beam_over_draft)
     r = run_mpi(1, "tests.coupling.scenes:free_heave", beam=B, draft=T, cells_per_beam=cells, end=0.9, width=1.0,
-                rigid=True)
+                rigid=True, exchange=exchange)
     period, decrement, rms = _damped_fit(r["t"], r["y"])
     e_p, e_d = period / period_ref - 1, decrement / decrement_ref - 1
-    print(f"free heave of a rigid rectangle, B/T = {beam_over_draft:g}, {cells} cells across the beam: period "
+    print(f"free heave of a rigid rectangle ({exchange}), B/T = {beam_over_draft:g}, {cells} cells across the beam: period "
           f"{period:.4f} s (theory's free decay {period_ref:.4f}, {100 * e_p:+.1f} %; at ω_n {theory['period']:.4f}), "
           f"decrement {decrement:.3f} (theory's {decrement_ref:.3f}, {100 * e_d:+.0f} %; at ω_n "
           f"{theory['log_decrement']:.3f}), fit rms {rms * 1e3:.3f} mm")
@@ -121,8 +121,9 @@ def test_free_decay_in_the_time_domain_meets_the_frequency_domain():
 
 
 @pytest.mark.mpi
+@pytest.mark.parametrize("exchange", ["direct", "slip"])
 @pytest.mark.parametrize("beam_over_draft", [2.0, 4.0])
-def test_impulsive_added_mass_of_a_floating_rectangle_converges(beam_over_draft):
+def test_impulsive_added_mass_of_a_floating_rectangle_converges(beam_over_draft, exchange):
     """The floating rectangle of the free heave (rigid, released 0.2 drafts low), over its
     first 2-12 ms: its apparent added mass F0/a0 - m (F0 = ρ g B 0.2 T, a0 its fitted
     acceleration) against linear theory's free decay over the same window (1.52 / 1.36 kg/m at
@@ -133,7 +134,9 @@ def test_impulsive_added_mass_of_a_floating_rectangle_converges(beam_over_draft)
     waves' part (a33 at ω_n is 0.67 a∞), which this window does not see.  Half of it is the
     diffuse edge the submerged double body has (+8.9 / +5.8 %, test below), half the free
     surface at the body's side (the double body in unbounded water has no free surface).
-    Bound: the finer within 9 % and below 0.6 of the coarser (first order)."""
+    With the free slip (``exchange="slip"``: the water at the body's sides slides along it)
+    +10.6 / +5.6 % (B/T = 2) and +13.5 / +5.9 % (B/T = 4): the side faces' water no longer
+    held to the body.  Bound: the finer within 9 % and below 0.6 of the coarser (first order)."""
     B = 0.05
     T = B / beam_over_draft
     t, x, _, _ = radiation.free_decay(B, T, 0.2, -0.2 * T, 0.02)
@@ -143,11 +146,11 @@ def test_impulsive_added_mass_of_a_floating_rectangle_converges(beam_over_draft)
     errors = []
     for cells in (20, 40):
         r = run_mpi(1, "tests.coupling.scenes:free_heave", beam=B, draft=T, cells_per_beam=cells, end=0.02, width=1.0,
-                    rigid=True)
+                    rigid=True, exchange=exchange)
         window = (r["t"] > 0.002) & (r["t"] < 0.012)
         added = F0 / np.polyfit(r["t"][window], r["v"][window], 1)[0] - m
         errors.append(added / a_ref - 1.0)
-        print(f"floating rectangle B/T = {beam_over_draft:g}, {cells} cells across the beam: impulsive added mass "
+        print(f"floating rectangle ({exchange}) B/T = {beam_over_draft:g}, {cells} cells across the beam: impulsive added mass "
               f"{added:.4f} kg/m against theory's {a_ref:.4f} ({100 * errors[-1]:+.1f} %)")
     assert 0.0 < errors[1] < 0.09
     assert errors[1] < 0.6 * errors[0]
@@ -161,6 +164,10 @@ _HEAVE_DOC = """A rigid rectangle of beam 50 mm, ρ_s = 500 (draft 25 / 12.5 mm 
     frequency of :func:`radiation.free_heave`: 0.4262 / 0.3508 s, 0.591 / 0.994).
     Measured (CFL 0.5; cells across the beam): B/T = 2 at 40 / 60: period +1.6 / +1.6 %,
     decrement +15 / +13 %; B/T = 4 at 20 / 40: period +8.5 / +5.8 %, decrement +18 / +8 %.
+    With the free slip (``exchange="slip"``, the water at the body's sides sliding along it,
+    each part of a face under its own density): B/T = 4 at 20 / 40: period +6.8 / +4.6 %,
+    decrement +18 / +8 % (tested); B/T = 2 at 20 / 40 (run/heave_study.py, not a test): period
+    +1.6 / +1.2 %, decrement +25 / +15 % (direct at 20: +2.6 %, +55 %).
     The impulsive added mass is half the B/T = 4 period's excess (the test above).  The rigid
     body moves drift-then-kick, so that with one sub-step per fluid step its position takes
     none of the lagged fluid force and the projection's velocity at the new position completes
@@ -173,9 +180,9 @@ _HEAVE_DOC = """A rigid rectangle of beam 50 mm, ρ_s = 500 (draft 25 / 12.5 mm 
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.parametrize("beam_over_draft", [2.0, 4.0])
-def test_free_heave_decrement_of_a_floating_rigid_rectangle(beam_over_draft):
-    errors = [_heave(beam_over_draft, n)[1] for n in HEAVE_CELLS[beam_over_draft]]
+@pytest.mark.parametrize("beam_over_draft, exchange", [(2.0, "direct"), (4.0, "direct"), (4.0, "slip")])
+def test_free_heave_decrement_of_a_floating_rigid_rectangle(beam_over_draft, exchange):
+    errors = [_heave(beam_over_draft, n, exchange)[1] for n in HEAVE_CELLS[beam_over_draft]]
     assert all(abs(e) < 0.20 for e in errors)
     assert abs(errors[1]) <= abs(errors[0])   # the finer no worse
 
@@ -187,15 +194,17 @@ test_free_heave_decrement_of_a_floating_rigid_rectangle.__doc__ = (
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.parametrize("beam_over_draft", [
-    2.0,
-    pytest.param(4.0, marks=pytest.mark.xfail(reason="B/T = 4: period +8.5 / +5.8 % at 20 / 40 cells across the "
-                                                   "beam against the theory's free decay, above the 3 % target; "
-                                                   "half of it the impulsive added mass (+18 / +8 %)",
-                                            strict=False)),
+@pytest.mark.parametrize("beam_over_draft, exchange", [
+    (2.0, "direct"),
+    pytest.param(4.0, "direct", marks=pytest.mark.xfail(
+        reason="B/T = 4: period +8.5 / +5.8 % at 20 / 40 cells across the beam against the theory's free decay, "
+               "above the 3 % target; half of it the impulsive added mass (+18 / +8 %)", strict=False)),
+    pytest.param(4.0, "slip", marks=pytest.mark.xfail(
+        reason="B/T = 4 with the free slip: period +6.8 / +4.6 % at 20 / 40 cells, above the 3 % target",
+        strict=False)),
 ])
-def test_free_heave_period_of_a_floating_rigid_rectangle(beam_over_draft):
-    errors = [_heave(beam_over_draft, n)[0] for n in HEAVE_CELLS[beam_over_draft]]
+def test_free_heave_period_of_a_floating_rigid_rectangle(beam_over_draft, exchange):
+    errors = [_heave(beam_over_draft, n, exchange)[0] for n in HEAVE_CELLS[beam_over_draft]]
     assert all(abs(e) < 0.03 for e in errors)
     assert abs(errors[1]) <= abs(errors[0]) + 1e-3   # the finer no worse (to the fit's 0.1 %)
 

@@ -24,6 +24,11 @@ of going wrong showed, each exposed here:
   any resolution: potential theory's added mass is infinite there too, and a real body leaves
   because water is under it.
 
+Each runs with the direct forcing (the default) and the free slip (``exchange="slip"``:
+the water beside a body slides along its outline, each part of a shared face under its own
+density, cipedem.exchange.FreeSlip), which halves the thin gap's error and brings the resting
+disk's buoyancy within 1 %.
+
 Every test prints its measured numbers; the bounds sit near them.
 """
 import math
@@ -46,9 +51,10 @@ def _gap(r):
 
 
 @pytest.mark.mpi
+@pytest.mark.parametrize("exchange", ["direct", "slip"])
 @pytest.mark.parametrize("body", ["bonded", "rigid"])
 @pytest.mark.parametrize("n", [120, 160, 320])
-def test_light_disk_leaves_the_floor_with_the_added_mass_near_the_wall(n, body):
+def test_light_disk_leaves_the_floor_with_the_added_mass_near_the_wall(n, body, exchange):
     """ρ_s = 500, R = 25 mm on the floor of a 0.4 m box of water, 7.5 / 10 / 20 cells across
     the radius.  Measured a0 (slope of v over the first 8 ms) against the wall value, the
     box's side walls adding ΔC_a = 0.025 (the concentric-circle confinement of the centred
@@ -58,8 +64,10 @@ def test_light_disk_leaves_the_floor_with_the_added_mass_near_the_wall(n, body):
     lattice's gap to the floor (0.024 / 0 / 0.004 R) moves C_a between 1.94 and 2.31.  It then leaves the floor: by 60 ms
     its lowest particle has risen at least 0.9 × ½ a0 t² (the added mass falls as the gap
     opens, so it rises faster than that).  The rigid disk: -6.5 / +3.7 / +1.8 %, risen 0.90 /
-    0.97 / 0.99 of ½ a0 t²."""
-    r = run_mpi(1, "tests.coupling.scenes:disk_on_floor", n=n, rho_s=500.0, end=0.06, rigid=body == "rigid")
+    0.97 / 0.99 of ½ a0 t².  With the free slip (``exchange="slip"``): bonded -2.7 / +3.7 /
+    +1.5 %, rigid +0.1 / +6.7 / +3.2 %, risen 0.97-1.04 of ½ a0 t²."""
+    r = run_mpi(1, "tests.coupling.scenes:disk_on_floor", n=n, rho_s=500.0, end=0.06, rigid=body == "rigid",
+                exchange=exchange)
     t, v = r["t"], r["v"]
     early = t <= 0.008 + 1e-12
     a0 = np.polyfit(t[early], v[early], 1)[0]
@@ -69,7 +77,7 @@ def test_light_disk_leaves_the_floor_with_the_added_mass_near_the_wall(n, body):
     theory = (RHO_W * A - m) * G / (m + Ca * RHO_W * A)
     far = (RHO_W * A - m) * G / (m + RHO_W * A)
     rise = float(r["y_bottom"][-1] - r["y_bottom"][0])
-    print(f"{body} disk on the floor, {R_eq / float(r['dx']):.1f} cells per radius: gap {gap / R_eq:.4f} R, C_a {Ca:.3f}; "
+    print(f"{body} disk on the floor ({exchange}), {R_eq / float(r['dx']):.1f} cells per radius: gap {gap / R_eq:.4f} R, C_a {Ca:.3f}; "
           f"a0 = {a0:.4f} m/s², theory {theory:.4f} ({100 * (a0 / theory - 1):+.1f} %), far from walls {far:.4f}; "
           f"risen {rise * 1e3:.2f} mm by {t[-1]:.3f} s (½ a0 t² = {0.5 * theory * t[-1] ** 2 * 1e3:.2f} mm)")
     assert abs(a0 / theory - 1.0) < 0.10
@@ -78,9 +86,12 @@ def test_light_disk_leaves_the_floor_with_the_added_mass_near_the_wall(n, body):
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.parametrize("body, n, bound", [("bonded", 160, 0.02), ("bonded", 320, 0.015), ("rigid", 160, 0.025),
-                                           ("rigid", 320, 0.015)])
-def test_heavy_disk_resting_on_the_floor_feels_its_buoyancy(n, bound, body):
+@pytest.mark.parametrize("exchange, body, n, bound", [
+    ("direct", "bonded", 160, 0.02), ("direct", "bonded", 320, 0.015), ("direct", "rigid", 160, 0.025),
+    ("direct", "rigid", 320, 0.015),
+    ("slip", "bonded", 160, 0.02), ("slip", "bonded", 320, 0.01), ("slip", "rigid", 160, 0.02),
+    ("slip", "rigid", 320, 0.01)])
+def test_heavy_disk_resting_on_the_floor_feels_its_buoyancy(n, bound, body, exchange):
     """ρ_s = 2000, R = 25 mm resting on the floor of a 0.4 m box of water (10 / 20 cells across
     the radius): the fluid force on it, averaged over the last 40 % of the run once the disk
     has settled on its contact springs, against ρ_w g A (A the particles' area).  Measured
@@ -89,61 +100,70 @@ def test_heavy_disk_resting_on_the_floor_feels_its_buoyancy(n, bound, body):
     on the faces at the body's edge the solid takes the share of the pressure force its *mass*
     has (what keeps both parts of a face moving together), where at rest it should be the share
     its volume has; a 1 % buoyancy needs about 30 cells per radius.  Bounds 2 % and 1.5 %.
-    The rigid disk: +2.23 / +1.14 % (bounds 2.5 / 1.5 %)."""
+    The rigid disk: +2.23 / +1.14 % (bounds 2.5 / 1.5 %).  The free slip gives the edge faces'
+    solid its own density, so its share of the pressure force there is its volume's: bonded
+    +1.51 / +0.79 %, rigid +1.78 / +0.90 %, within the 1 % of the issue at 20 cells per radius
+    (bounds 2 / 1 %)."""
     r = run_mpi(1, "tests.coupling.scenes:disk_on_floor", n=n, rho_s=2000.0, end=0.2 if n <= 160 else 0.1,
-                rigid=body == "rigid")
+                rigid=body == "rigid", exchange=exchange)
     t, F = r["t"], r["F_y"]
     late = t > 0.6 * t[-1]
     B = RHO_W * G * float(r["area"])
     ratio = float(F[late].mean() / B)
-    print(f"resting {body} disk, n = {n}: fluid force {ratio:.4f} of its buoyancy over t > {0.6 * t[-1]:.3f} s "
+    print(f"resting {body} disk ({exchange}), n = {n}: fluid force {ratio:.4f} of its buoyancy over t > {0.6 * t[-1]:.3f} s "
           f"(min {F[late].min() / B:.4f}, max {F[late].max() / B:.4f}); at t = 0 {F[0] / B:.4f}")
     assert abs(ratio - 1.0) < bound
 
 
-def _block_lift_off(gap, cells_per_beam, rho_s=800.0):
+def _block_lift_off(gap, cells_per_beam, rho_s=800.0, exchange="direct"):
     """(measured a0, a0 of the panel solution's added mass) of :func:`scenes.block_near_floor`."""
     from tests.coupling import panel
     B, H, L = 0.05, 0.025, 0.4
     n = int(round(cells_per_beam * L / B))
-    r = run_mpi(1, "tests.coupling.scenes:block_near_floor", n=n, gap=gap, rho_s=rho_s)
+    r = run_mpi(1, "tests.coupling.scenes:block_near_floor", n=n, gap=gap, rho_s=rho_s, exchange=exchange)
     window = r["t"] > 0.004
     a0 = np.polyfit(r["t"][window], r["v"][window], 1)[0]
     added = panel.added_mass(panel.rectangle(0.5 * L - 0.5 * B, gap, 0.5 * L + 0.5 * B, gap + H),
                              min(0.25 * gap, 2.5e-4), tank=(0.0, L, L))
     F = (RHO_W - rho_s) * G * B * H
     a0_ref = F / (float(r["mass"]) + added)
-    print(f"flat block {gap * 1e3:.3f} mm above the floor ({gap / float(r['dx']):.2f} cells), {cells_per_beam} cells "
+    print(f"flat block ({exchange}) {gap * 1e3:.3f} mm above the floor ({gap / float(r['dx']):.2f} cells), {cells_per_beam} cells "
           f"across the beam: a0 {a0:.4f} m/s² against {a0_ref:.4f} with the panel's added mass {added:.3f} kg/m "
           f"({100 * (a0 / a0_ref - 1):+.1f} %)")
     return a0 / a0_ref - 1.0
 
 
 @pytest.mark.mpi
-def test_flat_block_lifts_off_a_resolved_gap_with_the_squeeze_films_added_mass():
+@pytest.mark.parametrize("exchange", ["direct", "slip"])
+def test_flat_block_lifts_off_a_resolved_gap_with_the_squeeze_films_added_mass(exchange):
     """A rigid block 50 × 25 mm, ρ_s = 800, released 2.5 mm (1 / 2 / 3 cells at 20 / 40 / 60
     cells across its beam) above the floor of a 0.4 m box of water: its acceleration over
     4-12 ms against buoyancy over its mass plus the panel solution's added mass near the floor
-    (7.99 kg/m).  Measured -12.9 / -8.5 / -4.8 %: once the gap holds two cells the liquid
-    runs in as potential flow says, within 10 %, and better with each cell."""
-    errors = [_block_lift_off(0.0025, n) for n in (20, 40, 60)]
+    (7.99 kg/m).  Measured -12.9 / -8.5 / -4.8 % (direct), -10.1 / -6.7 / -3.5 % (free slip):
+    once the gap holds two cells the liquid runs in as potential flow says, within 10 %, and
+    better with each cell."""
+    errors = [_block_lift_off(0.0025, n, exchange=exchange) for n in (20, 40, 60)]
     assert all(abs(e) < 0.10 for e in errors[1:])
     assert abs(errors[2]) < abs(errors[1]) < abs(errors[0])
 
 
 @pytest.mark.mpi
-@pytest.mark.xfail(reason="a gap narrower than two cells fills too slowly (one velocity per face, held to the "
-                          "body's by the direct forcing): measured -47 / -20 / -30 % at 0.5 / 1 / 1.5 cells",
-                   strict=True)
-def test_flat_block_lifts_off_a_thin_gap_with_the_squeeze_films_added_mass():
+@pytest.mark.parametrize("exchange", [
+    pytest.param("direct", marks=pytest.mark.xfail(
+        reason="a gap narrower than two cells fills too slowly (one velocity per face, held to the body's by the "
+               "direct forcing): measured -47 / -20 / -30 % at 0.5 / 1 / 1.5 cells", strict=True)),
+    pytest.param("slip", marks=pytest.mark.xfail(
+        reason="with the free slip the gap's water runs along the body but the gap is still under two cells: "
+               "measured -19.6 / -18.7 / -11.6 % at 0.5 / 1 / 1.5 cells", strict=True))])
+def test_flat_block_lifts_off_a_thin_gap_with_the_squeeze_films_added_mass(exchange):
     """The block above at 1.25 mm above the floor (0.5 / 1 / 1.5 cells at 20 / 40 / 60 cells
     across the beam; the panel's added mass 12.6 kg/m), the target: within 10 % at three
     resolutions.  Measured -47 / -20 / -30 %: not convergent in the cell, since what the gap
     lets through depends on how the body's edge rows fill the cells it shares with them.
     Letting the fluid part of those faces slip along the body (forcing only the normal
-    velocity, an exchange law tried in run/liftoff_study.py) halves the error at 0.625 mm
-    (-30 % instead of -71 % at 20 cells) but not below 25 %."""
-    errors = [_block_lift_off(0.00125, n) for n in (20, 40, 60)]
+    velocity, ``exchange="slip"``, each part of a face under its own density) gives -19.6 /
+    -18.7 / -11.6 %, and -58 % at 0.625 mm and 20 cells (direct -71 %)."""
+    errors = [_block_lift_off(0.00125, n, exchange=exchange) for n in (20, 40, 60)]
     assert all(abs(e) < 0.10 for e in errors)
 
 
