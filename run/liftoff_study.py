@@ -1,31 +1,23 @@
-"""A flat body leaving the floor through a thin gap, against potential flow; and an exchange law
-that lets the water beside a body slip along it, tried on it.
+"""A flat body leaving the floor through a thin gap, against potential flow, with each exchange law.
 
 Runs :func:`tests.coupling.scenes.block_near_floor` (a rigid block 50 × 25 mm, ρ_s = 800, in
 a closed 0.4 m box of water, released ``gap`` above the floor) for each ``--cases`` entry
 ``CELLS:GAP_MM:LAW`` (cells across the beam; LAW ``direct``, the default exchange, or
-``slip``, :class:`FreeSlip` below) and prints its acceleration over 4-12 ms against buoyancy
-over its mass plus the added mass near the floor of the panel solution
+``slip``, :class:`cipedem.exchange.FreeSlip`) and prints its acceleration over 4-12 ms against
+buoyancy over its mass plus the added mass near the floor of the panel solution
 (:mod:`tests.coupling.panel`).  ``--added-mass`` adds the submerged rectangle of
 ``tests/coupling/test_floating.py`` (the same body at the box's centre) with each law.
 
     python run/liftoff_study.py [--cases 20:0.625:direct,20:0.625:slip] [--added-mass]
 
-What it showed (one run each; errors of a0): at 2.5 mm (1 / 2 / 3 cells at 20 / 40 / 60 cells
-across the beam) direct forcing -12.9 / -8.5 / -4.8 %, slip -10.4 / -6.2 / -3.0 %; at
-0.625 mm (0.25 / 0.5 / 0.75 cells) direct -71 / -86 / -63 %, slip -30 / -32 / -27 %.  The
-same law on the free heave (``python run/heave_study.py --cases 4:40:0.5:slip``): B/T = 4 at
-40 cells period +2.7 % (direct +5.1 %), but B/T = 2 decrement +60 % (direct +14 %), and about
-twice the steps: not a default.  At rest the law's fluid part in the waterline's faces runs up
-the body's side (0.58 m/s, direct forcing 0.045): the projection accelerates it with the face's
-mixture density, lighter than water beside a light body, which no longer balances gravity
-once the water is not held to the solid (docs/validation.md, known limits).
-
-:class:`FreeSlip` is the paper's drag law (:class:`cipedem.exchange.Drag`) with the drag
-replaced by geometry: on a face with solid and water, the slip w = u** - ū'_d between the
-fluid part and the particles keeps its part along the body's outline, r = n_t², and loses
-the normal part (no penetration), the outline's normal n from ∇φ_s across the face; a face
-full of solid, or inside the body (∇φ_s = 0), is forced as by direct forcing.
+What it showed (one run each, 2026-12-24; errors of a0): at 2.5 mm (1 / 2 / 3 cells at 20 / 40
+/ 60 cells across the beam) direct forcing -12.9 / -8.5 / -4.8 %, slip -10.1 / -6.7 / -3.5 %;
+at 1.25 mm (0.5 / 1 / 1.5 cells) direct -47 / -20 / -30 %, slip -19.6 / -18.7 / -11.6 %; at
+0.625 mm and 20 cells direct -71 %, slip -58 %.  A first slip law with one density for a
+face's two parts gave -30 % there, but the water beside a light floating body ran up its side
+at 0.58 m/s; the law kept gives each part its own density, and with it the slip must fade
+where a face is more than half solid (docs/method.md), which in a quarter-cell gap is most
+of the gap's faces: hence -58 %.
 """
 from __future__ import annotations
 

@@ -70,8 +70,8 @@ def _initial_acceleration(r, steps=5):
 
 @pytest.mark.mpi
 @pytest.mark.parametrize("exchange, end, bound", [
-    pytest.param("direct", 0.008, 0.05, marks=pytest.mark.slow, id="direct"),   # measured -2.54 %
-    pytest.param("drag", 0.006, 0.03, id="drag"),                                 # measured -1.21 %
+    pytest.param("direct", 0.008, 0.05, marks=pytest.mark.slow, id="direct"),   # measured -3.56 %
+    pytest.param("drag", 0.006, 0.03, id="drag"),                                 # measured -2.27 %
     pytest.param("slip", 0.006, 0.03, id="slip"),                                 # measured -2.26 %
 ])
 def test_heavy_disk_in_water_has_the_added_mass(exchange, end, bound):
@@ -79,9 +79,11 @@ def test_heavy_disk_in_water_has_the_added_mass(exchange, end, bound):
     a0 = g (ρ_s - ρ_l)/(ρ_s + C_a ρ_l), C_a = 1.025 for the box (the concentric-circle value of
     its area, scenes.confined_added_mass): 1.078 m/s².  The diffuse interface (fluid and solid
     share the velocity of a mixed face) adds a little added mass, first order in Δx/a:
-    measured -2.54 % (direct) at 16 cells across the radius (320², the test's grid).  With the
-    drag (C_D = 1) the edge faces, part solid, let the water slip through the disk's outermost
-    particles, so the excess is smaller: -1.21 %; with the free slip (the edge faces' water
+    measured -3.56 % (direct) at 16 cells across the radius (320², the test's grid; -2.54 %
+    before the bonded body's divergence source was taken from the particles' own velocity,
+    docs/validation.md).  With the drag (C_D = 1) the edge faces, part solid, let the water
+    slip through the disk's outermost particles, so the excess is smaller: -2.27 % (-1.21 %
+    before); with the free slip (the edge faces' water
     slips along the outline) -2.26 %."""
     r = run_mpi(2, "tests.coupling.scenes:added_mass", n=320, rho_s=1250.0, end=end, **_exchange(exchange))
     a0 = _initial_acceleration(r)
@@ -124,9 +126,10 @@ def test_floating_bodies_settle_at_archimedes_draft(rho_s, exchange, bound, drif
     through the fluid at the body's edge, so the projection must leave the mixture's volume
     flux u - φ_s s divergence-free (s the slip, :func:`cipedem.kernels.coupling.slip_divergence`):
     without it ρ_s = 500 lost 0.51 % of the liquid volume by t = 1.06 s (the 0.5 % limit).
-    The free slip: -0.071 % (500), -0.062 % (750), drift -1.6e-5 and -9.1e-6; its slip changes
-    in the projection (each part its own density), and without that change in the source the
-    liquid drifted by -1.8e-3 (500) in 2 s, hence its bound 5e-5.
+    On 2026-12-24: direct -0.040 % (500), -0.056 % (750), drift -1.7e-5 and -1.2e-5; the free
+    slip -0.071 %, -0.062 %, drift -1.6e-5 and -9.1e-6.  The free slip's slip changes in the
+    projection (each part its own density); without that change in the source the liquid
+    drifted by -1.8e-3 (500) in 2 s, hence its bound 5e-5.
     Within the acceptance's 2 %, and within 0.2 % (direct, four times the measured error) or
     1 % (drag) so that a change that spoils it is seen."""
     r = run_mpi(2, "tests.coupling.scenes:floating", rho_s=rho_s, n=90, end=2.0, offset=0.005, damping=20.0,

@@ -232,6 +232,19 @@ def _face_means(axis, q1, q2, j, i):
 
 
 @nb.njit(cache=True, inline="always")
+def _start_face(u, u_star, Mf, g, dt, j, i, visc, chi_out, slip):
+    """The relaxation laws' start on face (j, i): the fluid's viscous acceleration of the step
+    into ``visc`` (as :func:`face_mixing`), no slip yet; returns the face's solid mass M_s
+    (``chi_out`` = 0 where it has none)."""
+    visc[j, i] = (u[j, i] - u_star[j, i]) / dt - g
+    slip[j, i] = 0.0
+    m = Mf[j, i]
+    if m <= 0.0:
+        chi_out[j, i] = 0.0
+    return m
+
+
+@nb.njit(cache=True, inline="always")
 def _has_fluid_part(chi, m_l, m_face, fs):
     """Whether a face with solid (mass share ``chi``, fluid mass ``m_l`` of the face's
     ``m_face``, solid fraction ``fs``) has a fluid part that can move apart from the solid."""
@@ -260,11 +273,8 @@ def face_drag(axis, u, rho, phi_s, Mf, Qf, Lf, c_drag, dV, j0, j1, i0, i1, visc,
     particles' velocity the face took; ``visc`` as in :func:`face_mixing`."""
     for j in range(j0, j1):
         for i in range(i0, i1):
-            visc[j, i] = (u[j, i] - u_star[j, i]) / dt - g
-            slip[j, i] = 0.0
-            m = Mf[j, i]
+            m = _start_face(u, u_star, Mf, g, dt, j, i, visc, chi_out, slip)
             if m <= 0.0:
-                chi_out[j, i] = 0.0
                 continue
             rf, fs = _face_means(axis, rho, phi_s, j, i)
             chi = m / (rf * dV)
@@ -322,16 +332,10 @@ def face_slip(axis, u, rho, Mf, Qf, share, dV, j0, j1, i0, i1, visc, u_star, g, 
     ``chi_out`` = χ (1 - r), ``visc`` as in :func:`face_mixing`."""
     for j in range(j0, j1):
         for i in range(i0, i1):
-            visc[j, i] = (u[j, i] - u_star[j, i]) / dt - g
-            slip[j, i] = 0.0
-            m = Mf[j, i]
+            m = _start_face(u, u_star, Mf, g, dt, j, i, visc, chi_out, slip)
             if m <= 0.0:
-                chi_out[j, i] = 0.0
                 continue
-            if axis == 0:
-                rf = 0.5 * (rho[j, i] + rho[j, i - 1])
-            else:
-                rf = 0.5 * (rho[j, i] + rho[j - 1, i])
+            rf, _ = _face_means(axis, rho, rho, j, i)
             chi = min(m / (rf * dV), 1.0)
             r = share[j, i]
             w = u[j, i] - Qf[j, i] / m
