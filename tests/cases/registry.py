@@ -160,6 +160,11 @@ CASES = [
                                             "--output-interval", "0.02"),
          checkpoint_interval=0.05, ranks_rtol=ROUNDOFF_40, restart_rtol=5e-11, stem="concave_body_a", particles=144,
          particles_rtol=ROUNDOFF_40),
+    # the same with the free-slip exchange: its face coefficients halo'd, its slip in the source
+    Case("concave_body-a-slip", "concave_body", ("--variant", "a", "--cells", "40", "--max-steps", "40",
+                                                 "--output-interval", "0.02", "--exchange", "slip"),
+         checkpoint_interval=0.05, ranks_rtol=ROUNDOFF_40, restart_rtol=5e-11, stem="concave_body_a", particles=144,
+         particles_rtol=ROUNDOFF_40),
 ]
 
 #: cases too slow for the default suite (marked slow: run with -m slow)

@@ -19,6 +19,7 @@ relative differences (1 vs 2 ranks, 1 x 2 layout; the test prints each with its 
     tracer_swirl          fields and the 701 tracers bitwise (no iterative solve)
     granular_collapse, block_impact   particles bitwise (DEM only)
     concave_body (a)      particles 3.6e-12 (omega; x 1.2e-14); fields within 4e-11
+    concave_body (a), --exchange slip   fields <= 9.6e-12 (liquid); particles 7.0e-12 (omega; x 3.5e-14)
     elastic_plate (slow)  u 6.1e-12  v 5.1e-12  p 2.7e-13  liquid 2.2e-12; particles 4.6e-12
                           (omega; x 6.8e-15)
     cantilever (slow)     the 1272 disks bitwise (DEM only)
