@@ -47,11 +47,12 @@ def test_free_fall_in_air_is_g(exchange):
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.parametrize("exchange", EXCHANGES)
+@pytest.mark.parametrize("exchange", EXCHANGES[:2])
 def test_clamped_beam_in_air_has_the_dry_frequency(exchange):
     """Measured against the EDEM beam alone (4.7097 Hz): direct -0.92 %, drag -0.77 % (4.6732
     Hz), of which the air's own added mass, ρ_air π L/4 per length against ρ_s H, is about
-    -0.5 %; within 2 %."""
+    -0.5 %; within 2 %.  Not run with the free slip: in air its slip share is 0 (it slips
+    only where the fluid part is liquid), so it is the direct forcing (measured -0.91 %)."""
     wet = run_mpi(1, "tests.coupling.scenes:cantilever", coupled=True, n=60, **_exchange(exchange))
     dry = run_mpi(1, "tests.coupling.scenes:cantilever", coupled=False, n=60)
     f_wet, k_wet = scenes.first_frequency(wet["t"], wet["y"])
@@ -112,9 +113,9 @@ def draft_error(r, rho_s, label, tank=0.3):
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.parametrize("exchange, bound, drift", [("direct", 2e-3, 5e-3), ("drag", 1e-2, 1e-3), ("slip", 2e-3, 5e-5)],
-                         ids=EXCHANGES)
-@pytest.mark.parametrize("rho_s", [500.0, 750.0])
+@pytest.mark.parametrize("rho_s, exchange, bound, drift", [
+    (rho_s, *law) for law in (("direct", 2e-3, 5e-3), ("drag", 1e-2, 1e-3)) for rho_s in (500.0, 750.0)]
+    + [(500.0, "slip", 2e-3, 5e-5)])   # the slip at 750 as at 500 (measured -0.062 %): one is enough
 def test_floating_bodies_settle_at_archimedes_draft(rho_s, exchange, bound, drift):
     """A 0.1 × 0.05 m body placed 5 mm above its draft settles (background damping 20/s on
     the body, which leaves the equilibrium unchanged); the mean draft over 1–2 s against

@@ -2,7 +2,7 @@
 before any work, naming what is wrong."""
 import pytest
 
-from cipedem.exchange import DirectForcing, Drag, exchange_law
+from cipedem.exchange import DirectForcing, Drag, FreeSlip, exchange_law
 
 
 @pytest.mark.parametrize("c_d", [0.0, -1.0, float("inf"), float("nan")])
@@ -19,7 +19,8 @@ def test_exchange_names_and_objects():
     assert isinstance(law, Drag) and law.drag_coefficient == 2.5
     mine = Drag(7.0)
     assert exchange_law(mine) is mine
-    with pytest.raises(ValueError, match="exchange must be one of \\('direct', 'drag'\\)"):
+    assert isinstance(exchange_law("slip"), FreeSlip)
+    with pytest.raises(ValueError, match="exchange must be one of \\('direct', 'drag', 'slip'\\)"):
         exchange_law("stokes")
 
     class Half(DirectForcing):   # a user's law: the protocol inherited
@@ -31,5 +32,5 @@ def test_exchange_names_and_objects():
 
         def relax(self, *a):
             pass
-    with pytest.raises(ValueError, match="lacks bind, deposit, add_source, increment, describe"):
+    with pytest.raises(ValueError, match="lacks bind, deposit, add_source, project, increment, pressure_acceleration, describe"):
         exchange_law(NotALaw())
