@@ -38,8 +38,8 @@ def options(doc: str, argv=None, extra=None, use=SHARED, **defaults) -> argparse
 
     ``use`` names the shared options the scene honours (the others are not offered, so no
     option is silently ignored); ``coupled=True`` (a default) offers ``--exchange``, the
-    coupling's exchange law (default ``exchange``, else ``"direct"``); ``extra(parser)`` may add the scene's own options (its
-    variants: STYLE.md §7).  ``min_cells`` (a default) is the coarsest grid on which the scene
+    coupling's exchange law (default ``exchange``, else ``"direct"``); ``extra(parser)`` may
+    add the scene's own options (its variants: STYLE.md §7).  ``min_cells`` (a default) is the coarsest grid on which the scene
     still has its geometry (e.g. two cells across the dam-break column).  Values that make
     no sense (too few cells, an end time or interval ≤ 0 or not finite) stop here with the
     option's name, before any work is done."""
