@@ -297,8 +297,10 @@ def slip_share(axis, rho, phi_s, phi_l, Mf, dV, j0, j1, i0, i1, share):
     """The share r of a face's slip that the fluid part keeps in the free-slip law: the
     squared component along the body's outline, r = n_t², of the face's direction (the outline's
     normal n = ∇φ_s/|∇φ_s| across the face, its two cells' difference and the mean of the four
-    beside them along it).  0 (the direct forcing) on faces without solid, full of solid, or
-    inside the body (∇φ_s = 0)."""
+    beside them along it), scaled down to 0 as the face goes from half to fully solid and by
+    the fluid part's liquid share φ_l/(1 - φ_s) (air beside a body is not let slip: in the
+    mixed cells it feels the body's pressure gradient, docs/method.md §3).  0 (the direct
+    forcing) on faces without solid, full of solid, or inside the body (∇φ_s = 0)."""
     for j in range(j0, j1):
         for i in range(i0, i1):
             share[j, i] = 0.0
