@@ -10,4 +10,5 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$here/run/setup.sh"
 source "$here/run/env.sh"
 cd "$here"
-exec python -m pytest -q -ra "$@"
+# --durations: the 30 longest tests close the log (where the suite's time goes)
+exec python -m pytest -q -ra --durations=30 "$@"
