@@ -38,7 +38,7 @@ def options(doc: str, argv=None, extra=None, use=SHARED, **defaults) -> argparse
 
     ``use`` names the shared options the scene honours (the others are not offered, so no
     option is silently ignored); ``coupled=True`` (a default) offers ``--exchange``, the
-    coupling's exchange law (default ``exchange``, else ``"direct"``); ``extra(parser)`` may
+    coupling's exchange law (default ``exchange``, else ``"slip"``); ``extra(parser)`` may
     add the scene's own options (its variants: STYLE.md §7).  ``min_cells`` (a default) is the coarsest grid on which the scene
     still has its geometry (e.g. two cells across the dam-break column).  Values that make
     no sense (too few cells, an end time or interval ≤ 0 or not finite) stop here with the
@@ -88,7 +88,7 @@ def options(doc: str, argv=None, extra=None, use=SHARED, **defaults) -> argparse
                             "`cipedem plot` renders them later)")
     if defaults.get("coupled"):
         from .exchange import EXCHANGES
-        p.add_argument("--exchange", choices=tuple(EXCHANGES), default=defaults.get("exchange", "direct"),
+        p.add_argument("--exchange", choices=tuple(EXCHANGES), default=defaults.get("exchange", "slip"),
                        help="the fluid-solid exchange law (cipedem.exchange; docs/method.md): direct forcing, the "
                             "paper's drag (C_D = 1), or free slip along the bodies' outlines")
     p.add_argument("--watchdog", type=float, default=None, metavar="SECONDS",

@@ -22,7 +22,9 @@ the grid, never a second gravity.  One step (``Simulation.step``, Fig. 3):
    takes the particles' velocity (without the previous pressure, which the projection
    applies again in full): u** ← u** + χ (ū'_d - u**).  This is the limit C_D → ∞ of the
    paper's drag (34) between the face's fluid part and the particles (``exchange="drag"``
-   below);
+   below).  The default law, ``exchange="slip"`` (:class:`cipedem.exchange.FreeSlip`), keeps
+   the fluid part's slip along the body's outline and each part of a face under its own
+   density in step 6; ``exchange="direct"`` is this step alone;
 6. the pressure equation (6) on the mixture density; in cells with bonded solid the
    projection leaves the solid's own divergence, φ_s ∇·ū_d (the particles' deposited
    velocity), so the grid does not make an elastic body incompressible (measured: the dry
@@ -123,13 +125,15 @@ FACE_FIELDS = dict(zip(Faces._fields, ("solid_face_mass", "solid_momentum", "sol
 class Coupling(BaseStage):
     """Two-way coupling of a :class:`~cipedem.fluid.solver.FluidSolver` and a DEM stage.
 
-    ``exchange``: ``"direct"`` (default, the consistent C_D → ∞ reading, module docstring)
-    or ``"drag"`` (the paper's finite drag (34)-(36) between the faces' fluid part and the
-    particles, with ``drag_coefficient`` C_D, finite and > 0; what each gives on the tests: the
-    module docstring), or ``"slip"`` (the fluid slips along the bodies' outlines, each part of
-    a face under its own density: :class:`cipedem.exchange.FreeSlip`, for bodies near walls
-    and floating bodies, docs/validation.md), or an exchange object
-    (:class:`cipedem.exchange.DirectForcing`, :class:`cipedem.exchange.Drag`).  ``particle_cfl``:
+    ``exchange``: ``"slip"`` (default: the direct forcing, with the fluid free to slip along
+    the bodies' outlines and each part of a face under its own density,
+    :class:`cipedem.exchange.FreeSlip`; better for bodies near walls and floating bodies,
+    docs/validation.md), ``"direct"`` (the consistent C_D → ∞ reading of the paper's drag,
+    module docstring), or ``"drag"`` (the paper's finite drag (34)-(36) between the faces'
+    fluid part and the particles, with ``drag_coefficient`` C_D, finite and > 0; what each
+    gives on the tests: the module docstring), or an exchange object
+    (:class:`cipedem.exchange.DirectForcing`, :class:`cipedem.exchange.Drag`,
+    :class:`cipedem.exchange.FreeSlip`).  ``particle_cfl``:
     a particle moves at most that fraction of a cell in a fluid step (the Δt limit of this
     stage, eq. 40).  ``bodies``: the DEM's body list, to orient each body's lattice bricks
     (a lattice turned by 90°, e.g. rows along an upright plate, has its bricks turned too;
@@ -148,7 +152,7 @@ class Coupling(BaseStage):
 
     name = "coupling"
 
-    def __init__(self, fluid, edem, exchange="direct", drag_coefficient: float = 1.0,
+    def __init__(self, fluid, edem, exchange="slip", drag_coefficient: float = 1.0,
                  particle_cfl: float = 0.5, bodies=None, close_clamped: bool = True):
         law = exchange_law(exchange, drag_coefficient)
         if not 0 < particle_cfl <= 1:

@@ -3,12 +3,12 @@
 Three laws, each an object that :class:`cipedem.coupling.Coupling` calls at five points of the
 step (docs/method.md §3; the reading of the first two is the coupling module's docstring):
 
-- :class:`DirectForcing` (default): the solid's mass share χ = M_s/(ρ_f ΔV) of each face's
+- :class:`DirectForcing`: the solid's mass share χ = M_s/(ρ_f ΔV) of each face's
   u** takes the particles' velocity, u** ← u** + χ (ū'_d - u**), the limit C_D → ∞ of (34);
 - :class:`Drag`: the paper's finite drag (34) ½ ρ_l C_D L |w| w between each face's fluid part
   and its particles, relaxed exactly over Δt, the slip w it leaves kept in the projection's
   divergence and taken out of the particles' increment (35)-(36);
-- :class:`FreeSlip`: the fluid beside a body slips along its outline, only the normal velocity
+- :class:`FreeSlip` (the default of :class:`cipedem.coupling.Coupling`): the fluid beside a body slips along its outline, only the normal velocity
   forced, and each part of a face is accelerated by its own density in the projection (6)
   (the pressure equation then takes the law's ``face_coefficients``).
 

@@ -3,10 +3,10 @@ run as it stands, at 40 cells (its default; 3-8 s on 1 rank), and the block does
 page says: it is released above the water, dips into it, comes up and floats at its
 Archimedes draft.
 
-Measured (1 rank): draft 1.995 mm against 1.949 mm (+2.4 %) at 40 cells (+3.5 % before the
-bonded body's divergence source was taken from the particles' own velocity; then +2.4 % at
-60 and +14 % at 20, where the block is two cells tall).  The bound, 10 %, is four times the
-error at 40 cells and well under the 20-cell one, so a coarser or broken coupling fails it while
+Measured (1 rank, the free slip, the default exchange): draft 1.987 mm against 1.949 mm
+(+2.0 %) at 40 cells (the direct forcing: +2.4 %; +3.5 % before the bonded body's divergence
+source was taken from the particles' own velocity; then +2.4 % at 60 and +14 % at 20, where
+the block is two cells tall).  The bound, 10 %, is five times the error at 40 cells and well under the 20-cell one, so a coarser or broken coupling fails it while
 rank counts and CPUs (the coupled scenes differ by 1e-12 to 1e-6 relative between them, docs/validation.md)
 do not come near it.
 """
