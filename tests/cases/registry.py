@@ -160,9 +160,10 @@ CASES = [
                                             "--output-interval", "0.02"),
          checkpoint_interval=0.05, ranks_rtol=ROUNDOFF_40, restart_rtol=5e-11, stem="concave_body_a", particles=144,
          particles_rtol=ROUNDOFF_40),
-    # the same with the free-slip exchange: its face coefficients halo'd, its slip in the source
-    Case("concave_body-a-slip", "concave_body", ("--variant", "a", "--cells", "40", "--max-steps", "40",
-                                                 "--output-interval", "0.02", "--exchange", "slip"),
+    # the same with the direct forcing (the default is the free slip, whose face coefficients are
+    # halo'd and whose slip enters the source): the other law's state through ranks and restarts
+    Case("concave_body-a-direct", "concave_body", ("--variant", "a", "--cells", "40", "--max-steps", "40",
+                                                   "--output-interval", "0.02", "--exchange", "direct"),
          checkpoint_interval=0.05, ranks_rtol=ROUNDOFF_40, restart_rtol=5e-11, stem="concave_body_a", particles=144,
          particles_rtol=ROUNDOFF_40),
 ]
@@ -215,11 +216,15 @@ SLOW_CASES += [Case(f"dam_break_elastic_wall-{v}", "dam_break_elastic_wall",
 #: a step's size does not depend on the perturbation that pushed the cell across, so no
 #: multiple of the solver tolerance bounds it; the scene's sensitivity to a perturbation of the
 #: pressure solve does.  The two rank counts each solve to rtol 1e-12 (TIGHT), a per-step
-#: perturbation of that size; the test runs the entry on 1 rank also at rtol 1e-11 and 1e-10
-#: (perturbations 10 and 100 times as large, which cross thresholds the same way) and bounds
-#: every difference of the rank counts by SENSITIVITY_FACTOR times the larger of those runs'
+#: perturbation of that size; the test runs the entry on 1 rank also at rtol 1e-11, 1e-10 and
+#: 1e-9 (perturbations 10 to 1000 times as large, which cross thresholds the same way) and bounds
+#: every difference of the rank counts by SENSITIVITY_FACTOR times the largest of those runs'
 #: differences from the rtol 1e-12 run: the factor allows for other cells crossing on the
-#: other rank count.  Measured on this machine (rank counts / the larger perturbed response):
+#: other rank count.  The 1e-9 run was added with the free slip as the default (2026-12-24): on
+#: 3.5a the rank counts then part by 4.8e-8 (v) after an interface cell steps at step 3 (the
+#: difference 1.9e-10 there, 2e-13 at step 2), and the solves perturbed to 1e-11 and 1e-10
+#: cross no threshold (3.5e-10), the one to 1e-9 the same one (v 4.9e-8, phi_s 7.5e-9 as the
+#: rank counts' 7.5e-9): a probe of two sizes can miss the threshold the rank count crosses.  Measured on this machine (rank counts / the larger perturbed response):
 #: 3.4a fields 3.2e-6 / 2.5e-5, particles 4.3e-10 / 3.7e-9 m, tilt 1.4e-6 / 1.3e-5 deg; 3.4b
 #: fields 2.8e-4 / 2.9e-4, particles 1.5e-8 / 1.6e-8 m, tilt 4.7e-5 / 4.9e-5 deg; 3.5a fields
 #: 6.5e-7 / 6.0e-7, particles 3.7e-11 / 3.4e-11 m, peak strain 3.8e-9 / 1.7e-9; 3.5b fields
@@ -227,7 +232,7 @@ SLOW_CASES += [Case(f"dam_break_elastic_wall-{v}", "dam_break_elastic_wall",
 #: count's difference 0.1 to 2.2 times the larger response, so the bounds sit 4.5 to 135 times
 #: above the measured (the test prints each).  A fixed bound failed on another machine when
 #: the threshold step fell elsewhere (3.4's tilt 3.3e-6 deg against 1.2e-6).
-SENSITIVITY = ("1e-11", "1e-10")
+SENSITIVITY = ("1e-11", "1e-10", "1e-9")
 SENSITIVITY_FACTOR = 10.0
 U_34 = 0.07        # m/s, the inflow speed: the velocity scale of 3.4's relative field differences
 SLOW_CASES += [Case(f"flow_upright_wall-{v}", "flow_upright_wall",

@@ -18,22 +18,24 @@ relative differences (1 vs 2 ranks, 1 x 2 layout; the test prints each with its 
     hydrostatic_tank open u, v 5.1e-12 m/s  p 1.9e-12
     tracer_swirl          fields and the 701 tracers bitwise (no iterative solve)
     granular_collapse, block_impact   particles bitwise (DEM only)
-    concave_body (a)      particles 3.6e-12 (omega; x 1.2e-14); fields within 4e-11
-    concave_body (a), --exchange slip   fields <= 9.6e-12 (liquid); particles 7.0e-12 (omega; x 3.5e-14)
-    elastic_plate (slow)  u 6.1e-12  v 5.1e-12  p 2.7e-13  liquid 2.2e-12; particles 4.6e-12
-                          (omega; x 6.8e-15)
+    (the coupled cases with the free slip, the default exchange, since 2026-12-24)
+    concave_body (a)      fields <= 9.6e-12 (liquid); particles 7.0e-12 (omega; x 3.5e-14)
+    concave_body (a), --exchange direct   fields <= 1.2e-12; particles 7.4e-12 (omega; x 1.5e-14)
+    concave_body (b, slow)  fields <= 3.9e-13; particles 2.8e-13 (theta)
+    elastic_plate (slow)  u 3.9e-12  v 5.3e-12  p 5.1e-13  liquid 5.4e-13; particles 5.2e-12
+                          (omega; x 9.4e-15)
     cantilever (slow)     the 1272 disks bitwise (DEM only)
-    body_and_particles    fields <= 7.0e-12; particles 5.6e-12 (f_fluid), spins 4.2e-12 against
-      (slow)              their bound 1.8e-10 (from the velocities': registry.py)
-    3.3a / 3.3b (slow)    fields <= 3.1e-11 / 1.4e-12; particles v 3.4e-13 / 1.4e-13, displacement
-                          3.0e-14 / 1.8e-14 of the largest (1.6 / 11 mm)
+    body_and_particles    fields <= 6.5e-12; particles 7.2e-12 (f_fluid), spins 4.4e-12 against
+      (slow)              their bound 1.9e-10 (from the velocities': registry.py)
+    3.3a / 3.3b (slow)    fields <= 1.2e-11 / 1.2e-12; particles v 6.7e-13 / 1.2e-13, displacement
+                          1.5e-14 / 3.2e-15 of the largest
     3.4a / 3.4b (slow)    t 7.1e-9 / 7.1e-7, fields <= 3.2e-6 (v) / 2.8e-4 (solid_v); particles
                           4.3e-10 / 1.5e-8 m; tip 3.6e-10 / 1.5e-8 m, tilt 1.4e-6 / 4.7e-5 deg
     3.5a / 3.5b           t 1.4e-9 / 4.0e-9, fields <= 6.5e-7 (liquid) / 4.0e-7 (v); particles
                           3.7e-11 / 3.0e-11 m; peak strain 7.4e-10 / 4.8e-10
                           (3.4, 3.5: threshold events of the liquid bookkeeping, not round-off; each
                           bounded by 10 times the largest change that a pressure solve perturbed
-                          to rtol 1e-11 or 1e-10 makes on 1 rank, measured by the test: 4 to 124
+                          to rtol 1e-11, 1e-10 or 1e-9 makes on 1 rank, measured by the test: 4 to 124
                           times the rank counts' difference; registry.py)
 
 This is the one 1-vs-2-ranks check of every scene: a scene joins it by an entry in the registry
