@@ -4,17 +4,19 @@ d = Δx/2) to its default end time 1.5 s on 1 and on 2 ranks (one run of each pe
 through its command line; the same behaviours asserted on each from its results JSON.  About
 70 s per variant and rank count on a quiet 2-core machine.
 
-Measured (2 ranks, with THINC's liquid volume conserved around the solid; on 1 and 2 ranks
-alike to the printed digits since, 2026-12-24: a clearance +0.115 mm, strain 0.228, final
-speed 2.48 mm/s, hollow 2.8e-5; b -11.305 mm, hollow 0.99993, -0.0056 mm from the floor,
-strain 0.348, 1.59 mm/s; 10-16 s on 1 rank, 12-44 s on 2 with another suite running):
+Measured with the free slip, the default exchange (2026-12-24, 1 and 2 ranks alike to the
+printed digits, 10-14 s each):
 
-    a (ρ_s = 750)   top clearance over the water, min over the run +0.058 mm (never
-                    submerged), peak bond strain 0.224 (at impact), final speed 2.2 mm/s,
-                    the hollow dry (liquid fraction 1.0e-4), drift +0.007 %, 80 s
-    b (ρ_s = 1250)  submerged (clearance -11.4 mm), liquid fraction in the hollow 0.99992,
-                    bottom particles' edge 1.0e-5 m below the floor line (resting on it),
-                    peak strain 0.323, final speed 2.1 mm/s, drift +0.007 %, N_d 41, 40 s
+    a (ρ_s = 750)   top clearance over the water, min over the run +0.084 mm (never
+                    submerged), peak bond strain 0.227 (at impact), final speed 2.76 mm/s,
+                    the hollow dry (liquid fraction 5.5e-5), drift +0.007 %, N_d 32.4
+    b (ρ_s = 1250)  submerged (clearance -11.2 mm), liquid fraction in the hollow 1.00000,
+                    bottom particles' edge 5.6e-6 m below the floor line (resting on it),
+                    peak strain 0.446 (on landing on the floor), final speed 2.0 mm/s, drift
+                    +0.007 %, N_d 20.5
+
+With the direct forcing (``--exchange direct``): a +0.115 mm, strain 0.228, 2.48 mm/s, hollow
+2.8e-5; b -11.305 mm, hollow 0.99993, strain 0.348, 1.59 mm/s.
 
 The 1-vs-2-rank comparison and the exact restart of the scene (variant a, 40 cells, 40
 steps) are in tests/cases (registry entry ``concave_body-a``).

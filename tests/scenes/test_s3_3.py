@@ -5,22 +5,21 @@ behaviours asserted on each from its results JSON and sensors.
 The scene tests run the case on a coarser grid than its default (``--cells 120``, Δx = 0.5 mm,
 d = 0.25 mm, 888 disks, instead of 160) to its default end time 0.3 s: measured 115 s (a) and
 145 s (b) on 2 ranks with other jobs on the 2 cores (about 30 s each on 1 idle core; 17 s
-each on 1 rank and 42-45 s on 2 with another suite running, 2026-12-24).  1 and 2 ranks agree
-to the printed digits below but for 3.3a's overtopping volume (2.995 / 2.997 mm²) and 3.3b's
-slide at 0.3 s (27.26 / 27.25 mm).
-Measured at 120 cells (thresholds are set near these; docs/scenes.md has both
-resolutions):
+each on 1 rank and 42-45 s on 2 with another suite running, 2026-12-24; 16-21 s each on a
+quiet machine with the free slip).
+Measured at 120 cells with the free slip, the default exchange (2026-12-24; 1 and 2 ranks alike
+to the printed digits but for 3.3a's overtopping volume, 2.621 / 2.622 mm²; thresholds are set
+near these; docs/scenes.md has both resolutions):
 
-    a (clamped)  bow peak 1.56 mm (of an 8 mm wall) at 0.101 s; run-up 14.25 mm (column 9 mm,
-                 wall 8 mm); the jet passes the crest at 0.063 s; lee side up to then 2.8e-30 m²;
-                 overtopping volume 3.0e-6 m² (2.8 % of the column); drift 5e-6; strain 0.32
+    a (clamped)  bow peak 1.52 mm (of an 8 mm wall) at 0.104 s; run-up 14.25 mm (column 9 mm,
+                 wall 8 mm); the jet passes the crest at 0.063 s; lee side up to then 2.7e-30 m²;
+                 overtopping volume 2.6e-6 m² (2.4 % of the column); drift 6e-6; strain 0.33
     b (free)     the base slides 0.58 mm in the first 20 ms after the water reaches the wall
-                 and 27.7 mm by 0.3 s; run-up 12.25 mm; a trace behind it late (4.9e-9 m², 0.02
-                 of a cell's area, at 0.27 s, when a slosh reaches the crest; 1.3e-10 with the
-                 former sub-step, three times smaller); bow 0.54 mm; strain 0.17
-    (before the bonded wall's divergence source was taken from the particles' own velocity:
-    a 1.65 mm at 0.096 s, run-up 13.25 mm, crest 0.067 s, 2.8e-6 m², strain 0.38; b 0.65 mm,
-    26.7 mm, run-up 11.25 mm, bow 1.6 mm, strain 0.31)
+                 and 27.6 mm by 0.3 s; run-up 12.75 mm; no water behind it; bow 0.60 mm;
+                 strain 0.18
+    (with the direct forcing, ``--exchange direct``: a 1.56 mm at 0.101 s, run-up 14.25 mm,
+    crest 0.063 s, 3.0e-6 m², strain 0.32; b 0.58 mm and 27.7 mm, run-up 12.25 mm, a trace
+    behind it late, 4.9e-9 m² at 0.27 s, bow 0.54 mm, strain 0.17)
 The 1 and 2 rank comparison (both variants, ``--cells 48 --max-steps 100``: the surge reaches
 the wall at step 26, t = 0.038 s, and step 100 is at 0.15 s, past the run-up) is the
 registry's entry ``dam_break_elastic_wall-a/b`` (tests/cases/registry.py; tests/cases/test_ranks.py).

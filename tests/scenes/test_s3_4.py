@@ -31,18 +31,17 @@ import pytest
 from tests.scenes.runs import RANK_IDS, RANKS, scene_run
 
 CELLS = {"a": 150, "b": 120}
-#: measured on CELLS, 1 rank (a: to 0.6 s; b: to 1.5 s); lengths in m, times in s
-#: 3.4b with the start-up pressure of the displaced fluid and the wall settled: the earlier start
-#: (the mixture's own balance) pushed the wall sideways with 10.5 N/m, nine times its weight, at
-#: the first step, and it lifted off 6.26 mm, left at 0.946 s, surface range 1.16 mm
-#: measured with the bonded wall's divergence source from the particles' own velocity (with it
-#: from their velocity without the previous pressure: a tip 7.70 mm, tilt 31.5 deg, overturning
-#: 0.205 s, range 4.59 mm; b lift 2.19 mm, carried 67.9 mm, leaves at 1.039 s, range 1.39 mm)
-#: on 2 ranks (2026-12-24): a tip 7.73 mm, tilt 31.62 deg, overturning 0.2025 s, range 4.73 mm;
-#: b lift 7.12 mm, carried 68.1 mm, leaves at 1.02 s, range 0.637 mm (1 rank: 7.72 mm, 31.56 deg,
-#: 0.2025 s, 4.90 mm; b the same to 0.1 %)
-MEASURED = {"a": {"tip": 0.00772, "tilt": 31.6, "t_over": 0.2025, "range": 0.00490},
-            "b": {"lift": 0.00712, "carried": 0.0681, "t_leave": 1.02, "range": 0.00064}}
+#: measured on CELLS, 1 rank (a: to 0.6 s; b: to 1.5 s); lengths in m, times in s; with the free
+#: slip, the default exchange (2026-12-24; 2 ranks: the same to the printed digits, but b's surface
+#: range 0.887 mm): a tip 7.225 mm, tilt 29.16 deg, first overturning 0.2074 s at 60.4 mm, range
+#: 5.575 mm; b lift 4.83 mm, carried 67.8 mm, leaves at 1.03 s, range 0.892 mm, tilt 73.8 deg.
+#: With the direct forcing (``--exchange direct``, 2 ranks): a tip 7.73 mm, tilt 31.62 deg,
+#: overturning 0.2025 s, range 4.73 mm; b lift 7.12 mm, carried 68.1 mm, leaves at 1.02 s, range
+#: 0.637 mm.  3.4b with the start-up pressure of the displaced fluid and the wall settled: the
+#: earlier start (the mixture's own balance) pushed the wall sideways with 10.5 N/m, nine times
+#: its weight, at the first step, and it lifted off 6.26 mm, left at 0.946 s
+MEASURED = {"a": {"tip": 0.007225, "tilt": 29.16, "t_over": 0.2074, "range": 0.005575},
+            "b": {"lift": 0.004834, "carried": 0.06779, "t_leave": 1.03, "range": 0.000892}}
 
 
 def _common(r):
