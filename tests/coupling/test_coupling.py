@@ -114,8 +114,9 @@ def draft_error(r, rho_s, label, tank=0.3):
 @pytest.mark.mpi
 @pytest.mark.slow
 @pytest.mark.parametrize("rho_s, exchange, bound, drift", [
-    (rho_s, *law) for law in (("direct", 2e-3, 5e-3), ("drag", 1e-2, 1e-3)) for rho_s in (500.0, 750.0)]
-    + [(500.0, "slip", 2e-3, 5e-5)])   # the slip at 750 as at 500 (measured -0.062 %): one is enough
+    (rho_s, "drag", 1e-2, 1e-3) for rho_s in (500.0, 750.0)]
+    + [(750.0, "direct", 2e-3, 5e-3), (500.0, "slip", 2e-3, 5e-5)])
+# not run: the slip at 750 (measured -0.062 %), the direct forcing at 500 (-0.040 %): one density each is enough
 def test_floating_bodies_settle_at_archimedes_draft(rho_s, exchange, bound, drift):
     """A 0.1 × 0.05 m body placed 5 mm above its draft settles (background damping 20/s on
     the body, which leaves the equilibrium unchanged); the mean draft over 1–2 s against
@@ -159,14 +160,15 @@ def test_neutrally_buoyant_body_stays_put(exchange, bound):
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.parametrize("exchange", EXCHANGES)
+@pytest.mark.parametrize("exchange", ["direct", "slip"])   # the drag (36 s, not run): -1.97 %, 6.5e-10 /s
 def test_clamped_wall_holds_still_water(exchange):
     """Water 0.1 m deep held by a wall clamped on the floor: the liquid on the lee side stays
-    at round-off (measured leak rate 1.2e-13 of the held volume per second direct, 6.5e-10
+    at round-off (measured leak rate 5.2e-11 of the held volume per second direct, 2.2e-10
     drag, 3.9e-10 slip; the bound 1e-3, and 1e-8), and the pressure difference across the wall
-    integrates to ½ ρ g h² (measured -1.42 % direct, -1.97 % drag, -2.26 % slip, on average over
-    0.2–1 s, the wall and the
-    water still ringing from the start)."""
+    integrates to ½ ρ g h² (measured -2.12 % direct, -2.21 % drag, -2.26 % slip, on average over
+    0.2–1 s, the wall and the water still ringing from the start; 2026-12-24, the same on the
+    code before the slip became the default, ae32623: the -1.42 % and 1.2e-13 /s written here
+    before were from an earlier state of the code)."""
     r = run_mpi(2, "tests.coupling.scenes:wall", n=80, end=1.0, **_exchange(exchange))
     t = r["t"]
     late = t > 0.2

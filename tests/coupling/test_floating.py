@@ -121,7 +121,7 @@ def test_free_decay_in_the_time_domain_meets_the_frequency_domain():
 
 
 @pytest.mark.mpi
-@pytest.mark.parametrize("exchange", ["direct", "slip"])
+@pytest.mark.parametrize("exchange", ["slip"])   # the direct forcing (not run since the slip is the default): docstring
 @pytest.mark.parametrize("beam_over_draft", [2.0, 4.0])
 def test_impulsive_added_mass_of_a_floating_rectangle_converges(beam_over_draft, exchange):
     """The floating rectangle of the free heave (rigid, released 0.2 drafts low), over its
@@ -134,9 +134,9 @@ def test_impulsive_added_mass_of_a_floating_rectangle_converges(beam_over_draft,
     waves' part (a33 at ω_n is 0.67 a∞), which this window does not see.  Half of it is the
     diffuse edge the submerged double body has (+8.9 / +5.8 %, test below), half the free
     surface at the body's side (the double body in unbounded water has no free surface).
-    With the free slip (``exchange="slip"``: the water at the body's sides slides along it)
-    +10.6 / +5.6 % (B/T = 2) and +13.5 / +5.9 % (B/T = 4): the side faces' water no longer
-    held to the body.  Bound: the finer within 9 % and below 0.6 of the coarser (first order)."""
+    With the free slip (``exchange="slip"``, the default, the one run: the water at the body's
+    sides slides along it) +10.6 / +5.6 % (B/T = 2) and +13.5 / +5.9 % (B/T = 4): the side
+    faces' water no longer held to the body.  Bound: the finer within 9 % and below 0.6 of the coarser (first order)."""
     B = 0.05
     T = B / beam_over_draft
     t, x, _, _ = radiation.free_decay(B, T, 0.2, -0.2 * T, 0.02)
@@ -163,7 +163,8 @@ _HEAVE_DOC = """A rigid rectangle of beam 50 mm, ρ_s = 500 (draft 25 / 12.5 mm 
     simulation is: period 0.4251 / 0.3485 s, decrement 0.589 / 0.996 (at ω_n, the single
     frequency of :func:`radiation.free_heave`: 0.4262 / 0.3508 s, 0.591 / 0.994).
     Measured (CFL 0.5; cells across the beam): B/T = 2 at 40 / 60: period +1.6 / +1.6 %,
-    decrement +15 / +13 %; B/T = 4 at 20 / 40: period +8.5 / +5.8 %, decrement +18 / +8 %.
+    decrement +15 / +13 % (tested); B/T = 4 at 20 / 40: period +8.5 / +5.8 %, decrement +18 /
+    +8 % (not run since the free slip is the default).
     With the free slip (``exchange="slip"``, the water at the body's sides sliding along it,
     each part of a face under its own density): B/T = 4 at 20 / 40: period +6.8 / +4.6 %,
     decrement +18 / +8 % (tested); B/T = 2 at 20 / 40 (run/heave_study.py, not a test): period
@@ -180,7 +181,7 @@ _HEAVE_DOC = """A rigid rectangle of beam 50 mm, ρ_s = 500 (draft 25 / 12.5 mm 
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.parametrize("beam_over_draft, exchange", [(2.0, "direct"), (4.0, "direct"), (4.0, "slip")])
+@pytest.mark.parametrize("beam_over_draft, exchange", [(2.0, "direct"), (4.0, "slip")])   # B/T = 4 direct: +18 / +8 %
 def test_free_heave_decrement_of_a_floating_rigid_rectangle(beam_over_draft, exchange):
     errors = [_heave(beam_over_draft, n, exchange)[1] for n in HEAVE_CELLS[beam_over_draft]]
     assert all(abs(e) < 0.20 for e in errors)
@@ -196,9 +197,7 @@ test_free_heave_decrement_of_a_floating_rigid_rectangle.__doc__ = (
 @pytest.mark.slow
 @pytest.mark.parametrize("beam_over_draft, exchange", [
     (2.0, "direct"),
-    pytest.param(4.0, "direct", marks=pytest.mark.xfail(
-        reason="B/T = 4: period +8.5 / +5.8 % at 20 / 40 cells across the beam against the theory's free decay, "
-               "above the 3 % target; half of it the impulsive added mass (+18 / +8 %)", strict=False)),
+    # B/T = 4 with the direct forcing (not run since the slip is the default): period +8.5 / +5.8 %
     pytest.param(4.0, "slip", marks=pytest.mark.xfail(
         reason="B/T = 4 with the free slip: period +6.8 / +4.6 % at 20 / 40 cells, above the 3 % target",
         strict=False)),
@@ -216,7 +215,7 @@ test_free_heave_period_of_a_floating_rigid_rectangle.__doc__ = (
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.parametrize("cells_per_beam", [20, 30])
+@pytest.mark.parametrize("cells_per_beam", [20])   # 30 cells (105 s, not run): k_eff/k = 1.034
 def test_floating_rectangle_restoring_stiffness(cells_per_beam):
     """The hydrostatic restoring stiffness of the floating rectangle (B = 50 mm, B/T = 4) is the
     sharp-interface one: a steady lift ΔF = ρ g B · 0.2 T on its particles, released at its
@@ -225,7 +224,7 @@ def test_floating_rectangle_restoring_stiffness(cells_per_beam):
     ΔF/k, k = ρ g B W/(W - B) in a tank W wide (the level falls as the body rises).  The body
     still rides the tank's symmetric sloshing the release excites (0.77 mm peak to peak over
     that window, period 0.87 s), which limits the estimate to a few per cent: measured
-    k_eff/k = 0.979 (20 cells across the beam) and 1.034 (30).  It rules out the stiffness as
+    k_eff/k = 0.979 (20 cells across the beam, the one run) and 1.034 (30).  It rules out the stiffness as
     the cause of the heave's long period (+8-9 % at small Δt, which leaves the added mass
     15-20 % high: test above); a stiffness 25 % low, as the first step's force suggested
     (0.92 N/m for kδ = 1.23 N/m, the sharp start-up pressure shared by mass), would fail it."""

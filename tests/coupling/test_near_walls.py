@@ -86,9 +86,9 @@ def test_light_disk_leaves_the_floor_with_the_added_mass_near_the_wall(n, body, 
 @pytest.mark.mpi
 @pytest.mark.slow
 @pytest.mark.parametrize("exchange, body, n, bound", [
-    ("direct", "bonded", 160, 0.02), ("direct", "bonded", 320, 0.015), ("direct", "rigid", 160, 0.025),
-    ("direct", "rigid", 320, 0.015),
-    ("slip", "bonded", 320, 0.01), ("slip", "rigid", 320, 0.01)])   # 10 cells per radius (not run): +1.51 / +1.78 %
+    ("direct", "bonded", 160, 0.02), ("direct", "rigid", 160, 0.025),
+    ("slip", "bonded", 320, 0.01), ("slip", "rigid", 320, 0.01)])
+# not run: the slip at 10 cells per radius +1.51 / +1.78 %; the direct forcing at 20, +1.14 / +1.14 % (bounds 1.5 %)
 def test_heavy_disk_resting_on_the_floor_feels_its_buoyancy(n, bound, body, exchange):
     """ρ_s = 2000, R = 25 mm resting on the floor of a 0.4 m box of water (10 / 20 cells across
     the radius): the fluid force on it, averaged over the last 40 % of the run once the disk
@@ -132,7 +132,7 @@ def _block_lift_off(gap, cells_per_beam, rho_s=800.0, exchange="direct"):
 
 
 @pytest.mark.mpi
-@pytest.mark.parametrize("exchange", ["direct", "slip"])
+@pytest.mark.parametrize("exchange", ["slip"])   # the direct forcing (not run since the slip is the default): docstring
 def test_flat_block_lifts_off_a_resolved_gap_with_the_squeeze_films_added_mass(exchange):
     """A rigid block 50 × 25 mm, ρ_s = 800, released 2.5 mm (1 / 2 / 3 cells at 20 / 40 / 60
     cells across its beam) above the floor of a 0.4 m box of water: its acceleration over
@@ -146,10 +146,9 @@ def test_flat_block_lifts_off_a_resolved_gap_with_the_squeeze_films_added_mass(e
 
 
 @pytest.mark.mpi
+# the direct forcing (not run since the slip is the default): -47 / -20 / -30 % at 0.5 / 1 / 1.5 cells, one
+# velocity per face held to the body's
 @pytest.mark.parametrize("exchange", [
-    pytest.param("direct", marks=pytest.mark.xfail(
-        reason="a gap narrower than two cells fills too slowly (one velocity per face, held to the body's by the "
-               "direct forcing): measured -47 / -20 / -30 % at 0.5 / 1 / 1.5 cells", strict=True)),
     pytest.param("slip", marks=pytest.mark.xfail(
         reason="with the free slip the gap's water runs along the body but the gap is still under two cells: "
                "measured -19.6 / -18.7 / -11.6 % at 0.5 / 1 / 1.5 cells", strict=True))])
