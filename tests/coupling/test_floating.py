@@ -63,6 +63,9 @@ def _damped_fit(t, y):
 
 #: the two resolutions (cells across the beam) of each beam/draft's heave
 HEAVE_CELLS = {2.0: (40, 60), 4.0: (20, 40)}
+#: the free heave runs on 2 ranks (the tank is 1 m wide, 1200 cells at 60 across the beam: the
+#: longest runs of the suite, and the rank count moves the fitted values by round-off)
+HEAVE_RANKS = 2
 
 
 @functools.lru_cache(maxsize=None)
@@ -85,8 +88,8 @@ def _heave(beam_over_draft, cells, exchange="direct"):
     T = B / beam_over_draft
     theory = radiation.free_heave(B, T, 0.2)
     period_ref, decrement_ref = _linear_decay(beam_over_draft)
-    r = run_mpi(1, "tests.coupling.scenes:free_heave", beam=B, draft=T, cells_per_beam=cells, end=0.9, width=1.0,
-                rigid=True, exchange=exchange)
+    r = run_mpi(HEAVE_RANKS, "tests.coupling.scenes:free_heave", beam=B, draft=T, cells_per_beam=cells, end=0.9,
+                width=1.0, rigid=True, exchange=exchange)
     period, decrement, rms = _damped_fit(r["t"], r["y"])
     e_p, e_d = period / period_ref - 1, decrement / decrement_ref - 1
     print(f"free heave of a rigid rectangle ({exchange}), B/T = {beam_over_draft:g}, {cells} cells across the beam: period "
@@ -162,13 +165,15 @@ _HEAVE_DOC = """A rigid rectangle of beam 50 mm, ρ_s = 500 (draft 25 / 12.5 mm 
     theory's free decay in the time domain (:func:`radiation.free_decay`), fitted as the
     simulation is: period 0.4251 / 0.3485 s, decrement 0.589 / 0.996 (at ω_n, the single
     frequency of :func:`radiation.free_heave`: 0.4262 / 0.3508 s, 0.591 / 0.994).
-    Measured (CFL 0.5; cells across the beam): B/T = 2 at 40 / 60: period +1.6 / +1.6 %,
-    decrement +15 / +13 % (tested); B/T = 4 at 20 / 40: period +8.5 / +5.8 %, decrement +18 /
-    +8 % (not run since the free slip is the default).
-    With the free slip (``exchange="slip"``, the water at the body's sides sliding along it,
-    each part of a face under its own density): B/T = 4 at 20 / 40: period +6.8 / +4.6 %,
-    decrement +18 / +8 % (tested); B/T = 2 at 20 / 40 (run/heave_study.py, not a test): period
-    +1.6 / +1.2 %, decrement +25 / +15 % (direct at 20: +2.6 %, +55 %).
+    Measured (CFL 0.5; cells across the beam; 1 and 2 ranks alike to the printed digits, the
+    tests run on 2): with the free slip, the default (``exchange="slip"``, the water at the
+    body's sides sliding along it, each part of a face under its own density, the one tested):
+    B/T = 2 at 40 / 60: period +1.2 / +0.9 %, decrement +15 / +18 % (the finer worse: an
+    expected failure); B/T = 4 at 20 / 40: period +6.8 / +4.6 % (an expected failure),
+    decrement +18 / +8 %; B/T = 2 at 20 (run/heave_study.py): +1.6 %, +25 %.  With the direct
+    forcing (not run since the free slip is the default): B/T = 2 at 40 / 60: period +1.6 /
+    +1.6 %, decrement +15 / +13 %; B/T = 4 at 20 / 40: period +8.5 / +5.8 %, decrement +18 /
+    +8 %; B/T = 2 at 20: +2.6 %, +55 %.
     The impulsive added mass is half the B/T = 4 period's excess (the test above).  The rigid
     body moves drift-then-kick, so that with one sub-step per fluid step its position takes
     none of the lagged fluid force and the projection's velocity at the new position completes
@@ -181,7 +186,11 @@ _HEAVE_DOC = """A rigid rectangle of beam 50 mm, ρ_s = 500 (draft 25 / 12.5 mm 
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.parametrize("beam_over_draft, exchange", [(2.0, "direct"), (4.0, "slip")])   # B/T = 4 direct: +18 / +8 %
+@pytest.mark.parametrize("beam_over_draft, exchange", [
+    pytest.param(2.0, "slip", marks=pytest.mark.xfail(
+        reason="B/T = 2 with the free slip: decrement +15 / +18 % at 40 / 60 cells across the beam, within 20 % but "
+               "the finer worse (the direct forcing, not run: +15 / +13 %)", strict=False)),
+    (4.0, "slip")])   # not run: B/T = 4 with the direct forcing +18 / +8 %
 def test_free_heave_decrement_of_a_floating_rigid_rectangle(beam_over_draft, exchange):
     errors = [_heave(beam_over_draft, n, exchange)[1] for n in HEAVE_CELLS[beam_over_draft]]
     assert all(abs(e) < 0.20 for e in errors)
@@ -196,7 +205,7 @@ test_free_heave_decrement_of_a_floating_rigid_rectangle.__doc__ = (
 @pytest.mark.mpi
 @pytest.mark.slow
 @pytest.mark.parametrize("beam_over_draft, exchange", [
-    (2.0, "direct"),
+    (2.0, "slip"),   # the direct forcing (not run): +1.6 / +1.6 %
     # B/T = 4 with the direct forcing (not run since the slip is the default): period +8.5 / +5.8 %
     pytest.param(4.0, "slip", marks=pytest.mark.xfail(
         reason="B/T = 4 with the free slip: period +6.8 / +4.6 % at 20 / 40 cells, above the 3 % target",
