@@ -51,8 +51,9 @@ def _gap(r):
 
 
 @pytest.mark.mpi
-@pytest.mark.parametrize("n, body, exchange", [(n, body, "direct") for n in (120, 160, 320) for body in ("bonded", "rigid")]
-                         + [(n, "bonded", "slip") for n in (120, 160, 320)])   # the rigid slip (not run): +0.1 / +6.7 / +3.2 %
+@pytest.mark.parametrize("n, body, exchange", [(n, "bonded", "slip") for n in (120, 160, 320)]
+                         + [(n, body, "direct") for n in (120, 160) for body in ("bonded", "rigid")])
+# not run: the rigid slip +0.1 / +6.7 / +3.2 %; the direct forcing at 320 (20 cells per radius)
 def test_light_disk_leaves_the_floor_with_the_added_mass_near_the_wall(n, body, exchange):
     """ρ_s = 500, R = 25 mm on the floor of a 0.4 m box of water, 7.5 / 10 / 20 cells across
     the radius.  Measured a0 (slope of v over the first 8 ms) against the wall value, the

@@ -1,7 +1,7 @@
 """The DEM case scripts through their command line: a checkpoint written mid-run restarts
-bit for bit (slow).  1 and 2 ranks bitwise the same: the registry's entries (tests/cases/registry.py;
+bit for bit (slow; the cantilever here, the other DEM cases in tests/cases/test_restart.py).
+1 and 2 ranks bitwise the same: the registry's entries (tests/cases/registry.py;
 tests/cases/test_ranks.py)."""
-import json
 import os
 
 import h5py
@@ -12,14 +12,8 @@ from cipedem.testing import run_script
 
 pytestmark = [pytest.mark.slow, pytest.mark.mpi]
 
-#: short runs of each case (the cantilever has fixed durations of its own)
-SHORT = {"cantilever": [], "granular_collapse": ["--end-time", "0.2"], "block_impact": ["--end-time", "0.03"]}
 #: a checkpoint interval that leaves one checkpoint mid-run, the file, and the longer run
-RESTART = {"cantilever": (["--checkpoint-interval", "3.9"], "cantilever_checkpoint.h5", []),
-           "granular_collapse": (["--end-time", "0.15", "--checkpoint-interval", "0.1"],
-                                 "granular_collapse_checkpoint.h5", ["--end-time", "0.3"]),
-           "block_impact": (["--end-time", "0.025", "--checkpoint-interval", "0.015"], "block_impact_checkpoint.h5",
-                            ["--end-time", "0.04"])}
+RESTART = {"cantilever": (["--checkpoint-interval", "3.9"], "cantilever_checkpoint.h5", [])}
 FIELDS = ("x", "v", "omega", "theta", "n_bonds")
 
 
@@ -35,13 +29,9 @@ def final_particles(out, name):
         return out
 
 
-def results(out, name):
-    with open(os.path.join(out, f"{name}_results.json")) as fh:
-        return json.load(fh)
-
-
-@pytest.mark.parametrize("case, ranks", [("cantilever", 1), ("granular_collapse", 1), ("granular_collapse", 2),
-                                         ("block_impact", 2)])
+# granular_collapse and block_impact restart bit for bit in tests/cases/test_restart.py (1 and 2
+# ranks, and 2 -> 1), which compares the whole file; their longer runs here (110 s) are not repeated
+@pytest.mark.parametrize("case, ranks", [("cantilever", 1)])
 def test_case_restarts_bit_for_bit(case, ranks, tmp_path):
     """Run with a checkpoint mid-run; restart from it (same rank count) and run to the end of
     an uninterrupted run: the end states agree bit for bit."""
