@@ -29,14 +29,16 @@ relative differences (1 vs 2 ranks, 1 x 2 layout; the test prints each with its 
       (slow)              their bound 1.9e-10 (from the velocities': registry.py)
     3.3a / 3.3b (slow)    fields <= 1.2e-11 / 1.2e-12; particles v 6.7e-13 / 1.2e-13, displacement
                           1.5e-14 / 3.2e-15 of the largest
-    3.4a / 3.4b (slow)    t 7.1e-9 / 7.1e-7, fields <= 3.2e-6 (v) / 2.8e-4 (solid_v); particles
-                          4.3e-10 / 1.5e-8 m; tip 3.6e-10 / 1.5e-8 m, tilt 1.4e-6 / 4.7e-5 deg
-    3.5a / 3.5b           t 1.4e-9 / 4.0e-9, fields <= 6.5e-7 (liquid) / 4.0e-7 (v); particles
-                          3.7e-11 / 3.0e-11 m; peak strain 7.4e-10 / 4.8e-10
+    3.4a / 3.4b (slow)    t 1.3e-10 / 1.1e-11, fields <= 1.7e-7 (v) / 7.2e-8 (liquid); particles
+                          1.1e-11 / 3.2e-12 m; tip 9.4e-12 / 9.1e-13 m, tilt 3.5e-8 / 2.7e-9 deg
+    3.5a / 3.5b           t 3.0e-10 / 8.6e-10, fields <= 4.8e-8 (v) / 2.4e-5 (v); particles
+                          6.6e-12 / 1.1e-9 m; peak strain 1.4e-9 / 1.7e-9
                           (3.4, 3.5: threshold events of the liquid bookkeeping, not round-off; each
                           bounded by 10 times the largest change that a pressure solve perturbed
-                          to rtol 1e-11, 1e-10 or 1e-9 makes on 1 rank, measured by the test: 4 to 124
-                          times the rank counts' difference; registry.py)
+                          to rtol 1e-11, 1e-10 or 1e-9 makes on 1 rank, measured by the test: 3 to
+                          7300 times the rank counts' difference; registry.py.  With the direct
+                          forcing, before the free slip was the default: 3.4a/b fields 3.2e-6 /
+                          2.8e-4, 3.5a/b 6.5e-7 / 4.0e-7)
 
 This is the one 1-vs-2-ranks check of every scene: a scene joins it by an entry in the registry
 (with ``particles_atol``, ``results_atol`` and the like where it agrees to a bound, not round-off).
