@@ -224,14 +224,15 @@ SLOW_CASES += [Case(f"dam_break_elastic_wall-{v}", "dam_break_elastic_wall",
 #: 3.5a the rank counts then part by 4.8e-8 (v) after an interface cell steps at step 3 (the
 #: difference 1.9e-10 there, 2e-13 at step 2), and the solves perturbed to 1e-11 and 1e-10
 #: cross no threshold (3.5e-10), the one to 1e-9 the same one (v 4.9e-8, phi_s 7.5e-9 as the
-#: rank counts' 7.5e-9): a probe of two sizes can miss the threshold the rank count crosses.  Measured on this machine (rank counts / the larger perturbed response):
-#: 3.4a fields 3.2e-6 / 2.5e-5, particles 4.3e-10 / 3.7e-9 m, tilt 1.4e-6 / 1.3e-5 deg; 3.4b
-#: fields 2.8e-4 / 2.9e-4, particles 1.5e-8 / 1.6e-8 m, tilt 4.7e-5 / 4.9e-5 deg; 3.5a fields
-#: 6.5e-7 / 6.0e-7, particles 3.7e-11 / 3.4e-11 m, peak strain 3.8e-9 / 1.7e-9; 3.5b fields
-#: 4.0e-7 / 4.0e-7, particles 3.0e-11 / 2.7e-11 m, peak strain 2.4e-9 / 1.9e-8: the rank
-#: count's difference 0.1 to 2.2 times the larger response, so the bounds sit 4.5 to 135 times
-#: above the measured (the test prints each).  A fixed bound failed on another machine when
-#: the threshold step fell elsewhere (3.4's tilt 3.3e-6 deg against 1.2e-6).
+#: rank counts' 7.5e-9): a probe of two sizes can miss the threshold the rank count crosses.
+#: Measured on this machine with the free slip (rank counts / the largest perturbed response;
+#: 2026-12-24): 3.4a fields 1.7e-7 / 1.8e-7, particles 1.1e-11 / 7.0e-12 m, tilt 3.5e-8 / 2.1e-8
+#: deg; 3.4b fields 7.2e-8 / 1.4e-6, particles 3.2e-12 / 2.9e-11 m; 3.5a fields 4.8e-8 / 4.9e-8,
+#: particles 6.6e-12 / 6.6e-12 m, peak strain 1.4e-9 / 1.4e-9; 3.5b fields 2.4e-5 / 1.2e-5,
+#: particles 1.1e-9 / 5.5e-9 m: the bounds sit 3 to 7300 times above the measured (the test
+#: prints each).  With the direct forcing (the probe of two sizes): 3.4a fields 3.2e-6 / 2.5e-5,
+#: 3.4b 2.8e-4 / 2.9e-4, 3.5a 6.5e-7 / 6.0e-7, 3.5b 4.0e-7 / 4.0e-7.  A fixed bound failed on
+#: another machine when the threshold step fell elsewhere (3.4's tilt 3.3e-6 deg against 1.2e-6).
 SENSITIVITY = ("1e-11", "1e-10", "1e-9")
 SENSITIVITY_FACTOR = 10.0
 U_34 = 0.07        # m/s, the inflow speed: the velocity scale of 3.4's relative field differences

@@ -139,7 +139,8 @@ def test_impulsive_added_mass_of_a_floating_rectangle_converges(beam_over_draft,
     surface at the body's side (the double body in unbounded water has no free surface).
     With the free slip (``exchange="slip"``, the default, the one run: the water at the body's
     sides slides along it) +10.6 / +5.6 % (B/T = 2) and +13.5 / +5.9 % (B/T = 4): the side
-    faces' water no longer held to the body.  Bound: the finer within 9 % and below 0.6 of the coarser (first order)."""
+    faces' water no longer held to the body.  Bound: the finer within 9 % and below 0.6 of
+    the coarser (first order)."""
     B = 0.05
     T = B / beam_over_draft
     t, x, _, _ = radiation.free_decay(B, T, 0.2, -0.2 * T, 0.02)
