@@ -16,6 +16,15 @@ so small and slow: the drag bends the free 2/3 of the plate by δ/l ≈ 0.75 C_N
 with E = 10² Pa only a slow current and a stubby plate (l/T = 2.7) keep it a bent plate, not
 a streamer (at 3 cm/s the end flutters by ±2 mm on its 10.7 mm arm, peak strain 0.3).  Re = U
 D/ν ≈ 280 on the frontal height D = L sin 20° + T cos 20° = 9.2 mm: the wake sheds vortices.
+Why the waves are a tenth of a cell, not a few cells: bending at E = 10² Pa fixes the speed
+(ρU²/E ≈ 0.009 at l/T = 2.7: U ≈ 0.03 m/s), and with the speed fixed the Reynolds and Froude
+numbers are tied by the size alone: Re_D Fr² = (U D/ν)(U²/(g H)) = (D/H) U³/(g ν) ≈ 1.0 for
+water (H = 25 mm the depth, D/H = 0.37), whatever the scale.  The waves come out at
+0.5-0.8 Fr² L (measured 32-48 µm at Fr² = 0.0037, 0.05-0.08 of a 0.6 mm cell).  Waves of
+2 cells at today's 27 cells per plate length need Fr² ≈ 0.13: a scene 35× smaller, Re_D ≈ 8,
+no vortex shedding and no flutter; or, at this size, U = 0.18 m/s, 36× the load: a streamer.
+Keeping Re_D ≥ 50 (shedding) caps Fr² at 0.02 and waves at ~0.012 L, so 2 cells need
+~170 cells per plate length, a 1250 × 360 grid, ~250× today's cost; at today's Fr², ~900.
 Support: the particles within T/4 along the plate of the point L/3 from its upstream end
 are clamped (across the thickness): the plate keeps its 20° at rest and both ends are free
 (a hinge would let the neutrally buoyant plate turn as a whole to where the centre of

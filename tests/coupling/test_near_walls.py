@@ -24,10 +24,10 @@ of going wrong showed, each exposed here:
   any resolution: potential theory's added mass is infinite there too, and a real body leaves
   because water is under it.
 
-Each runs with the direct forcing (the default) and the free slip (``exchange="slip"``:
-the water beside a body slides along its outline, each part of a shared face under its own
-density, cipedem.exchange.FreeSlip), which halves the thin gap's error and brings the resting
-disk's buoyancy within 1 %.
+Each runs with the free slip (``exchange="slip"``, the default: the water beside a body
+slides along its outline, each part of a shared face under its own density,
+cipedem.exchange.FreeSlip) and the direct forcing (``exchange="direct"``); the free slip
+halves the thin gap's error and brings the resting disk's buoyancy within 1 %.
 
 Every test prints its measured numbers; the bounds sit near them.
 """
