@@ -11,6 +11,7 @@ import numpy as np
 
 from cipedem.coupling import Coupling
 from cipedem.fluid import FluidSolver, Limits, TimeStep
+from cipedem.fluid.phases import AIR, WATER, Phase
 from cipedem.geometry import Below, Disk
 from cipedem.parallel import boundary
 from cipedem.parallel.grid import Grid
@@ -513,3 +514,54 @@ def odd_grid_disk(nx=409, ny=245, steps=3):
                      output=Output(progress=False))
     sim.run()
     return {"levels": np.array(fluid.pressure_solver.levels), "its": np.array(fluid.last["ksp_its"])}
+
+
+#: Greenhow & Lin's (1983) water-entry cylinder: its diameter (m) and its speed when it
+#: reaches the still water (m/s), the free fall's from its drop height.
+ENTRY_D, ENTRY_V = 0.11, 2.955
+
+
+def water_entry(cells_per_d=15, gas_rho=1.2, exchange="slip", rho_s=500.0, gap0=0.25, after=0.3):
+    """A rigid cylinder of diameter ENTRY_D falling onto still water (3 D deep, 6 D wide, 1.5 D
+    of gas above, open at the top), its lowest point started ``gap0`` D above the surface at
+    the speed that brings it there at ENTRY_V in free fall; run until the free fall would have
+    it ``after`` D deep.  ``gas_rho``: the gas phase's density (kg/m³; the air's 1.2, or
+    lighter to take the air's cushion away), ``exchange``: the coupling's law.
+
+    Returns the speed when the ballistic path reaches the surface (``v_contact``, m/s) and
+    its loss against ENTRY_V, the fluid force then and its largest value before it (in units
+    of the body's weight), and when the force first exceeds 5 % of the weight: relative to the
+    ballistic contact (``rise_ms``) and as the ballistic path's gap then (``rise_gap``, m; in
+    cells ``rise_gap_cells``)."""
+    width, depth, gas_h = 6 * ENTRY_D, 3 * ENTRY_D, 1.5 * ENTRY_D
+    n = int(round(cells_per_d * width / ENTRY_D))
+    ny = int(round(n * (depth + gas_h) / width))
+    grid = Grid(n=(n, ny), extent=((0.0, width), (0.0, depth + gas_h)), sides={"top": boundary.Open()})
+    gas = Phase(gas_rho, AIR.mu, AIR.c, "gas")
+    fluid = FluidSolver(grid, liquid=WATER, gas=gas, gravity=(0.0, -G), time_step=TimeStep(cfl=0.5))
+    X, Y = grid.cell_centres()
+    fluid.set_state(Below(depth).signed_distance(X, Y))
+    R, gap = 0.5 * ENTRY_D, gap0 * ENTRY_D
+    v0 = math.sqrt(ENTRY_V ** 2 - 2.0 * G * gap)            # free fall brings it to the surface at ENTRY_V
+    t_contact = (ENTRY_V - v0) / G
+    mat = Material(E=1e6, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
+    body = Body(Disk((0.5 * width, depth + gap + R), R).polygon(256), 0.5 * grid.dx, mat,
+                velocity=(0.0, -v0), rigid=True)
+    body.x[:, 1] += depth + gap - float((body.x[:, 1] - body.r).min())   # its lowest disk's edge at the gap
+    edem = _edem(grid, [body], walls=("left", "right", "bottom"))
+    coupling = Coupling(fluid, edem, exchange=exchange)
+    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=t_contact + after * ENTRY_D / ENTRY_V,
+                     sensors=[BodyMotion(edem), FluidForce(edem)], output=Output(progress=False))
+    sim.run()
+    b, f = sim.sensor_table("body"), sim.sensor_table("force")
+    t, v, Fy = b["t"], -b["v"], f["F_y"]
+    weight = G * edem.layer.sum(float(edem.ps["m"][: edem.ps.n].sum()))
+    v_contact = float(np.interp(t_contact, t, v))
+    rise = np.nonzero(Fy > 0.05 * weight)[0]
+    t_rise = float(t[rise[0]]) if len(rise) else math.nan
+    rise_gap = gap - (v0 * t_rise + 0.5 * G * t_rise ** 2)
+    return {"v_contact": v_contact, "loss": 1.0 - v_contact / ENTRY_V, "weight": weight, "dx": grid.dx,
+            "F_contact/W": float(np.interp(t_contact, t, Fy)) / weight,
+            "Fmax_before/W": float(Fy[t <= t_contact].max()) / weight,
+            "rise_ms": 1e3 * (t_rise - t_contact), "rise_gap": rise_gap, "rise_gap_cells": rise_gap / grid.dx,
+            "steps": len(t)}
