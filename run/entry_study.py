@@ -5,12 +5,14 @@ water-entry cylinder, the issue's case) falls onto still water, its bottom start
 ``gap0`` D above the surface at the speed that brings it to the surface at 2.955 m/s in free
 fall.  Printed per run: the body's speed when its lowest point (the ballistic path's)
 reaches the undisturbed surface, against free fall's 2.955 m/s; the fluid force on it then
-and its peak before contact (N/m, and in units of its weight); the time of the force's
-first rise above 5 % of the weight, relative to the ballistic contact (ms) and as the gap
-then (in cells).  Runs differ in one thing each: the cells per diameter, the gas's density
-(``gas_rho``: 1.2 or 0.012 kg/m³: a cushion of air scales with it), the exchange law.
+and its peak before contact (in units of its weight W); the ballistic gap, in cells and in D,
+from which on the force stays above 0.1 W and above 1 W until contact (the brake's reach:
+a cushion of real air would act at a gap fixed in D, a grid's at a gap fixed in cells); the
+force of the first step (the body starts moving in still gas).  Runs differ in one thing
+each: the cells per diameter, the gas's density (``gas_rho``: 1.2 or 0.012 kg/m³), the
+exchange law, ρ_s.
 
-    python run/entry_study.py                       # the table of docs/validation.md (about 1 min)
+    python run/entry_study.py                       # the table of docs/validation.md (about 2 min)
     python run/entry_study.py --cases 30:1.2:slip:500,30:0.012:slip:500
 
 Each case is cells per D : gas density : exchange : ρ_s.  The scene is
@@ -33,19 +35,21 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
                                 allow_abbrev=False)
     p.add_argument("--cases", default="15:1.2:slip:500,30:1.2:slip:500,44:1.2:slip:500,15:0.012:slip:500,"
-                                      "30:0.012:slip:500,30:1.2:direct:500")
+                                      "30:0.012:slip:500,44:0.012:slip:500,30:1.2:direct:500,15:1.2:slip:1000,"
+                                      "30:1.2:slip:1000")
     args = p.parse_args()
     for spec in args.cases.split(","):
         c, a, law, rho = spec.split(":")
         wall = time.perf_counter()
         r = scenes.water_entry(int(c), float(a), law, float(rho))
         wall = time.perf_counter() - wall
+        D, dx = scenes.ENTRY_D, r["dx"]
         print(f"{int(c):3d} cells/D  gas {float(a):6.3f}  {law:6s}  ρs {float(rho):5.0f}: "
-              f"at contact {r['v_contact']:.3f} m/s ({100 * r['loss']:.1f} % lost), F {r['F_contact/W']:.2f} W, "
-              f"before contact F max {r['Fmax_before/W']:.2f} W, F > 0.05 W from {r['rise_ms']:+.2f} ms "
-              f"(gap {r['rise_gap_cells']:.2f} cells, {r['rise_gap'] / scenes.ENTRY_D:.3f} D); "
-              f"W = {r['weight']:.2f} N/m; {r['steps']} samples, {wall:.1f} s", flush=True)
-
+              f"at contact {r['v_contact']:.3f} m/s ({100 * r['loss']:.1f} % lost), F {r['F_contact/W']:.2f} W "
+              f"(before contact at most {r['Fmax_before/W']:.2f} W); F > 0.1 W from a gap of "
+              f"{r['gap_F01'] / dx:.2f} cells ({r['gap_F01'] / D:.3f} D), F > 1 W from {r['gap_F1'] / dx:.2f} cells "
+              f"({r['gap_F1'] / D:.3f} D); start-up force {r['F_start/W']:.2f} W; W = {r['weight']:.2f} N/m; "
+              f"{r['steps']} samples, {wall:.1f} s", flush=True)
 
 if __name__ == "__main__":
     main()

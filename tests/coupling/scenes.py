@@ -521,24 +521,27 @@ def odd_grid_disk(nx=409, ny=245, steps=3):
 ENTRY_D, ENTRY_V = 0.11, 2.955
 
 
-def water_entry(cells_per_d=15, gas_rho=1.2, exchange="slip", rho_s=500.0, gap0=0.25, after=0.3):
+def water_entry(cells_per_d=15, gas_rho=1.2, exchange="slip", rho_s=500.0, gap0=0.25, after=0.3, **fluid_options):
     """A rigid cylinder of diameter ENTRY_D falling onto still water (3 D deep, 6 D wide, 1.5 D
     of gas above, open at the top), its lowest point started ``gap0`` D above the surface at
     the speed that brings it there at ENTRY_V in free fall; run until the free fall would have
     it ``after`` D deep.  ``gas_rho``: the gas phase's density (kg/m³; the air's 1.2, or
-    lighter to take the air's cushion away), ``exchange``: the coupling's law.
+    lighter to take the air's cushion away), ``exchange``: the coupling's law; ``fluid_options``:
+    more of FluidSolver's arguments (``interface``, ``viscous``).
 
     Returns the speed when the ballistic path reaches the surface (``v_contact``, m/s) and
     its loss against ENTRY_V, the fluid force then and its largest value before it (in units
-    of the body's weight), and when the force first exceeds 5 % of the weight: relative to the
-    ballistic contact (``rise_ms``) and as the ballistic path's gap then (``rise_gap``, m; in
-    cells ``rise_gap_cells``)."""
+    of the body's weight W), the ballistic path's gap (m, and in cells) from which on the force
+    stays above 0.1 W and above 1 W until contact (``gap_F01``, ``gap_F1``: the brake's reach;
+    the first step's start-up force, ``F_start/W``, is left out so), and the time series
+    (``t``, ``v`` downwards, ``F/W``, ``ballistic_gap``)."""
     width, depth, gas_h = 6 * ENTRY_D, 3 * ENTRY_D, 1.5 * ENTRY_D
     n = int(round(cells_per_d * width / ENTRY_D))
     ny = int(round(n * (depth + gas_h) / width))
     grid = Grid(n=(n, ny), extent=((0.0, width), (0.0, depth + gas_h)), sides={"top": boundary.Open()})
     gas = Phase(gas_rho, AIR.mu, AIR.c, "gas")
-    fluid = FluidSolver(grid, liquid=WATER, gas=gas, gravity=(0.0, -G), time_step=TimeStep(cfl=0.5))
+    fluid = FluidSolver(grid, liquid=WATER, gas=gas, gravity=(0.0, -G), time_step=TimeStep(cfl=0.5),
+                        **fluid_options)
     X, Y = grid.cell_centres()
     fluid.set_state(Below(depth).signed_distance(X, Y))
     R, gap = 0.5 * ENTRY_D, gap0 * ENTRY_D
@@ -557,11 +560,15 @@ def water_entry(cells_per_d=15, gas_rho=1.2, exchange="slip", rho_s=500.0, gap0=
     t, v, Fy = b["t"], -b["v"], f["F_y"]
     weight = G * edem.layer.sum(float(edem.ps["m"][: edem.ps.n].sum()))
     v_contact = float(np.interp(t_contact, t, v))
-    rise = np.nonzero(Fy > 0.05 * weight)[0]
-    t_rise = float(t[rise[0]]) if len(rise) else math.nan
-    rise_gap = gap - (v0 * t_rise + 0.5 * G * t_rise ** 2)
+    h = gap - (v0 * t + 0.5 * G * t ** 2)                     # the ballistic path's gap
+
+    def reach(level):
+        """The gap from which on the force stays above ``level`` W until contact."""
+        below = np.nonzero((Fy < level * weight) & (h > 0.0))[0]
+        return float(h[below[-1] + 1]) if len(below) else math.nan
+
     return {"v_contact": v_contact, "loss": 1.0 - v_contact / ENTRY_V, "weight": weight, "dx": grid.dx,
             "F_contact/W": float(np.interp(t_contact, t, Fy)) / weight,
-            "Fmax_before/W": float(Fy[t <= t_contact].max()) / weight,
-            "rise_ms": 1e3 * (t_rise - t_contact), "rise_gap": rise_gap, "rise_gap_cells": rise_gap / grid.dx,
-            "steps": len(t)}
+            "Fmax_before/W": float(Fy[t <= t_contact].max()) / weight, "F_start/W": float(Fy[1]) / weight,
+            "gap_F01": reach(0.1), "gap_F1": reach(1.0),
+            "steps": len(t), "t": t, "v": v, "F/W": Fy / weight, "ballistic_gap": h}

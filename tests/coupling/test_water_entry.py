@@ -8,15 +8,16 @@ at most ½ ρ_a u² over that neck, F ≤ ρ_a V² R √(R/(2h)), an impulse fro
 J = ∫ F dh / V ≤ ρ_a V R √(2 R h0): 0.011 N s/m for h0 = 0.25 D, 0.08 % of the body's momentum
 (:func:`air_cushion_loss`).  So the speed at contact is the free fall's to well within 1 %.
 
-On the grid the air between body and water cannot be thinner than a cell: the force on
-the body rises about 0.23 D above the water at every resolution (already about four times the
-estimate's bound there) and grows as the gap closes to a few cells, where the grid cannot
-carry the air's escape (its thinnest layer a cell, the water's surface smeared over two).  It
-brakes the body by 15.5 / 8.0 % at 15 / 30 cells per diameter (3.1 %
-at 44, ``python run/entry_study.py``), where a gas 100 times lighter leaves 2.5 / 1.6 %:
-what the smeared free surface and body edge (their force rises 1.5 cells before contact)
-take.  The tests assert both halves of that cause and hold the air's case to the physics
-as an expected failure.  Each prints its numbers.
+On the grid the air's cushion is a cell or two thick: the force on the body stays above a
+tenth of its weight only from about two cells above the water on (1.9 / 2.0 cells at 15 / 30
+cells per diameter, 0.13 / 0.07 D: a reach fixed in cells, not in D as a physical cushion's),
+above the weight from 1.2 / 1.3 cells, where a gas 100 times lighter than air passes the
+weight only 0.2 / 0.4 cells before contact.  So the air between the body's edge and the
+water's surface, each smeared over a cell, carries the impact to the body a cell early and
+brakes it by 15.5 / 8.0 % at 15 / 30 cells per diameter (3.1 % at 44, ``python
+run/entry_study.py``); the lighter gas leaves 2.5 / 1.6 % (0.6 % at 44).  The tests assert
+both halves of that and hold the air's case to the physics as an expected failure.  Each
+prints its numbers.
 """
 import math
 
@@ -37,10 +38,12 @@ def air_cushion_loss(h0=0.25 * scenes.ENTRY_D, rho_s=500.0, rho_a=RHO_AIR):
 
 def _entry(cells, gas_rho):
     r = run_mpi(1, "tests.coupling.scenes:water_entry", cells_per_d=cells, gas_rho=gas_rho)
+    dx, D = r["dx"], scenes.ENTRY_D
     print(f"{cells} cells/D, gas {gas_rho} kg/m³: at contact {r['v_contact']:.4f} m/s "
           f"({100 * r['loss']:.2f} % lost against {scenes.ENTRY_V} m/s; real air's bound "
-          f"{100 * air_cushion_loss():.2f} %), force at contact {r['F_contact/W']:.2f} W, above 5 % of W from "
-          f"{r['rise_ms']:+.2f} ms: a gap of {r['rise_gap'] / scenes.ENTRY_D:.3f} D = {r['rise_gap_cells']:.2f} cells")
+          f"{100 * air_cushion_loss():.2f} %), force at contact {r['F_contact/W']:.2f} W; "
+          f"above 0.1 W from a gap of {r['gap_F01'] / dx:.2f} cells ({r['gap_F01'] / D:.3f} D), above 1 W from "
+          f"{r['gap_F1'] / dx:.2f} cells ({r['gap_F1'] / D:.3f} D)")
     return r
 
 
@@ -48,23 +51,29 @@ def _entry(cells, gas_rho):
 def test_without_the_air_cushion_the_body_reaches_the_water_at_its_free_fall_speed():
     """The gas 100 times lighter than air (0.012 kg/m³): the speed lost by contact at 15 / 30
     cells per diameter, measured 2.5 / 1.6 %, within 3 % and the finer no worse; the force
-    rises within 2 cells of contact (measured 1.59 / 1.47 cells): the grid's share of the
-    brake, the smeared interface and body edge."""
+    passes the body's weight within 0.6 cells of contact (measured 0.19 / 0.43 cells; a step moves it 0.13): the
+    grid's own share of the brake, the smeared body edge and free surface."""
     coarse, fine = _entry(15, 0.012), _entry(30, 0.012)
     assert coarse["loss"] < 0.03 and fine["loss"] < 0.03
     assert fine["loss"] <= coarse["loss"]
-    assert coarse["rise_gap_cells"] < 2.0 and fine["rise_gap_cells"] < 2.0
+    assert coarse["gap_F1"] < 0.6 * coarse["dx"] and fine["gap_F1"] < 0.6 * fine["dx"]
 
 
 @pytest.mark.mpi
-def test_the_air_cushion_acts_at_a_physical_gap_and_its_brake_falls_with_the_cell():
-    """Air (1.2 kg/m³): the force rises at least 0.2 D above the water at both resolutions
-    (measured 0.217 / 0.233 D, 3.3 / 7.0 cells: a cushion, not the grid's 1.5 cells), and the
-    speed lost by contact falls faster than the cell, 15 → 30 cells per diameter: the finer's
-    loss below 0.6 of the coarser's (measured 15.5 → 8.0 %, 0.52)."""
+def test_the_air_cushion_is_the_grids_and_its_brake_falls_with_the_cell():
+    """Air (1.2 kg/m³): the force passes the body's weight a cell or more before contact
+    (measured 1.22 / 1.27 cells at 15 / 30 cells per diameter, against 0.19 / 0.43 cells in the
+    lighter gas: the air carries the impact to the body early), and its reach above 0.1 W is
+    the same in cells at both resolutions within 15 % (measured 1.91 / 2.02 cells), half as
+    far in D at the finer (0.127 / 0.067 D): a cushion of the grid's, not of the air's physics
+    (which would act at a gap fixed in D).  The speed lost by contact falls with the cell: the
+    finer's loss below 0.6 of the coarser's (measured 15.5 → 8.0 %, 0.52)."""
     coarse, fine = _entry(15, RHO_AIR), _entry(30, RHO_AIR)
-    print(f"loss ratio fine / coarse {fine['loss'] / coarse['loss']:.3f}")
-    assert coarse["rise_gap"] > 0.2 * scenes.ENTRY_D and fine["rise_gap"] > 0.2 * scenes.ENTRY_D
+    reach = (fine["gap_F01"] / fine["dx"]) / (coarse["gap_F01"] / coarse["dx"])
+    print(f"reach above 0.1 W, fine / coarse in cells {reach:.3f}; loss ratio fine / coarse "
+          f"{fine['loss'] / coarse['loss']:.3f}")
+    assert coarse["gap_F1"] > coarse["dx"] and fine["gap_F1"] > fine["dx"]
+    assert abs(reach - 1.0) < 0.15
     assert fine["loss"] < 0.6 * coarse["loss"]
 
 
