@@ -15,7 +15,7 @@ exchange law, ρ_s.
     python run/entry_study.py                       # the table of docs/validation.md (about 2 min)
     python run/entry_study.py --cases 30:1.2:slip:500,30:0.012:slip:500
 
-Each case is cells per D : gas density : exchange : ρ_s.  The scene is
+Each case is cells per D : gas density : exchange : ρ_s [: the gas's sound speed, default 340 m/s].  The scene is
 ``tests.coupling.scenes.water_entry``; ``tests/coupling/test_water_entry.py`` asserts its rows.
 """
 import argparse
@@ -36,15 +36,15 @@ def main():
                                 allow_abbrev=False)
     p.add_argument("--cases", default="15:1.2:slip:500,30:1.2:slip:500,44:1.2:slip:500,15:0.012:slip:500,"
                                       "30:0.012:slip:500,44:0.012:slip:500,30:1.2:direct:500,15:1.2:slip:1000,"
-                                      "30:1.2:slip:1000")
+                                      "30:1.2:slip:1000,15:1.2:slip:500:34,30:1.2:slip:500:34,15:1.2:slip:500:3400")
     args = p.parse_args()
     for spec in args.cases.split(","):
-        c, a, law, rho = spec.split(":")
+        c, a, law, rho, *sound = spec.split(":")
         wall = time.perf_counter()
-        r = scenes.water_entry(int(c), float(a), law, float(rho))
+        r = scenes.water_entry(int(c), float(a), law, float(rho), gas_c=float(sound[0]) if sound else 340.0)
         wall = time.perf_counter() - wall
         D, dx = scenes.ENTRY_D, r["dx"]
-        print(f"{int(c):3d} cells/D  gas {float(a):6.3f}  {law:6s}  ρs {float(rho):5.0f}: "
+        print(f"{int(c):3d} cells/D  gas {float(a):6.3f}{' c ' + sound[0] if sound else ''}  {law:6s}  ρs {float(rho):5.0f}: "
               f"at contact {r['v_contact']:.3f} m/s ({100 * r['loss']:.1f} % lost), F {r['F_contact/W']:.2f} W "
               f"(before contact at most {r['Fmax_before/W']:.2f} W); F > 0.1 W from a gap of "
               f"{r['gap_F01'] / dx:.2f} cells ({r['gap_F01'] / D:.3f} D), F > 1 W from {r['gap_F1'] / dx:.2f} cells "

@@ -521,12 +521,14 @@ def odd_grid_disk(nx=409, ny=245, steps=3):
 ENTRY_D, ENTRY_V = 0.11, 2.955
 
 
-def water_entry(cells_per_d=15, gas_rho=1.2, exchange="slip", rho_s=500.0, gap0=0.25, after=0.3, **fluid_options):
+def water_entry(cells_per_d=15, gas_rho=1.2, exchange="slip", rho_s=500.0, gap0=0.25, after=0.3, gas_c=AIR.c,
+                **fluid_options):
     """A rigid cylinder of diameter ENTRY_D falling onto still water (3 D deep, 6 D wide, 1.5 D
     of gas above, open at the top), its lowest point started ``gap0`` D above the surface at
     the speed that brings it there at ENTRY_V in free fall; run until the free fall would have
     it ``after`` D deep.  ``gas_rho``: the gas phase's density (kg/m³; the air's 1.2, or
-    lighter to take the air's cushion away), ``exchange``: the coupling's law; ``fluid_options``:
+    lighter to take the air's cushion away), ``gas_c``: its sound speed (m/s), ``exchange``: the
+    coupling's law; ``fluid_options``:
     more of FluidSolver's arguments (``interface``, ``viscous``).
 
     Returns the speed when the ballistic path reaches the surface (``v_contact``, m/s) and
@@ -539,7 +541,7 @@ def water_entry(cells_per_d=15, gas_rho=1.2, exchange="slip", rho_s=500.0, gap0=
     n = int(round(cells_per_d * width / ENTRY_D))
     ny = int(round(n * (depth + gas_h) / width))
     grid = Grid(n=(n, ny), extent=((0.0, width), (0.0, depth + gas_h)), sides={"top": boundary.Open()})
-    gas = Phase(gas_rho, AIR.mu, AIR.c, "gas")
+    gas = Phase(gas_rho, AIR.mu, gas_c, "gas")
     fluid = FluidSolver(grid, liquid=WATER, gas=gas, gravity=(0.0, -G), time_step=TimeStep(cfl=0.5),
                         **fluid_options)
     X, Y = grid.cell_centres()

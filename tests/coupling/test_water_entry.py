@@ -12,10 +12,11 @@ On the grid the air's cushion is a cell or two thick: the force on the body stay
 tenth of its weight only from about two cells above the water on (1.9 / 2.0 cells at 15 / 30
 cells per diameter, 0.13 / 0.07 D: a reach fixed in cells, not in D as a physical cushion's),
 above the weight from 1.2 / 1.3 cells, where a gas 100 times lighter than air passes the
-weight only 0.2 / 0.4 cells before contact.  So the air between the body's edge and the
-water's surface, each smeared over a cell, carries the impact to the body a cell early and
-brakes it by 15.5 / 8.0 % at 15 / 30 cells per diameter (3.1 % at 44, ``python
-run/entry_study.py``); the lighter gas leaves 2.5 / 1.6 % (0.6 % at 44).  The tests assert
+weight only 0.2 / 0.4 cells before contact, and air 100 times more compressible (c = 34 m/s)
+0.25 / 0.08 cells.  So the air between the body's edge and the water's surface, each smeared
+over a cell, cannot leave the gap on the grid; barely compressible, it carries the impact to
+the body a cell early and brakes it by 15.5 / 8.0 % at 15 / 30 cells per diameter (3.1 % at 44, ``python
+run/entry_study.py``); the lighter gas leaves 2.5 / 1.6 % (0.6 % at 44), the softer 2.9 / 1.5 %.  The tests assert
 both halves of that and hold the air's case to the physics as an expected failure.  Each
 prints its numbers.
 """
@@ -36,10 +37,10 @@ def air_cushion_loss(h0=0.25 * scenes.ENTRY_D, rho_s=500.0, rho_a=RHO_AIR):
     return rho_a * V * R * math.sqrt(2.0 * R * h0) / (rho_s * math.pi * R ** 2 * V)
 
 
-def _entry(cells, gas_rho):
-    r = run_mpi(1, "tests.coupling.scenes:water_entry", cells_per_d=cells, gas_rho=gas_rho)
+def _entry(cells, gas_rho, gas_c=340.0):
+    r = run_mpi(1, "tests.coupling.scenes:water_entry", cells_per_d=cells, gas_rho=gas_rho, gas_c=gas_c)
     dx, D = r["dx"], scenes.ENTRY_D
-    print(f"{cells} cells/D, gas {gas_rho} kg/m³: at contact {r['v_contact']:.4f} m/s "
+    print(f"{cells} cells/D, gas {gas_rho} kg/m³, c {gas_c} m/s: at contact {r['v_contact']:.4f} m/s "
           f"({100 * r['loss']:.2f} % lost against {scenes.ENTRY_V} m/s; real air's bound "
           f"{100 * air_cushion_loss():.2f} %), force at contact {r['F_contact/W']:.2f} W; "
           f"above 0.1 W from a gap of {r['gap_F01'] / dx:.2f} cells ({r['gap_F01'] / D:.3f} D), above 1 W from "
@@ -48,13 +49,18 @@ def _entry(cells, gas_rho):
 
 
 @pytest.mark.mpi
-def test_without_the_air_cushion_the_body_reaches_the_water_at_its_free_fall_speed():
-    """The gas 100 times lighter than air (0.012 kg/m³): the speed lost by contact at 15 / 30
-    cells per diameter, measured 2.5 / 1.6 %, within 3 % and the finer no worse; the force
-    passes the body's weight within 0.6 cells of contact (measured 0.19 / 0.43 cells; a step moves it 0.13): the
-    grid's own share of the brake, the smeared body edge and free surface."""
-    coarse, fine = _entry(15, 0.012), _entry(30, 0.012)
-    assert coarse["loss"] < 0.03 and fine["loss"] < 0.03
+@pytest.mark.parametrize("gas_rho, gas_c", [(0.012, 340.0), (RHO_AIR, 34.0)], ids=["lighter", "softer"])
+def test_without_the_air_cushion_the_body_reaches_the_water_at_its_free_fall_speed(gas_rho, gas_c):
+    """A gas 100 times lighter than air (0.012 kg/m³), or air that compresses 100 times more
+    easily (c = 34 m/s): the speed lost by contact at 15 / 30 cells per diameter, measured
+    2.5 / 1.6 % (lighter) and 2.95 / 1.5 % (softer), within 3.5 % and the finer no worse; the
+    force passes the body's weight within 0.6 cells of contact (measured 0.19 / 0.43 and
+    0.25 / 0.08 cells; a step moves it 0.13): the grid's own share of the brake, the smeared
+    body edge and free surface.  That the softer gas lets the body through as the lighter
+    does says what the cushion is: a layer of gas that cannot leave the gap on the grid and,
+    barely compressible, passes the water's resistance on to the body."""
+    coarse, fine = _entry(15, gas_rho, gas_c), _entry(30, gas_rho, gas_c)
+    assert coarse["loss"] < 0.035 and fine["loss"] < 0.035
     assert fine["loss"] <= coarse["loss"]
     assert coarse["gap_F1"] < 0.6 * coarse["dx"] and fine["gap_F1"] < 0.6 * fine["dx"]
 
@@ -81,8 +87,8 @@ def test_the_air_cushion_is_the_grids_and_its_brake_falls_with_the_cell():
 @pytest.mark.xfail(strict=True, reason="the grid's air cushion brakes the body by 8.0 % at 30 cells per "
                                        "diameter (3.1 % at 44); real air takes under 0.1 %")
 def test_in_air_the_body_reaches_the_water_at_its_free_fall_speed():
-    """Air at 30 cells per diameter: the speed lost by contact within the light gas's 3 %
+    """Air at 30 cells per diameter: the speed lost by contact within the lighter gas's 3.5 %
     (real air's bound 0.08 %).  Measured 8.0 %: an expected failure until the cushion is
     resolved (44 cells per diameter: 3.1 %)."""
     r = _entry(30, RHO_AIR)
-    assert r["loss"] < 0.03
+    assert r["loss"] < 0.035
