@@ -14,6 +14,7 @@ exchange law, ρ_s.
 
     python run/entry_study.py                       # the table of docs/validation.md (about 2 min)
     python run/entry_study.py --cases 30:1.2:slip:500,30:0.012:slip:500
+    python run/entry_study.py --block 10,20,30,40   # the heavy block's drop (about 5 min)
 
 Each case is cells per D : gas density : exchange : ρ_s [: the gas's sound speed, default 340 m/s].  The scene is
 ``tests.coupling.scenes.water_entry``; ``tests/coupling/test_water_entry.py`` asserts its rows.
@@ -22,6 +23,8 @@ import argparse
 import os
 import sys
 import time
+
+import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "src"))
@@ -37,7 +40,20 @@ def main():
     p.add_argument("--cases", default="15:1.2:slip:500,30:1.2:slip:500,44:1.2:slip:500,15:0.012:slip:500,"
                                       "30:0.012:slip:500,44:0.012:slip:500,30:1.2:direct:500,15:1.2:slip:1000,"
                                       "30:1.2:slip:1000,15:1.2:slip:500:34,30:1.2:slip:500:34,15:1.2:slip:500:3400")
+    p.add_argument("--block", default=None, metavar="CELLS,...",
+                   help="instead: the heavy block (20 x 20 mm, rho_s 2120) released in the free surface at these "
+                        "cells across it; its drop at 0.03-0.12 s")
     args = p.parse_args()
+    if args.block:
+        for cells in (int(c) for c in args.block.split(",")):
+            wall = time.perf_counter()
+            r = scenes.block_entry(cells, end=0.12)
+            wall = time.perf_counter() - wall
+            t, drop, v = r["t"], 1e3 * (r["y"][0] - r["y"]), -r["v"]
+            print(f"heavy block, {cells:3d} cells across: drop " + ", ".join(
+                f"{np.interp(T, t, drop):.2f} mm ({np.interp(T, t, v):.3f} m/s) at {T:.2f} s"
+                for T in (0.03, 0.06, 0.09, 0.12)) + f"; {wall:.1f} s", flush=True)
+        return
     for spec in args.cases.split(","):
         c, a, law, rho, *sound = spec.split(":")
         wall = time.perf_counter()

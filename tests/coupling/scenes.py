@@ -574,3 +574,30 @@ def water_entry(cells_per_d=15, gas_rho=1.2, exchange="slip", rho_s=500.0, gap0=
             "Fmax_before/W": float(Fy[t <= t_contact].max()) / weight, "F_start/W": float(Fy[1]) / weight,
             "gap_F01": reach(0.1), "gap_F1": reach(1.0),
             "steps": len(t), "t": t, "v": v, "F/W": Fy / weight, "ballistic_gap": h}
+
+
+def block_entry(cells_per_b=20, rho_s=2120.0, b=0.02, depth=0.131, width=0.2, end=0.02, exchange="slip",
+                rigid=True):
+    """A square block b × b (ρ_s = 2120: the issue's heavy block) released from rest with its
+    centre at the free surface of ``depth`` of water in a tank ``width`` wide (0.2 m: ten
+    blocks), open at the top, ``cells_per_b`` cells across the block.  Returns its motion (``t``,
+    ``y`` of the centroid, ``v``), the fluid force ``F_y``, its mass as the particles have it
+    and the cell."""
+    height = depth + 0.07
+    n = int(round(cells_per_b * width / b))
+    ny = int(round(n * height / width))
+    grid = Grid(n=(n, ny), extent=((0.0, width), (0.0, height)), sides={"top": boundary.Open()})
+    fluid = FluidSolver(grid, gravity=(0.0, -G), time_step=TimeStep(cfl=0.5))
+    X, Y = grid.cell_centres()
+    fluid.set_state(Below(depth).signed_distance(X, Y))
+    mat = Material(E=1e6, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
+    body = Body.rectangle(0.5 * (width - b), depth - 0.5 * b, 0.5 * (width + b), depth + 0.5 * b, 0.5 * grid.dx,
+                          mat, rigid=rigid)
+    edem = _edem(grid, [body], walls=("left", "right", "bottom"))
+    coupling = Coupling(fluid, edem, exchange=exchange)
+    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
+                     sensors=[BodyMotion(edem), FluidForce(edem)], output=Output(progress=False))
+    sim.run()
+    tab, f = sim.sensor_table("body"), sim.sensor_table("force")
+    return {"t": tab["t"], "y": tab["y"], "v": tab["v"], "F_y": f["F_y"],
+            "mass": np.array(edem.layer.sum(float(edem.ps["m"][: edem.ps.n].sum()))), "dx": np.array(grid.dx)}

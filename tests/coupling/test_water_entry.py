@@ -1,4 +1,5 @@
-"""A body falling onto water must reach it at its free-fall speed (issue: floating bodies).
+"""A body falling onto water must reach it at its free-fall speed, and one released in the
+surface must start with the surface's added mass (issue: floating bodies).
 
 Greenhow & Lin's (1983) cylinder, D = 0.11 m, ρ_s = 500, reaches still water at 2.955 m/s
 (``scenes.water_entry``: rigid, started 0.25 D above the surface).  What the real air
@@ -17,17 +18,22 @@ weight only 0.2 / 0.4 cells before contact, and air 100 times more compressible 
 over a cell, cannot leave the gap on the grid; barely compressible, it carries the impact to
 the body a cell early and brakes it by 15.5 / 8.0 % at 15 / 30 cells per diameter (3.1 % at 44, ``python
 run/entry_study.py``); the lighter gas leaves 2.5 / 1.6 % (0.6 % at 44), the softer 2.9 / 1.5 %.  The tests assert
-both halves of that and hold the air's case to the physics as an expected failure.  Each
+both halves of that and hold the air's case to the physics as an expected failure.
+
+A body released in the free surface (the issue's heavy block, "entering too fast") must
+start with the added mass of the impulsive free surface, φ = 0: the last test.  Each test
 prints its numbers.
 """
 import math
 
+import numpy as np
 import pytest
 
 from cipedem.testing import run_mpi
-from tests.coupling import scenes
+from tests.coupling import panel, scenes
 
 RHO_AIR = 1.2
+G, RHO_W = scenes.G, scenes.RHO_WATER
 
 
 def air_cushion_loss(h0=0.25 * scenes.ENTRY_D, rho_s=500.0, rho_a=RHO_AIR):
@@ -92,3 +98,37 @@ def test_in_air_the_body_reaches_the_water_at_its_free_fall_speed():
     resolved (44 cells per diameter: 3.1 %)."""
     r = _entry(30, RHO_AIR)
     assert r["loss"] < 0.035
+
+
+def impulsive_added_mass_at_the_surface(b=0.02, depth=0.131, width=0.2, panel_length=2.5e-4):
+    """The added mass (kg/m) of a b × b square half-submerged in the free surface of a tank,
+    at the instant of its release (impulsive start: the free surface is φ = 0, Faltinsen,
+    Sea Loads, 1990, §4): the odd reflection of the flow in the surface turns the submerged
+    half and its image into the whole square translating in a closed tank twice as deep, the
+    mirrored floor a lid; half of that square's added mass, by the panel solution."""
+    x0, y0 = 0.5 * (width - b), depth - 0.5 * b
+    square = panel.rectangle(x0, y0, x0 + b, y0 + b)
+    return 0.5 * panel.added_mass(square, panel_length, tank=(0.0, width, 2.0 * depth))
+
+
+@pytest.mark.mpi
+def test_a_heavy_block_released_in_the_free_surface_starts_with_the_impulsive_added_mass():
+    """The issue's heavy block (20 × 20 mm, ρ_s = 2120) released from rest with its centre at
+    the free surface of 131 mm of water, in a tank ten blocks wide: its acceleration over the
+    first 10 ms against (m g - ρ_w g b²/2) / (m + a), a the impulsive added mass of the block
+    half in the surface (:func:`impulsive_added_mass_at_the_surface`: 0.243 kg/m, 0.29 of the block's mass).
+    Measured -2.6 / -1.3 % at 10 / 20 cells across the block: within 3 % and 1.5 %, the finer
+    better.  The mixed cells of the free surface at the body's sides neither lighten it nor
+    take its added mass away: a block entering too fast is not made so at its release."""
+    a = impulsive_added_mass_at_the_surface()
+    errors = []
+    for cells in (10, 20):
+        r = run_mpi(1, "tests.coupling.scenes:block_entry", cells_per_b=cells, end=0.01)
+        t, v, m = r["t"], -r["v"], float(r["mass"])
+        a0 = np.polyfit(t, v, 1)[0]
+        theory = (m * G - RHO_W * G * 0.5 * 0.02 ** 2) / (m + a)
+        errors.append(a0 / theory - 1.0)
+        print(f"heavy block at the surface, {cells} cells across: a0 = {a0:.4f} m/s², theory {theory:.4f} "
+              f"(m {m:.4f} kg/m, a {a:.4f} kg/m): {100 * errors[-1]:+.2f} %")
+    assert abs(errors[0]) < 0.03 and abs(errors[1]) < 0.015
+    assert abs(errors[1]) < abs(errors[0])
