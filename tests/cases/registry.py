@@ -216,8 +216,8 @@ SLOW_CASES += [Case(f"dam_break_elastic_wall-{v}", "dam_break_elastic_wall",
 #: a step's size does not depend on the perturbation that pushed the cell across, so no
 #: multiple of the solver tolerance bounds it; the scene's sensitivity to a perturbation of the
 #: pressure solve does.  The two rank counts each solve to rtol 1e-12 (TIGHT), a per-step
-#: perturbation of that size; the test runs the entry on 1 rank also at rtol 1e-11, 1e-10 and
-#: 1e-9 (perturbations 10 to 1000 times as large, which cross thresholds the same way) and bounds
+#: perturbation of that size; the test runs the entry on 1 rank also at rtol 1e-11, 1e-10, 1e-9
+#: and 1e-8 (perturbations 10 to 10⁴ times as large, which cross thresholds the same way) and bounds
 #: every difference of the rank counts by SENSITIVITY_FACTOR times the largest of those runs'
 #: differences from the rtol 1e-12 run: the factor allows for other cells crossing on the
 #: other rank count.  The 1e-9 run was added with the free slip as the default (2026-12-24): on
@@ -233,7 +233,13 @@ SLOW_CASES += [Case(f"dam_break_elastic_wall-{v}", "dam_break_elastic_wall",
 #: prints each).  With the direct forcing (the probe of two sizes): 3.4a fields 3.2e-6 / 2.5e-5,
 #: 3.4b 2.8e-4 / 2.9e-4, 3.5a 6.5e-7 / 6.0e-7, 3.5b 4.0e-7 / 4.0e-7.  A fixed bound failed on
 #: another machine when the threshold step fell elsewhere (3.4's tilt 3.3e-6 deg against 1.2e-6).
-SENSITIVITY = ("1e-11", "1e-10", "1e-9")
+#: The 1e-8 run (the pressure's default tolerance) was added when 3.5b failed from a fresh clone on
+#: a restarted machine (2026-12-24, 23:00 UTC): its rank counts parted by t 3.15e-7 and peak
+#: strain 8.84e-7 against bounds of 5.7e-8 and 1.9e-7 from the three smaller probes, which
+#: crossed none of the thresholds the rank counts crossed; the solve perturbed to 1e-8 crosses
+#: the same (t 3.20e-7, peak strain 8.93e-7, p 7.60e-8 against the rank counts' 7.39e-8): the
+#: bounds now sit 10 to 34 times above 3.5b's measured differences.
+SENSITIVITY = ("1e-11", "1e-10", "1e-9", "1e-8")
 SENSITIVITY_FACTOR = 10.0
 U_34 = 0.07        # m/s, the inflow speed: the velocity scale of 3.4's relative field differences
 SLOW_CASES += [Case(f"flow_upright_wall-{v}", "flow_upright_wall",

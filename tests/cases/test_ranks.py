@@ -32,11 +32,13 @@ relative differences (1 vs 2 ranks, 1 x 2 layout; the test prints each with its 
     3.4a / 3.4b (slow)    t 1.3e-10 / 1.1e-11, fields <= 1.7e-7 (v) / 7.2e-8 (liquid); particles
                           1.1e-11 / 3.2e-12 m; tip 9.4e-12 / 9.1e-13 m, tilt 3.5e-8 / 2.7e-9 deg
     3.5a / 3.5b           t 3.0e-10 / 8.6e-10, fields <= 4.8e-8 (v) / 2.4e-5 (v); particles
-                          6.6e-12 / 1.1e-9 m; peak strain 1.4e-9 / 1.7e-9
+                          6.6e-12 / 1.1e-9 m; peak strain 1.4e-9 / 1.7e-9 (on another machine,
+                          2026-12-24 23:00: 3.5b t 3.15e-7, fields 1.1e-5 (v), particles 5.4e-9 m,
+                          peak strain 8.8e-7: another threshold crossed)
                           (3.4, 3.5: threshold events of the liquid bookkeeping, not round-off; each
                           bounded by 10 times the largest change that a pressure solve perturbed
-                          to rtol 1e-11, 1e-10 or 1e-9 makes on 1 rank, measured by the test: 3 to
-                          7300 times the rank counts' difference; registry.py.  With the direct
+                          to rtol 1e-11, 1e-10, 1e-9 or 1e-8 makes on 1 rank, measured by the test:
+                          3 to 7300 times the rank counts' difference; registry.py.  With the direct
                           forcing, before the free slip was the default: 3.4a/b fields 3.2e-6 /
                           2.8e-4, 3.5a/b 6.5e-7 / 4.0e-7)
 
