@@ -25,13 +25,14 @@ Where the pieces end is not reproducible, and the counts afloat / suspended / on
 with it: the breakage is over by 0.07 s (the last spring breaks at 0.0689 s on 1 and 2 ranks
 alike), but then the drifting pieces amplify round-off about a hundredfold every 50 ms (the
 body's centroid on 1 and 2 ranks: 4e-14 m apart at 0.05 s, 3e-11 m at 0.1 s, 1.1e-5 m at
-0.2 s, 1.2 mm at 1.5 s).  At 60 cells no piece ends on the floor, none afloat and three
-suspended on 1 rank, two afloat and one suspended on 2; with another pressure tolerance
-(-pressure_ksp_rtol 1e-10 instead of 1e-8) a piece has ended on the floor.  Reproducible: the broken springs, the pieces, the grains on the floor and
-their splash (before 0.2 s); `pieces_lowest_gap` says how far the lowest piece ended from the
-floor.
+0.2 s, 1.2 mm at 1.5 s).  At 60 cells, with the free slip (2026-12-24): 72 springs broken, 4
+pieces, one afloat, two suspended and one on the floor on 1 and 2 ranks, the lowest 0.41 /
+0.64 mm above it (docs/scenes.md), 0.70 mm on 1 rank on another machine; an earlier state of
+the code ended with none on the floor on 1 rank and two afloat on 2.  Reproducible: the broken springs, the
+pieces, the grains on the floor and their splash (before 0.2 s); `pieces_lowest_gap` says
+how far the lowest piece ended from the floor.
 
-Run:   mpiexec -n 2 python cases/body_and_particles.py      (about a minute on 2 cores)
+Run:   mpiexec -n 2 python cases/body_and_particles.py      (6-13 s on 1 rank, 2026-12-24)
 """
 import numpy as np
 

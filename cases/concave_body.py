@@ -18,7 +18,7 @@ peak bond strain, the final speed and height of the body, the liquid fraction in
 concavity at the end, the body's bottom above the floor; every scene also prints the liquid
 volume drift, the sub-steps per fluid step and the stages that ran.
 
-Run:   mpiexec -n 2 python cases/concave_body.py --variant a      (about a minute on 2 cores)
+Run:   mpiexec -n 2 python cases/concave_body.py --variant a      (about 10 s on 1 rank, 2026-12-24)
 """
 import numpy as np
 
