@@ -14,11 +14,14 @@ tenth of its weight only from about two cells above the water on (1.9 / 2.0 cell
 cells per diameter, 0.13 / 0.07 D: a reach fixed in cells, not in D as a physical cushion's),
 above the weight from 1.2 / 1.3 cells, where a gas 100 times lighter than air passes the
 weight only 0.2 / 0.4 cells before contact, and air 100 times more compressible (c = 34 m/s)
-0.25 / 0.08 cells.  So the air between the body's edge and the water's surface, each smeared
-over a cell, cannot leave the gap on the grid; barely compressible, it carries the impact to
-the body a cell early and brakes it by 15.5 / 8.0 % at 15 / 30 cells per diameter (3.1 % at 44, ``python
-run/entry_study.py``); the lighter gas leaves 2.5 / 1.6 % (0.6 % at 44), the softer 2.9 / 1.5 %.  The tests assert
-both halves of that and hold the air's case to the physics as an expected failure.
+0.25 / 0.08 cells.  Within a cell or so of contact no cell of free gas is left: the gap's
+gas is part of the water's surface cell, which moves with the water, and of the body's
+bottom cell, whose faces the forcing moves with the body.  It cannot leave, and air in a
+mixed cell is too stiff to give way, so the body pushes the water through it: braked by
+15.5 / 8.0 % at 15 / 30 cells per diameter (3.1 % at 44, ``python run/entry_study.py``),
+where the lighter gas leaves 2.5 / 1.6 % (0.6 % at 44) and the softer 2.9 / 1.5 %
+(docs/validation.md, Known limits).  The tests assert both halves of that and hold the
+air's case to the physics as an expected failure.
 
 A body released in the free surface (the issue's heavy block, "entering too fast") must
 start with the added mass of the impulsive free surface, φ = 0: the last test.  Each test
