@@ -15,6 +15,7 @@ exchange law, ρ_s.
     python run/entry_study.py                       # the table of docs/validation.md (about 2 min)
     python run/entry_study.py --cases 30:1.2:slip:500,30:0.012:slip:500
     python run/entry_study.py --block 10,20,30,40   # the heavy block's drop (about 5 min)
+    python run/entry_study.py --fields 15:1.2:0.7,15:0.012:0.7   # the cells under it at a 0.7-cell gap
 
 Each case is cells per D : gas density : exchange : ρ_s [: the gas's sound speed, default 340 m/s].  The scene is
 ``tests.coupling.scenes.water_entry``; ``tests/coupling/test_water_entry.py`` asserts its rows.
@@ -43,7 +44,23 @@ def main():
     p.add_argument("--block", default=None, metavar="CELLS,...",
                    help="instead: the heavy block (20 x 20 mm, rho_s 2120) released in the free surface at these "
                         "cells across it; its drop at 0.03-0.12 s")
+    p.add_argument("--fields", default=None, metavar="CELLS:GAS_RHO:GAP,...",
+                   help="instead: stop the cylinder when its ballistic gap is GAP cells and print the cells "
+                        "around the water's surface under it (solid and liquid fractions, p, u, v)")
     args = p.parse_args()
+    if args.fields:
+        for spec in args.fields.split(","):
+            c, a, gap = spec.split(":")
+            r = scenes.water_entry(int(c), float(a), fields_at_gap=float(gap))
+            f = r["fields"]
+            print(f"{int(c)} cells/D, gas {float(a)} kg/m³, ballistic gap {float(gap)} cells: the body at "
+                  f"{r['v'][-1]:.3f} m/s; rows from the water's surface row (0) up, columns from 6 left of "
+                  f"the centre to it (s solid, l liquid, p Pa, u and v m/s on the cell's left and bottom face)")
+            for k in range(f["p"].shape[0] - 1, -1, -1):
+                print(f"row {k - 2:+d}: " + " | ".join(
+                    f"s{f['solid'][k, i]:.2f} l{f['liquid'][k, i]:.2f} p{f['p'][k, i]:7.0f} u{f['u'][k, i]:+6.2f} "
+                    f"v{f['v'][k, i]:+5.2f}" for i in range(f["p"].shape[1])), flush=True)
+        return
     if args.block:
         for cells in (int(c) for c in args.block.split(",")):
             wall = time.perf_counter()

@@ -522,14 +522,17 @@ ENTRY_D, ENTRY_V = 0.11, 2.955
 
 
 def water_entry(cells_per_d=15, gas_rho=1.2, exchange="slip", rho_s=500.0, gap0=0.25, after=0.3, gas_c=AIR.c,
-                **fluid_options):
+                fields_at_gap=None, **fluid_options):
     """A rigid cylinder of diameter ENTRY_D falling onto still water (3 D deep, 6 D wide, 1.5 D
     of gas above, open at the top), its lowest point started ``gap0`` D above the surface at
     the speed that brings it there at ENTRY_V in free fall; run until the free fall would have
     it ``after`` D deep.  ``gas_rho``: the gas phase's density (kg/m³; the air's 1.2, or
     lighter to take the air's cushion away), ``gas_c``: its sound speed (m/s), ``exchange``: the
-    coupling's law; ``fluid_options``:
-    more of FluidSolver's arguments (``interface``, ``viscous``).
+    coupling's law; ``fields_at_gap``: instead, stop when the ballistic gap is that many cells
+    and return the fields there too (``fields``: the cells from two below the water's surface
+    row to four above it and from six left of the centre column to it: solid and liquid
+    fractions, p, and u, v on each cell's left and bottom face); ``fluid_options``: more of
+    FluidSolver's arguments (``interface``, ``viscous``).
 
     Returns the speed when the ballistic path reaches the surface (``v_contact``, m/s) and
     its loss against ENTRY_V, the fluid force then and its largest value before it (in units
@@ -555,9 +558,19 @@ def water_entry(cells_per_d=15, gas_rho=1.2, exchange="slip", rho_s=500.0, gap0=
     body.x[:, 1] += depth + gap - float((body.x[:, 1] - body.r).min())   # its lowest disk's edge at the gap
     edem = _edem(grid, [body], walls=("left", "right", "bottom"))
     coupling = Coupling(fluid, edem, exchange=exchange)
-    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=t_contact + after * ENTRY_D / ENTRY_V,
+    end = t_contact + after * ENTRY_D / ENTRY_V
+    if fields_at_gap is not None:             # the free fall's time to the gap of that many cells
+        end = (-v0 + math.sqrt(v0 ** 2 + 2.0 * G * (gap - fields_at_gap * grid.dx))) / G
+    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end,
                      sensors=[BodyMotion(edem), FluidForce(edem)], output=Output(progress=False))
     sim.run()
+    fields = None                             # (run_mpi's results hold arrays only: no None)
+    if fields_at_gap is not None:
+        j_surface, i_centre = int(depth / grid.dy), n // 2
+        rows, cols = slice(j_surface - 2, j_surface + 5), slice(i_centre - 6, i_centre + 1)
+        fields = {name: grid.gather(f)[rows, cols] for name, f in
+                  (("solid", fluid.phi_s), ("liquid", fluid.mixture.phi_l), ("p", fluid.p), ("u", fluid.u.f),
+                   ("v", fluid.v.f))}
     b, f = sim.sensor_table("body"), sim.sensor_table("force")
     t, v, Fy = b["t"], -b["v"], f["F_y"]
     weight = G * edem.layer.sum(float(edem.ps["m"][: edem.ps.n].sum()))
@@ -567,13 +580,14 @@ def water_entry(cells_per_d=15, gas_rho=1.2, exchange="slip", rho_s=500.0, gap0=
     def reach(level):
         """The gap from which on the force stays above ``level`` W until contact."""
         below = np.nonzero((Fy < level * weight) & (h > 0.0))[0]
-        return float(h[below[-1] + 1]) if len(below) else math.nan
+        return float(h[below[-1] + 1]) if len(below) and below[-1] + 1 < len(h) else math.nan
 
     return {"v_contact": v_contact, "loss": 1.0 - v_contact / ENTRY_V, "weight": weight, "dx": grid.dx,
             "F_contact/W": float(np.interp(t_contact, t, Fy)) / weight,
             "Fmax_before/W": float(Fy[t <= t_contact].max()) / weight, "F_start/W": float(Fy[1]) / weight,
             "gap_F01": reach(0.1), "gap_F1": reach(1.0),
-            "steps": len(t), "t": t, "v": v, "F/W": Fy / weight, "ballistic_gap": h}
+            "steps": len(t), "t": t, "v": v, "F/W": Fy / weight, "ballistic_gap": h,
+            **({"fields": fields} if fields is not None else {})}
 
 
 def block_entry(cells_per_b=20, rho_s=2120.0, b=0.02, depth=0.131, width=0.2, end=0.02, exchange="slip",
