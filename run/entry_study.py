@@ -17,8 +17,9 @@ exchange law, ρ_s.
     python run/entry_study.py --block 10,20,30,40   # the heavy block's drop (about 5 min)
     python run/entry_study.py --fields 15:1.2:0.7,15:0.012:0.7   # the cells under it at a 0.7-cell gap
 
-Each case is cells per D : gas density : exchange : ρ_s [: the gas's sound speed, default 340 m/s].  The scene is
-``tests.coupling.scenes.water_entry``; ``tests/coupling/test_water_entry.py`` asserts its rows.
+Each case is cells per D : gas density : exchange : ρ_s [: the gas's sound speed, default
+340 m/s].  The scenes are ``tests.coupling.scenes.water_entry`` and ``block_entry``;
+``tests/coupling/test_water_entry.py`` asserts their rows.
 """
 import argparse
 import os
@@ -83,6 +84,7 @@ def main():
               f"{r['gap_F01'] / dx:.2f} cells ({r['gap_F01'] / D:.3f} D), F > 1 W from {r['gap_F1'] / dx:.2f} cells "
               f"({r['gap_F1'] / D:.3f} D); start-up force {r['F_start/W']:.2f} W; W = {r['weight']:.2f} N/m; "
               f"{r['steps']} samples, {wall:.1f} s", flush=True)
+
 
 if __name__ == "__main__":
     main()
