@@ -11,7 +11,7 @@ import numpy as np
 
 from cipedem.coupling import Coupling
 from cipedem.fluid import FluidSolver, Limits, TimeStep
-from cipedem.fluid.phases import AIR, WATER, Phase
+from cipedem.fluid.phases import AIR, Phase
 from cipedem.geometry import Below, Disk
 from cipedem.parallel import boundary
 from cipedem.parallel.grid import Grid
@@ -38,14 +38,20 @@ class Volume:
         return (d.get("drift", 0.0), d.get("V_held", 0.0), d.get("V_liquid", self.fluid.V0 or 0.0))
 
 
-def _tank(n, extent, sides=None, level=None, gravity=(0.0, -G), cfl=0.5, drift_limit=0.005):
+def _tank(n, extent, sides=None, level=None, gravity=(0.0, -G), cfl=0.5, drift_limit=0.005, **fluid_options):
     (x0, x1), (y0, y1) = extent
     ny = int(round(n * (y1 - y0) / (x1 - x0)))
     grid = Grid(n=(n, ny), extent=extent, sides=sides or {})
-    fluid = FluidSolver(grid, gravity=gravity, time_step=TimeStep(cfl=cfl), limits=Limits(drift_limit=drift_limit))
+    fluid = FluidSolver(grid, gravity=gravity, time_step=TimeStep(cfl=cfl), limits=Limits(drift_limit=drift_limit),
+                        **fluid_options)
     X, Y = grid.cell_centres()
     fluid.set_state(Below(-1.0 if level is None else level).signed_distance(X, Y))
     return grid, fluid
+
+
+def _mass(edem):
+    """The particles' total mass (kg/m), summed over the ranks."""
+    return edem.layer.sum(float(edem.ps["m"][: edem.ps.n].sum()))
 
 
 def _edem(grid, bodies, walls=("left", "right", "bottom", "top"), gravity=(0.0, -G)):
@@ -542,13 +548,8 @@ def water_entry(cells_per_d=15, gas_rho=1.2, exchange="slip", rho_s=500.0, gap0=
     (``t``, ``v`` downwards, ``F/W``, ``ballistic_gap``)."""
     width, depth, gas_h = 6 * ENTRY_D, 3 * ENTRY_D, 1.5 * ENTRY_D
     n = int(round(cells_per_d * width / ENTRY_D))
-    ny = int(round(n * (depth + gas_h) / width))
-    grid = Grid(n=(n, ny), extent=((0.0, width), (0.0, depth + gas_h)), sides={"top": boundary.Open()})
-    gas = Phase(gas_rho, AIR.mu, gas_c, "gas")
-    fluid = FluidSolver(grid, liquid=WATER, gas=gas, gravity=(0.0, -G), time_step=TimeStep(cfl=0.5),
-                        **fluid_options)
-    X, Y = grid.cell_centres()
-    fluid.set_state(Below(depth).signed_distance(X, Y))
+    grid, fluid = _tank(n, ((0.0, width), (0.0, depth + gas_h)), sides={"top": boundary.Open()}, level=depth,
+                        gas=Phase(gas_rho, AIR.mu, gas_c, "gas"), **fluid_options)
     R, gap = 0.5 * ENTRY_D, gap0 * ENTRY_D
     v0 = math.sqrt(ENTRY_V ** 2 - 2.0 * G * gap)            # free fall brings it to the surface at ENTRY_V
     t_contact = (ENTRY_V - v0) / G
@@ -573,7 +574,7 @@ def water_entry(cells_per_d=15, gas_rho=1.2, exchange="slip", rho_s=500.0, gap0=
                    ("v", fluid.v.f))}
     b, f = sim.sensor_table("body"), sim.sensor_table("force")
     t, v, Fy = b["t"], -b["v"], f["F_y"]
-    weight = G * edem.layer.sum(float(edem.ps["m"][: edem.ps.n].sum()))
+    weight = G * _mass(edem)
     v_contact = float(np.interp(t_contact, t, v))
     h = gap - (v0 * t + 0.5 * G * t ** 2)                     # the ballistic path's gap
 
@@ -597,13 +598,8 @@ def block_entry(cells_per_b=20, rho_s=2120.0, b=0.02, depth=0.131, width=0.2, en
     blocks), open at the top, ``cells_per_b`` cells across the block.  Returns its motion (``t``,
     ``y`` of the centroid, ``v``), the fluid force ``F_y``, its mass as the particles have it
     and the cell."""
-    height = depth + 0.07
-    n = int(round(cells_per_b * width / b))
-    ny = int(round(n * height / width))
-    grid = Grid(n=(n, ny), extent=((0.0, width), (0.0, height)), sides={"top": boundary.Open()})
-    fluid = FluidSolver(grid, gravity=(0.0, -G), time_step=TimeStep(cfl=0.5))
-    X, Y = grid.cell_centres()
-    fluid.set_state(Below(depth).signed_distance(X, Y))
+    grid, fluid = _tank(int(round(cells_per_b * width / b)), ((0.0, width), (0.0, depth + 0.07)),
+                        sides={"top": boundary.Open()}, level=depth)
     mat = Material(E=1e6, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
     body = Body.rectangle(0.5 * (width - b), depth - 0.5 * b, 0.5 * (width + b), depth + 0.5 * b, 0.5 * grid.dx,
                           mat, rigid=rigid)
@@ -614,4 +610,4 @@ def block_entry(cells_per_b=20, rho_s=2120.0, b=0.02, depth=0.131, width=0.2, en
     sim.run()
     tab, f = sim.sensor_table("body"), sim.sensor_table("force")
     return {"t": tab["t"], "y": tab["y"], "v": tab["v"], "F_y": f["F_y"],
-            "mass": np.array(edem.layer.sum(float(edem.ps["m"][: edem.ps.n].sum()))), "dx": np.array(grid.dx)}
+            "mass": np.array(_mass(edem)), "dx": np.array(grid.dx)}

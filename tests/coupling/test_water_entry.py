@@ -27,6 +27,7 @@ A body released in the free surface (the issue's heavy block, "entering too fast
 start with the added mass of the impulsive free surface, φ = 0: the last test.  Each test
 prints its numbers.
 """
+import functools
 import math
 
 import numpy as np
@@ -46,8 +47,14 @@ def air_cushion_loss(h0=0.25 * scenes.ENTRY_D, rho_s=500.0, rho_a=RHO_AIR):
     return rho_a * V * R * math.sqrt(2.0 * R * h0) / (rho_s * math.pi * R ** 2 * V)
 
 
+@functools.lru_cache(maxsize=None)
+def _run(cells, gas_rho, gas_c):
+    """One cylinder, run once for the tests that share it (the air at 30 cells: two tests)."""
+    return run_mpi(1, "tests.coupling.scenes:water_entry", cells_per_d=cells, gas_rho=gas_rho, gas_c=gas_c)
+
+
 def _entry(cells, gas_rho, gas_c=340.0):
-    r = run_mpi(1, "tests.coupling.scenes:water_entry", cells_per_d=cells, gas_rho=gas_rho, gas_c=gas_c)
+    r = _run(cells, gas_rho, gas_c)
     dx, D = r["dx"], scenes.ENTRY_D
     print(f"{cells} cells/D, gas {gas_rho} kg/m³, c {gas_c} m/s: at contact {r['v_contact']:.4f} m/s "
           f"({100 * r['loss']:.2f} % lost against {scenes.ENTRY_V} m/s; real air's bound "
