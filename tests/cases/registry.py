@@ -30,22 +30,17 @@ RTOL_TIGHT = float(TIGHT[1])
 ROUNDOFF_40 = 40 * RTOL_TIGHT
 STILL = {"u": 1.0, "v": 1.0}
 
-#: The closed tank's pressure level (hydrostatic_tank, 12 x 24 cells, N = 288): the rank counts'
-#: p differ by a uniform level (1.4e-7 Pa, 2.6e-11 of max p = 5.68e3 Pa, on 2026-12-24; 7.6e-10
-#: before) plus a shape of round-off (6e-14).  The level of a closed box is pinned only by the
-#: compressibility: a shift δ of p leaves the residual D δ (D the diagonal dx dy / (K Δt²), the
-#: Laplacian's rows summing to 0), so a solve stopped at |r| <= rtol |b| moves the level by
-#: Σr / ΣD <= rtol √N |b| / ΣD.  The level is set by the initial solve
-#: (cipedem.fluid.solver._initial_pressure: the compressibility scaled by 1e-8, p^0 = 0):
-#: |b| = 2.0, ΣD = 1.36e-9 there (Δt₀ = 3.26e-3 s), so 1e-12 × √288 × 2.0 / 1.36e-9 = 0.025 Pa,
-#: 4.4e-6 of max p; each later step's solve (ΣD = 0.014 to 0.136) moves it by at most 4.2e-13
-#: of max p, 40 of them 1.7e-11.  (|b|, ΣD: the case's matrix and right-hand side at 12 cells,
-#: read off the solver.)  The tolerance bounds the level no closer, 1.7e5 times the measured:
-#: that part of the check catches only a gross level error.  The shape, the physics (p = ρ g h),
-#: is held to ROUNDOFF_40 (measured 6.3e-14); a perturbed tolerance (rtol 1e-11, 1e-10 on 1
-#: rank) moves the level by only 1.6e-12 / 6.6e-13, less than the rank count does, so the
-#: scene's sensitivity (as for 3.4, 3.5) gives no bound either.
-TANK_LEVEL_RTOL = RTOL_TIGHT * math.sqrt(288) * 2.0 / 1.36e-9 / 5.68e3 + 40 * 4.2e-13
+#: The closed tank's pressure level (hydrostatic_tank, 12 x 24 cells, N = 288).  A closed box's
+#: matrix pins its level only by the compressibility: a shift δ of p leaves the residual D δ
+#: (D the diagonal dx dy / (K Δt²), the Laplacian's rows summing to 0), so a solve stopped at
+#: |r| <= rtol |b| could leave the level off by Σr / ΣD <= rtol √N |b| / ΣD, 4.4e-6 of max p
+#: (5.68e3 Pa) in the initial solve (compressibility scaled by 1e-8, ΣD = 1.36e-9) and the rank
+#: counts' preconditioners stop at different iterates (measured 2.6e-11 of max p, 7.6e-10
+#: earlier).  The pressure solver now ends each solve of such a matrix with the level's exact
+#: correction (cipedem.fluid.pressure.PressureSolver._level: Σ D p = Σ b, and Σ D p = 0 in the
+#: initial solve), so the level is round-off like the rest of p: measured 1.9e-15 of max p on
+#: 2026-12-25, held to the brief runs' round-off bound as the shape (measured 1.1e-14).
+TANK_LEVEL_RTOL = ROUNDOFF_40
 
 
 @dataclass(frozen=True)

@@ -6,15 +6,15 @@ The step count and the record steps must match; each field of the last record ag
 the case's bound (``ranks_rtol``: the pressure solve's tolerance a step over the run's steps,
 4e-11 relative max difference for the fluid cases of 40 steps, since the two rank counts smooth
 by blocks of their own (the multigrid's SSOR per rank) and stop at different iterates; the closed
-tank's p as a uniform level, bounded apart (registry.TANK_LEVEL_RTOL), and its shape; 0,
+tank's p as a uniform level and its shape, each to that bound (registry.TANK_LEVEL_RTOL); 0,
 bitwise, for the tracers), the particles bitwise.  Measured
 relative differences (1 vs 2 ranks, 1 x 2 layout; the test prints each with its bound):
 
     dam_break (THINC)     u 5.3e-12  v 8.3e-12  p 2.1e-12  liquid 1.0e-12   t 1.4e-14
     dam_break (level set) u 2.2e-12  v 5.9e-12  p 1.0e-12  levelset 3.7e-13
-    hydrostatic_tank      u, v 6.2e-14 m/s (absolute: the water is still); p's level 2.6e-11
-                          (7.6e-10 before: the closed box's pressure level, pinned only by
-                          compressibility; bound 4.4e-6, the solver's guarantee), its shape 6.3e-14
+    hydrostatic_tank      u, v 7.6e-14 m/s (absolute: the water is still); p's level 1.9e-15
+                          (2.6e-11 before the solver pinned a closed box's level exactly,
+                          registry.TANK_LEVEL_RTOL), its shape 1.1e-14
     hydrostatic_tank open u, v 5.1e-12 m/s  p 1.9e-12
     tracer_swirl          fields and the 701 tracers bitwise (no iterative solve)
     granular_collapse, block_impact   particles bitwise (DEM only)

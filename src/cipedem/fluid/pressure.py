@@ -120,6 +120,17 @@ class PressureSolver:
         self.A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, True)
         self.b = grid.create_global_vec()
         self.x = grid.create_global_vec()
+        # a matrix with no Dirichlet side (a closed box, or walls, inflows and periodic sides
+        # only) pins its pressure level by the compressibility alone: its Laplacian's rows sum
+        # to 0, so A 1 = D, the diagonal dx dy / (K Δt²), which is tiny (the initial solve
+        # scales it by 1e-8).  CG's slowest mode is then the uniform level, and each solve
+        # ends with the level's own Galerkin correction (:meth:`_level`)
+        self.closed = not self.dirichlet.any()
+        if self.closed:
+            self._one = grid.create_global_vec()
+            self._one.set(1.0)
+            self._row_sum = grid.create_global_vec()
+            self._residual = grid.create_global_vec()
         self.prefix, self.settings = prefix, settings
         self.levels, self._prolongations = [], None
         self._build_ksp()
@@ -350,12 +361,14 @@ class PressureSolver:
         """Right-hand side given directly on the owned cells (tests: manufactured solutions)."""
         self.b.getArray()[:] = np.asarray(values).ravel()
 
-    def solve(self, p, dt=None, last_dt=None):
+    def solve(self, p, dt=None, last_dt=None, mean=None):
         """Solve with p's owned values as the initial guess; writes the solution into p.
         ``dt``: the Δt of the step solved for, ``last_dt`` the clock's Δt of the step before
         (the one the previous solve was for): they scale the extrapolated guess (``dt`` None:
         a solve outside the time loop, not extrapolated; ``last_dt`` None or 0: not
-        extrapolated, as at the first step)."""
+        extrapolated, as at the first step).  ``mean``: where the matrix has no Dirichlet side,
+        the level of p to pin, as its mean weighted by the compressibility's diagonal D,
+        Σ D p / Σ D (None: the level the equations give, :meth:`_level`)."""
         g = self.grid
         x = self.x.getArray()
         x[:] = p.a[g.interior].ravel()
@@ -366,6 +379,8 @@ class PressureSolver:
                 x += (dt / last_dt) * (x - self._p_last)
             self._p_last = p.a[g.interior].ravel().copy()
         self.ksp.solve(self.b, self.x)
+        if self.closed:
+            self._level(mean)
         reason = self.ksp.getConvergedReason()
         self.iterations = self.ksp.getIterationNumber()
         self.total_iterations += self.iterations
@@ -379,6 +394,30 @@ class PressureSolver:
                                f"residual {self.residual:.3e}")
         p.a[g.interior] = self.x.getArray(readonly=True).reshape(g.nyl, g.nxl)
         return self.iterations, self.residual
+
+
+    def _level(self, mean=None):
+        """The solution's uniform level exact: x += δ, δ = Σ(b - A x) / Σ(A 1) = Σr / ΣD.
+
+        The Galerkin correction along the constant vector (the A-norm's best shift), which
+        makes Σ D x = Σ b hold as the exact solution's does.  Where the matrix has no
+        Dirichlet side a solve stopped at |r| ≤ rtol |b| may leave its level off by up to
+        rtol √N |b| / ΣD (0.025 Pa in the 12 × 24 closed tank's initial solve, 4.4e-6 of its
+        bottom pressure), which differs between rank counts (their preconditioners differ);
+        after the correction the level is the exact solution's to round-off.
+
+        ``mean``: x += mean - Σ D x / Σ D instead.  In the initial solve (compressibility
+        scaled by 1e-8) Σr's round-off, eps Σ|b_i| / ΣD, is itself 1e-10 of the tank's
+        pressure; there the level is pinned by the rule a compressible fluid at rest from
+        p = 0 keeps, Σ D p = 0, computed to eps max|p|."""
+        A, x, r, d = self.A, self.x, self._residual, self._row_sum
+        A.mult(self._one, d)
+        if mean is None:
+            A.mult(x, r)
+            r.aypx(-1.0, self.b)
+            x.shift(r.sum() / d.sum())
+        else:
+            x.shift(mean - d.dot(x) / d.sum())
 
 
 class SortedValues:

@@ -210,7 +210,9 @@ class FluidSolver(BaseStage):
         Without it the first step starts from p = 0 and the compressible gas answers the
         sudden hydrostatic load with an acoustic transient (~1e-3 m/s in a still tank).
         The compressibility is scaled down by 1e-8 (it only pins the pressure level of a
-        closed box); the velocities are left untouched.  A solid that ``moves`` is left out
+        closed box, and weakly: the level is pinned instead by Σ D p = 0, D the
+        compressibility's diagonal, the level a compressible fluid at rest from p = 0 keeps);
+        the velocities are left untouched.  A solid that ``moves`` is left out
         of the mixture for the solve, and redefined after it: p^0 is then the pressure of the
         fluid the solid displaces (why: :attr:`cipedem.coupling.Coupling.closed_faces`).
         """
@@ -224,7 +226,7 @@ class FluidSolver(BaseStage):
         saved = self.u.f.a.copy(), self.v.f.a.copy()
         self._predict(self.u.f.a, self.v.f.a, dt, viscous=False)
         closed.correct_momentum(self, dt)
-        self._solve_pressure(self.mixture.kinv * 1e-8, np.zeros_like(self.p.a), dt, closed)
+        self._solve_pressure(self.mixture.kinv * 1e-8, np.zeros_like(self.p.a), dt, closed, mean=0.0)
         self.u.f.a[...], self.v.f.a[...] = saved
         if solid.moves:
             self.update_mixture()
@@ -314,11 +316,12 @@ class FluidSolver(BaseStage):
         starts from p extrapolated over ``clock.last_dt`` (:meth:`PressureSolver.solve`)."""
         self._solve_pressure(self.mixture.kinv, self.p.a, dt, solid, last_dt=clock.last_dt)
 
-    def _solve_pressure(self, kinv, p_old, dt, solid, last_dt=None):
+    def _solve_pressure(self, kinv, p_old, dt, solid, last_dt=None, mean=None):
         """Assemble and solve (6) with compressibility ``kinv`` and the previous pressure
         ``p_old`` (the solid phase's closed faces and divergence source), then project u, v;
         ``last_dt``: the previous step's Δt, for the solve's initial guess (None: a solve
-        outside the time loop)."""
+        outside the time loop); ``mean``: a closed box's pressure level to pin
+        (:meth:`cipedem.fluid.pressure.PressureSolver.solve`)."""
         g, mix = self.grid, self.mixture
         g.halo(self.u.f, self.v.f)
         wx, wy = solid.face_weights or (self._ones, self._ones)
@@ -328,7 +331,7 @@ class FluidSolver(BaseStage):
         ps = self.pressure_solver
         ps.assemble(mix.rho, kinv, dt, wx, wy, beta=None if coefficients is None else coefficients[:2])
         ps.set_rhs(p_old, kinv, mix.rho, self.u.f.a, self.v.f.a, dt, source=solid.divergence_source)
-        ps.solve(self.p, dt, last_dt)
+        ps.solve(self.p, dt, last_dt, mean=mean)
         g.halo(self.p)
         if coefficients is None:
             pressure_kernels.project(self.u.f.a, self.v.f.a, self.p.a, mix.rho, wx, wy, dt, g.dx, g.dy,
