@@ -36,10 +36,10 @@ STILL = {"u": 1.0, "v": 1.0}
 #: |r| <= rtol |b| could leave the level off by Σr / ΣD <= rtol √N |b| / ΣD, 4.4e-6 of max p
 #: (5.68e3 Pa) in the initial solve (compressibility scaled by 1e-8, ΣD = 1.36e-9) and the rank
 #: counts' preconditioners stop at different iterates (measured 2.6e-11 of max p, 7.6e-10
-#: earlier).  The pressure solver now ends each solve of such a matrix with the level's exact
-#: correction (cipedem.fluid.pressure.PressureSolver._level: Σ D p = Σ b, and Σ D p = 0 in the
-#: initial solve), so the level is round-off like the rest of p: measured 1.9e-15 of max p on
-#: 2026-12-25, held to the brief runs' round-off bound as the shape (measured 1.1e-14).
+#: earlier).  The pressure solver now pins the initial solve's level exactly
+#: (cipedem.fluid.pressure.PressureSolver._level: Σ D p = 0), and each later solve (ΣD 1e7 times
+#: larger) moves it by at most 4.2e-13 of max p, 1.7e-11 over the 40 steps: the level is held to
+#: the brief runs' round-off bound as the shape (measured 1.2e-13 and 9.2e-14 on 2026-12-25).
 TANK_LEVEL_RTOL = ROUNDOFF_40
 
 

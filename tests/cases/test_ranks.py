@@ -12,9 +12,9 @@ relative differences (1 vs 2 ranks, 1 x 2 layout; the test prints each with its 
 
     dam_break (THINC)     u 5.3e-12  v 8.3e-12  p 2.1e-12  liquid 1.0e-12   t 1.4e-14
     dam_break (level set) u 2.2e-12  v 5.9e-12  p 1.0e-12  levelset 3.7e-13
-    hydrostatic_tank      u, v 7.6e-14 m/s (absolute: the water is still); p's level 1.9e-15
-                          (2.6e-11 before the solver pinned a closed box's level exactly,
-                          registry.TANK_LEVEL_RTOL), its shape 1.1e-14
+    hydrostatic_tank      u, v 7.6e-14 m/s (absolute: the water is still); p's level 1.2e-13
+                          (2.6e-11 before the initial solve pinned a closed box's level,
+                          registry.TANK_LEVEL_RTOL), its shape 9.2e-14
     hydrostatic_tank open u, v 5.1e-12 m/s  p 1.9e-12
     tracer_swirl          fields and the 701 tracers bitwise (no iterative solve)
     granular_collapse, block_impact   particles bitwise (DEM only)

@@ -69,10 +69,11 @@ def test_hydrostatic_tank_two_ranks(tmp_path):
 
 
 def test_spurious_current_follows_the_solver_tolerance(tmp_path):
-    """rtol 1e-12: measured u_max_run 6.07e-12 m/s, rel_err -1.59e-14 (46000 and 1500 times
+    """rtol 1e-12: measured u_max_run 6.18e-12 m/s, rel_err -1.31e-14 (6.07e-12, -1.59e-14 before the
+    initial solve pinned the closed box's pressure level) (46000 and 1500 times
     smaller than at the default 1e-8: rel_err is then at round-off)."""
     run_case(1, "hydrostatic_tank", tmp_path, "-pressure_ksp_rtol", "1e-12", "-pressure_ksp_atol", "1e-20")
     r = results(tmp_path, "hydrostatic_tank")
     print(f"rtol 1e-12: u_max_run {r['u_max_run']:.3e} m/s, rel_err {r['rel_err']:.3e}")
-    assert r["u_max_run"] < 7e-12, f"u_max_run {r['u_max_run']:.3e} m/s (measured 6.07e-12)"
-    assert abs(r["rel_err"]) < 2.5e-14, f"rel_err {r['rel_err']:.3e} (measured -1.59e-14)"
+    assert r["u_max_run"] < 7e-12, f"u_max_run {r['u_max_run']:.3e} m/s (measured 6.18e-12)"
+    assert abs(r["rel_err"]) < 2.5e-14, f"rel_err {r['rel_err']:.3e} (measured -1.31e-14)"

@@ -121,16 +121,13 @@ class PressureSolver:
         self.b = grid.create_global_vec()
         self.x = grid.create_global_vec()
         # a matrix with no Dirichlet side (a closed box, or walls, inflows and periodic sides
-        # only) pins its pressure level by the compressibility alone: its Laplacian's rows sum
-        # to 0, so A 1 = D, the diagonal dx dy / (K Δt²), which is tiny (the initial solve
-        # scales it by 1e-8).  CG's slowest mode is then the uniform level, and each solve
-        # ends with the level's own Galerkin correction (:meth:`_level`)
+        # only) pins its pressure level by the compressibility alone (its Laplacian's rows sum
+        # to 0, so A 1 = D, the compressibility's diagonal): a solve can pin it (:meth:`_level`)
         self.closed = not self.dirichlet.any()
         if self.closed:
             self._one = grid.create_global_vec()
             self._one.set(1.0)
             self._row_sum = grid.create_global_vec()
-            self._residual = grid.create_global_vec()
         self.prefix, self.settings = prefix, settings
         self.levels, self._prolongations = [], None
         self._build_ksp()
@@ -368,7 +365,7 @@ class PressureSolver:
         a solve outside the time loop, not extrapolated; ``last_dt`` None or 0: not
         extrapolated, as at the first step).  ``mean``: where the matrix has no Dirichlet side,
         the level of p to pin, as its mean weighted by the compressibility's diagonal D,
-        Σ D p / Σ D (None: the level the equations give, :meth:`_level`)."""
+        Σ D p / Σ D (:meth:`_level`; None: the level the solve stops at)."""
         g = self.grid
         x = self.x.getArray()
         x[:] = p.a[g.interior].ravel()
@@ -379,7 +376,7 @@ class PressureSolver:
                 x += (dt / last_dt) * (x - self._p_last)
             self._p_last = p.a[g.interior].ravel().copy()
         self.ksp.solve(self.b, self.x)
-        if self.closed:
+        if self.closed and mean is not None:
             self._level(mean)
         reason = self.ksp.getConvergedReason()
         self.iterations = self.ksp.getIterationNumber()
@@ -396,28 +393,24 @@ class PressureSolver:
         return self.iterations, self.residual
 
 
-    def _level(self, mean=None):
-        """The solution's uniform level exact: x += δ, δ = Σ(b - A x) / Σ(A 1) = Σr / ΣD.
+    def _level(self, mean):
+        """Pin the solution's uniform level: x += mean - Σ D x / Σ D (D = A 1, the
+        compressibility's diagonal; nothing where there is no compressibility, ΣD = 0).
 
-        The Galerkin correction along the constant vector (the A-norm's best shift), which
-        makes Σ D x = Σ b hold as the exact solution's does.  Where the matrix has no
-        Dirichlet side a solve stopped at |r| ≤ rtol |b| may leave its level off by up to
-        rtol √N |b| / ΣD (0.025 Pa in the 12 × 24 closed tank's initial solve, 4.4e-6 of its
-        bottom pressure), which differs between rank counts (their preconditioners differ);
-        after the correction the level is the exact solution's to round-off.
-
-        ``mean``: x += mean - Σ D x / Σ D instead.  In the initial solve (compressibility
-        scaled by 1e-8) Σr's round-off, eps Σ|b_i| / ΣD, is itself 1e-10 of the tank's
-        pressure; there the level is pinned by the rule a compressible fluid at rest from
-        p = 0 keeps, Σ D p = 0, computed to eps max|p|."""
-        A, x, r, d = self.A, self.x, self._residual, self._row_sum
+        Where the matrix has no Dirichlet side only D pins the level, so CG's slowest mode is
+        the level itself and a solve stopped at |r| <= rtol |b| may leave it off by up to
+        rtol √N |b| / ΣD.  In the initial pressure (the compressibility scaled by 1e-8) that is
+        0.025 Pa in the 12 × 24 closed tank, 4.4e-6 of its bottom pressure, and the rank
+        counts' preconditioners stop at different levels (2.6e-11 of it apart); pinned here
+        they agree to round-off (1.9e-15).  The later solves' ΣD is 1e7 times larger: their
+        level moves by at most 4.2e-13 of max p a step, and is left as the solve gives it.
+        The level pinned, not the residual's: the Galerkin shift Σr / ΣD has the round-off
+        eps Σ|b_i| / ΣD, itself 1e-10 of the tank's pressure in the initial solve."""
+        A, x, d = self.A, self.x, self._row_sum
         A.mult(self._one, d)
-        if mean is None:
-            A.mult(x, r)
-            r.aypx(-1.0, self.b)
-            x.shift(r.sum() / d.sum())
-        else:
-            x.shift(mean - d.dot(x) / d.sum())
+        total = d.sum()
+        if total > 0.0:
+            x.shift(mean - d.dot(x) / total)
 
 
 class SortedValues:
