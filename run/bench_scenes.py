@@ -5,8 +5,9 @@ Each scene (``cases/SCRIPT.py --variant V`` at its default grid, ``--no-frames``
 process on 1 rank, then on 2 (``mpiexec -n 2``), ``--repeat`` times alternating, each with
 ``--output`` in a fresh folder.  Printed per scene: the fluid steps and the EDEM sub-steps a
 step, the best wall time of the whole process on each rank count, the speed-up (1 rank over 2)
-against the target of issue #25 (1.3, and 1.5 for §3.3-§3.5), and the driver's per-stage
-shares of its loop on 1 and on 2 ranks (its summary line), which say where the second rank's
+against the target of issue #25 (1.3, and 1.5 for §3.3-§3.5), and the driver's loop time
+(without the start-up: imports, set-up, numba's cached kernels) and its per-stage shares on 1
+and on 2 ranks (its summary line), which say where the second rank's
 time goes: the fluid stages (advection, pressure) halve their work, the EDEM's sub-steps each
 exchange ghost particles on 2 ranks (one message a sub-step) where on 1 rank they run inside
 one numba call until a rebuild.
@@ -87,8 +88,8 @@ def main() -> None:
           f"{os.getloadavg()[0]:.1f} at the end; best of {a.repeat}; "
           f"{'each to its own end time' if a.end_time is None else f'to t = {a.end_time} s'})\n")
     print("| scene | steps (1 / 2 ranks) | N_d a step | wall 1 rank (s) | wall 2 ranks (s) | speed-up | target | met | "
-          "stages, 1 rank | stages, 2 ranks |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          "loop 1 / 2 ranks (s) | loop speed-up | stages, 1 rank | stages, 2 ranks |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for label, runs in rows.items():
         one = min(runs[1], key=lambda r: r["wall"])
         two = min(runs[2], key=lambda r: r["wall"])
@@ -96,6 +97,7 @@ def main() -> None:
         speedup = one["wall"] / two["wall"]
         print(f"| {label} | {one['steps']} / {two['steps']} | {one['substeps']:.1f} | {one['wall']:.1f} | "
               f"{two['wall']:.1f} | {speedup:.2f} | {target} | {'yes' if speedup >= target else 'no'} | "
+              f"{one['loop']:.1f} / {two['loop']:.1f} | {one['loop'] / two['loop']:.2f} | "
               f"{one['shares']} | {two['shares']} |")
 
 
