@@ -221,12 +221,19 @@ def integrate(n, p, F, M, gx, gy, gamma, dt, groups, box, open_sides):
     damp = 1.0 / (1.0 + gamma * dt)
     d2max = 0.0
     x, v, dxp, dth = p.x, p.v, p.dx, p.dth
+    # each group's rotation once, not once per particle (the same math.cos, so the same bits)
+    ng = groups.dphi.shape[0]
+    cos_g = np.empty(ng)
+    sin_g = np.empty(ng)
+    for h in range(ng):
+        cos_g[h] = math.cos(groups.dphi[h])
+        sin_g[h] = math.sin(groups.dphi[h])
     for i in range(n):
         f = p.fixed[i]
         if f == HINGED or f == RIGID:
             h = p.group[i]
-            cs = math.cos(groups.dphi[h])
-            sn = math.sin(groups.dphi[h])
+            cs = cos_g[h]
+            sn = sin_g[h]
             px = groups.point[h, 0]
             py = groups.point[h, 1]
             rx = x[i, 0] - (px - groups.shift[h, 0])
