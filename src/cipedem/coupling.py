@@ -201,7 +201,7 @@ class Coupling(BaseStage):
         """The last step of ``fluid.attach``: the grid's velocity in the solid = the particles',
         and the fluid force on the particles."""
         self._start_velocity()
-        self._fluid_force(fluid, initial=True)
+        self._fluid_force(fluid)
 
     def refresh(self):
         """Nothing before the fluid's restore: :meth:`restore` rebuilds the deposit after it."""
@@ -391,6 +391,8 @@ class Coupling(BaseStage):
         if n != self._work_n:
             self._vel_wo = np.zeros((n, 2))
             self._gather = np.zeros((n, 2))
+            self._gather_p = np.zeros((n, 2))
+            self._gather_v = np.zeros((n, 2))
             self._work_n = n
         # every particle deposits its mass and velocity (a clamped one its zero velocity: the
         # solid's share of a face it covers is held still); only free ones take the exchange
@@ -506,8 +508,22 @@ class Coupling(BaseStage):
         :meth:`DEMSolver.add_velocity`); and the fluid force for the next step's sub-steps."""
         self.law.project(self, fluid)
         self._face_quantity(fluid, "increment", self.law.increment)
-        self.edem.add_velocity(self._interpolate("increment"))
-        self._fluid_force(fluid)
+        self._pressure_acceleration(fluid)
+        g = self.grid
+        g.halo(*(fa.viscous_acc for fa in self.faces))
+        # the three face fields at the particles in one pass (one set of weights per particle
+        # and axis): the increment (36), and the pressure and viscous accelerations of the
+        # fluid force for the next step's sub-steps
+        ps, n = self._particles()
+        increment, a_p, a_v = self._gather, self._gather_p, self._gather_v
+        i_off, j_off = g.own[0][0] - g.G, g.own[1][0] - g.G
+        for axis in (0, 1):
+            fa = self.faces[axis]
+            coupling_kernels.gather_faces3(axis, n, ps["x"][:n], self._size(), g.x0, g.y0, g.dx, g.dy, g.nx, g.ny,
+                                           i_off, j_off, self.active[axis], fa.increment.a, fa.pressure_acc.a,
+                                           fa.viscous_acc.a, increment, a_p, a_v)
+        self.edem.add_velocity(increment)
+        self._set_fluid_force(a_p, a_v)
 
     def _face_quantity(self, fluid, name, fill):
         """The face field ``name`` (a :class:`Faces` attribute) on both axes from
@@ -532,27 +548,32 @@ class Coupling(BaseStage):
                                           self._gather)
         return self._gather
 
-    def _fluid_force(self, fluid, initial=False):
-        """f_pressure = m a_p and f_fluid = m (a_p + a_visc) at each particle, for the next
-        step's EDEM sub-steps (eq. 36); the total is a diagnostic."""
-        g = self.grid
-        ps, n = self._particles()
-        mass = ps["m"][:n]
-        spacing = (g.dx, g.dy)
+    def _fluid_force(self, fluid):
+        """f_pressure = m a_p and f_fluid = m a_p at the start (no viscous stress yet), for the
+        first step's EDEM sub-steps (eq. 36); a step's exchange gathers them with the increment
+        (:meth:`exchange`)."""
+        self._pressure_acceleration(fluid)
+        a_p = self._interpolate("pressure_acc")
+        self._set_fluid_force(a_p, np.zeros_like(a_p))
+
+    def _pressure_acceleration(self, fluid):
+        """The face field ``pressure_acc``: the exchange law's pressure acceleration of the
+        solid, halo'd."""
+        spacing = (self.grid.dx, self.grid.dy)
 
         def pressure_acc(axis, vel, M, P, box, out):
             self.law.pressure_acceleration(axis, fluid, spacing[axis], box, out)
 
         self._face_quantity(fluid, "pressure_acc", pressure_acc)
-        a_p = self._interpolate("pressure_acc").copy()
-        if initial:
-            a_v = np.zeros_like(a_p)
-        else:
-            g.halo(*(fa.viscous_acc for fa in self.faces))
-            a_v = self._interpolate("viscous_acc")
+
+    def _set_fluid_force(self, a_p, a_v):
+        """f_pressure = m a_p and f_fluid = m (a_p + a_v) at the owned particles; the total is
+        a diagnostic."""
+        ps, n = self._particles()
+        mass = ps["m"][:n]
         ps["f_pressure"][:n] = mass[:, None] * a_p
         ps["f_fluid"][:n] = mass[:, None] * (a_p + a_v)
-        self.F_total = g.sum(ps["f_fluid"][:n].sum(axis=0))
+        self.F_total = self.grid.sum(ps["f_fluid"][:n].sum(axis=0))
 
     # ------------------------------------------------------------ stage protocol
     def state(self):

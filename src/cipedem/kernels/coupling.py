@@ -153,6 +153,30 @@ def deposit_faces(axis, n, x, size, mass, vel, vel_wo, x0, y0, dx, dy, nx, ny, i
 
 
 @nb.njit(cache=True)
+def gather_faces3(axis, n, x, size, x0, y0, dx, dy, nx, ny, i_off, j_off, active, qa, qb, qc, oa, ob, oc):
+    """:func:`gather_faces` of three face fields at once (``qa``, ``qb``, ``qc`` into column
+    ``axis`` of ``oa``, ``ob``, ``oc``): each particle's weights computed once, not three
+    times; each sum in the same order, so the same bits."""
+    FI = np.empty(16, np.int64)
+    FJ = np.empty(16, np.int64)
+    FW = np.empty(16)
+    for p in range(n):
+        m = _weights(axis + 1, x[p, 0], x[p, 1], size[p, 0], size[p, 1], x0, y0, dx, dy, nx, ny, i_off, j_off,
+                     active, FI, FJ, FW)
+        acc_a = 0.0
+        acc_b = 0.0
+        acc_c = 0.0
+        for q in range(m):
+            w = FW[q]
+            acc_a += w * qa[FJ[q], FI[q]]
+            acc_b += w * qb[FJ[q], FI[q]]
+            acc_c += w * qc[FJ[q], FI[q]]
+        oa[p, axis] = acc_a
+        ob[p, axis] = acc_b
+        oc[p, axis] = acc_c
+
+
+@nb.njit(cache=True)
 def gather_faces(axis, n, x, size, x0, y0, dx, dy, nx, ny, i_off, j_off, active, qf, out):
     """out[p, axis] = Σ W q_f over the faces normal to ``axis`` (the transpose of
     :func:`deposit_faces`)."""
