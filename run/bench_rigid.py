@@ -14,7 +14,8 @@ invocation.
 Per run: fluid steps, sub-steps per step, the driver's loop time, the EDEM's and the
 coupling's share of it, the loop's time over its fluid part (the same steps less the EDEM
 and the coupling), the time per step against the fluid-alone run's, and what the body did
-(the block's centre height after 0.5 s and its first maximum; the disk's largest speed).
+(the block's mean centre height after 0.5 s and its highest before 0.9 s, the first maximum
+if it has overshot by then; the disk's largest speed).
 
     python run/bench_rigid.py [--scenes block,disk] [--lattice] [--block-cells 120] [--disk-cells 20]
 
@@ -108,7 +109,9 @@ def outcome(scene, r):
         y = tr["y"]
         k = int(np.argmax(y[tr["t"] < 0.9])) if np.any(tr["t"] < 0.9) else 0
         late = tr["t"] > 0.5
-        return (f"first maximum {1e3 * y[k]:.2f} mm at {tr['t'][k]:.3f} s, mean after 0.5 s "
+        # the highest point before 0.9 s: the first maximum if the block has overshot by then
+        # (the experiment's comes at 0.38 s), else its height at 0.9 s, still rising
+        return (f"highest before 0.9 s {1e3 * y[k]:.2f} mm at {tr['t'][k]:.3f} s, mean after 0.5 s "
                 f"{1e3 * y[late].mean():.2f} mm" if late.any() else "")
     return f"largest speed {np.abs(tr['v']).max():.4f} m/s at {tr['t'][int(np.argmax(np.abs(tr['v'])))]:.3f} s"
 
