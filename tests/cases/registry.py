@@ -15,7 +15,6 @@ the rank counts part by threshold events, the scene's measured sensitivity: ``se
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Dict, Optional, Tuple
 

@@ -392,7 +392,6 @@ class PressureSolver:
         p.a[g.interior] = self.x.getArray(readonly=True).reshape(g.nyl, g.nxl)
         return self.iterations, self.residual
 
-
     def _level(self, mean):
         """Pin the solution's uniform level: x += mean - Σ D x / Σ D (D = A 1, the
         compressibility's diagonal; nothing where there is no compressibility, ΣD = 0).
