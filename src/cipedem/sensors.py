@@ -14,6 +14,7 @@ is the free surface:
                         like interFoam's ``interfaceHeight``; a dam-break column height)
 :class:`PointProbe`     p, u, v and c interpolated at points
 :class:`MaxSpeed`       the largest |u|, |v| on the grid (the spurious-current measure)
+:class:`WallForce`      the pressure force and moment on a side wall of the domain (waves on a wall)
 
 Particle sensors read the EDEM stage's particles (owned ones, reduced over ranks):
 
@@ -173,6 +174,39 @@ class PointProbe:
                 got.append(out)
             vals[self._mine] = np.column_stack(got)
         return tuple(g.sum(vals).ravel())
+
+
+class WallForce:
+    """The pressure force on a side wall of the domain [N per m depth], F = ∫ p dy (left, right)
+    or ∫ p dx (bottom), and its moment about the wall's lower (left) end [N m per m], from the
+    pressure at the centres of the cells beside the wall.
+
+    At a wall the normal velocity is zero at all times, so the normal pressure gradient is the
+    body force's alone (zero across a vertical wall, inviscid): the cell centre half a cell away
+    holds the wall's pressure to second order.  p is gauge pressure (zero in the open air), so
+    F includes the hydrostatic ρ g h² / 2 of still water."""
+
+    columns = ("F", "M")
+    quantities = {"F": ("N/m", "pressure force on the side wall, ∫ p along it (positive: pushes outwards)"),
+                  "M": ("N", "moment of that pressure about the wall's lower or left end (N m per m)")}
+
+    def __init__(self, fluid, side="right", name="wall_force", interval=None):
+        if side not in ("left", "right", "bottom"):
+            raise ValueError(f"{name}: side must be 'left', 'right' or 'bottom', got {side!r}")
+        self.fluid, self.side, self.name, self.interval = fluid, side, name, interval
+
+    def sample(self):
+        g, G = self.fluid.grid, self.fluid.grid.G
+        F = M = 0.0
+        if g.touches(self.side):
+            p = self.fluid.p.a
+            if self.side == "bottom":
+                line, s, ds = p[G, G:G + g.nxl], g.xc[G:G + g.nxl] - g.x0, g.dx
+            else:
+                i = G if self.side == "left" else G + g.nxl - 1
+                line, s, ds = p[G:G + g.nyl, i], g.yc[G:G + g.nyl] - g.y0, g.dy
+            F, M = float(np.sum(line) * ds), float(np.sum(line * s) * ds)
+        return tuple(g.sum(np.array([F, M])))
 
 
 class MaxSpeed:
