@@ -15,7 +15,10 @@ Measured:
 - the crest's speed between them, against √(g(h + A));
 - the run-up R on the wall (the highest surface at the wall), against Su & Mirie (1980)'s
   third-order R/h = 2ε + ε²/2 + 3ε³/4, ε = A/h (Maxworthy 1976's experiments lie on it up to
-  ε ≈ 0.3).
+  ε ≈ 0.3);
+- the peak pressure force on the wall less the still water's ρ g h²/2 (``cipedem.sensors.WallForce``),
+  printed with the hydrostatic push of the measured run-up, ρ g ((h + R)² - h²)/2, which it
+  stays below (the water decelerates downwards at the wall at the run-up's peak).
 
 Run:   mpiexec -n 2 python cases/solitary_wave.py --amplitude 0.2 --cells 20
        (cells per depth along the flume; four times that up it: 600 x 72 cells, about a minute)
@@ -30,7 +33,7 @@ from cipedem import case
 from cipedem.fluid import AIR, WATER, FluidSolver, PressureSettings, TimeStep
 from cipedem.parallel import boundary
 from cipedem.parallel.grid import Grid
-from cipedem.sensors import SurfaceHeight
+from cipedem.sensors import SurfaceHeight, WallForce
 from cipedem.waves import PistonPaddle, SolitaryWave, Waves, WaveTarget
 
 # ---------------------------------------------------------------- parameters
@@ -92,7 +95,8 @@ gauges = crest0 + DEPTH * np.arange(-2.0 if not piston else 1.0, RUN - 0.5, 1.0)
 x_a, x_b = crest0 + 4.0 * DEPTH, crest0 + 14.0 * DEPTH
 t_wall = t_leave + (length - crest0) / c
 args.end_time = t_wall + 3.0 / (solitary.K * c)    # past the run-up's peak (a crest a wave length 6/K long)
-sensors = [SurfaceHeight(fluid, list(gauges), name="gauges"), SurfaceHeight(fluid, [length - 0.5 * dx], name="wall")]
+sensors = [SurfaceHeight(fluid, list(gauges), name="gauges"), SurfaceHeight(fluid, [length - 0.5 * dx], name="wall"),
+           WallForce(fluid, "right")]
 sim = case.simulation(grid, args, fluid=fluid, sensors=sensors)
 sim.say(f"solitary wave A/h = {eps}: c = {c:.4g} m/s, K h = {solitary.K * DEPTH:.4g}; grid {nx} x {ny}, "
         f"dx = h/{args.cells}, dy = dx/{args.vertical}; to {args.end_time:.3g} s ({args.maker})")
@@ -114,12 +118,22 @@ crests, times = np.array(crests), np.array(times)
 ia, ib = int(np.argmin(np.abs(gauges - x_a))), int(np.argmin(np.abs(gauges - x_b)))
 runup = float(np.nanmax(np.asarray(wall["eta"]))) - DEPTH
 runup_theory = DEPTH * (2 * eps + 0.5 * eps ** 2 + 0.75 * eps ** 3)
+force = sim.sensor_table("wall_force")
+k_force = int(np.argmax(force["F"]))
+static = 0.5 * WATER.rho * G * DEPTH ** 2
 case.report(sim, amplitude_start=crests[ia] / A - 1.0, amplitude_lost_10h=1.0 - crests[ib] / crests[ia],
             crest_speed_error=(gauges[ib] - gauges[ia]) / (times[ib] - times[ia]) / c - 1.0,
             runup=runup, runup_theory=runup_theory, runup_error=runup / runup_theory - 1.0,
+            wall_force_peak=float(force["F"][k_force] - static), wall_force_peak_time=float(force["t"][k_force]),
+            wall_force_quasi_static=0.5 * WATER.rho * G * ((DEPTH + runup) ** 2 - DEPTH ** 2),
             drift=fluid.last["drift"], steps=sim.step_count, cells=nx * ny,
             units=dict(amplitude_start="1", amplitude_lost_10h="1", crest_speed_error="1", runup="m",
-                       runup_theory="m", runup_error="1", drift="1", steps="count", cells="count"),
+                       runup_theory="m", runup_error="1", wall_force_peak="N/m",
+                       wall_force_peak_time="s", wall_force_quasi_static="N/m", drift="1", steps="count", cells="count"),
             definitions=dict(amplitude_start="the crest at 4 h from the start over A, - 1",
                              amplitude_lost_10h="1 - crest at 14 h / crest at 4 h from the start",
-                             runup_theory="Su & Mirie (1980): h (2ε + ε²/2 + 3ε³/4)"))
+                             runup_theory="Su & Mirie (1980): h (2ε + ε²/2 + 3ε³/4)",
+                             wall_force_peak="the largest pressure force on the wall less the still water's ρ g h²/2",
+                             wall_force_quasi_static="ρ g ((h + R)² - h²)/2 with the measured run-up R: the hydrostatic "
+                                                     "push of the run-up, which the wall's peak force stays below "
+                                                     "(the water decelerates downwards at the wall)"))

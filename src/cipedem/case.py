@@ -361,22 +361,23 @@ def scene_report(sim, monitor="monitor", units=None, definitions=None, **results
     return report(sim, units={**SCENE_UNITS, **(units or {})}, definitions=definitions, **summary)
 
 
-def pictures(sim, args, times, title=None, strip=None):
+def pictures(sim, args, times, title=None, strip=None, window=None):
     """PNG frames of the run at ``times`` (the nearest records), a strip ``NAME_strip.png``
     of the moments ``strip`` (4 to 6 of the scene's described moments; default six of
     ``times``, evenly picked) and, with ``--animate``, a GIF of all records; rank 0, after the
     run (the same code as ``cipedem plot``); none with ``--no-frames``.  Moments after the
-    run's end (a run stopped early) are left out."""
+    run's end (a run stopped early) are left out.  ``window``: (x0, x1, y0, y1) [m], the part
+    of the scene the pictures show (default: all of it)."""
     if not (sim.rank0 and args.output and getattr(args, "frames", True)):
         return
     from . import plot
     done = [t for t in times if t <= sim.t + 1e-9]
-    plot.frames(args.output, sim.name, done, title=title)
+    plot.frames(args.output, sim.name, done, title=title, window=window)
     if strip is None:
         strip = [done[int(round(k))] for k in np.linspace(0, len(done) - 1, min(6, len(done)))] if done else []
     strip = [t for t in strip if t <= sim.t + 1e-9]
     if strip:
         plot.strip(os.path.join(args.output, f"{sim.name}.h5"), strip,
-                   os.path.join(args.output, f"{sim.name}_strip.png"), title=title)
+                   os.path.join(args.output, f"{sim.name}_strip.png"), title=title, window=window)
     if getattr(args, "animate", False):
-        plot.animate(args.output, sim.name, title=title)
+        plot.animate(args.output, sim.name, title=title, window=window)

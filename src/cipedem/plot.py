@@ -150,10 +150,11 @@ def scales(records) -> dict:
     return out
 
 
-def _draw(ax, d, scale=None, vectors=False, pressure=False, labels=(True, True)):
+def _draw(ax, d, scale=None, vectors=False, pressure=False, labels=(True, True), window=None):
     """Draw record ``d`` (from :func:`_read`) into ``ax`` in the scene's length unit
     (:func:`length_unit`).  ``scale``: shared colour scales (:func:`scales`; default this
-    record's).  Returns ``(mappables, handles)``: the images and collections a colour bar
+    record's).  ``window``: (x0, x1, y0, y1) [m], the part of the scene shown (default all of
+    it: a structure in a long flume is a few pixels wide otherwise).  Returns ``(mappables, handles)``: the images and collections a colour bar
     explains (``liquid`` or ``p``, ``particles``), and the legend's entries.  The free
     surface's ContourSet is ``ax.surface_line``."""
     from matplotlib.collections import EllipseCollection
@@ -218,11 +219,12 @@ def _draw(ax, d, scale=None, vectors=False, pressure=False, labels=(True, True))
             ax.add_collection(coll)
             handles.append(Line2D([], [], ls="", marker="o", mfc=strain_map(0.55), mec="none",
                                   label=f"particle, disk at its radius{what}"))
-    step = tick_step(max(xe[-1] - xe[0], ye[-1] - ye[0]))
+    lim = (xe[0], xe[-1], ye[0], ye[-1]) if window is None else tuple(f * np.asarray(window, dtype=float))
+    step = tick_step(max(lim[1] - lim[0], lim[3] - lim[2]))
     ax.xaxis.set_major_locator(MultipleLocator(step))
     ax.yaxis.set_major_locator(MultipleLocator(step))
-    ax.set_xlim(xe[0], xe[-1])
-    ax.set_ylim(ye[0], ye[-1])
+    ax.set_xlim(lim[0], lim[1])
+    ax.set_ylim(lim[2], lim[3])
     ax.set_aspect("equal")
     if labels[0]:
         ax.set_xlabel(f"x ({unit})")
@@ -288,15 +290,16 @@ def _n_colorbars(recs):
     return int(fields) + int(bonded)
 
 
-def _panel_height(d, width):
-    """Inches of figure height for a panel ``width`` inches wide: the scene's aspect over the
-    axes' width (less the y labels), plus the title and the x labels."""
-    w, h = d["nx"] * d["dx"], d["ny"] * d["dy"]
+def _panel_height(d, width, window=None):
+    """Inches of figure height for a panel ``width`` inches wide: the scene's (or the
+    ``window``'s) aspect over the axes' width (less the y labels), plus the title and the x
+    labels."""
+    w, h = (d["nx"] * d["dx"], d["ny"] * d["dy"]) if window is None else (window[1] - window[0], window[3] - window[2])
     return max(1.2, (width - 1.2) * h / w) + 0.6
 
 
 def frame_figure(h5path: str, time: float, title: Optional[str] = None, vectors: bool = False,
-                 pressure: bool = False, scale: Optional[dict] = None):
+                 pressure: bool = False, scale: Optional[dict] = None, window=None):
     """The matplotlib Figure of the record of ``h5path`` nearest to ``time``: the liquid
     fraction (colour bar), the grid's solid, the free surface, the particles as disks at
     their radius coloured by their strain (colour bar), a legend; axes in mm for a scene
@@ -304,11 +307,14 @@ def frame_figure(h5path: str, time: float, title: Optional[str] = None, vectors:
     d = _read(h5path, time)
     plt = _pyplot()
     n_bars = _n_colorbars([d])
-    fig = plt.figure(figsize=(6.0 + COLORBAR_WIDTH * n_bars, _panel_height(d, 6.0) + LEGEND_HEIGHT + 0.3),
-                     layout="constrained")
-    gs = fig.add_gridspec(2, 1, height_ratios=(_panel_height(d, 6.0), LEGEND_HEIGHT))
+    # a flat scene (a flume, over 3 times wider than high: its axes are as wide as the panel
+    # at any height) still needs the height of its colour bars' two-line labels
+    w, h = (d["nx"] * d["dx"], d["ny"] * d["dy"]) if window is None else (window[1] - window[0], window[3] - window[2])
+    ph = max(_panel_height(d, 6.0, window), 2.8 if n_bars and w > 3.0 * h else 0.0)
+    fig = plt.figure(figsize=(6.0 + COLORBAR_WIDTH * n_bars, ph + LEGEND_HEIGHT + 0.3), layout="constrained")
+    gs = fig.add_gridspec(2, 1, height_ratios=(ph, LEGEND_HEIGHT))
     ax = fig.add_subplot(gs[0])
-    mappables, handles = _draw(ax, d, scale, vectors=vectors, pressure=pressure)
+    mappables, handles = _draw(ax, d, scale, vectors=vectors, pressure=pressure, window=window)
     ax.set_title(f"{title + ': ' if title else ''}t = {d['time']:.3f} s")
     _colorbars(fig, [ax], mappables)
     _legend(fig.add_subplot(gs[1]), handles)
@@ -316,17 +322,18 @@ def frame_figure(h5path: str, time: float, title: Optional[str] = None, vectors:
 
 
 def frame(h5path: str, time: float, png: str, title: Optional[str] = None, dpi: int = 110,
-          vectors: bool = False, pressure: bool = False, scale: Optional[dict] = None) -> str:
+          vectors: bool = False, pressure: bool = False, scale: Optional[dict] = None, window=None) -> str:
     """Draw the record of ``h5path`` nearest to ``time`` into ``png`` (:func:`frame_figure`);
     returns the path."""
-    fig = frame_figure(h5path, time, title=title, vectors=vectors, pressure=pressure, scale=scale)
+    fig = frame_figure(h5path, time, title=title, vectors=vectors, pressure=pressure, scale=scale, window=window)
     fig.savefig(png, dpi=dpi)
     _pyplot().close(fig)
     return png
 
 
 def frames(output_dir: str, name: str, times: Optional[Iterable[float]] = None, title: Optional[str] = None,
-           vectors: bool = False, pressure: bool = False, dpi: int = 110, into: Optional[str] = None) -> List[str]:
+           vectors: bool = False, pressure: bool = False, dpi: int = 110, into: Optional[str] = None,
+           window=None) -> List[str]:
     """PNG frames ``NAME_t0.100.png`` ... of ``output_dir/NAME.h5`` at ``times`` (nearest
     records; default every record), on one colour scale; ``_p`` is added to the name for
     pressure frames.  They are written into ``into`` (created; default ``output_dir``)."""
@@ -336,7 +343,7 @@ def frames(output_dir: str, name: str, times: Optional[Iterable[float]] = None, 
     scale = scales([_read(h5, t) for t in times])
     tag = "_p" if pressure else ""
     return [frame(h5, t, os.path.join(into, f"{name}{tag}_t{t:.3f}.png"), title=title, vectors=vectors,
-                  pressure=pressure, dpi=dpi, scale=scale) for t in times]
+                  pressure=pressure, dpi=dpi, scale=scale, window=window) for t in times]
 
 
 def strip_layout(n: int, width: float, height: float):
@@ -348,7 +355,8 @@ def strip_layout(n: int, width: float, height: float):
     return int(np.ceil(n / cols)), cols
 
 
-def strip_figure(h5path: str, times: Sequence[float], title: Optional[str] = None, vectors: bool = False):
+def strip_figure(h5path: str, times: Sequence[float], title: Optional[str] = None, vectors: bool = False,
+                 window=None):
     """The Figure of a strip: the records nearest to ``times`` side by side in rows
     (:func:`strip_layout`), on shared colour scales, with one set of colour bars and one
     legend.  Its panels are ``fig.panels``.  The caller closes it."""
@@ -357,9 +365,11 @@ def strip_figure(h5path: str, times: Sequence[float], title: Optional[str] = Non
         raise ValueError("strip: no times")
     recs = [_read(h5path, t) for t in times]
     d0 = recs[0]
-    rows, cols = strip_layout(len(recs), d0["nx"] * d0["dx"], d0["ny"] * d0["dy"])
+    w, h = (d0["nx"] * d0["dx"], d0["ny"] * d0["dy"]) if window is None else (window[1] - window[0],
+                                                                            window[3] - window[2])
+    rows, cols = strip_layout(len(recs), w, h)
     pw = STRIP_WIDTH / cols
-    ph = _panel_height(d0, pw)
+    ph = _panel_height(d0, pw, window)
     n_bars = _n_colorbars(recs)
     plt = _pyplot()
     fig = plt.figure(figsize=(STRIP_WIDTH + COLORBAR_WIDTH * n_bars, rows * ph + LEGEND_HEIGHT + 0.45),
@@ -370,7 +380,8 @@ def strip_figure(h5path: str, times: Sequence[float], title: Optional[str] = Non
     for k, d in enumerate(recs):
         i, j = divmod(k, cols)
         ax = fig.add_subplot(gs[i, j])
-        m, h = _draw(ax, d, scale, vectors=vectors, labels=(i == rows - 1 or k + cols >= len(recs), j == 0))
+        m, h = _draw(ax, d, scale, vectors=vectors, labels=(i == rows - 1 or k + cols >= len(recs), j == 0),
+                     window=window)
         ax.set_title(f"t = {d['time']:.3f} s", fontsize="medium")
         mappables.update({key: v for key, v in m.items() if key not in mappables})
         handles += h
@@ -383,10 +394,11 @@ def strip_figure(h5path: str, times: Sequence[float], title: Optional[str] = Non
     return fig
 
 
-def strip(h5path: str, times: Sequence[float], png: str, title: Optional[str] = None, dpi: int = 110) -> str:
+def strip(h5path: str, times: Sequence[float], png: str, title: Optional[str] = None, dpi: int = 110,
+          window=None) -> str:
     """A strip of frames (:func:`strip_figure`) of ``h5path`` at ``times`` (the nearest
     records: 4 to 6 moments of the scene) into ``png``; returns the path."""
-    fig = strip_figure(h5path, times, title=title)
+    fig = strip_figure(h5path, times, title=title, window=window)
     fig.savefig(png, dpi=dpi)
     _pyplot().close(fig)
     return png
@@ -477,7 +489,7 @@ def animation_format() -> Optional[str]:
 
 def animate(output_dir: str, name: str, times: Optional[Iterable[float]] = None, fps: float = 5.0,
             fmt: Optional[str] = None, title: Optional[str] = None, vectors: bool = False,
-            pressure: bool = False, dpi: int = 90, into: Optional[str] = None) -> str:
+            pressure: bool = False, dpi: int = 90, into: Optional[str] = None, window=None) -> str:
     """An animation ``NAME.gif`` (or ``.mp4``) of the records of ``output_dir/NAME.h5``
     (written into ``into``, default ``output_dir``): the frames of :func:`frame_figure`, with
     their colour bars and legend, on one colour scale over the whole animation."""
@@ -491,7 +503,7 @@ def animate(output_dir: str, name: str, times: Optional[Iterable[float]] = None,
     path = os.path.join(_folder(into, output_dir), f"{name}{'_p' if pressure else ''}.{fmt}")
     with tempfile.TemporaryDirectory(prefix="cipedem-anim-") as tmp:
         pngs = [frame(h5, t, os.path.join(tmp, f"{k:05d}.png"), title=title, dpi=dpi, vectors=vectors,
-                      pressure=pressure, scale=scale) for k, t in enumerate(times)]
+                      pressure=pressure, scale=scale, window=window) for k, t in enumerate(times)]
         if fmt == "gif":
             from PIL import Image
             images = [Image.open(p).convert("RGB") for p in pngs]

@@ -44,6 +44,7 @@ BAD = [
     ("wave_flume", ["--kh", "10"], "--kh 10.0"),
     ("wave_flume", ["--steepness", "0.5"], "--steepness 0.5"),
     ("solitary_wave", ["--amplitude", "0.9"], "--amplitude 0.9"),
+    ("wave_breakwater", ["--amplitude", "0.9"], "--amplitude 0.9"),
     # inputs that make a run pointless
     ("dam_break", ["--cells", "16", "--output-interval", "1e-9"], "--output-interval 1e-09: 4e+08 records"),
     ("dam_break", ["--cells", "16", "--checkpoint-interval", "1e-9"], "--checkpoint-interval 1e-09: 4e+08 checkpoints"),
@@ -61,7 +62,8 @@ BAD = [
 #: a grid too coarse for its geometry; hydrostatic_tank ran on a 1 x 2 grid)
 MIN_CELLS = {"body_and_particles": 40, "concave_body": 40, "dam_break": 8, "dam_break_elastic_wall": 48,
              "elastic_plate": 60, "flow_inclined_plate": 120, "flow_upright_wall": 80, "hydrostatic_tank": 4,
-             "tracer_swirl": 8, "wave_flume": 10, "solitary_wave": 4}
+             "tracer_swirl": 8, "wave_flume": 10, "solitary_wave": 4,
+             "wave_breakwater": 200}
 
 BOX = ((0.0, 1.0), (0.0, 1.0))
 

@@ -97,6 +97,26 @@ def test_a_strip_of_six_has_six_panels_filling_its_width(tmp_path, run):
         plot._pyplot().close(fig)
 
 
+def test_a_window_shows_that_part_of_the_scene_with_its_labels_on_the_page(run):
+    """``window`` (m) limits a frame and a strip to part of the scene (a structure in a long
+    flume): the axes span the window in the scene's unit, and a window 4 times wider than high
+    keeps its colour bars' labels and ticks on the page."""
+    window = (0.01, 0.05, 0.0, 0.01)
+    fig = plot.frame_figure(_h5(run), 0.06, window=window)
+    try:
+        ax = _main_axes(fig)
+        assert ax.get_xlim() == pytest.approx((10.0, 50.0)) and ax.get_ylim() == pytest.approx((0.0, 10.0))
+        assert _outside(fig) == []
+    finally:
+        plot._pyplot().close(fig)
+    fig = plot.strip_figure(_h5(run), (0.0, 0.04, 0.06, 0.08), window=window)
+    try:
+        assert all(p.get_xlim() == pytest.approx((10.0, 50.0)) for p in fig.panels)
+        assert _outside(fig) == []
+    finally:
+        plot._pyplot().close(fig)
+
+
 def test_a_frame_has_colour_bars_a_legend_and_mm_axes_with_round_ticks(run):
     fig = plot.frame_figure(_h5(run), 0.06)
     try:
