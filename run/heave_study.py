@@ -14,6 +14,7 @@ of the tank) 1 mm high on the same grid, without a body: its frequency against t
 dispersion relation and its decrement (the free surface's own damping).
 
     python run/heave_study.py [--cases 4:20:0.5,2:20:0.5] [--end 0.9] [--energy-at 0.5] [--slosh]
+                              [--fluid air|light-gas|sharp|inviscid]
 
 Each 20-cell case takes 15-45 s on one core, a 40-cell one at CFL 0.125 about 10 min.
 """
@@ -38,7 +39,20 @@ from tests.coupling.test_floating import _damped_fit  # noqa: E402
 B, DEPTH, WIDTH, OFFSET, RHO_S = 0.05, 0.2, 1.0, 0.2, 500.0
 
 
-def heave(beam_over_draft, cells, cfl, end, energy_at, rigid=False, exchange="direct"):
+#: the fluid variants of ``--fluid`` (what the B/T = 4 period's excess is not: validation.md)
+FLUIDS = ("air", "light-gas", "sharp", "inviscid")
+
+
+def fluid_options(name):
+    """The FluidSolver keywords of a ``--fluid`` variant: air and water; a gas 100 times lighter
+    than air; a sharper interface (THINC β = 7 for 3.5); no viscosity."""
+    from cipedem.fluid import Phase
+    from cipedem.fluid.thinc import Thinc
+    return {"air": {}, "light-gas": {"gas": Phase(0.012, 1.8e-7, 340.0, "light gas")},
+            "sharp": {"interface": Thinc(beta=7.0)}, "inviscid": {"viscous": False}}[name]
+
+
+def heave(beam_over_draft, cells, cfl, end, energy_at, rigid=False, exchange="direct", fluid="air"):
     """One case: the fitted heave, the moved liquid, and the wave energy's share at ``energy_at``;
     the theory's period and decrement are those of its free decay fitted alike
     (:func:`tests.coupling.radiation.free_decay`), as the tests take them."""
@@ -48,7 +62,8 @@ def heave(beam_over_draft, cells, cfl, end, energy_at, rigid=False, exchange="di
     theory["period"], theory["log_decrement"], _ = _damped_fit(t_th[::20], x_th[::20])
     t0 = time.perf_counter()
     r = scenes.free_heave(beam=B, draft=T, cells_per_beam=cells, end=end, width=WIDTH, depth=DEPTH, cfl=cfl,
-                          profile_at=energy_at or None, rigid=rigid, exchange=exchange)
+                          profile_at=energy_at or None, rigid=rigid, exchange=exchange,
+                          fluid_options=fluid_options(fluid))
     wall = time.perf_counter() - t0
     period, decrement, _ = _damped_fit(r["t"], r["y"])
     share = math.nan
@@ -96,6 +111,9 @@ def main(argv=None):
     ap.add_argument("--energy-at", type=float, default=0.0,
                     help="also the waves' share of the body's lost energy at this time (s, within --end; 0: skip)")
     ap.add_argument("--slosh", action="store_true", help="add the standing wave without a body")
+    ap.add_argument("--fluid", choices=FLUIDS, default="air",
+                    help="the fluid: air and water (default), a gas 100 times lighter, a sharper interface "
+                         "(THINC beta 7 for 3.5), no viscosity")
     args = ap.parse_args(argv)
     print("| B/T | body | cells | CFL | period (s) | theory | error | decrement | theory | error | moved liquid / stroke "
           "| waves' share of the lost energy | wall (s) |")
@@ -104,7 +122,8 @@ def main(argv=None):
         bt, cells, cfl, *kind = entry.split(":")
         rigid = kind in (["rigid"], ["slip"])
         exchange = "slip" if kind == ["slip"] else "direct"
-        r = heave(float(bt), int(cells), float(cfl), args.end, args.energy_at, rigid=rigid, exchange=exchange)
+        r = heave(float(bt), int(cells), float(cfl), args.end, args.energy_at, rigid=rigid, exchange=exchange,
+                  fluid=args.fluid)
         th = r["theory"]
         print(f"| {float(bt):g} | {'+'.join(kind) or 'bonded'} | {cells} | {float(cfl):g} | {r['period']:.4f} | {th['period']:.4f} | "
               f"{100 * r['P_err']:+.1f} % | {r['dec']:.3f} | {th['log_decrement']:.3f} | {100 * r['D_err']:+.0f} % | "

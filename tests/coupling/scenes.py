@@ -429,7 +429,7 @@ class MovedLiquid:
 
 def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, width=1.0, depth=0.2,
                air=0.1, E=1e5, damping_ratio=0.1, exchange="direct", drag_coefficient=1.0, gauges=(), lift=0.0,
-               cfl=0.5, profile_at=None, rigid=False):
+               cfl=0.5, profile_at=None, rigid=False, fluid_options=None):
     """A floating rectangle beam × 2 draft (ρ_s = 500, E = 0.1 MPa: its own modes far above the
     heave's) in still water of ``depth`` in a tank ``width`` wide open at the top, released
     ``offset`` × draft below its Archimedes position (the water level is undisturbed: the
@@ -439,10 +439,12 @@ def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, w
     surface (:class:`MovedLiquid`) and, on one rank, the liquid height of every column at the
     end of the first step past ``profile_at`` (s; default the end) and that step's time
     (``x``, ``column``, ``t_profile``).  ``cfl``: the fluid's CFL number; ``rigid``: the body
-    rigid (``Body(rigid=True)``) instead of a bonded lattice."""
+    rigid (``Body(rigid=True)``) instead of a bonded lattice; ``fluid_options``: more keywords
+    of the FluidSolver (``gas=``, ``interface=``, ``viscous=``: run/heave_study.py)."""
     n = int(round(cells_per_beam * width / beam))
     height = 2.0 * draft
-    grid, fluid = _tank(n, ((0.0, width), (0.0, depth + air)), sides={"top": boundary.Open()}, level=depth, cfl=cfl)
+    grid, fluid = _tank(n, ((0.0, width), (0.0, depth + air)), sides={"top": boundary.Open()}, level=depth, cfl=cfl,
+                        **(fluid_options or {}))
     d = 0.5 * grid.dx
     mat = Material(E=E, nu=0.25, density=500.0, beta=10.0, damping_ratio=damping_ratio)
     y0 = depth - draft - offset * draft
