@@ -1,0 +1,93 @@
+"""Where a submerged body's excess added mass sits on the grid (issue #22).
+
+A rigid rectangle 50 × 25 mm (beam horizontal) released from rest at the centre of a closed
+0.4 m box of water (the scene of ``tests/coupling/scenes.py``, ``submerged_rectangle``); over
+its first steps, after each step's projection, the grid's vertical velocity at the cell
+centres is compared with the body's: in the cells the solid fills (φ_s > 0.999: is the grid's
+solid region rigid?) and in the partly solid cells of its edge (how much of the water there
+moves with the body).  Printed per case: the body's speed over the full cells' mean, their
+spread (max − min over the mean), the edge cells' mean over the body's, the water volume in
+the edge cells (Σ (1 − φ_s) ΔV over them), and the added mass from the acceleration over the
+run against the reference of tests/coupling/test_floating.py (DNV-RP-H103's rectangle, a/b = 2:
+C_A = 1.36, a = C_A ρ π (B/2)², plus the box's confinement: 2.719 kg/m).
+
+    python run/footprint_study.py [--cases CELLS:RHO_S,...] [--exchange slip|direct] [--end 0.006]
+
+CELLS is the grid across the box (160: 20 cells across the beam).  About 1-40 s a case.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+import numpy as np
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+sys.path.insert(0, os.path.join(ROOT, "src"))
+sys.path.insert(0, ROOT)
+
+import cipedem  # noqa: E402,F401  (first: PETSc's initialisation)
+from cipedem.coupling import Coupling  # noqa: E402
+from cipedem.edem import Body, Material  # noqa: E402
+from cipedem.sensors import BodyMotion  # noqa: E402
+from cipedem.simulation import Output, Simulation  # noqa: E402
+from tests.coupling import scenes  # noqa: E402
+from tests.coupling.test_floating import submerged_rectangle_reference  # noqa: E402
+
+L, BEAM, HEIGHT, RHO_W, G = 0.4, 0.05, 0.025, 1000.0, 9.81
+
+
+def case(n, rho_s, exchange, end):
+    grid, fluid = scenes._tank(n, ((0.0, L), (0.0, L)), level=10.0)
+    d = 0.5 * grid.dx
+    mat = Material(E=1e6, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
+    body = Body.rectangle(0.5 * (L - BEAM), 0.5 * (L - HEIGHT), 0.5 * (L + BEAM), 0.5 * (L + HEIGHT), d, mat, rigid=True)
+    edem = scenes._edem(grid, [body])
+    coupling = Coupling(fluid, edem, exchange=exchange)
+    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=coupling, end_time=end, sensors=[BodyMotion(edem)],
+                     output=Output(progress=False))
+    Gh, rows = grid.G, []
+
+    def look(sim, dt):
+        phi = fluid.phi_s.a[Gh:Gh + grid.nyl, Gh:Gh + grid.nxl]
+        vf = fluid.v.f.a
+        vc = 0.5 * (vf[Gh:Gh + grid.nyl, Gh:Gh + grid.nxl] + vf[Gh + 1:Gh + grid.nyl + 1, Gh:Gh + grid.nxl])
+        vb = float(edem.ps["v"][:edem.ps.n, 1].mean())
+        full, edge = phi > 0.999, (phi > 0.01) & (phi <= 0.999)
+        rows.append((vb / vc[full].mean(), (vc[full].max() - vc[full].min()) / abs(vc[full].mean()),
+                     vc[edge].mean() / vb, float(((1.0 - phi[edge]) * grid.dx * grid.dy).sum())))
+
+    sim.hooks.add("after_step", look)
+    sim.run()
+    tab = sim.sensor_table("body")
+    t, v = np.asarray(tab["t"]), np.asarray(tab["v"])
+    m = float(body.n * body.cell_area * rho_s)
+    acc = np.polyfit(t[t > 0.001], v[t > 0.001], 1)[0]
+    added = (RHO_W - rho_s) * G * BEAM * HEIGHT / acc - m
+    r = np.array(rows[1:])          # past the impulsive first step
+    return dict(cells_beam=BEAM / grid.dx, body_over_full=r[:, 0].mean(), spread=r[:, 1].mean(),
+                edge_over_body=r[:, 2].mean(), edge_water=r[:, 3].mean(), added=added,
+                excess=added / submerged_rectangle_reference(BEAM, HEIGHT, L) - 1.0)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0], allow_abbrev=False)
+    ap.add_argument("--cases", default="80:2000,160:2000,320:2000,160:1250,160:4000",
+                    help="comma-separated CELLS:RHO_S entries (cells across the 0.4 m box)")
+    ap.add_argument("--exchange", choices=("slip", "direct"), default="slip")
+    ap.add_argument("--end", type=float, default=0.006, help="simulated time (s)")
+    args = ap.parse_args(argv)
+    print("| cells across the beam | ρ_s | body / full cells' mean | full cells' spread | edge cells / body "
+          "| water in the edge cells (m²) | added mass (kg/m) | over the reference's 2.719 |")
+    print("|---|---|---|---|---|---|---|---|")
+    for entry in args.cases.split(","):
+        n, rho_s = entry.split(":")
+        r = case(int(n), float(rho_s), args.exchange, args.end)
+        print(f"| {r['cells_beam']:.0f} | {float(rho_s):g} | {r['body_over_full']:.4f} | {100 * r['spread']:.1f} % | "
+              f"{r['edge_over_body']:.3f} | {r['edge_water']:.3g} | {r['added']:.4f} | {100 * r['excess']:+.1f} % |",
+              flush=True)
+
+
+if __name__ == "__main__":
+    main()
