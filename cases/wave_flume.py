@@ -40,7 +40,7 @@ from cipedem.fluid import AIR, WATER, FluidSolver, PressureSettings, TimeStep
 from cipedem.geometry import Below
 from cipedem.parallel import boundary
 from cipedem.parallel.grid import Grid
-from cipedem.sensors import SurfaceHeight, WallForce
+from cipedem.sensors import ColumnHeight, SurfaceHeight, WallForce
 from cipedem.waves import (LinearWave, PistonPaddle, RelaxationZone, StokesSecond, WaveInflow, Waves,
                            WaveTarget, harmonic_fit, phase_speed, reflection, stokes_speed)
 
@@ -65,6 +65,10 @@ def extra(parser):
     parser.add_argument("--cfl", type=float, default=0.5,
                         help="the fluid's CFL number (the heights along the flume hardly depend on it: 50 cells per L, "
                              "CFL 0.125 / 0.25 / 0.5: -5.0 / -4.7 / -4.3 %% at the last gauge)")
+    parser.add_argument("--gauge", choices=("column", "crossing"), default="column",
+                        help="the wave gauges: the column's liquid volume (ColumnHeight, exact on a flat surface), "
+                             "or the c = 1/2 crossing up the column (SurfaceHeight: off by up to 0.086 of a cell "
+                             "with the surface's place in its cell, tests/io/test_gauges.py)")
     parser.add_argument("--end", choices=("absorb", "wall"), default="absorb",
                         help="the flume's far end: an absorbing zone, or a vertical wall (the standing wave's force)")
     parser.add_argument("--ramp", type=float, default=2.0, help="the wave maker's smooth start, in periods (0: at once)")
@@ -133,7 +137,7 @@ else:
 periods = args.periods if args.periods is not None else math.ceil(t_front / T + 3.0)
 start = np.full(len(gauges), periods * T - 3.0 * T)
 args.end_time = periods * T
-sensors = [SurfaceHeight(fluid, list(gauges), name="gauges")] + ([WallForce(fluid, "right")] if wall else [])
+sensors = [(ColumnHeight if args.gauge == "column" else SurfaceHeight)(fluid, list(gauges), name="gauges")] + ([WallForce(fluid, "right")] if wall else [])
 sim = case.simulation(grid, args, fluid=fluid, sensors=sensors)
 sim.say(f"wave: {theory!r}: L = {L:.4g} m, T = {T:.4g} s, H = {H:.4g} m, c = {c:.4g} m/s; grid {nx} x {ny}, "
         f"dx = L/{args.cells}, dy = H/{args.cells_per_height}; {periods:g} periods")

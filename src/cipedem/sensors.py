@@ -138,6 +138,28 @@ class SurfaceHeight:
         return _nan_if_inf(g.max(out))
 
 
+class ColumnHeight(SurfaceHeight):
+    """Height y (m) of the liquid in the column of cells that holds each x in ``xs``, from its
+    volume: y0 + Σ c Δy up the column (the liquid fraction of the fluid part, c = φ_l / (1 - φ_s)).
+    A wave gauge that does not depend on the interface's profile across its cell, as the ½
+    crossing's linear interpolation does; it counts drops and bubbles in the column as liquid
+    and gas, so it is the surface only where the column holds one layer of water (waves that do
+    not break, no body in the column)."""
+
+    quantities = {"eta": ("m", "liquid height at the gauge's x from the column's liquid volume, y0 + Σ c Δy")}
+
+    def sample(self):
+        g, G = self.fluid.grid, self.fluid.grid.G
+        c = liquid_level(self.fluid) + 0.5
+        out = np.zeros(len(self.xs))
+        (i0, i1), _ = g.own
+        for k, ic in enumerate(self._cols):
+            if i0 <= ic < i1:
+                out[k] = float(np.sum(c[G:G + g.nyl, G + ic - i0])) * g.dy
+        out = g.sum(out)
+        return tuple(g.y0 + out)
+
+
 class PointProbe:
     """p [Pa], u, v [m/s] and the liquid fraction c at each point of ``points`` (bilinear)."""
 

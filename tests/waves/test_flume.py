@@ -15,8 +15,10 @@ The grids: L/100 × H/5 and L/100 × H/10, CFL 0.5 (the heights hardly depend on
 H/10 the last gauge's height is -5.0 / -4.7 / -4.3 % at CFL 0.125 / 0.25 / 0.5).  Along the
 flume the height decays with Δx (the velocities' bounded CIP advection is 40 % of it: at L/50
 × H/10 -4.7 % at the last gauge, -3.2 % with the plain CIP): 1.5 % per wave length at 50 cells
-per L, 0.5 % at 100.  At kh = 1, H/5 is too coarse up the wave: -3.3 % at the last gauge
-(an expected failure), -1.3 % at H/10 (docs/waves.md).
+per L, 0.5 % at 100.  The gauges read the column's liquid volume (``ColumnHeight``, the case's
+default): the ½ crossing read kh = 1 at H/5 3.3 % low at the last gauge, over the bound, of
+which about 1.1 % was the crossing's own bias on a surface 5 cells high
+(tests/io/test_gauges.py; docs/waves.md).
 """
 import pytest
 
@@ -46,18 +48,14 @@ def _runs(factory, kh, steepness):
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.parametrize("kh, steepness", [
-    (0.5, 0.01),
-    pytest.param(1.0, 0.02, marks=pytest.mark.xfail(
-        reason="kh = 1 at L/100 x H/5: the last gauge's height -3.3 % (-1.3 % at H/10), over the 3 % bound",
-        strict=False)),
-    (2.0, 0.02)], ids=[f"kh{kh}" for kh, _ in WAVES])
+@pytest.mark.parametrize("kh, steepness", WAVES, ids=[f"kh{kh}" for kh, _ in WAVES])
 def test_regular_wave_height_along_the_flume(tmp_path_factory, kh, steepness):
     """Every gauge's first-harmonic height within 3 % of H at both resolutions.  Measured
-    (largest / mean error, H/5 then H/10): kh = 0.5: 1.34 / -1.06 %, 1.98 / -1.21 %; kh = 1:
-    3.28 / -2.73 %, 1.42 / -0.93 %; kh = 2: 0.40 / -0.18 %, 1.54 / -1.16 %.  Up the wave the
-    errors do not converge monotonically at these cells (kh = 0.5 and 2 gain nothing from H/5
-    to H/10): what is left is the decay along the flume, set by Δx."""
+    (largest / mean error, H/5 then H/10; the column gauges): kh = 0.5: 1.16 / -0.94 %, 1.59 /
+    -0.99 %; kh = 1: 2.09 / -1.63 %, 1.72 / -1.25 %; kh = 2: 0.86 / -0.58 %, 1.27 / -0.89 %
+    (with the ½ crossing: 1.34, 1.98; 3.28, 1.42; 0.40, 1.54 %).  The largest errors are at the
+    last gauges and do not fall from H/5 to H/10 (kh = 0.5 and 2): what is left is the decay
+    along the flume, set by Δx."""
     runs = _runs(tmp_path_factory, kh, steepness)
     for (n, m), r in zip(RESOLUTIONS, runs):
         print(f"kh = {kh}, H/L = {steepness}, L/{n} x H/{m}: height error first / last gauge "
@@ -87,7 +85,7 @@ def test_regular_wave_phase_speed(tmp_path_factory, kh, steepness):
 @pytest.mark.parametrize("kh, steepness", WAVES, ids=[f"kh{kh}" for kh, _ in WAVES])
 def test_absorbing_zone_reflects_under_five_percent(tmp_path_factory, kh, steepness):
     """K_r of the two-wave-length absorbing zone below 5 % (Mansard & Funke's separation 1.5 L
-    into the free flume).  Measured (H/5, H/10): 1.52 / 1.53 %, 1.84 / 1.85 %, 2.10 / 1.96 %."""
+    into the free flume).  Measured (H/5, H/10): 1.51 / 1.53 %, 1.78 / 1.84 %, 2.10 / 1.95 %."""
     runs = _runs(tmp_path_factory, kh, steepness)
     for (n, m), r in zip(RESOLUTIONS, runs):
         print(f"kh = {kh}, L/{n} x H/{m}: K_r = {100 * r['reflection']:.2f} %, incident height "

@@ -43,8 +43,8 @@ def _runs(factory):
 @pytest.mark.slow
 def test_wall_force_against_linear_theory(tmp_path_factory):
     """The first harmonic of the wall force within 3 % of ρ g H tanh(kh)/k at L/100 × H/10, the
-    finer no worse.  Measured: -4.77 % at L/50 (the incident height 4.1 % low there), -2.08 %
-    at L/100."""
+    finer no worse.  Measured: -4.77 % at L/50 (the incident height 4.0 % low there), -2.08 %
+    at L/100 (1.4 % low)."""
     coarse, fine = _runs(tmp_path_factory)
     for (n, m), r in zip(RESOLUTIONS, (coarse, fine)):
         print(f"L/{n} x H/{m}: wall force first harmonic {r['wall_force_first']:.2f} N/m, linear theory "
@@ -60,7 +60,7 @@ def test_wall_force_against_linear_theory(tmp_path_factory):
 def test_wall_pressure_distribution_against_linear_theory(tmp_path_factory):
     """The force over the antinode's height within 1.5 % of linear theory's ρ g tanh(kh)/k at both
     resolutions: the pressure under the standing wave falls off with depth as cosh k(y - bed) /
-    cosh kh.  Measured: -0.81 % at L/50, -1.00 % at L/100."""
+    cosh kh.  Measured: -0.81 % at L/50, -0.93 % at L/100 (-0.99 % with the ½-crossing gauge)."""
     runs = _runs(tmp_path_factory)
     for (n, m), r in zip(RESOLUTIONS, runs):
         print(f"L/{n} x H/{m}: wall force over linear theory's with the measured antinode "
@@ -71,9 +71,9 @@ def test_wall_pressure_distribution_against_linear_theory(tmp_path_factory):
 @pytest.mark.mpi
 @pytest.mark.slow
 def test_vertical_wall_reflects_the_wave(tmp_path_factory):
-    """K_r of the wall within 3.5 % of 1 at both resolutions, the finer closer.  Measured: 0.9687
-    at L/50 (the reflected wave's three wave lengths back to the gauges at 1.5 % per L), 1.0002
-    at L/100."""
+    """K_r of the wall within 3.5 % of 1 at both resolutions, the finer closer.  Measured: 0.9661
+    at L/50 (the reflected wave's three wave lengths back to the gauges at 1.5 % per L; 0.9687
+    with the ½-crossing gauge), 1.0002 at L/100."""
     coarse, fine = _runs(tmp_path_factory)
     for (n, m), r in zip(RESOLUTIONS, (coarse, fine)):
         print(f"L/{n} x H/{m}: the wall's K_r = {r['wall_reflection']:.4f}")
