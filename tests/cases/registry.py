@@ -71,8 +71,7 @@ class Case:
     spins' bound follows from the velocities' (``particles_rtol``): a contact's tangential
     impulse changes a disk's r ω by twice what it changes its v (I = m r²/2), so
     δω <= 2 δv / r_min, relative to max |ω|: 2 ``particles_rtol`` max|v| / (r_min max|ω|), the
-    ratio from the 1-rank record; the angles θ, which integrate the spins, by the same over the
-    run's time t: 2 ``particles_rtol`` max|v| t / (r_min max|θ|).  ``displacement_rtol``: the particles' positions compared as
+    ratio from the 1-rank record.  ``displacement_rtol``: the particles' positions compared as
     displacements from the first record: max |δx| within this times the largest displacement
     on 1 rank (not relative to max |x|, of which the motion is a small part).  ``time_rtol``: bound on the
     end times' relative difference (default ``ranks_rtol``).  ``results_atol`` /
@@ -260,14 +259,16 @@ CASES += [Case(f"solitary_wave-{m}", "solitary_wave", ("--maker", m, "--cells", 
           for m in ("initial", "piston")]
 
 #: the scene beyond the paper, a solitary wave against a blockwork breakwater (issue #27), at its
-#: coarsest grid (200 cells, d = 5 mm, 480 disks) for 40 steps (0.13 s: the wave's front only):
-#: round-off as 3.3's, RTOL_TIGHT over the steps for the fields and the disks' real fields, the
-#: positions also as displacements from the start; a restart on the other rank count within the
-#: restart bound for the fields and the same round-off bound for the disks
+#: coarsest grid (200 cells, d = 5 mm, 544 disks) for 40 steps (0.31 s: the wave's front at the
+#: breakwater).  Its rank counts part by a threshold of the liquid bookkeeping around the solid,
+#: as 3.4's and 3.5's (the liquid 2.8e-10 apart where the velocities are 1.1e-11, 2026-12-25):
+#: the bounds are the scene's measured sensitivity (SENSITIVITY, above).  A restart on the other
+#: rank count stays within the restart bound (the particles by the same round-off bound as the
+#: fields)
 CASES += [Case("wave_breakwater", "wave_breakwater", ("--cells", "200", "--max-steps", "40", "--output-interval", "0.05"),
-               checkpoint_interval=0.05, ranks_rtol=100 * RTOL_TIGHT, restart_rtol=5e-11, particles=480,
-               particles_rtol=100 * RTOL_TIGHT, displacement_rtol=100 * RTOL_TIGHT, spin_from_velocity=True)]
-
+               checkpoint_interval=0.05, restart_rtol=5e-11, particles=544, particles_rtol=100 * RTOL_TIGHT,
+               sensitivity=SENSITIVITY, sensitive_particles=("x",),
+               sensitive_results=("force_peak", "peak_strain", "drift_end"))]
 
 def params(restart=False):
     """The cases as pytest parameters (the slow ones marked); ``restart``: only those with a

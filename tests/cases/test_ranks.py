@@ -144,12 +144,6 @@ def test_case_on_one_and_two_ranks(case, case_runs):
             own["omega"] = 2.0 * case.particles_rtol * ratio
             print(f"{case.id}: spins' bound 2 x {case.particles_rtol:.1e} x max|v| / (r_min max|omega|) "
                   f"= 2 x {case.particles_rtol:.1e} x {ratio:.2f} = {own['omega']:.2e}")
-            if "theta" in p and np.abs(p["theta"]).max() > 0:
-                # the angle integrates the spin: δθ <= t 2 δv / r_min over the run's time t
-                ratio_t = float(np.abs(p["v"]).max() * one["time"] / (p["r"].min() * np.abs(p["theta"]).max()))
-                own["theta"] = 2.0 * case.particles_rtol * ratio_t
-                print(f"{case.id}: angles' bound 2 x {case.particles_rtol:.1e} x max|v| t / (r_min max|theta|) "
-                      f"= {own['theta']:.2e}")
         check_particles_within(one, two, case.particles_rtol, case.id, own=own)
     if case.particles_rtol_fields or case.particles_atol:
         assert np.array_equal(np.sort(one["particles"]["gid"]), np.sort(two["particles"]["gid"]))
