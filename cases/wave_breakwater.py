@@ -14,8 +14,8 @@ Geometry (chosen, a laboratory flume at 1:20 or so): water depth h = 0.1 m, air 
 as ``cases/solitary_wave.py``, whose propagation and run-up are validated: docs/waves.md),
 amplitude A = 0.4 h by default (``--amplitude``); the breakwater's seaward face 15 h from the
 left wall, 0.08 m wide, five courses of 30 mm (the even number of rows of disks d = Δx/2
-nearest to it: 14 rows, 30.3 mm, at the default 400 cells), crest at 1.52 h;
-the lee basin 0.4 m long behind it, closed by a wall.  Why these: a crest 0.52 h above the
+nearest to it: 14 rows, 30.3 mm, at the default 400 cells), crest at 1.50 h;
+the lee basin 0.4 m long behind it, closed by a wall.  Why these: a crest 0.50 h above the
 still water is below the run-up of the wave on a wall (Su & Mirie: 0.93 h at A/h = 0.4), so
 the wave overtops it, and it is above the run-up of a wave of A/h = 0.2 (0.43 h), which the
 breakwater reflects nearly whole (``--amplitude 0.2``).
@@ -23,7 +23,9 @@ breakwater reflects nearly whole (``--amplitude 0.2``).
 Blocks: ρ_s = 1500 kg/m³ (a light model block), E = 5·10⁴ Pa, ν = 0.25, β = 1.05, ζ = 0.3,
 friction 0.4 between blocks and on the bed.  A course of 80 × 30 mm weighs 35 N/m and
 under water 12 N/m; the wave pushes a course with about ρ g R × 30 mm = 27 N/m at A/h = 0.4,
-so the upper courses slide while the lower, pressed by the courses above them, stay.
+more than friction holds, so the upper courses go (measured: the four above the foundation
+tilt as a stack and the upper three fall into the lee basin; at A/h = 0.2 it stands;
+docs/waves.md).
 
 Measured and printed at the end (also in out/wave_breakwater/wave_breakwater_results.json):
 the peak horizontal fluid force on the breakwater and its time, against the wave's arrival
@@ -34,7 +36,8 @@ basin's rise (overtopped water); each course's slide (its centroid's x at the en
 the start), the courses that moved more than a tenth of their width and the ones that fell
 off (ended lower than they started by more than half a course); the broken pore springs.
 
-Run:   mpiexec -n 2 python cases/wave_breakwater.py            (400 x 44 cells, 2,230 disks)
+Run:   mpiexec -n 2 python cases/wave_breakwater.py            (400 x 44 cells, 2,240 disks: 25 s on 2
+       cores, 28 s on 1, without frames)
        add --animate for a GIF of the run (out/wave_breakwater/wave_breakwater.gif)
 """
 import math
