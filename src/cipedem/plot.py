@@ -290,11 +290,18 @@ def _n_colorbars(recs):
     return int(fields) + int(bonded)
 
 
+def _shown_size(d, window=None):
+    """Width and height [m] of what a panel shows: the record's scene, or the ``window``."""
+    if window is None:
+        return d["nx"] * d["dx"], d["ny"] * d["dy"]
+    return window[1] - window[0], window[3] - window[2]
+
+
 def _panel_height(d, width, window=None):
     """Inches of figure height for a panel ``width`` inches wide: the scene's (or the
     ``window``'s) aspect over the axes' width (less the y labels), plus the title and the x
     labels."""
-    w, h = (d["nx"] * d["dx"], d["ny"] * d["dy"]) if window is None else (window[1] - window[0], window[3] - window[2])
+    w, h = _shown_size(d, window)
     return max(1.2, (width - 1.2) * h / w) + 0.6
 
 
@@ -309,7 +316,7 @@ def frame_figure(h5path: str, time: float, title: Optional[str] = None, vectors:
     n_bars = _n_colorbars([d])
     # a flat scene (a flume, over 3 times wider than high: its axes are as wide as the panel
     # at any height) still needs the height of its colour bars' two-line labels
-    w, h = (d["nx"] * d["dx"], d["ny"] * d["dy"]) if window is None else (window[1] - window[0], window[3] - window[2])
+    w, h = _shown_size(d, window)
     ph = max(_panel_height(d, 6.0, window), 2.8 if n_bars and w > 3.0 * h else 0.0)
     fig = plt.figure(figsize=(6.0 + COLORBAR_WIDTH * n_bars, ph + LEGEND_HEIGHT + 0.3), layout="constrained")
     gs = fig.add_gridspec(2, 1, height_ratios=(ph, LEGEND_HEIGHT))
@@ -365,8 +372,7 @@ def strip_figure(h5path: str, times: Sequence[float], title: Optional[str] = Non
         raise ValueError("strip: no times")
     recs = [_read(h5path, t) for t in times]
     d0 = recs[0]
-    w, h = (d0["nx"] * d0["dx"], d0["ny"] * d0["dy"]) if window is None else (window[1] - window[0],
-                                                                            window[3] - window[2])
+    w, h = _shown_size(d0, window)
     rows, cols = strip_layout(len(recs), w, h)
     pw = STRIP_WIDTH / cols
     ph = _panel_height(d0, pw, window)

@@ -12,6 +12,7 @@ is the free surface:
 :class:`SurgeFront`     the foremost ½ crossing along a row of cells (a dam-break front)
 :class:`SurfaceHeight`  the topmost ½ crossing up a column of cells, at given x (wave gauges,
                         like interFoam's ``interfaceHeight``; a dam-break column height)
+:class:`ColumnHeight`   the liquid's height from the column's liquid volume (the flume's wave gauge)
 :class:`PointProbe`     p, u, v and c interpolated at points
 :class:`MaxSpeed`       the largest |u|, |v| on the grid (the spurious-current measure)
 :class:`WallForce`      the pressure force and moment on a side wall of the domain (waves on a wall)
