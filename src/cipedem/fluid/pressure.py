@@ -243,6 +243,14 @@ class PressureSolver:
         # HMIS coarsening: the parallel one, and 14 % less solve time than Falgout on the dam
         # break (80², A/B twice) for 20 % more V-cycles; the same results.
         self._default(opts, prefix + "pc_hypre_boomeramg_coarsen_type", "HMIS")
+        # extended+i interpolation, at most 4 entries a row: on the flat cells of the wave flume
+        # (kh = 2, L/100 × H/5, 2 ranks, 300 steps) 9 CG iterations a step instead of 13 and the
+        # loop 16 % shorter (14.8 against 17.7 s); the solitary wave 3.5 % shorter, its results
+        # the same to the printed digits (docs/performance.md).  Keeping the hierarchy for more
+        # steps does not pay there: rebuilt only after solves of over 12 / 18 iterations (not 6)
+        # the solves took 16.2 / 13.0 s against 11.6 s, and kept for 25 steps CG diverged
+        self._default(opts, prefix + "pc_hypre_boomeramg_interp_type", "ext+i")
+        self._default(opts, prefix + "pc_hypre_boomeramg_P_max", "4")
 
     def _geometric_multigrid(self, pc, prefix, opts, mg_levels):
         """PCMG on the grid halved in x and y per level (cell-centred bilinear prolongation,
