@@ -11,7 +11,12 @@ the edge cells (Σ (1 − φ_s) ΔV over them), and the added mass from the acce
 run against the reference of tests/coupling/test_floating.py (DNV-RP-H103's rectangle, a/b = 2:
 C_A = 1.36, a = C_A ρ π (B/2)², plus the box's confinement: 2.719 kg/m).
 
-    python run/footprint_study.py [--cases CELLS:RHO_S,...] [--exchange slip|direct] [--end 0.006]
+With ``--profiles``, the grid's velocity at the run's end against potential flow's (the panel
+solution of the box, tests/coupling/panel.py) on three lines beside, above and below the body,
+and the fluid's kinetic energy on the faces against potential flow's on the same faces (docs/
+validation.md, known limits).
+
+    python run/footprint_study.py [--cases CELLS:RHO_S,...] [--exchange slip|direct] [--end 0.006] [--profiles]
 
 CELLS is the grid across the box (160: 20 cells across the beam).  About 1-40 s a case.
 """
@@ -38,7 +43,70 @@ from tests.coupling.test_floating import submerged_rectangle_reference  # noqa: 
 L, BEAM, HEIGHT, RHO_W, G = 0.4, 0.05, 0.025, 1000.0, 9.81
 
 
-def case(n, rho_s, exchange, end):
+def profiles(grid, fluid, vb, spacing):
+    """The grid's fluid velocity against potential flow's (the panel solution of the box,
+    :func:`tests.coupling.panel.velocity`) on the three lines that carry the heave's flow: the
+    vertical velocity v/v_b along the body's mid-height beside it and along the axis above it,
+    and the outward u/v_b just below its bottom; then the fluid's kinetic energy, the grid's
+    Σ ½ (1 - φ_s) ρ u² ΔV on each face family against potential flow's on the same faces (0
+    inside the body), split into the partly solid faces and the rest."""
+    from tests.coupling import panel
+    Gh = grid.G
+    x0b, x1b, y0b, y1b = 0.5 * (L - BEAM), 0.5 * (L + BEAM), 0.5 * (L - HEIGHT), 0.5 * (L + HEIGHT)
+    body, tank = panel.rectangle(x0b, y0b, x1b, y1b), (0.0, L, L)
+    phi = fluid.phi_s.a
+    out = []
+    # v on y-faces: (j, i) at (xc[i], yf[j]); u on x-faces at (xf[i], yc[j])
+    fields = {0: (fluid.u.f.a, grid.xf, grid.yc), 1: (fluid.v.f.a, grid.xc, grid.yf)}
+    lines = (("v beside the body, mid-height", 1, "x", 0.5 * L, x1b - 2 * grid.dx, x1b + 12 * grid.dx),
+             ("v above the body, on its axis", 1, "y", 0.5 * L + 0.25 * grid.dx, y1b - 2 * grid.dy, y1b + 12 * grid.dy),
+             ("u below the bottom, outwards", 0, "x", y0b - 0.5 * grid.dy, 0.5 * L, x1b + 8 * grid.dx))
+    for title, axis, along, at, lo, hi in lines:
+        a, xs, ys = fields[axis]
+        xs, ys = xs[:a.shape[1]], ys[:a.shape[0]]
+        if along == "x":
+            j = int(np.argmin(np.abs(ys - at)))
+            idx = [(j, i) for i in range(a.shape[1]) if lo <= xs[i] <= hi]
+        else:
+            i = int(np.argmin(np.abs(xs - at)))
+            idx = [(j, i) for j in range(a.shape[0]) if lo <= ys[j] <= hi]
+        X = np.array([xs[i] for _, i in idx])
+        Y = np.array([ys[j] for j, _ in idx])
+        up, vp = panel.velocity(body, spacing, X, Y, tank)
+        ref = (up, vp)[axis]
+        inside = (X > x0b) & (X < x1b) & (Y > y0b) & (Y < y1b)
+        ref = np.where(inside, 1.0, ref) if axis == 1 else np.where(inside, 0.0, ref)
+        out.append(f"{title}:")
+        for (j, i), x, y, r in zip(idx, X, Y, ref):
+            fs = 0.5 * (phi[j, i] + (phi[j, i - 1] if axis == 0 else phi[j - 1, i]))
+            out.append(f"  x {1e3 * (x - 0.5 * L):+7.2f} mm  y {1e3 * (y - 0.5 * L):+7.2f} mm  φ_s,f {fs:.3f}  "
+                       f"grid {a[j, i] / vb:+.4f}  potential {r:+.4f}")
+    for axis in (0, 1):
+        a, xs, ys = fields[axis]
+        sl = (slice(Gh, Gh + grid.nyl + axis), slice(Gh, Gh + grid.nxl + (1 - axis)))
+        A = a[sl]
+        Y, X = np.meshgrid(ys[:a.shape[0]][sl[0]], xs[:a.shape[1]][sl[1]], indexing="ij")
+        # a face's solid fraction, the mean of its two cells (u[j, i] lies between cells i - 1 and i)
+        full = np.zeros_like(a)
+        if axis == 0:
+            full[:, 1:phi.shape[1]] = 0.5 * (phi[:, 1:] + phi[:, :-1])
+        else:
+            full[1:phi.shape[0], :] = 0.5 * (phi[1:, :] + phi[:-1, :])
+        fs = full[sl]
+        up, vp = panel.velocity(body, spacing, X, Y, tank)
+        ref = ((up, vp)[axis]).reshape(A.shape) * vb
+        inside = (X > x0b) & (X < x1b) & (Y > y0b) & (Y < y1b)
+        ref[inside] = 0.0
+        w = 0.5 * RHO_W * grid.dx * grid.dy * (1.0 - fs)
+        part = (fs > 1e-3)
+        ke_g, ke_p = w * A * A, w * ref * ref
+        out.append(f"KE {'uv'[axis]}: grid {ke_g.sum() / vb ** 2:.4f}  potential {ke_p.sum() / vb ** 2:.4f} "
+                   f"(× v_b², J/m: partly solid faces {ke_g[part].sum() / vb ** 2:.4f} / {ke_p[part].sum() / vb ** 2:.4f}, "
+                   f"the rest {ke_g[~part].sum() / vb ** 2:.4f} / {ke_p[~part].sum() / vb ** 2:.4f})")
+    return "\n".join(out)
+
+
+def case(n, rho_s, exchange, end, show_profiles=False):
     grid, fluid = scenes._tank(n, ((0.0, L), (0.0, L)), level=10.0)
     d = 0.5 * grid.dx
     mat = Material(E=1e6, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
@@ -66,6 +134,8 @@ def case(n, rho_s, exchange, end):
     acc = np.polyfit(t[t > 0.001], v[t > 0.001], 1)[0]
     added = (RHO_W - rho_s) * G * BEAM * HEIGHT / acc - m
     r = np.array(rows[1:])          # past the impulsive first step
+    if show_profiles:
+        print(profiles(grid, fluid, float(edem.ps["v"][:edem.ps.n, 1].mean()), 0.25 * grid.dx), flush=True)
     return dict(cells_beam=BEAM / grid.dx, body_over_full=r[:, 0].mean(), spread=r[:, 1].mean(),
                 edge_over_body=r[:, 2].mean(), edge_water=r[:, 3].mean(), added=added,
                 excess=added / submerged_rectangle_reference(BEAM, HEIGHT, L) - 1.0)
@@ -77,13 +147,15 @@ def main(argv=None):
                     help="comma-separated CELLS:RHO_S entries (cells across the 0.4 m box)")
     ap.add_argument("--exchange", choices=("slip", "direct"), default="slip")
     ap.add_argument("--end", type=float, default=0.006, help="simulated time (s)")
+    ap.add_argument("--profiles", action="store_true",
+                    help="print the fluid's velocity on three lines and its kinetic energy against potential flow")
     args = ap.parse_args(argv)
     print("| cells across the beam | ρ_s | body / full cells' mean | full cells' spread | edge cells / body "
           "| water in the edge cells (m²) | added mass (kg/m) | over the reference's 2.719 |")
     print("|---|---|---|---|---|---|---|---|")
     for entry in args.cases.split(","):
         n, rho_s = entry.split(":")
-        r = case(int(n), float(rho_s), args.exchange, args.end)
+        r = case(int(n), float(rho_s), args.exchange, args.end, args.profiles)
         print(f"| {r['cells_beam']:.0f} | {float(rho_s):g} | {r['body_over_full']:.4f} | {100 * r['spread']:.1f} % | "
               f"{r['edge_over_body']:.3f} | {r['edge_water']:.3g} | {r['added']:.4f} | {100 * r['excess']:+.1f} % |",
               flush=True)

@@ -55,10 +55,9 @@ def _polygon_panels(points, panel_length, closed=True):
     return np.array(out)
 
 
-def added_mass(body, panel_length, tank=None, rho=1000.0):
-    """Vertical added mass [kg/m] of the polygon ``body`` (counter-clockwise (x, y) points, all
-    above the floor y = 0) moving upwards; ``tank``: (x_left, x_right, lid height) of the tank's
-    side walls and lid (None: unbounded water above the floor)."""
+def _solve(body, panel_length, tank):
+    """The panels (the body's first, then the tank's walls and lid) and their source
+    strengths for the body moving upwards at unit speed (:func:`added_mass`)."""
     P = _polygon_panels(body, panel_length)
     nb = len(P)
     if tank is not None:
@@ -84,8 +83,26 @@ def added_mass(body, panel_length, tank=None, rho=1000.0):
     # space; the net flux through the body is zero, so they are consistent), which adds
     # nothing to ∮ φ n_y ds: any least-squares solution serves
     sigma = np.linalg.lstsq(un, rhs, rcond=None)[0] if tank is not None else np.linalg.solve(un, rhs)
-    phi_c = phi @ sigma
+    return P, nb, L, ny, phi @ sigma, sigma
+
+
+def added_mass(body, panel_length, tank=None, rho=1000.0):
+    """Vertical added mass [kg/m] of the polygon ``body`` (counter-clockwise (x, y) points, all
+    above the floor y = 0) moving upwards; ``tank``: (x_left, x_right, lid height) of the tank's
+    side walls and lid (None: unbounded water above the floor)."""
+    P, nb, L, ny, phi_c, _ = _solve(body, panel_length, tank)
     return -rho * float(np.sum(phi_c[:nb] * ny[:nb] * L[:nb]))
+
+
+def velocity(body, panel_length, X, Y, tank=None):
+    """The potential flow's velocity (u, v) at the points (X, Y) (arrays of one shape, in the
+    water) round the polygon ``body`` moving upwards at unit speed (:func:`added_mass`)."""
+    P, _, _, _, _, sigma = _solve(body, panel_length, tank)
+    x1, y1, x2, y2 = (P[:, k][None, :] for k in range(4))
+    pts_x, pts_y = np.ravel(X)[:, None], np.ravel(Y)[:, None]
+    _, u, v = _panel_potential_velocity(pts_x, pts_y, x1, y1, x2, y2)
+    _, u_i, v_i = _panel_potential_velocity(pts_x, pts_y, x1, -y1, x2, -y2)
+    return (u + u_i) @ sigma, (v + v_i) @ sigma
 
 
 def rectangle(x0, y0, x1, y1):
