@@ -43,24 +43,33 @@ from tests.coupling.test_floating import submerged_rectangle_reference  # noqa: 
 L, BEAM, HEIGHT, RHO_W, G = 0.4, 0.05, 0.025, 1000.0, 9.81
 
 
-def profiles(grid, fluid, vb, spacing):
+def profiles(grid, fluid, vb, spacing, wet=None, reference=None, water_top=None):
     """The grid's fluid velocity against potential flow's (the panel solution of the box,
     :func:`tests.coupling.panel.velocity`) on the three lines that carry the heave's flow: the
     vertical velocity v/v_b along the body's mid-height beside it and along the axis above it,
     and the outward u/v_b just below its bottom; then the fluid's kinetic energy, the grid's
     Σ ½ (1 - φ_s) ρ u² ΔV on each face family against potential flow's on the same faces (0
-    inside the body), split into the partly solid faces and the rest."""
+    inside the body), split into the partly solid faces and the rest.  ``wet``: the body's
+    wetted rectangle (x0, y0, x1, y1; default the submerged one); ``reference``: (polygon,
+    tank) of the panel solution (default the body in the box); ``water_top``: the faces above
+    this height are left out (the floating body's air), the line above the body then runs
+    beside it at the still water level."""
     from tests.coupling import panel
     Gh = grid.G
-    x0b, x1b, y0b, y1b = 0.5 * (L - BEAM), 0.5 * (L + BEAM), 0.5 * (L - HEIGHT), 0.5 * (L + HEIGHT)
-    body, tank = panel.rectangle(x0b, y0b, x1b, y1b), (0.0, L, L)
+    x0b, y0b, x1b, y1b = wet or (0.5 * (L - BEAM), 0.5 * (L - HEIGHT), 0.5 * (L + BEAM), 0.5 * (L + HEIGHT))
+    body, tank = reference or (panel.rectangle(x0b, y0b, x1b, y1b), (0.0, L, L))
+    xm, ym = 0.5 * (x0b + x1b), 0.5 * (y0b + y1b)
     phi = fluid.phi_s.a
     out = []
     # v on y-faces: (j, i) at (xc[i], yf[j]); u on x-faces at (xf[i], yc[j])
     fields = {0: (fluid.u.f.a, grid.xf, grid.yc), 1: (fluid.v.f.a, grid.xc, grid.yf)}
-    lines = (("v beside the body, mid-height", 1, "x", 0.5 * L, x1b - 2 * grid.dx, x1b + 12 * grid.dx),
-             ("v above the body, on its axis", 1, "y", 0.5 * L + 0.25 * grid.dx, y1b - 2 * grid.dy, y1b + 12 * grid.dy),
-             ("u below the bottom, outwards", 0, "x", y0b - 0.5 * grid.dy, 0.5 * L, x1b + 8 * grid.dx))
+    lines = [("v beside the body, mid-height", 1, "x", ym, x1b - 2 * grid.dx, x1b + 12 * grid.dx),
+             ("u below the bottom, outwards", 0, "x", y0b - 0.5 * grid.dy, xm, x1b + 8 * grid.dx)]
+    if water_top is None:
+        lines.insert(1, ("v above the body, on its axis", 1, "y", xm + 0.25 * grid.dx, y1b - 2 * grid.dy, y1b + 12 * grid.dy))
+    else:
+        lines.insert(1, ("v beside the body, the last face below the still water level", 1, "x",
+                         water_top - grid.dy, x1b - 2 * grid.dx, x1b + 12 * grid.dx))
     for title, axis, along, at, lo, hi in lines:
         a, xs, ys = fields[axis]
         xs, ys = xs[:a.shape[1]], ys[:a.shape[0]]
@@ -98,6 +107,8 @@ def profiles(grid, fluid, vb, spacing):
         inside = (X > x0b) & (X < x1b) & (Y > y0b) & (Y < y1b)
         ref[inside] = 0.0
         w = 0.5 * RHO_W * grid.dx * grid.dy * (1.0 - fs)
+        if water_top is not None:
+            w = np.where(Y < water_top, w, 0.0)
         part = (fs > 1e-3)
         ke_g, ke_p = w * A * A, w * ref * ref
         out.append(f"KE {'uv'[axis]}: grid {ke_g.sum() / vb ** 2:.4f}  potential {ke_p.sum() / vb ** 2:.4f} "
@@ -141,6 +152,41 @@ def case(n, rho_s, exchange, end, show_profiles=False):
                 excess=added / submerged_rectangle_reference(BEAM, HEIGHT, L) - 1.0)
 
 
+def floating(cells, beam_over_draft, exchange, end, rho_s=500.0):
+    """The floating rectangle of tests/coupling/test_floating.py (beam 50 mm, ρ_s = 500, rigid, in
+    water 0.2 m deep in a 1 m tank), released 0.2 drafts below its equilibrium: its impulsive
+    added mass from the acceleration over ``end``, against the panel solution of the double body
+    (the wetted part and its mirror in the still water level, φ = 0 there: the high-frequency
+    limit, half the double body's added mass), and :func:`profiles` against that flow.  A
+    ``rho_s`` above 500 is carried by a steady lift on the particles, so that the body floats at
+    the same draft with a denser (stiffer, in the projection) solid region."""
+    from tests.coupling import panel
+    width, depth, draft = 1.0, 0.2, BEAM / beam_over_draft
+    grid, fluid = scenes._tank(int(round(cells * width / BEAM)), ((0.0, width), (0.0, depth + 0.1)),
+                               sides={"top": scenes.boundary.Open()}, level=depth)
+    mat = Material(E=1e5, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
+    x0b, x1b, y0 = 0.5 * (width - BEAM), 0.5 * (width + BEAM), depth - 1.2 * draft
+    body = Body.rectangle(x0b, y0, x1b, y0 + 2.0 * draft, 0.5 * grid.dx, mat, rigid=True)
+    body.f_ext[:, 1] = (rho_s - 500.0) * G * body.cell_area   # the weight above the floating one's
+    edem = scenes._edem(grid, [body], walls=("left", "right", "bottom"))
+    sim = Simulation(grid, fluid=fluid, solid=edem, coupling=Coupling(fluid, edem, exchange=exchange), end_time=end,
+                     sensors=[BodyMotion(edem)], output=Output(progress=False))
+    sim.run()
+    tab = sim.sensor_table("body")
+    t, v = np.asarray(tab["t"]), np.asarray(tab["v"])
+    acc = np.polyfit(t[t > 0.001], v[t > 0.001], 1)[0]
+    m = float(body.n * body.cell_area * rho_s)
+    added = RHO_W * G * BEAM * 0.2 * draft / acc - m
+    double = panel.rectangle(x0b, y0, x1b, 2.0 * depth - y0)
+    tank = (0.0, width, 2.0 * depth)
+    a_ref = 0.5 * panel.added_mass(double, 0.25 * grid.dx, tank)
+    vb = float(edem.ps["v"][:edem.ps.n, 1].mean())
+    print(f"floating B/T = {beam_over_draft:g}, ρ_s {rho_s:g}, {cells} cells across the beam ({exchange}): impulsive added mass "
+          f"{added:.4f} kg/m against the double body's half {a_ref:.4f} ({100 * (added / a_ref - 1):+.1f} %)")
+    print(profiles(grid, fluid, vb, 0.25 * grid.dx, wet=(x0b, y0, x1b, depth), reference=(double, tank),
+                   water_top=depth), flush=True)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0], allow_abbrev=False)
     ap.add_argument("--cases", default="80:2000,160:2000,320:2000,160:1250,160:4000",
@@ -149,7 +195,14 @@ def main(argv=None):
     ap.add_argument("--end", type=float, default=0.006, help="simulated time (s)")
     ap.add_argument("--profiles", action="store_true",
                     help="print the fluid's velocity on three lines and its kinetic energy against potential flow")
+    ap.add_argument("--floating", default=None, metavar="CELLS:B/T[:RHO_S],...",
+                    help="the floating rectangle's impulsive added mass and flow instead (cells across the beam)")
     args = ap.parse_args(argv)
+    if args.floating:
+        for entry in args.floating.split(","):
+            n, bt, *rho = entry.split(":")
+            floating(int(n), float(bt), args.exchange, args.end, float(rho[0]) if rho else 500.0)
+        return
     print("| cells across the beam | ρ_s | body / full cells' mean | full cells' spread | edge cells / body "
           "| water in the edge cells (m²) | added mass (kg/m) | over the reference's 2.719 |")
     print("|---|---|---|---|---|---|---|---|")
