@@ -14,7 +14,7 @@ of the tank) 1 mm high on the same grid, without a body: its frequency against t
 dispersion relation and its decrement (the free surface's own damping).
 
     python run/heave_study.py [--cases 4:20:0.5,2:20:0.5] [--end 0.9] [--energy-at 0.5] [--slosh]
-                              [--fluid air|light-gas|sharp|inviscid]
+                              [--fluid air|light-gas|sharp|inviscid] [--rho-s 500]
 
 Each 20-cell case takes 15-45 s on one core, a 40-cell one at CFL 0.125 about 10 min.
 """
@@ -52,23 +52,23 @@ def fluid_options(name):
             "sharp": {"interface": Thinc(beta=7.0)}, "inviscid": {"viscous": False}}[name]
 
 
-def heave(beam_over_draft, cells, cfl, end, energy_at, rigid=False, exchange="direct", fluid="air"):
+def heave(beam_over_draft, cells, cfl, end, energy_at, rigid=False, exchange="direct", fluid="air", rho_s=RHO_S):
     """One case: the fitted heave, the moved liquid, and the wave energy's share at ``energy_at``;
     the theory's period and decrement are those of its free decay fitted alike
     (:func:`tests.coupling.radiation.free_decay`), as the tests take them."""
     T = B / beam_over_draft
     theory = dict(radiation.free_heave(B, T, DEPTH))
-    t_th, x_th, _, _ = radiation.free_decay(B, T, DEPTH, -OFFSET * T, end)
+    t_th, x_th, _, _ = radiation.free_decay(B, T, DEPTH, -OFFSET * T, end, mass=rho_s * B * 2 * T)
     theory["period"], theory["log_decrement"], _ = _damped_fit(t_th[::20], x_th[::20])
     t0 = time.perf_counter()
     r = scenes.free_heave(beam=B, draft=T, cells_per_beam=cells, end=end, width=WIDTH, depth=DEPTH, cfl=cfl,
                           profile_at=energy_at or None, rigid=rigid, exchange=exchange,
-                          fluid_options=fluid_options(fluid))
+                          fluid_options=fluid_options(fluid), rho_s=rho_s)
     wall = time.perf_counter() - t0
     period, decrement, _ = _damped_fit(r["t"], r["y"])
     share = math.nan
     if energy_at:
-        m = RHO_S * B * 2 * T
+        m = rho_s * B * 2 * T
         k = scenes.RHO_WATER * scenes.G * B * WIDTH / (WIDTH - B)       # the tank's restoring stiffness
         a = k / (2 * math.pi / theory["period"]) ** 2 - m               # theory's added mass at its period
         E = 0.5 * (m + a) * r["v"] ** 2 + 0.5 * k * (r["y"] - float(r["y_rest"])) ** 2
@@ -114,7 +114,12 @@ def main(argv=None):
     ap.add_argument("--fluid", choices=FLUIDS, default="air",
                     help="the fluid: air and water (default), a gas 100 times lighter, a sharper interface "
                          "(THINC beta 7 for 3.5), no viscosity")
+    ap.add_argument("--rho-s", type=float, default=RHO_S,
+                    help="the body's density (kg/m³); above 500 the rest of its weight is carried by a steady "
+                         "lift, so that it floats at the same draft and the theory takes its mass")
     args = ap.parse_args(argv)
+    if not args.rho_s >= RHO_S:
+        ap.error(f"--rho-s must be at least {RHO_S:g} (the floating body's), got {args.rho_s:g}")
     print("| B/T | body | cells | CFL | period (s) | theory | error | decrement | theory | error | moved liquid / stroke "
           "| waves' share of the lost energy | wall (s) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
@@ -123,7 +128,7 @@ def main(argv=None):
         rigid = kind in (["rigid"], ["slip"])
         exchange = "slip" if kind == ["slip"] else "direct"
         r = heave(float(bt), int(cells), float(cfl), args.end, args.energy_at, rigid=rigid, exchange=exchange,
-                  fluid=args.fluid)
+                  fluid=args.fluid, rho_s=args.rho_s)
         th = r["theory"]
         print(f"| {float(bt):g} | {'+'.join(kind) or 'bonded'} | {cells} | {float(cfl):g} | {r['period']:.4f} | {th['period']:.4f} | "
               f"{100 * r['P_err']:+.1f} % | {r['dec']:.3f} | {th['log_decrement']:.3f} | {100 * r['D_err']:+.0f} % | "

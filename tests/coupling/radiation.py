@@ -109,7 +109,7 @@ def free_heave(B, T, h, rho=1000.0, g=9.81):
             "log_decrement": 2 * math.pi * zeta / math.sqrt(1 - zeta * zeta)}
 
 
-def free_decay(B, T, h, x0, end, dt=1e-4, rho=1000.0, g=9.81, omega_max=200.0, n_omega=500):
+def free_decay(B, T, h, x0, end, dt=1e-4, rho=1000.0, g=9.81, omega_max=200.0, n_omega=500, mass=None):
     """The linear free heave released from rest at ``x0`` (m from equilibrium), in the time
     domain (Cummins, David Taylor Model Basin report 1661, 1962):
     (m + a∞) ẍ + ∫_0^t K(t - τ) ẋ(τ) dτ + ρ g B x = 0, the retardation function
@@ -118,8 +118,10 @@ def free_decay(B, T, h, x0, end, dt=1e-4, rho=1000.0, g=9.81, omega_max=200.0, n
     frequency :func:`free_heave` reads off a33 and b33 at ω_n: with a damping ratio of 0.16
     (B/T = 4) the memory shortens the fitted period by 0.6 %.  Returns the times, the heave
     x(t), K(t) and a∞; stepped with semi-implicit Euler and the convolution by the rectangle
-    rule (converged: ``dt`` 1e-4 and 5e-5 give the fitted period to 1e-4)."""
-    m, k = rho * B * T, rho * g * B
+    rule (converged: ``dt`` 1e-4 and 5e-5 give the fitted period to 1e-4).  ``mass``: the body's
+    mass [kg/m] if it is not the floating one's ρ B T (a denser body held at the draft T by a
+    steady lift)."""
+    m, k = (rho * B * T if mass is None else mass), rho * g * B
     w = np.linspace(omega_max / n_omega, omega_max, n_omega)
     b33 = np.array([heave_coefficients(B, T, h, wi, rho, g)[1] for wi in w])
     a_inf = heave_coefficients(B, T, h, omega_max, rho, g)[0]

@@ -429,7 +429,7 @@ class MovedLiquid:
 
 def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, width=1.0, depth=0.2,
                air=0.1, E=1e5, damping_ratio=0.1, exchange="direct", drag_coefficient=1.0, gauges=(), lift=0.0,
-               cfl=0.5, profile_at=None, rigid=False, fluid_options=None):
+               cfl=0.5, profile_at=None, rigid=False, fluid_options=None, rho_s=500.0):
     """A floating rectangle beam × 2 draft (ρ_s = 500, E = 0.1 MPa: its own modes far above the
     heave's) in still water of ``depth`` in a tank ``width`` wide open at the top, released
     ``offset`` × draft below its Archimedes position (the water level is undisturbed: the
@@ -440,16 +440,18 @@ def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, w
     end of the first step past ``profile_at`` (s; default the end) and that step's time
     (``x``, ``column``, ``t_profile``).  ``cfl``: the fluid's CFL number; ``rigid``: the body
     rigid (``Body(rigid=True)``) instead of a bonded lattice; ``fluid_options``: more keywords
-    of the FluidSolver (``gas=``, ``interface=``, ``viscous=``: run/heave_study.py)."""
+    of the FluidSolver (``gas=``, ``interface=``, ``viscous=``: run/heave_study.py); ``rho_s``:
+    the body's density, the weight above the floating one's (ρ_s = 500) carried by a steady
+    lift on its particles, so that it floats at the same draft (run/heave_study.py)."""
     n = int(round(cells_per_beam * width / beam))
     height = 2.0 * draft
     grid, fluid = _tank(n, ((0.0, width), (0.0, depth + air)), sides={"top": boundary.Open()}, level=depth, cfl=cfl,
                         **(fluid_options or {}))
     d = 0.5 * grid.dx
-    mat = Material(E=E, nu=0.25, density=500.0, beta=10.0, damping_ratio=damping_ratio)
+    mat = Material(E=E, nu=0.25, density=rho_s, beta=10.0, damping_ratio=damping_ratio)
     y0 = depth - draft - offset * draft
     body = Body.rectangle(0.5 * (width - beam), y0, 0.5 * (width + beam), y0 + height, d, mat, rigid=rigid)
-    body.f_ext[:, 1] = lift / body.n
+    body.f_ext[:, 1] = lift / body.n + (rho_s - 500.0) * G * body.cell_area
     edem = _edem(grid, [body], walls=("left", "right", "bottom"))
     from cipedem.sensors import SurfaceHeight
     coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)
