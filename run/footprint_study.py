@@ -49,7 +49,8 @@ def profiles(grid, fluid, vb, spacing, wet=None, reference=None, water_top=None)
     vertical velocity v/v_b along the body's mid-height beside it and along the axis above it,
     and the outward u/v_b just below its bottom; then the fluid's kinetic energy, the grid's
     Σ ½ (1 - φ_s) ρ u² ΔV on each face family against potential flow's on the same faces (0
-    inside the body), split into the partly solid faces and the rest.  ``wet``: the body's
+    inside the body), split into the partly solid faces and the rest.  Positions are printed
+    from the body's axis and its centre (the still water level with ``water_top``).  ``wet``: the body's
     wetted rectangle (x0, y0, x1, y1; default the submerged one); ``reference``: (polygon,
     tank) of the panel solution (default the body in the box); ``water_top``: the faces above
     this height are left out (the floating body's air), the line above the body then runs
@@ -59,6 +60,7 @@ def profiles(grid, fluid, vb, spacing, wet=None, reference=None, water_top=None)
     x0b, y0b, x1b, y1b = wet or (0.5 * (L - BEAM), 0.5 * (L - HEIGHT), 0.5 * (L + BEAM), 0.5 * (L + HEIGHT))
     body, tank = reference or (panel.rectangle(x0b, y0b, x1b, y1b), (0.0, L, L))
     xm, ym = 0.5 * (x0b + x1b), 0.5 * (y0b + y1b)
+    y_ref = ym if water_top is None else water_top     # the printed heights: from the body's centre or the still water
     phi = fluid.phi_s.a
     out = []
     # v on y-faces: (j, i) at (xc[i], yf[j]); u on x-faces at (xf[i], yc[j])
@@ -88,7 +90,7 @@ def profiles(grid, fluid, vb, spacing, wet=None, reference=None, water_top=None)
         out.append(f"{title}:")
         for (j, i), x, y, r in zip(idx, X, Y, ref):
             fs = 0.5 * (phi[j, i] + (phi[j, i - 1] if axis == 0 else phi[j - 1, i]))
-            out.append(f"  x {1e3 * (x - 0.5 * L):+7.2f} mm  y {1e3 * (y - 0.5 * L):+7.2f} mm  φ_s,f {fs:.3f}  "
+            out.append(f"  x {1e3 * (x - xm):+7.2f} mm  y {1e3 * (y - y_ref):+7.2f} mm  φ_s,f {fs:.3f}  "
                        f"grid {a[j, i] / vb:+.4f}  potential {r:+.4f}")
     for axis in (0, 1):
         a, xs, ys = fields[axis]
