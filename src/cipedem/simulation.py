@@ -1,6 +1,7 @@
 """The driver: the one time loop of cipedem, over the stages of a scene (:class:`Simulation`)."""
 from __future__ import annotations
 
+import os as _os
 import time as _time
 from functools import partial
 from typing import Optional, Sequence
@@ -15,6 +16,14 @@ from .parallel.collectives import cost
 from .parallel.watchdog import Watchdog
 from .signals import Signals
 from .stage import NO_FLUID, NO_SOLID_STAGE
+
+
+#: fault injection for the kill-and-resume test (tests/cases/test_resume.py): with this variable
+#: set to a time (s), the run stops after the first record at or past it, every rank asleep
+#: between two writes, so that a SIGKILL lands where a crash between writes would.  (Killed on
+#: reading the step's diagnostics line instead, a run on 2 ranks had sometimes gone on into the
+#: next record's write by the time the line came through mpiexec, and left a truncated file.)
+FREEZE_ENV = "CIPEDEM_FREEZE_AFTER_RECORD"
 
 
 class Simulation:
@@ -94,6 +103,8 @@ class Simulation:
         global reductions) noted.  A stage's SimulationStopped (the run went wrong: why and when) is
         re-raised after the last record is written and the files closed: the output stays readable."""
         clock, writers, cost0 = self.clock, self.writers, cost()
+        freeze_at = _os.environ.get(FREEZE_ENV)
+        freeze_at = None if freeze_at is None else float(freeze_at)
         self.say(self.describe())
         writers.open(self)
         t_loop, step0 = _time.perf_counter(), clock.step
@@ -107,6 +118,8 @@ class Simulation:
                     for s in self.stages:
                         s.check()
                     writers.after_step(self, _time.perf_counter())
+                    if freeze_at is not None and clock.t >= freeze_at and self._just_recorded():
+                        self._freeze()
                     signum = int(self.grid.max(float(signals.received)))
                     dog.beat(clock.step)   # every rank answered this step's reductions
                     if signum:
@@ -120,6 +133,19 @@ class Simulation:
         self.say(unused_options_warning())
         self.run_cost = {k: v - cost0[k] for k, v in cost().items()}
         return self
+
+    def _just_recorded(self) -> bool:
+        """This step's record is in the output file."""
+        f = self.writers.records.file
+        return f is not None and bool(f.records) and f.records[-1][0] == self.clock.step
+
+    def _freeze(self) -> None:
+        """Fault injection (:data:`FREEZE_ENV`): every rank past this step's writes, then asleep
+        until killed."""
+        self.grid.max(0.0)   # every rank has left the record's collective writes
+        self.say(f"frozen after the record of step {self.clock.step} (t = {self.clock.t:.9g} s): {FREEZE_ENV}")
+        while True:
+            _time.sleep(3600.0)
 
     def restart(self, path: str) -> "Simulation":
         """Restore every stage's state, the clock and the sensors' samples from a checkpoint

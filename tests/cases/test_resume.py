@@ -19,6 +19,7 @@ import time
 import h5py
 import pytest
 
+from cipedem.simulation import FREEZE_ENV
 from cipedem.testing import ROOT, _child_env, mpiexec_command
 from tests.cases.helpers import run_case
 from tests.io.h5compare import contents
@@ -36,27 +37,30 @@ STEM = {"concave_body": "concave_body_a"}   # the output files' stem where it is
 
 
 def _kill_after(nprocs, name, out, args, t_kill):
-    """Start the case, read its diagnostics lines, and once t >= t_kill at a step that has just
-    written a record, stop the whole job at once (SIGSTOP to its process group) and SIGKILL it.
-    The driver writes a step's record before it prints the step's line, and the next record is
-    an output interval later, so the kill lands between writes, as a crash does with any
-    probability: a kill in the middle of an HDF5 write (one rank's record half-written while
-    the test looked up the ranks under load) left the file's group heap unreadable."""
+    """Start the case with the driver's fault injection (:data:`cipedem.simulation.FREEZE_ENV`:
+    after the first record at t >= t_kill every rank sleeps, past its writes), wait for its
+    line, then stop the whole job at once (SIGSTOP to its process group) and SIGKILL it: the
+    kill lands between writes, as a crash does with any probability.  A kill in the middle of
+    an HDF5 write left the file unreadable: one rank's record half-written while the test
+    looked up the ranks under load (the group heap), and, when the test killed on reading the
+    record step's diagnostics line, a run on 2 ranks that had gone on into the next record's
+    write by the time the line came through mpiexec (a truncated file, CI of 2026-12-25)."""
     cmd = [sys.executable, os.path.join(ROOT, "cases", f"{name}.py"), "--output", str(out), "--log-every", "1",
            "--quiet", *args]
     if nprocs > 1:
         cmd = mpiexec_command(nprocs) + cmd
     interval = float(args[args.index("--output-interval") + 1])
-    proc = subprocess.Popen(cmd, cwd=ROOT, env=_child_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+    env = dict(_child_env(), **{FREEZE_ENV: repr(t_kill)})
+    proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, start_new_session=True)
-    t = 0.0
+    t, frozen = 0.0, False
     for line in proc.stdout:
+        if line.startswith("frozen after the record"):
+            frozen = True
+            break
         fields = dict(kv.split("=", 1) for kv in line.split() if "=" in kv)
         if "t" in fields:
             t = float(fields["t"])
-            k = round(t / interval)
-            if t >= t_kill and abs(t - k * interval) <= 1e-9 * max(1.0, t):
-                break
     os.killpg(proc.pid, signal.SIGSTOP)   # mpiexec and its ranks share the session's group
     ranks = ([proc.pid] if nprocs == 1 else
              [int(p) for p in subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True,
@@ -65,7 +69,9 @@ def _kill_after(nprocs, name, out, args, t_kill):
         os.kill(pid, signal.SIGKILL)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait(timeout=60)
-    assert t >= t_kill, f"the run ended before t = {t_kill}"
+    assert frozen and t >= t_kill, f"the run ended before t = {t_kill}"
+    k = round(t / interval)
+    assert abs(t - k * interval) <= 1e-9 * max(1.0, t), f"frozen at t = {t}, not at a record"
     return t
 
 
