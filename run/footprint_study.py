@@ -65,6 +65,10 @@ def profiles(grid, fluid, vb, spacing, wet=None, reference=None, water_top=None)
     out = []
     # v on y-faces: (j, i) at (xc[i], yf[j]); u on x-faces at (xf[i], yc[j])
     fields = {0: (fluid.u.f.a, grid.xf, grid.yc), 1: (fluid.v.f.a, grid.xc, grid.yf)}
+    # a face's solid fraction, the mean of its two cells (u[j, i] lies between cells i - 1 and i)
+    face_phi = {axis: np.zeros_like(fields[axis][0]) for axis in (0, 1)}
+    face_phi[0][:, 1:phi.shape[1]] = 0.5 * (phi[:, 1:] + phi[:, :-1])
+    face_phi[1][1:phi.shape[0], :] = 0.5 * (phi[1:, :] + phi[:-1, :])
     lines = [("v beside the body, mid-height", 1, "x", ym, x1b - 2 * grid.dx, x1b + 12 * grid.dx),
              ("u below the bottom, outwards", 0, "x", y0b - 0.5 * grid.dy, xm, x1b + 8 * grid.dx)]
     if water_top is None:
@@ -89,7 +93,7 @@ def profiles(grid, fluid, vb, spacing, wet=None, reference=None, water_top=None)
         ref = np.where(inside, 1.0, ref) if axis == 1 else np.where(inside, 0.0, ref)
         out.append(f"{title}:")
         for (j, i), x, y, r in zip(idx, X, Y, ref):
-            fs = 0.5 * (phi[j, i] + (phi[j, i - 1] if axis == 0 else phi[j - 1, i]))
+            fs = face_phi[axis][j, i]
             out.append(f"  x {1e3 * (x - xm):+7.2f} mm  y {1e3 * (y - y_ref):+7.2f} mm  φ_s,f {fs:.3f}  "
                        f"grid {a[j, i] / vb:+.4f}  potential {r:+.4f}")
     for axis in (0, 1):
@@ -97,13 +101,7 @@ def profiles(grid, fluid, vb, spacing, wet=None, reference=None, water_top=None)
         sl = (slice(Gh, Gh + grid.nyl + axis), slice(Gh, Gh + grid.nxl + (1 - axis)))
         A = a[sl]
         Y, X = np.meshgrid(ys[:a.shape[0]][sl[0]], xs[:a.shape[1]][sl[1]], indexing="ij")
-        # a face's solid fraction, the mean of its two cells (u[j, i] lies between cells i - 1 and i)
-        full = np.zeros_like(a)
-        if axis == 0:
-            full[:, 1:phi.shape[1]] = 0.5 * (phi[:, 1:] + phi[:, :-1])
-        else:
-            full[1:phi.shape[0], :] = 0.5 * (phi[1:, :] + phi[:-1, :])
-        fs = full[sl]
+        fs = face_phi[axis][sl]
         up, vp = panel.velocity(body, spacing, X, Y, tank)
         ref = ((up, vp)[axis]).reshape(A.shape) * vb
         inside = (X > x0b) & (X < x1b) & (Y > y0b) & (Y < y1b)
@@ -164,13 +162,10 @@ def floating(cells, beam_over_draft, exchange, end, rho_s=500.0):
     the same draft with a denser (stiffer, in the projection) solid region."""
     from tests.coupling import panel
     width, depth, draft = 1.0, 0.2, BEAM / beam_over_draft
-    grid, fluid = scenes._tank(int(round(cells * width / BEAM)), ((0.0, width), (0.0, depth + 0.1)),
-                               sides={"top": scenes.boundary.Open()}, level=depth)
-    mat = Material(E=1e5, nu=0.25, density=rho_s, beta=10.0, damping_ratio=0.1)
+    # the scene of the heave tests (E = 0.1 MPa, ζ = 0.1, 0.1 m of air, released 0.2 T low)
+    grid, fluid, body, edem = scenes.floating_rectangle(BEAM, draft, cells, 0.2, width, depth, 0.1, 1e5, 0.1, 0.0,
+                                                        0.5, True, None, rho_s)
     x0b, x1b, y0 = 0.5 * (width - BEAM), 0.5 * (width + BEAM), depth - 1.2 * draft
-    body = Body.rectangle(x0b, y0, x1b, y0 + 2.0 * draft, 0.5 * grid.dx, mat, rigid=True)
-    body.f_ext[:, 1] = (rho_s - 500.0) * G * body.cell_area   # the weight above the floating one's
-    edem = scenes._edem(grid, [body], walls=("left", "right", "bottom"))
     sim = Simulation(grid, fluid=fluid, solid=edem, coupling=Coupling(fluid, edem, exchange=exchange), end_time=end,
                      sensors=[BodyMotion(edem)], output=Output(progress=False))
     sim.run()

@@ -427,6 +427,21 @@ class MovedLiquid:
         return (self.fluid.interface.moved,)
 
 
+def floating_rectangle(beam, draft, cells_per_beam, offset, width, depth, air, E, damping_ratio, lift, cfl, rigid,
+                       fluid_options, rho_s):
+    """The tank, its fluid, the body and its EDEM of :func:`free_heave` (its arguments), before
+    the coupling: (grid, fluid, body, edem)."""
+    n = int(round(cells_per_beam * width / beam))
+    grid, fluid = _tank(n, ((0.0, width), (0.0, depth + air)), sides={"top": boundary.Open()}, level=depth, cfl=cfl,
+                        **(fluid_options or {}))
+    mat = Material(E=E, nu=0.25, density=rho_s, beta=10.0, damping_ratio=damping_ratio)
+    y0 = depth - draft - offset * draft
+    body = Body.rectangle(0.5 * (width - beam), y0, 0.5 * (width + beam), y0 + 2.0 * draft, 0.5 * grid.dx, mat,
+                          rigid=rigid)
+    body.f_ext[:, 1] = lift / body.n + (rho_s - 500.0) * G * body.cell_area
+    return grid, fluid, body, _edem(grid, [body], walls=("left", "right", "bottom"))
+
+
 def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, width=1.0, depth=0.2,
                air=0.1, E=1e5, damping_ratio=0.1, exchange="direct", drag_coefficient=1.0, gauges=(), lift=0.0,
                cfl=0.5, profile_at=None, rigid=False, fluid_options=None, rho_s=500.0):
@@ -443,16 +458,9 @@ def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, w
     of the FluidSolver (``gas=``, ``interface=``, ``viscous=``: run/heave_study.py); ``rho_s``:
     the body's density, the weight above the floating one's (ρ_s = 500) carried by a steady
     lift on its particles, so that it floats at the same draft (run/heave_study.py)."""
-    n = int(round(cells_per_beam * width / beam))
+    grid, fluid, body, edem = floating_rectangle(beam, draft, cells_per_beam, offset, width, depth, air, E,
+                                                 damping_ratio, lift, cfl, rigid, fluid_options, rho_s)
     height = 2.0 * draft
-    grid, fluid = _tank(n, ((0.0, width), (0.0, depth + air)), sides={"top": boundary.Open()}, level=depth, cfl=cfl,
-                        **(fluid_options or {}))
-    d = 0.5 * grid.dx
-    mat = Material(E=E, nu=0.25, density=rho_s, beta=10.0, damping_ratio=damping_ratio)
-    y0 = depth - draft - offset * draft
-    body = Body.rectangle(0.5 * (width - beam), y0, 0.5 * (width + beam), y0 + height, d, mat, rigid=rigid)
-    body.f_ext[:, 1] = lift / body.n + (rho_s - 500.0) * G * body.cell_area
-    edem = _edem(grid, [body], walls=("left", "right", "bottom"))
     from cipedem.sensors import SurfaceHeight
     coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)
     sensors = [BodyMotion(edem), SurfaceHeight(fluid, [0.02 * width, 0.98 * width], name="level"), MovedLiquid(fluid)]
