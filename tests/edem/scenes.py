@@ -178,19 +178,21 @@ def fluid_force_run(steps=2000):
     return out
 
 
-def rigid_block(rigid=True, end=0.35, dt=1e-3, spin=2.0, grains=False, E=1e6):
+def rigid_block(rigid=True, end=0.35, dt=1e-3, spin=2.0, grains=False, E=1e6, moves="xyθ"):
     """A block 50 x 24 mm (d = 1.25 mm, ρ = 800, E = ``E``, ζ = 0.1) thrown at (0.3, 0) m/s
     and spinning at ``spin`` rad/s from 0.1 m above the floor of a 0.4 m box (walls left,
     right, bottom; gravity), its centre on the rank boundary x = 0.2 of two ranks; it falls,
     hits the floor and bounces.  ``rigid``: ``Body(rigid=True)``, else a bonded lattice;
-    ``grains``: a layer of loose disks on the floor where it lands.  Advanced in steps of
+    ``grains``: a layer of loose disks on the floor where it lands; ``moves``: the rigid
+    body's degrees of freedom (``Body(moves=...)``).  Advanced in steps of
     ``dt`` as a coupled scene's fluid steps; returns the particles at the end, the centre of
     mass and its velocity every step, the sub-steps per step and the wall force on the block
     (N/m, its particles' spring forces summed)."""
     d, rho = 0.00125, 800.0
     mat = Material(E=E, nu=0.25, density=rho, beta=10.0, damping_ratio=0.1)
     box = ((0.0, 0.4), (0.0, 0.4))
-    block = Body.rectangle(0.175, 0.1, 0.225, 0.124, d, mat, rigid=rigid, velocity=(0.3, 0.0), name="block")
+    block = Body.rectangle(0.175, 0.1, 0.225, 0.124, d, mat, rigid=rigid, velocity=(0.3, 0.0), name="block",
+                           moves=moves)
     if spin:
         block.spin(spin)
     bodies = [block]

@@ -37,6 +37,29 @@ def test_rigid_body_flies_ballistically_in_one_substep_per_step():
     assert r["n_d"].max() == 1
 
 
+def test_guided_rigid_body_moves_along_its_guide_only():
+    """The thrown, spinning block of the test above on vertical guides (``moves="y"``): its
+    sway and spin are held at 0 from the start (the guide takes the initial (0.3, 0) m/s and
+    2 rad/s), it falls on the same drift-kick parabola, and after hitting the floor it bounces
+    straight up, slower than it hit."""
+    dt = 1e-3
+    r = rigid_block(end=0.2, dt=dt, moves="y")
+    n = np.arange(1, len(r["t"]) + 1)
+    flight = r["t"] <= 0.12
+    y_exact = r["centre"][0, 1] - G * dt * dt * (n * (n - 1) / 2.0)
+    err_y = float(np.abs(r["centre"][flight, 1] - y_exact[flight]).max())
+    sway = float(np.abs(r["centre"][:, 0] - r["centre"][0, 0]).max())
+    u = float(np.abs(r["velocity"][:, 0]).max())
+    spin = float(np.abs(r["omega"][r["mine"]]).max())
+    k = int(np.argmin(r["centre"][:, 1]))
+    impact, up = float(-r["velocity"][:k, 1].min()), float(r["velocity"][k:, 1].max())
+    print(f"guided rigid block: flight error y {err_y:.3g} m, sway {sway:.3g} m, |u| {u:.3g} m/s, |ω| {spin:.3g} rad/s "
+          f"over {len(n)} steps; impact at {impact:.4f} m/s, rebound {up:.4f} m/s (restitution {up / impact:.3f})")
+    assert err_y < 1e-14
+    assert sway == 0.0 and u == 0.0 and spin == 0.0
+    assert 0.0 < up < impact   # it bounced, and the contacts' damping took energy (measured 0.934)
+
+
 @pytest.mark.slow
 def test_rigid_body_bounces_as_the_stiff_lattice_tends_to():
     """The same block as a bonded lattice of E = 100 MPa and 1 GPa, and rigid: the centre's

@@ -84,6 +84,10 @@ class Body:
     no pore springs, so no lattice to sub-step (a body stiff enough not to deform, "skip what a
     scene does not need"); its particles still touch walls and other bodies through their
     element springs, and the coupling sees it as a solid like a bonded body (any packing).
+    ``moves``: the rigid body's degrees of freedom, any of ``"x"``, ``"y"``, ``"θ"`` (or
+    ``"t"``): by default all three; ``moves="y"`` is a body on vertical guides (heave only, the
+    free-decay experiments' and linear theory's single mode), the guide taking every force and
+    moment along the others.
     ``velocity``: initial (vx, vy) of every particle (:meth:`spin` adds a rigid rotation).
     Supports (docs/method.md §2, docs/scenes.md): :meth:`clamp` (no translation nor rotation, e.g. a wall
     glued to the floor), :meth:`pin` (the particle nearest a point keeps its place but
@@ -93,9 +97,17 @@ class Body:
 
     def __init__(self, polygon, d: float, material: Material, bonded: bool = True,
                  packing: str = "hexagonal", angle: float = 0.0, origin=None,
-                 velocity=(0.0, 0.0), seed: int = 0, name: str = "body", rigid: bool = False):
+                 velocity=(0.0, 0.0), seed: int = 0, name: str = "body", rigid: bool = False,
+                 moves: str = "xyθ"):
         material.check_packing(packing, bonded and not rigid)
         self.rigid = bool(rigid)
+        dofs = str(moves).replace("t", "θ")
+        if not dofs or any(ch not in "xyθ" for ch in dofs) or len(set(dofs)) != len(dofs):
+            raise ValueError(f"body {name!r}: moves must be a combination of 'x', 'y' and 'θ' (or 't'), got {moves!r}")
+        if dofs != "xyθ" and not self.rigid:
+            raise ValueError(f"body {name!r}: moves={moves!r} guides a rigid body; this one is not rigid (rigid=True)")
+        #: the rigid body's degrees of freedom (x, y, θ) that move
+        self.moves = tuple(ch in dofs for ch in "xyθ")
         # a rigid body is a solid for the coupling (its own divergence source, eq. 6), not grains
         bonded = bool(bonded) or self.rigid
         self.polygon = np.asarray(polygon, dtype=float)

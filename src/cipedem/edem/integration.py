@@ -21,9 +21,16 @@ from typing import Sequence
 
 import numpy as np
 
-from ..kernels.edem_integration import FREE, Groups, Particles, apply_impulses, impulse_contributions, no_groups
+from ..kernels.edem_integration import FREE, LOCK_THETA, LOCK_X, LOCK_Y, Groups, Particles, apply_impulses, impulse_contributions, no_groups
 from ..parallel.particles import ParticleLayer, ParticleSet
 from .bodies import rigid_mass
+
+
+def free_code(moves) -> int:
+    """``Groups.free`` of a free rigid body whose degrees of freedom (x, y, θ) move where
+    ``moves`` holds: 1, plus :data:`LOCK_X`, :data:`LOCK_Y`, :data:`LOCK_THETA` for the guided
+    ones (0 is a hinge group)."""
+    return 1 + sum(bit for bit, free in zip((LOCK_X, LOCK_Y, LOCK_THETA), moves) if not free)
 
 
 def rigid_groups(bodies: Sequence, offsets: Sequence[int], masses: Sequence[np.ndarray]):
@@ -46,10 +53,12 @@ def rigid_groups(bodies: Sequence, offsets: Sequence[int], masses: Sequence[np.n
             rel = b.x - c
             points.append(c)
             gids.append(off + np.arange(b.n, dtype=np.int64))
-            free.append(1)
-            vel.append((m[:, None] * b.v).sum(axis=0) / M)
+            moves = getattr(b, "moves", (True, True, True))
+            free.append(free_code(moves))
+            V = (m[:, None] * b.v).sum(axis=0) / M
+            vel.append(np.where(moves[:2], V, 0.0))
             omega.append(float((m * (rel[:, 0] * b.v[:, 1] - rel[:, 1] * b.v[:, 0])).sum()
-                               + (0.5 * m * b.r ** 2 * b.omega).sum()) / inertia)
+                               + (0.5 * m * b.r ** 2 * b.omega).sum()) / inertia if moves[2] else 0.0)
     if not points:
         return no_groups(), []
     sizes = [len(g) for g in gids]
@@ -81,7 +90,7 @@ class Integrator:
     @property
     def n_rigid(self) -> int:
         """Free rigid bodies among the groups."""
-        return int(self.groups.free.sum())
+        return int(np.count_nonzero(self.groups.free))
 
     @property
     def sums_travel(self) -> bool:

@@ -39,6 +39,9 @@ CLAMPED = 1   # no translation, no rotation (a supported base)
 PINNED = 2    # no translation, free rotation
 HINGED = 3    # moves with its rigid hinge group about the group's fixed point
 RIGID = 4     # moves with its free rigid body (translation and rotation)
+#: bits of ``Groups.free`` beyond 1 (a free rigid body): a guided degree of freedom keeps its
+#: velocity 0 (Body(rigid=True, moves=...))
+LOCK_X, LOCK_Y, LOCK_THETA = 2, 4, 8
 
 Particles = namedtuple("Particles", ("x", "v", "theta", "omega", "dx", "dth", "m", "inertia",
                                      "fixed", "f_ext", "f_fluid", "x_build", "group", "group_slot"))
@@ -130,10 +133,14 @@ def group_motion(groups, gamma, dt):
         drift_first = groups.free[h] and groups.drift_first[0]
         if drift_first:
             _drift(groups, h, dt)
-        groups.omega[h] = (groups.omega[h] + tau / inertia * dt) * damp
-        if groups.free[h]:
-            groups.velocity[h, 0] = (groups.velocity[h, 0] + fx / mass * dt) * damp
-            groups.velocity[h, 1] = (groups.velocity[h, 1] + fy / mass * dt) * damp
+        code = groups.free[h]
+        if not code & LOCK_THETA:
+            groups.omega[h] = (groups.omega[h] + tau / inertia * dt) * damp
+        if code:
+            if not code & LOCK_X:
+                groups.velocity[h, 0] = (groups.velocity[h, 0] + fx / mass * dt) * damp
+            if not code & LOCK_Y:
+                groups.velocity[h, 1] = (groups.velocity[h, 1] + fy / mass * dt) * damp
         if not drift_first:
             _drift(groups, h, dt)
 
@@ -183,9 +190,13 @@ def apply_impulses(n, p, groups):
         if not groups.free[h]:
             continue
         dl, inertia, px, py, mass = _group_sums(groups, h)
-        groups.omega[h] += dl / inertia
-        groups.velocity[h, 0] += px / mass
-        groups.velocity[h, 1] += py / mass
+        code = groups.free[h]
+        if not code & LOCK_THETA:
+            groups.omega[h] += dl / inertia
+        if not code & LOCK_X:
+            groups.velocity[h, 0] += px / mass
+        if not code & LOCK_Y:
+            groups.velocity[h, 1] += py / mass
     rigid_velocities(n, p, groups)
 
 
