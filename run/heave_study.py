@@ -14,7 +14,8 @@ of the tank) 1 mm high on the same grid, without a body: its frequency against t
 dispersion relation and its decrement (the free surface's own damping).
 
     python run/heave_study.py [--cases 4:20:0.5,2:20:0.5] [--end 0.9] [--energy-at 0.5] [--slosh]
-                              [--fluid air|light-gas|sharp|inviscid] [--rho-s 500]
+                              [--fluid air|light-gas|sharp|inviscid] [--rho-s 500] [--moves y]
+                              [--rigid-projection]
 
 Each 20-cell case takes 15-45 s on one core, a 40-cell one at CFL 0.125 about 10 min.
 """
@@ -52,7 +53,8 @@ def fluid_options(name):
             "sharp": {"interface": Thinc(beta=7.0)}, "inviscid": {"viscous": False}}[name]
 
 
-def heave(beam_over_draft, cells, cfl, end, energy_at, rigid=False, exchange="direct", fluid="air", rho_s=RHO_S):
+def heave(beam_over_draft, cells, cfl, end, energy_at, rigid=False, exchange="direct", fluid="air", rho_s=RHO_S,
+          moves="xyθ", rigid_projection=False):
     """One case: the fitted heave, the moved liquid, and the wave energy's share at ``energy_at``;
     the theory's period and decrement are those of its free decay fitted alike
     (:func:`tests.coupling.radiation.free_decay`), as the tests take them."""
@@ -63,7 +65,8 @@ def heave(beam_over_draft, cells, cfl, end, energy_at, rigid=False, exchange="di
     t0 = time.perf_counter()
     r = scenes.free_heave(beam=B, draft=T, cells_per_beam=cells, end=end, width=WIDTH, depth=DEPTH, cfl=cfl,
                           profile_at=energy_at or None, rigid=rigid, exchange=exchange,
-                          fluid_options=fluid_options(fluid), rho_s=rho_s)
+                          fluid_options=fluid_options(fluid), rho_s=rho_s, moves=moves,
+                          rigid_projection=rigid_projection)
     wall = time.perf_counter() - t0
     period, decrement, _ = _damped_fit(r["t"], r["y"])
     share = math.nan
@@ -117,6 +120,12 @@ def main(argv=None):
     ap.add_argument("--rho-s", type=float, default=RHO_S,
                     help="the body's density (kg/m³); above 500 the rest of its weight is carried by a steady "
                          "lift, so that it floats at the same draft and the theory takes its mass")
+    ap.add_argument("--moves", default="xyθ",
+                    help="the rigid body's degrees of freedom (x, y, θ or t): 'y' holds it on vertical guides "
+                         "(heave only, as linear theory's single mode; B/T = 2 at ρ_s = 500 is unstable in roll)")
+    ap.add_argument("--rigid-projection", action="store_true",
+                    help="the rigid body's velocity an unknown of the pressure equation (Coupling(rigid_projection="
+                         "True), cipedem.rigid) instead of the mean of its particles' increments")
     args = ap.parse_args(argv)
     if not args.rho_s >= RHO_S:
         ap.error(f"--rho-s must be at least {RHO_S:g} (the floating body's), got {args.rho_s:g}")
@@ -128,7 +137,8 @@ def main(argv=None):
         rigid = kind in (["rigid"], ["slip"])
         exchange = "slip" if kind == ["slip"] else "direct"
         r = heave(float(bt), int(cells), float(cfl), args.end, args.energy_at, rigid=rigid, exchange=exchange,
-                  fluid=args.fluid, rho_s=args.rho_s)
+                  fluid=args.fluid, rho_s=args.rho_s, moves=args.moves if rigid else "xyθ",
+                  rigid_projection=args.rigid_projection)
         th = r["theory"]
         print(f"| {float(bt):g} | {'+'.join(kind) or 'bonded'} | {cells} | {float(cfl):g} | {r['period']:.4f} | {th['period']:.4f} | "
               f"{100 * r['P_err']:+.1f} % | {r['dec']:.3f} | {th['log_decrement']:.3f} | {100 * r['D_err']:+.0f} % | "

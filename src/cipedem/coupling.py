@@ -78,8 +78,8 @@ drift -6.5e-6 (-6.8e-6; without the slip's divergence: -0.51 % by 1.06 s); the n
 +7.4e-3 over 35 steps (1.90e-3, -1.62e-2: the CIP advection of u through the body's edge),
 while the exchange alone conserves it to 1.2e-13 of the disk's per step on 1 and 2 ranks (the
 direct forcing 1.3e-13).  C_D → ∞ converges to the direct option as 1/C_D: the disk's initial
-acceleration differs by 1.51e-3, 1.57e-4, 1.54e-5 m/s² at C_D = 1e4, 1e5, 1e6 (fitted order
-1.00); with C_D = 1e15 (C_D Δt up to 1e13 s) the thrown disk's velocity matches the direct
+acceleration differs by 1.875e-3, 2.087e-4, 2.057e-5 m/s² at C_D = 1e4, 1e5, 1e6 (fitted order
+0.98); with C_D = 1e15 (C_D Δt up to 1e13 s) the thrown disk's velocity matches the direct
 forcing's to 2.3e-6 m/s (the pressure solver's tolerance).  The direct option stays the default:
 it is the limit, needs no coefficient, and is the one the scenes were validated with.
 
@@ -96,13 +96,14 @@ from typing import NamedTuple
 import numpy as np
 
 from .errors import SimulationStopped
-from .exchange import exchange_law
+from .exchange import FreeSlip, exchange_law
 from .fluid.obstacle import ClosedFaces
 from .kernels import coupling as coupling_kernels
 from .kernels import forces as force_kernels
 from .kernels import pressure as pressure_kernels
 from .kernels.edem_integration import CLAMPED
 from .parallel.grid import Field
+from .rigid import RigidProjection
 from .stage import BaseStage, Record, State
 
 class Faces(NamedTuple):
@@ -142,6 +143,10 @@ class Coupling(BaseStage):
     False leaves them open, the clamped particles then hold the grid's solid share still by the
     direct forcing alone (a support inside an inclined plate: its closed staircase of faces gave
     a spurious fluid force of 5 % of the plate's weight in still water, cases/flow_inclined_plate.py).
+    ``rigid_projection``: with the free slip, each rigid body (``Body(rigid=True)``) moves
+    rigidly in the projection, its velocity an unknown of the pressure equation
+    (:mod:`cipedem.rigid`; off by default: docs/validation.md, the rigid projection, says where
+    it is better and where not yet).
 
     It is the fluid's solid phase (:class:`cipedem.stage.SolidPhase`).  Build it after
     ``fluid.set_state`` and the DEM: it attaches itself (``fluid.attach``), so the fluid
@@ -153,7 +158,8 @@ class Coupling(BaseStage):
     name = "coupling"
 
     def __init__(self, fluid, edem, exchange="slip", drag_coefficient: float = 1.0,
-                 particle_cfl: float = 0.5, bodies=None, close_clamped: bool = True):
+                 particle_cfl: float = 0.5, bodies=None, close_clamped: bool = True,
+                 rigid_projection: bool = False):
         law = exchange_law(exchange, drag_coefficient)
         if not 0 < particle_cfl <= 1:
             raise ValueError(f"particle_cfl must be in (0, 1], got {particle_cfl}")
@@ -185,6 +191,11 @@ class Coupling(BaseStage):
         # the divergence source (6): the bonded solid's own, and the exchange law's (the drag's slip)
         self._has_source = self._bonded or law.has_source
         self._closed_faces()
+        # rigid bodies under the free slip move rigidly in the projection (cipedem.rigid)
+        self.rigid = None
+        if rigid_projection and isinstance(law, FreeSlip):
+            rigid = RigidProjection(self)
+            self.rigid = rigid if rigid.active else None
         # particle work arrays (rebuilt when the particle count changes)
         self._work_n = -1
         if "f_pressure" not in edem.ps.names:
@@ -443,6 +454,8 @@ class Coupling(BaseStage):
             g.accumulate(Mf, Pf, Qf, fold=False)
             g.halo(Mf, Pf, Qf)
             self.law.deposit(self, axis, n, x, self._size(), ps["r"][:n], i_off, j_off)
+        if self.rigid is not None:
+            self.rigid.deposit()
 
     # ------------------------------------------------ (34)-(35) the solid's share of u**
     def correct_momentum(self, fluid, dt):
@@ -453,10 +466,14 @@ class Coupling(BaseStage):
         g = self.grid
         dV = g.dx * g.dy
         gx, gy = fluid.gravity
+        if self.rigid is not None:
+            self.rigid.keep_fluid_velocity(fluid)
         for axis, vel, box, gravity in ((0, fluid.u, fluid.u_box, gx), (1, fluid.v, fluid.v_box, gy)):
             fa = self.faces[axis]
             self.law.relax(axis, vel, fluid, fa.mass, fa.momentum_wo, dV, box, fa.viscous_acc, gravity, dt,
                            self.chi[axis])
+        if self.rigid is not None:
+            self.rigid.relax(fluid, self.law, dt)
         force_kernels.hold_solid(fluid.u.f.a, fluid.v.f.a, self.wx, self.wy, fluid.u_box, fluid.v_box)
         G = g.G
         if self._bonded:
@@ -471,6 +488,8 @@ class Coupling(BaseStage):
                                               fy.mass.a, fy.momentum.a, self.wall_faces[0],
                                               self.wall_faces[1], fluid.phi_s.a, g.dx, g.dy,
                                               G, G + g.nyl, G, G + g.nxl, self.source)
+            if self.rigid is not None:
+                self.rigid.clear_source(self.source)
         elif self._has_source:
             self.source[...] = 0.0
         self.law.add_source(self, fluid)
@@ -495,6 +514,11 @@ class Coupling(BaseStage):
     @property
     def face_coefficients(self):
         return self.law.face_coefficients
+
+    @property
+    def low_rank(self):
+        """U of the rigid projection's (A_l + U Uᵀ) p = b (cipedem.rigid), None without rigid bodies."""
+        return None if self.rigid is None else self.rigid.low_rank
 
     @property
     def divergence_source(self):
@@ -522,7 +546,11 @@ class Coupling(BaseStage):
             coupling_kernels.gather_faces3(axis, n, ps["x"][:n], self._size(), g.x0, g.y0, g.dx, g.dy, g.nx, g.ny,
                                            i_off, j_off, self.active[axis], fa.increment.a, fa.pressure_acc.a,
                                            fa.viscous_acc.a, increment, a_p, a_v)
+        if self.rigid is not None:
+            self.rigid.exchange(increment, a_p)
         self.edem.add_velocity(increment)
+        if self.rigid is not None:
+            self.rigid.set_velocity()
         self._set_fluid_force(a_p, a_v)
 
     def _face_quantity(self, fluid, name, fill):

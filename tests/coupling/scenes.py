@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from cipedem.coupling import Coupling
+from cipedem.coupling import Coupling as _Coupling
 from cipedem.fluid import FluidSolver, Limits, TimeStep
 from cipedem.fluid.phases import AIR, Phase
 from cipedem.geometry import Below, Disk
@@ -36,6 +36,16 @@ class Volume:
     def sample(self):
         d = self.fluid.last
         return (d.get("drift", 0.0), d.get("V_held", 0.0), d.get("V_liquid", self.fluid.V0 or 0.0))
+
+
+
+def Coupling(fluid, edem, exchange="slip", rigid_projection=False, **kw):
+    """:class:`cipedem.coupling.Coupling` with one more ``exchange`` name for the tests:
+    ``"slip+rigid"``, the free slip with the rigid projection (``rigid_projection=True``,
+    :mod:`cipedem.rigid`)."""
+    if exchange == "slip+rigid":
+        exchange, rigid_projection = "slip", True
+    return _Coupling(fluid, edem, exchange=exchange, rigid_projection=rigid_projection, **kw)
 
 
 def _tank(n, extent, sides=None, level=None, gravity=(0.0, -G), cfl=0.5, drift_limit=0.005, **fluid_options):
@@ -428,7 +438,7 @@ class MovedLiquid:
 
 
 def floating_rectangle(beam, draft, cells_per_beam, offset, width, depth, air, E, damping_ratio, lift, cfl, rigid,
-                       fluid_options, rho_s):
+                       fluid_options, rho_s, moves="xyθ"):
     """The tank, its fluid, the body and its EDEM of :func:`free_heave` (its arguments), before
     the coupling: (grid, fluid, body, edem)."""
     n = int(round(cells_per_beam * width / beam))
@@ -437,14 +447,15 @@ def floating_rectangle(beam, draft, cells_per_beam, offset, width, depth, air, E
     mat = Material(E=E, nu=0.25, density=rho_s, beta=10.0, damping_ratio=damping_ratio)
     y0 = depth - draft - offset * draft
     body = Body.rectangle(0.5 * (width - beam), y0, 0.5 * (width + beam), y0 + 2.0 * draft, 0.5 * grid.dx, mat,
-                          rigid=rigid)
+                          rigid=rigid, moves=moves)
     body.f_ext[:, 1] = lift / body.n + (rho_s - 500.0) * G * body.cell_area
     return grid, fluid, body, _edem(grid, [body], walls=("left", "right", "bottom"))
 
 
 def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, width=1.0, depth=0.2,
                air=0.1, E=1e5, damping_ratio=0.1, exchange="direct", drag_coefficient=1.0, gauges=(), lift=0.0,
-               cfl=0.5, profile_at=None, rigid=False, fluid_options=None, rho_s=500.0):
+               cfl=0.5, profile_at=None, rigid=False, fluid_options=None, rho_s=500.0, moves="xyθ",
+               rigid_projection=False):
     """A floating rectangle beam × 2 draft (ρ_s = 500, E = 0.1 MPa: its own modes far above the
     heave's) in still water of ``depth`` in a tank ``width`` wide open at the top, released
     ``offset`` × draft below its Archimedes position (the water level is undisturbed: the
@@ -457,12 +468,17 @@ def free_heave(beam=0.05, draft=0.025, cells_per_beam=20, offset=0.2, end=1.2, w
     rigid (``Body(rigid=True)``) instead of a bonded lattice; ``fluid_options``: more keywords
     of the FluidSolver (``gas=``, ``interface=``, ``viscous=``: run/heave_study.py); ``rho_s``:
     the body's density, the weight above the floating one's (ρ_s = 500) carried by a steady
-    lift on its particles, so that it floats at the same draft (run/heave_study.py)."""
+    lift on its particles, so that it floats at the same draft (run/heave_study.py); ``moves``:
+    the rigid body's degrees of freedom (``"y"``: on vertical guides, heave only);
+    ``rigid_projection``: the coupling's (:mod:`cipedem.rigid`: the rigid body's velocity an
+    unknown of the pressure equation; False, the default: it moves by the mean of its
+    particles' increments)."""
     grid, fluid, body, edem = floating_rectangle(beam, draft, cells_per_beam, offset, width, depth, air, E,
-                                                 damping_ratio, lift, cfl, rigid, fluid_options, rho_s)
+                                                 damping_ratio, lift, cfl, rigid, fluid_options, rho_s, moves)
     height = 2.0 * draft
     from cipedem.sensors import SurfaceHeight
-    coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient)
+    coupling = Coupling(fluid, edem, exchange=exchange, drag_coefficient=drag_coefficient,
+                        rigid_projection=rigid_projection)
     sensors = [BodyMotion(edem), SurfaceHeight(fluid, [0.02 * width, 0.98 * width], name="level"), MovedLiquid(fluid)]
     if gauges:
         sensors.append(SurfaceHeight(fluid, [0.5 * width + g for g in gauges], name="gauges"))

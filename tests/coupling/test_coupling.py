@@ -280,9 +280,10 @@ def test_drag_is_stable_for_any_cd_dt():
 def test_drag_converges_to_the_direct_forcing():
     """C_D → ∞ is the direct forcing: the initial acceleration a0 of the heavy disk in water
     (the added-mass scene at 160², 8 cells across the radius) approaches the direct one as 1/C_D
-    (the slip a step leaves, w/(1 + a|w|Δt) ≈ 1/(aΔt) once aΔt|w| ≫ 1).  Measured (to 6 ms):
-    a0_direct = 1.01942 m/s², a0 - a0_direct = 1.51e-3, 1.57e-4, 1.54e-5 m/s² at C_D = 1e4, 1e5,
-    1e6, fitted order 1.00."""
+    (the slip a step leaves, w/(1 + a|w|Δt) ≈ 1/(aΔt) once aΔt|w| ≫ 1).  Measured (to 6 ms,
+    2026-12-25): a0_direct = 1.00426 m/s², a0 - a0_direct = 1.875e-3, 2.087e-4, 2.057e-5 m/s² at
+    C_D = 1e4, 1e5, 1e6, fitted order 0.980 (1.01942 m/s², 1.51e-3, 1.57e-4, 1.54e-5, 1.00 in an
+    older code)."""
     a_direct = _initial_acceleration(run_mpi(1, "tests.coupling.scenes:added_mass", n=160, end=0.006))
     C = np.array([1e4, 1e5, 1e6])
     diffs = np.array([_initial_acceleration(run_mpi(1, "tests.coupling.scenes:added_mass", n=160, end=0.006,

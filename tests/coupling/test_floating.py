@@ -124,7 +124,8 @@ def test_free_decay_in_the_time_domain_meets_the_frequency_domain():
 
 
 @pytest.mark.mpi
-@pytest.mark.parametrize("exchange", ["slip"])   # the direct forcing (not run since the slip is the default): docstring
+# the direct forcing (not run since the slip is the default): docstring
+@pytest.mark.parametrize("exchange", ["slip", "slip+rigid"])
 @pytest.mark.parametrize("beam_over_draft", [2.0, 4.0])
 def test_impulsive_added_mass_of_a_floating_rectangle_converges(beam_over_draft, exchange):
     """The floating rectangle of the free heave (rigid, released 0.2 drafts low), over its
@@ -139,8 +140,14 @@ def test_impulsive_added_mass_of_a_floating_rectangle_converges(beam_over_draft,
     surface at the body's side (the double body in unbounded water has no free surface).
     With the free slip (``exchange="slip"``, the default, the one run: the water at the body's
     sides slides along it) +10.6 / +5.6 % (B/T = 2) and +13.5 / +5.9 % (B/T = 4): the side
-    faces' water no longer held to the body.  Bound: the finer within 9 % and below 0.6 of
-    the coarser (first order)."""
+    faces' water no longer held to the body.  The light body's share of the grid is not rigid
+    then (it is accelerated as a fluid of its density: its faces at the waterline moved 1.38
+    times the body's speed, the water beside it 49 % faster than potential flow,
+    ``python run/footprint_study.py --floating 20:4``).  With the rigid projection
+    (``"slip+rigid"``, :mod:`cipedem.rigid`: that share moves rigidly, the body's velocity an
+    unknown of the pressure equation) +3.0 / +1.0 % (B/T = 2) and +5.3 / +2.4 % (B/T = 4).
+    Bound: the finer within 9 % (the rigid projection: 3 %) and below 0.6 of the coarser
+    (first order)."""
     B = 0.05
     T = B / beam_over_draft
     t, x, _, _ = radiation.free_decay(B, T, 0.2, -0.2 * T, 0.02)
@@ -156,7 +163,7 @@ def test_impulsive_added_mass_of_a_floating_rectangle_converges(beam_over_draft,
         errors.append(added / a_ref - 1.0)
         print(f"floating rectangle ({exchange}) B/T = {beam_over_draft:g}, {cells} cells across the beam: impulsive added mass "
               f"{added:.4f} kg/m against theory's {a_ref:.4f} ({100 * errors[-1]:+.1f} %)")
-    assert 0.0 < errors[1] < 0.09
+    assert 0.0 < errors[1] < (0.03 if exchange == "slip+rigid" else 0.09)
     assert errors[1] < 0.6 * errors[0]
 
 

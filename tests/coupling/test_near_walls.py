@@ -65,7 +65,10 @@ def test_light_disk_leaves_the_floor_with_the_added_mass_near_the_wall(n, body, 
     its lowest particle has risen at least 0.9 × ½ a0 t² (the added mass falls as the gap
     opens, so it rises faster than that).  The rigid disk: -6.5 / +3.7 / +1.8 %, risen 0.90 /
     0.97 / 0.99 of ½ a0 t².  With the free slip (``exchange="slip"``): bonded -2.7 / +3.7 /
-    +1.5 %, rigid +0.1 / +6.7 / +3.2 %, risen 0.97-1.04 of ½ a0 t²."""
+    +1.5 %, rigid +0.1 / +6.7 / +3.2 %, risen 0.97-1.04 of ½ a0 t².  The rigid disk with the
+    rigid projection (``"slip+rigid"``, not run): -7.7 / -83 / -36 %, held by the wall's zero
+    flux in the cells its lattice shares with the floor (a gap of half a cell or more is
+    resolved: the block tests below)."""
     r = run_mpi(1, "tests.coupling.scenes:disk_on_floor", n=n, rho_s=500.0, end=0.06, rigid=body == "rigid",
                 exchange=exchange)
     t, v = r["t"], r["v"]
@@ -88,7 +91,8 @@ def test_light_disk_leaves_the_floor_with_the_added_mass_near_the_wall(n, body, 
 @pytest.mark.slow
 @pytest.mark.parametrize("exchange, body, n, bound", [
     ("direct", "bonded", 160, 0.02), ("direct", "rigid", 160, 0.025),
-    ("slip", "bonded", 320, 0.01), ("slip", "rigid", 320, 0.01)])
+    ("slip", "bonded", 320, 0.01), ("slip", "rigid", 320, 0.01),
+    ("slip+rigid", "rigid", 160, 0.012), ("slip+rigid", "rigid", 320, 0.005)])
 # not run: the slip at 10 cells per radius +1.51 / +1.78 %; the direct forcing at 20, +1.14 / +1.14 % (bounds 1.5 %)
 def test_heavy_disk_resting_on_the_floor_feels_its_buoyancy(n, bound, body, exchange):
     """ρ_s = 2000, R = 25 mm resting on the floor of a 0.4 m box of water (10 / 20 cells across
@@ -102,7 +106,10 @@ def test_heavy_disk_resting_on_the_floor_feels_its_buoyancy(n, bound, body, exch
     The rigid disk: +2.23 / +1.14 % (bounds 2.5 / 1.5 %).  The free slip gives the edge faces'
     solid its own density, so its share of the pressure force there is its volume's: bonded
     +1.51 / +0.79 %, rigid +1.78 / +0.90 %, within the 1 % of the issue at 20 cells per radius
-    (bounds 2 / 1 %)."""
+    (bounds 2 / 1 %).  The rigid disk with the rigid projection (``"slip+rigid"``,
+    :mod:`cipedem.rigid`: its share of the grid moves rigidly, its velocity an unknown of the
+    pressure equation, so the pressure force is the one on its own faces): -0.93 / -0.22 %
+    (bounds 1.2 / 0.5 %)."""
     r = run_mpi(1, "tests.coupling.scenes:disk_on_floor", n=n, rho_s=2000.0, end=0.2 if n <= 160 else 0.1,
                 rigid=body == "rigid", exchange=exchange)
     t, F = r["t"], r["F_y"]
@@ -133,15 +140,23 @@ def _block_lift_off(gap, cells_per_beam, rho_s=800.0, exchange="direct"):
 
 
 @pytest.mark.mpi
-@pytest.mark.parametrize("exchange", ["slip"])   # the direct forcing (not run since the slip is the default): docstring
+# the direct forcing (not run since the slip is the default): docstring
+@pytest.mark.parametrize("exchange", ["slip", "slip+rigid"])
 def test_flat_block_lifts_off_a_resolved_gap_with_the_squeeze_films_added_mass(exchange):
     """A rigid block 50 × 25 mm, ρ_s = 800, released 2.5 mm (1 / 2 / 3 cells at 20 / 40 / 60
     cells across its beam) above the floor of a 0.4 m box of water: its acceleration over
     4-12 ms against buoyancy over its mass plus the panel solution's added mass near the floor
     (7.99 kg/m).  Measured -12.9 / -8.5 / -4.8 % (direct), -10.1 / -6.7 / -3.5 % (free slip):
     once the gap holds two cells the liquid runs in as potential flow says, within 10 %, and
-    better with each cell."""
+    better with each cell.  With the rigid projection (``"slip+rigid"``, :mod:`cipedem.rigid`:
+    the block's share of the grid moves rigidly, its velocity an unknown of the pressure
+    equation) +1.4 / -0.3 / -0.8 %: the squeeze film's added mass from one cell in the gap on
+    (bound 2 % at all three; the errors are at the level of the fit over 4-12 ms, so no order
+    between them is asserted)."""
     errors = [_block_lift_off(0.0025, n, exchange=exchange) for n in (20, 40, 60)]
+    if exchange == "slip+rigid":
+        assert all(abs(e) < 0.02 for e in errors)
+        return
     assert all(abs(e) < 0.10 for e in errors[1:])
     assert abs(errors[2]) < abs(errors[1]) < abs(errors[0])
 
@@ -152,7 +167,8 @@ def test_flat_block_lifts_off_a_resolved_gap_with_the_squeeze_films_added_mass(e
 @pytest.mark.parametrize("exchange", [
     pytest.param("slip", marks=pytest.mark.xfail(
         reason="with the free slip the gap's water runs along the body but the gap is still under two cells: "
-               "measured -19.6 / -18.7 / -11.6 % at 0.5 / 1 / 1.5 cells", strict=True))])
+               "measured -19.6 / -18.7 / -11.6 % at 0.5 / 1 / 1.5 cells", strict=True)),
+    "slip+rigid"])
 def test_flat_block_lifts_off_a_thin_gap_with_the_squeeze_films_added_mass(exchange):
     """The block above at 1.25 mm above the floor (0.5 / 1 / 1.5 cells at 20 / 40 / 60 cells
     across the beam; the panel's added mass 12.6 kg/m), the target: within 10 % at three
@@ -160,9 +176,13 @@ def test_flat_block_lifts_off_a_thin_gap_with_the_squeeze_films_added_mass(excha
     lets through depends on how the body's edge rows fill the cells it shares with them.
     Letting the fluid part of those faces slip along the body (forcing only the normal
     velocity, ``exchange="slip"``, each part of a face under its own density) gives -19.6 /
-    -18.7 / -11.6 %, and -58 % at 0.625 mm and 20 cells (direct -71 %)."""
+    -18.7 / -11.6 %, and -58 % at 0.625 mm and 20 cells (direct -71 %).  The rigid projection
+    (``"slip+rigid"``, :mod:`cipedem.rigid`): +0.5 / -0.4 / +1.1 % (bound 2 %); at 0.625 mm
+    +2.8 / +0.5 % at 0.5 / 0.75 cells (40 / 60 cells across the beam) and -76 % at a quarter
+    cell (20: the gap lies inside the cells the block's lattice shares with the floor, and the
+    wall's zero flux holds them)."""
     errors = [_block_lift_off(0.00125, n, exchange=exchange) for n in (20, 40, 60)]
-    assert all(abs(e) < 0.10 for e in errors)
+    assert all(abs(e) < (0.02 if exchange == "slip+rigid" else 0.10) for e in errors)
 
 
 def test_panel_solution_meets_closed_forms():

@@ -75,31 +75,38 @@ def test_rigid_bodies_settle_at_archimedes_draft(rho_s):
 
 
 @pytest.mark.mpi
-def test_rigid_body_restart_is_bit_identical():
+@pytest.mark.parametrize("exchange", ["direct", "slip+rigid"])
+def test_rigid_body_restart_is_bit_identical(exchange):
     """The rigid group's state (its point, velocity, spin and turn) is in the checkpoint: the
     thrown rigid disk restarted mid-run ends bit for bit as the uninterrupted run."""
-    r = run_mpi(1, "tests.coupling.scenes:thrown_restart", exchange="direct", rigid=True)
-    step, whole, bad = restart_differences(r, "rigid")
+    r = run_mpi(1, "tests.coupling.scenes:thrown_restart", exchange=exchange, rigid=True)
+    step, whole, bad = restart_differences(r, f"rigid ({exchange})")
     assert 0 < step < whole == int(r["again_step"])
     assert not bad
 
 
 @pytest.mark.mpi
-def test_rigid_body_on_1_and_2_ranks():
+@pytest.mark.parametrize("exchange", ["direct", "slip+rigid"])
+def test_rigid_body_on_1_and_2_ranks(exchange):
     """The thrown rigid disk (60 × 30 cells, to 0.1 s) on 1 and 2 ranks, the rank boundary
-    through the disk's path.  The pressure solve stops at its relative tolerance (rtol = 1e-8,
+    through the disk's path; ``"slip+rigid"``: the free slip with the rigid projection
+    (:mod:`cipedem.rigid`: the body's velocity an unknown of the pressure equation, its
+    low-rank term on both ranks' rows).  The pressure solve stops at its relative tolerance (rtol = 1e-8,
     ``PressureSettings``) from iterates that depend on the partition, so each step's pressure
     force on the body differs by about rtol of itself between the rank counts and the
     differences add up: the body's momentum within 2 rtol per step of its initial momentum.
     Measured 1.7e-7 after 12 steps (bound 2.4e-7); the bonded lattice of the same disk, whose
-    springs pass the differences around, 8.8e-6."""
+    springs pass the differences around, 8.8e-6.  With the rigid projection the body takes its
+    velocity from the solve itself (one sum of the pressure over its edge, not its particles'
+    increments) and the rank counts' difference does not grow step by step: 9.9e-9 after 13
+    steps (bound 2 rtol, 2e-8)."""
     rtol = PressureSettings().rtol            # the scene's (the default)
-    r1 = run_mpi(1, "tests.coupling.scenes:thrown", n=60, end=0.1, exchange="direct", rigid=True)
-    r2 = run_mpi(2, "tests.coupling.scenes:thrown", n=60, end=0.1, exchange="direct", rigid=True)
+    r1 = run_mpi(1, "tests.coupling.scenes:thrown", n=60, end=0.1, exchange=exchange, rigid=True)
+    r2 = run_mpi(2, "tests.coupling.scenes:thrown", n=60, end=0.1, exchange=exchange, rigid=True)
     P0 = abs(float(r1["P_particles"][0]))
     diff = float(np.abs(r1["P_particles"] - r2["P_particles"]).max()) / P0
     steps = len(r1["t"]) - 1
-    print(f"rigid thrown disk, 1 vs 2 ranks: {steps} steps, particle momentum differs by {diff:.2e} of the "
+    print(f"rigid thrown disk ({exchange}), 1 vs 2 ranks: {steps} steps, particle momentum differs by {diff:.2e} of the "
           f"initial at most (bound 2 rtol a step: {2 * rtol * steps:.2e})")
     assert len(r1["t"]) == len(r2["t"])
-    assert diff < 2 * rtol * steps
+    assert diff < 2 * rtol * (1 if exchange == "slip+rigid" else steps)

@@ -130,6 +130,7 @@ class PressureSolver:
             self._row_sum = grid.create_global_vec()
         self.prefix, self.settings = prefix, settings
         self.levels, self._prolongations = [], None
+        self._lrc, self._lrc_U, self._inner_pc = None, None, None
         self._build_ksp()
         opts = PETSc.Options()
         # Rebuild the preconditioner every ``pc_lag`` assemblies at most, and at once when the
@@ -169,14 +170,7 @@ class PressureSolver:
             # (CG's default, the preconditioned norm, left BoomerAMG's solutions with a true
             # residual 100x above the stated tolerance in the still tank: the notes)
             self._default(opts, prefix + "ksp_norm_type", "unpreconditioned")
-        pc = self.ksp.getPC()
-        pc_type = opts.getString(prefix + "pc_type", self.settings.pc_type)
-        if pc_type == "mg":
-            self._geometric_multigrid(pc, prefix, opts, self.settings.mg_levels)
-        else:
-            pc.setType(pc_type)
-            if pc_type == "hypre":
-                self._boomeramg_defaults(prefix, opts)
+        self._configure_pc(self.ksp.getPC(), prefix, opts)
         self.ksp.setFromOptions()
         # PETSc takes -1 as "default" and nan as a number: refuse both, naming the option
         for key, ok in (("ksp_rtol", lambda v: 0.0 < v < 1.0), ("ksp_atol", lambda v: 0.0 <= v),
@@ -213,22 +207,68 @@ class PressureSolver:
         rebuild = (self.nsetups == 0 or self._since_setup >= self.pc_lag
                    or (self.rebuild_its and self.iterations > self.rebuild_its))
         self.ksp.getPC().setReusePreconditioner(not rebuild)
+        if self._inner_pc is not None:
+            self._inner_pc.setReusePreconditioner(not rebuild)
         if rebuild:
             self.nsetups += 1
             self._since_setup = 0
         self._since_setup += 1
         self.nassembly += 1
 
+    def set_low_rank(self, U):
+        """Solve (A + U Uᵀ) p = b, or A p = b (``U`` None).  ``U``: a dense PETSc matrix of a few
+        columns, its rows the matrix's (the rigid projection's bodies, cipedem.rigid: rank 3
+        per body).  The operator is PETSc's ``MATLRC`` (never formed); the preconditioner the
+        one of A alone, built on (A, A) as without the correction, inside a ``PCKSP`` (one
+        application of it, ``preonly``, on the preconditioning matrix A: the multigrid's
+        Galerkin products cannot take an LRC matrix, and with (LRC, A) its coarse operators
+        went unset, PETSc error 73)."""
+        if U is self._lrc_U:
+            return
+        self._lrc_U = U
+        self.ksp.destroy()
+        self._lrc = self._inner_pc = None
+        self._build_ksp()
+        if U is None:
+            return
+        self._lrc = PETSc.Mat().createLRC(self.A, U, None, U)
+        self._lrc.setUp()
+        pc = self.ksp.getPC()
+        pc.setType("ksp")
+        pc.setUseAmat(False)
+        self.ksp.setOperators(self._lrc, self.A)
+        inner = pc.getKSP()
+        inner.setType("preonly")
+        inner_pc = inner.getPC()
+        self._configure_pc(inner_pc, inner.getOptionsPrefix() or "", PETSc.Options())
+        inner.setFromOptions()
+        self._inner_pc = inner_pc
+
     def refresh(self):
         """A new KSP whose preconditioner is built at the next assembly (called when a
         checkpoint is taken, so a run restarted from it, which must build one, takes the same
         steps as this one)."""
         self.ksp.destroy()
+        # the low-rank operator and its preconditioner are made afresh for the new KSP at the
+        # next set_low_rank (from the same matrix in the continuing and the restarted run)
+        self._lrc = self._lrc_U = self._inner_pc = None
         self._build_ksp()
         self._since_setup = self.pc_lag
         self._p_last = None          # and the extrapolation starts afresh, as after a restart
 
     # ------------------------------------------------------------ preconditioners
+    def _configure_pc(self, pc, prefix, opts):
+        """``pc`` as the settings and ``-pressure_pc_type`` say (its own options under
+        ``prefix``): the geometric multigrid, BoomerAMG with this solver's defaults, or any
+        other PETSc PC type."""
+        pc_type = opts.getString(self.prefix + "pc_type", self.settings.pc_type)
+        if pc_type == "mg":
+            self._geometric_multigrid(pc, prefix, opts, self.settings.mg_levels)
+        else:
+            pc.setType(pc_type)
+            if pc_type == "hypre":
+                self._boomeramg_defaults(prefix, opts)
+
     @staticmethod
     def _default(opts, name, value):
         if not opts.hasName(name):

@@ -342,6 +342,8 @@ class FluidSolver(BaseStage):
         coefficients = solid.face_coefficients
         ps = self.pressure_solver
         ps.assemble(mix.rho, kinv, dt, wx, wy, beta=None if coefficients is None else coefficients[:2])
+        # a rigid body's velocity as an unknown: (A + U Uᵀ) p = b (cipedem.rigid)
+        ps.set_low_rank(getattr(solid, "low_rank", None))
         ps.set_rhs(p_old, kinv, mix.rho, self.u.f.a, self.v.f.a, dt, source=solid.divergence_source)
         ps.solve(self.p, dt, last_dt, mean=mean)
         g.halo(self.p)

@@ -256,6 +256,16 @@ def _face_means(axis, q1, q2, j, i):
 
 
 @nb.njit(cache=True, inline="always")
+def face_parts(axis, rho, phi_s, rho_s, j, i):
+    """(ρ_f, φ_s,f, the solid's mass per volume φ ρ_s on the face) of face (j, i): the means of
+    its two cells' (the fluid part's is ρ_f - φ ρ_s)."""
+    rf, fs = _face_means(axis, rho, phi_s, j, i)
+    if axis == 0:
+        return rf, fs, 0.5 * (phi_s[j, i] * rho_s[j, i] + phi_s[j, i - 1] * rho_s[j, i - 1])
+    return rf, fs, 0.5 * (phi_s[j, i] * rho_s[j, i] + phi_s[j - 1, i] * rho_s[j - 1, i])
+
+
+@nb.njit(cache=True, inline="always")
 def _start_face(u, u_star, Mf, g, dt, j, i, visc, chi_out, slip):
     """The relaxation laws' start on face (j, i): the fluid's viscous acceleration of the step
     into ``visc`` (as :func:`face_mixing`), no slip yet; returns the face's solid mass M_s
@@ -391,11 +401,7 @@ def slip_coefficients(axis, rho, phi_s, rho_s, wf, share, j0, j1, i0, i1, beta, 
     (docs/validation.md).  Where r = 0 all three are w/ρ_f, 1/ρ_f, 1/ρ_f (the direct forcing's)."""
     for j in range(j0, j1):
         for i in range(i0, i1):
-            rf, fs = _face_means(axis, rho, phi_s, j, i)
-            if axis == 0:
-                ms = 0.5 * (phi_s[j, i] * rho_s[j, i] + phi_s[j, i - 1] * rho_s[j, i - 1])
-            else:
-                ms = 0.5 * (phi_s[j, i] * rho_s[j, i] + phi_s[j - 1, i] * rho_s[j - 1, i])
+            rf, fs, ms = face_parts(axis, rho, phi_s, rho_s, j, i)
             ml = rf - ms
             gl = 1.0 / rf
             gs = gl
