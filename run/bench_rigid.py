@@ -18,6 +18,7 @@ and the coupling), the time per step against the fluid-alone run's, and what the
 if it has overshot by then; the disk's largest speed).
 
     python run/bench_rigid.py [--scenes block,disk] [--lattice] [--block-cells 120] [--disk-cells 20]
+                              [--rigid-projection]
 
 Run it alone (the machine has 2 cores).
 """
@@ -46,6 +47,10 @@ from cipedem.parallel.particles import ParticleLayer  # noqa: E402
 from cipedem.sensors import BodyMotion  # noqa: E402
 from cipedem.simulation import Output, Simulation  # noqa: E402
 
+#: Coupling(rigid_projection=...) of the rigid runs (``--rigid-projection``)
+RIGID_PROJECTION = [False]
+
+
 def _run(grid, fluid, body, walls, end):
     """One run (``body`` None: the fluid alone): steps, loop time, shares, N_d, the body's track."""
     stages = dict(fluid=fluid)
@@ -54,7 +59,7 @@ def _run(grid, fluid, body, walls, end):
     if body is not None:
         edem = DEMSolver(ParticleLayer.from_grid(grid), ((grid.x0, grid.x1), (grid.y0, grid.y1)), [body],
                          walls=walls, mass="cell")
-        stages.update(solid=edem, coupling=Coupling(fluid, edem))
+        stages.update(solid=edem, coupling=Coupling(fluid, edem, rigid_projection=RIGID_PROJECTION[0] and body.rigid))
         sensors.append(BodyMotion(edem))
     sim = Simulation(grid, **stages, end_time=end, sensors=sensors, output=Output(progress=False))
     t0 = time.perf_counter()
@@ -124,7 +129,10 @@ def main() -> None:
     ap.add_argument("--block-end", type=float, default=1.5)
     ap.add_argument("--disk-cells", type=int, default=20)
     ap.add_argument("--disk-end", type=float, default=0.4)
+    ap.add_argument("--rigid-projection", action="store_true",
+                    help="the rigid body's velocity an unknown of the pressure equation (cipedem.rigid)")
     a = ap.parse_args()
+    RIGID_PROJECTION[0] = a.rigid_projection
     kinds = ["none", "rigid"] + (["lattice"] if a.lattice else [])
     print("| scene | body | steps | sub-steps per step | loop (s) | EDEM | coupling | loop / its fluid part "
           "| per step / fluid alone's | outcome |")

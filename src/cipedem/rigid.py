@@ -37,7 +37,9 @@ A face that other particles share with the body keeps the free slip's treatment 
 in contact, a body among grains); the pressure inside a rigid body has no equation (its cells
 keep their previous pressure: only the faces at its edge carry the body's force).  A domain
 wall's face carries no flux, so water must run into a gap that opens under a body (a gap of
-half a cell or more is resolved; a body flush on a wall is held: docs/validation.md, the rigid
+half a cell or more is resolved); where the body's lattice shares cells with the wall the
+volume it leaves is filled as it leaves (a disk touching the floor lifts off within 2.5 % of
+potential flow; a flat block lying on it is still held: docs/validation.md, the rigid
 projection).  A body on guides (``Body(moves=...)``) keeps its other velocities 0: the
 projection's unknowns are the free ones.
 """
@@ -167,6 +169,7 @@ class RigidProjection:
                                        law.beta[axis].a, law.gamma_l[axis].a, law.gamma_s[axis].a,
                                        law.share[axis].a, a.a, al.a, self.owner[axis])
             g.halo(*self.weight[k], *self.weight_lever[k])
+        g.halo(law.share[0], law.share[1])   # the wall fill reads a cell's faces beyond its rank's block
         self._low_rank(dV)
 
     def _low_rank(self, dV):
@@ -185,14 +188,26 @@ class RigidProjection:
 
     def clear_source(self, source):
         """No divergence source of the solid's own in the cells of a rigid body's faces: its
-        rigid motion is divergence-free, and the constraint of (6) there is on V itself.  Nor
-        the volume it would vacate at a domain wall: the wall's flux is 0 (``rigid_rows``);
-        that volume taken as the body's share φ_s of the cell at its velocity now (what the
-        bonded body's source does) lifted a disk flush on the floor 21-82 % faster than
-        potential flow and a block half a cell above it 76 % faster."""
+        rigid motion is divergence-free, and the constraint of (6) there is on V itself.  At a
+        domain wall (whose flux is 0, ``rigid_rows``) the volume a body leaving the wall
+        leaves behind where no water can reach it, in the cells its lattice shares with the
+        wall (:func:`~cipedem.kernels.rigid.rigid_wall_fill`, at the body's velocity now):
+        without it a light disk touching the floor was held there (a0 -83 % at 10 cells per
+        radius, -0.9 % with it); that volume taken in every cell beside the wall, the body's
+        share φ_s of it, whatever the water around could do (what the bonded body's source
+        does), lifted the disk 21-82 % faster than potential flow and a block half a cell
+        above the floor 76 % faster."""
         ox, oy = self.owner
         touched = ((ox[:-1, :-1] >= 0) | (ox[:-1, 1:] >= 0) | (oy[:-1, :-1] >= 0) | (oy[1:, :-1] >= 0))
         source[:-1, :-1][touched] = 0.0
+        c, g = self.coupling, self.coupling.grid
+        groups = c.edem.integrator.groups
+        law = c.law
+        for k, h in enumerate(self.group_index):
+            V = np.array([groups.velocity[h, 0], groups.velocity[h, 1], groups.omega[h]])
+            kernels.rigid_wall_fill(self.weight[k][0].a, self.weight_lever[k][0].a, self.weight[k][1].a,
+                                    self.weight_lever[k][1].a, law.share[0].a, law.share[1].a, c.wall_faces[0],
+                                    c.wall_faces[1], c.fluid.phi_s.a, V, g.dx, g.dy, g.G, g.nyl, g.nxl, source)
 
     @property
     def low_rank(self):

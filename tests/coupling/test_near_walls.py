@@ -51,9 +51,10 @@ def _gap(r):
 
 
 @pytest.mark.mpi
-@pytest.mark.parametrize("n, body, exchange", [(n, "bonded", "slip") for n in (120, 160, 320)]
+@pytest.mark.parametrize("n, body, exchange", [(n, "bonded", "slip") for n in (120, 160, 320)] + [(n, "rigid", "slip+rigid") for n in (120, 160, 320)]
                          + [(n, body, "direct") for n in (120, 160) for body in ("bonded", "rigid")])
-# not run: the rigid slip +0.1 / +6.7 / +3.2 %; the direct forcing at 320 (20 cells per radius)
+# not run: the rigid slip without the rigid projection +0.1 / +6.7 / +3.2 %; the direct forcing at 320 (20 cells
+# per radius)
 def test_light_disk_leaves_the_floor_with_the_added_mass_near_the_wall(n, body, exchange):
     """ρ_s = 500, R = 25 mm on the floor of a 0.4 m box of water, 7.5 / 10 / 20 cells across
     the radius.  Measured a0 (slope of v over the first 8 ms) against the wall value, the
@@ -66,9 +67,11 @@ def test_light_disk_leaves_the_floor_with_the_added_mass_near_the_wall(n, body, 
     opens, so it rises faster than that).  The rigid disk: -6.5 / +3.7 / +1.8 %, risen 0.90 /
     0.97 / 0.99 of ½ a0 t².  With the free slip (``exchange="slip"``): bonded -2.7 / +3.7 /
     +1.5 %, rigid +0.1 / +6.7 / +3.2 %, risen 0.97-1.04 of ½ a0 t².  The rigid disk with the
-    rigid projection (``"slip+rigid"``, not run): -7.7 / -83 / -36 %, held by the wall's zero
-    flux in the cells its lattice shares with the floor (a gap of half a cell or more is
-    resolved: the block tests below)."""
+    rigid projection (``"slip+rigid"``, :mod:`cipedem.rigid`): -0.8 / -0.9 / +2.5 %, risen 1.02 /
+    0.97 / 1.05 of ½ a0 t²; without its wall fill (the volume the body leaves behind in the
+    cells its lattice shares with the floor, where no water can reach,
+    :func:`cipedem.kernels.rigid.rigid_wall_fill`) the wall's zero flux held it: -7.7 / -83 /
+    -36 %."""
     r = run_mpi(1, "tests.coupling.scenes:disk_on_floor", n=n, rho_s=500.0, end=0.06, rigid=body == "rigid",
                 exchange=exchange)
     t, v = r["t"], r["v"]
@@ -178,9 +181,8 @@ def test_flat_block_lifts_off_a_thin_gap_with_the_squeeze_films_added_mass(excha
     velocity, ``exchange="slip"``, each part of a face under its own density) gives -19.6 /
     -18.7 / -11.6 %, and -58 % at 0.625 mm and 20 cells (direct -71 %).  The rigid projection
     (``"slip+rigid"``, :mod:`cipedem.rigid`): +0.5 / -0.4 / +1.1 % (bound 2 %); at 0.625 mm
-    +2.8 / +0.5 % at 0.5 / 0.75 cells (40 / 60 cells across the beam) and -76 % at a quarter
-    cell (20: the gap lies inside the cells the block's lattice shares with the floor, and the
-    wall's zero flux holds them)."""
+    +2.8 / +0.5 % at 0.5 / 0.75 cells (40 / 60 cells across the beam) and -56 % at a quarter
+    cell (20: the gap lies inside the cells the block's lattice shares with the floor)."""
     errors = [_block_lift_off(0.00125, n, exchange=exchange) for n in (20, 40, 60)]
     assert all(abs(e) < (0.02 if exchange == "slip+rigid" else 0.10) for e in errors)
 

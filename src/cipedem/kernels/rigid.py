@@ -155,6 +155,41 @@ def rigid_rows(ax, alx, ay, aly, wall_x, wall_y, dx, dy, G, nyl, nxl, E):
 
 
 @nb.njit(cache=True)
+def rigid_wall_fill(ax, alx, ay, aly, rx, ry, wall_x, wall_y, phi_s, V, dx, dy, G, nyl, nxl, source):
+    """source += the volume a rigid body moving away from a domain wall at ``V`` (its velocity
+    now) leaves behind in a cell beside the wall whose fluid cannot reach it: t φ_s J V·n / h,
+    t = 1 - the largest free share r of the cell's other faces (``rx``, ``ry``: r on the
+    body's faces).  A gap the grid resolves (a fluid part free to move, r = 1) fills through
+    the faces; one it does not (the cells the lattice shares with the wall, r = 0) fills as
+    the body leaves it.  Only away from the wall: towards it the water is pushed out through
+    the faces by the pressure (a body at rest keeps its buoyancy)."""
+    for j in range(G, G + nyl):
+        for i in range(G, G + nxl):
+            f = phi_s[j, i]
+            if f <= 0.0:
+                continue
+            t = 1.0 - max(max(rx[j, i], rx[j, i + 1]), max(ry[j, i], ry[j + 1, i]))
+            if t <= 0.0:
+                continue
+            if wall_x[j, i] != 0 and ax[j, i + 1] > 0.0:
+                w = V[0] - alx[j, i + 1] / ax[j, i + 1] * V[2]
+                if w > 0.0:
+                    source[j, i] += t * f * w / dx
+            if wall_x[j, i + 1] != 0 and ax[j, i] > 0.0:
+                w = V[0] - alx[j, i] / ax[j, i] * V[2]
+                if w < 0.0:
+                    source[j, i] -= t * f * w / dx
+            if wall_y[j, i] != 0 and ay[j + 1, i] > 0.0:
+                w = V[1] + aly[j + 1, i] / ay[j + 1, i] * V[2]
+                if w > 0.0:
+                    source[j, i] += t * f * w / dy
+            if wall_y[j + 1, i] != 0 and ay[j, i] > 0.0:
+                w = V[1] + aly[j, i] / ay[j, i] * V[2]
+                if w < 0.0:
+                    source[j, i] -= t * f * w / dy
+
+
+@nb.njit(cache=True)
 def rigid_face_change(axis, k, owner, share, Mk, Lk, dV, j0, j1, i0, i1, u, change):
     """After the projection, on body k's faces: the body's change ΔV = V^{n+1} - V*** moves the
     tied part of the fluid with it, u += (1 - r) J_f ΔV, and the slip s = u - J_f V by
