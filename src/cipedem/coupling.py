@@ -193,9 +193,13 @@ class Coupling(BaseStage):
         self._closed_faces()
         # rigid bodies under the free slip move rigidly in the projection (cipedem.rigid)
         self.rigid = None
-        if rigid_projection and isinstance(law, FreeSlip):
-            rigid = RigidProjection(self)
-            self.rigid = rigid if rigid.active else None
+        if rigid_projection:
+            if not isinstance(law, FreeSlip):
+                raise ValueError(f"rigid_projection=True needs exchange='slip' (the rigid projection sets the free "
+                                 f"slip's face coefficients), got the exchange {law.describe()!r}")
+            self.rigid = RigidProjection(self)
+            if not self.rigid.active:
+                raise ValueError("rigid_projection=True: the scene has no rigid body (Body(rigid=True)) to project")
         # particle work arrays (rebuilt when the particle count changes)
         self._work_n = -1
         if "f_pressure" not in edem.ps.names:

@@ -227,7 +227,7 @@ class FreeSlip:
             coupling_kernels.slip_projection(axis, fluid.p.a, coupling.faces[axis].mass.a, self.gamma_l[axis].a,
                                              self.gamma_s[axis].a, self.dt, spacing[axis], *box,
                                              self.change[axis].a)
-        if getattr(coupling, "rigid", None) is not None:   # the rigid bodies take V^{n+1} (cipedem.rigid)
+        if coupling.rigid is not None:   # the rigid bodies take V^{n+1} (cipedem.rigid)
             coupling.rigid.project(fluid, self.change)
         g.halo(self.change[0], self.change[1])
         coupling_kernels.slip_divergence(coupling.faces[0].mass.a, self.change[0].a, coupling.faces[1].mass.a,

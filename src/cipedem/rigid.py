@@ -94,6 +94,11 @@ class RigidProjection:
         self.V_new = np.zeros((K, 3))
         self.dt = 0.0
 
+    def _velocity(self, h):
+        """(V_x, V_y, ω) of rigid group h now."""
+        groups = self.coupling.edem.integrator.groups
+        return np.array([groups.velocity[h, 0], groups.velocity[h, 1], groups.omega[h]])
+
     # ------------------------------------------------------------ (33) deposit
     def deposit(self):
         """Each body's mass and lever moment on the faces (after the coupling's own deposit)."""
@@ -142,8 +147,7 @@ class RigidProjection:
         for k, h in enumerate(self.group_index):
             M, inertia = self.mass[k], self.inertia[k]
             # the previous step's pressure force out of the group's velocity (the sub-steps applied it)
-            V = np.array([groups.velocity[h, 0], groups.velocity[h, 1], groups.omega[h]])
-            self.V_own[k] = V - dt * np.array([sums[k, 3] / M, sums[k, 4] / M, sums[k, 5] / inertia])
+            self.V_own[k] = self._velocity(h) - dt * np.array([sums[k, 3] / M, sums[k, 4] / M, sums[k, 5] / inertia])
             M3 = np.diag([M, M, inertia])
             M3[0, 0] += tied[k, 0]
             M3[1, 1] += tied[k, 1]
@@ -201,13 +205,12 @@ class RigidProjection:
         touched = ((ox[:-1, :-1] >= 0) | (ox[:-1, 1:] >= 0) | (oy[:-1, :-1] >= 0) | (oy[1:, :-1] >= 0))
         source[:-1, :-1][touched] = 0.0
         c, g = self.coupling, self.coupling.grid
-        groups = c.edem.integrator.groups
         law = c.law
         for k, h in enumerate(self.group_index):
-            V = np.array([groups.velocity[h, 0], groups.velocity[h, 1], groups.omega[h]])
             kernels.rigid_wall_fill(self.weight[k][0].a, self.weight_lever[k][0].a, self.weight[k][1].a,
                                     self.weight_lever[k][1].a, law.share[0].a, law.share[1].a, c.wall_faces[0],
-                                    c.wall_faces[1], c.fluid.phi_s.a, V, g.dx, g.dy, g.G, g.nyl, g.nxl, source)
+                                    c.wall_faces[1], c.fluid.phi_s.a, self._velocity(h), g.dx, g.dy, g.G, g.nyl,
+                                    g.nxl, source)
 
     @property
     def low_rank(self):

@@ -87,6 +87,17 @@ def _solitary(amplitude):
     return SolitaryWave(amplitude, 0.1)
 
 
+def _rigid_projection(exchange="slip", rigid=True):
+    """A coupling with ``rigid_projection=True`` of a small tank and one block."""
+    from cipedem.coupling import Coupling
+    from cipedem.edem import Body, Material
+    from tests.coupling import scenes
+    grid, fluid = scenes._tank(20, ((0.0, 0.2), (0.0, 0.2)), level=0.1)
+    body = Body.rectangle(0.08, 0.08, 0.12, 0.12, 0.5 * grid.dx, Material(E=1e6, nu=0.25, density=500.0),
+                          rigid=rigid)
+    return Coupling(fluid, scenes._edem(grid, [body]), exchange=exchange, rigid_projection=True)
+
+
 def _block(name="block", x0=0.2, y0=0.2, x1=0.4, y1=0.3, **kw):
     from cipedem.edem import Body, Material
     return Body.rectangle(x0, y0, x1, y1, 0.02, Material(E=1e5, nu=0.25), name=name, **kw)
@@ -173,6 +184,10 @@ API = [
     ("a rigid body guided along an unknown axis", lambda: _block(rigid=True, moves="yz"),
      "body 'block': moves must be a combination of 'x', 'y' and 'θ'"),
     ("a guided body that is not rigid", lambda: _block(moves="y"), "body 'block': moves='y' guides a rigid body"),
+    ("the rigid projection with the direct forcing", lambda: _rigid_projection(exchange="direct"),
+     "rigid_projection=True needs exchange='slip'"),
+    ("the rigid projection without a rigid body", lambda: _rigid_projection(rigid=False),
+     "rigid_projection=True: the scene has no rigid body"),
     ("a wave zone outside the domain", lambda: _waves(zone=(0.5, 1.5)), "relaxation zone [0.5, 1.5] m lies outside"),
     ("a wave zone under two cells", lambda: _waves(zone=(0.0, 0.01)), "under two cells"),
     ("a wave maker on the right side", lambda: _waves(side="right"), "WaveInflow is supported on the left side only"),
